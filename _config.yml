@@ -1,0 +1,43 @@
+title: "rik: repeatable inverse kinematics by the elastic band"
+author: the rik developers
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [".venv", "_build", "tests", "rik", "README.md", "**.ipynb_checkpoints"]
+
+execute:
+  execute_notebooks: force
+  raise_on_error: true
+  allow_errors: false
+  timeout: 300
+  stderr_output: show
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - colon_fence
+    - dollarmath
+    - linkify
+    - substitution
+
+html:
+  use_download_button: true
+  use_repository_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: classic
+  binderhub_url: ""
+  colab_url: ""
+  thebe: false
+
+latex:
+  latex_documents:
+    targetname: rik.tex
+
+sphinx:
+  extra_extensions:
+    - sphinx-mathjax-offline
+  config:
+    html_show_copyright: true
+    nb_merge_streams: true
+    suppress_warnings: []

@@ -1,0 +1,138 @@
+"""Command line: ``python -m rik solve | bench``.
+
+Errors in what the user gave (files, numbers, options) end the program with status 2 and one
+line on stderr; results go to stdout (``--json`` keeps stdout to one JSON document).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from .band import StartError
+from .newton import NewtonError
+from .options import VARIANTS
+from .paths import PathError, read_path_csv
+from .progress import Progress
+from .robots import ROBOTS, make_robot
+from .setups import ReachError, paper_setup, user_setup
+from .solve import METHODS, solve
+
+
+class UsageError(Exception):
+    """A problem with the user's input: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line instead of argparse's usage block
+        raise UsageError(message)
+
+
+def _parse_q0(text, n):
+    try:
+        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
+    except ValueError:
+        raise UsageError(f"--q0 must be comma-separated degrees, got {text!r}") from None
+    if len(values) != n:
+        raise UsageError(f"--q0 needs {n} angles for this robot, got {len(values)}")
+    if not np.all(np.isfinite(values)):
+        raise UsageError(f"--q0 has a NaN or infinite angle: {text!r}")
+    return np.deg2rad(values)
+
+
+def _setup(args):
+    """The robot, path and q0 the arguments ask for; says on stderr when q0 was computed."""
+    robot = make_robot(args.robot)
+    if args.path_file:
+        path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
+        q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 else None
+        setup, found = user_setup(robot, path, q0)
+        if found:
+            deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
+            print(f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from the "
+                  f"{robot.name}'s neutral posture", file=sys.stderr)
+        return setup
+    setup = paper_setup(args.robot, args.path)
+    if args.q0:
+        setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints), setup.key)
+    return setup
+
+
+def cmd_solve(args):
+    setup = _setup(args)
+    with Progress(f"{args.method} on {setup.label}") as progress:
+        loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
+                     progress=progress)
+    if args.out:
+        loop.to_csv(args.out)
+    if args.json:
+        print(loop.to_json())
+    else:
+        info = loop.summary()
+        rows = [("robot", info["robot"]), ("path", info["path"]), ("method", info["method"]),
+                ("variant", info["variant"]), ("points", info["n_points"]),
+                ("length [deg]", f"{loop.length_deg:.2f}"),
+                ("closure [deg]", f"{loop.closure_deg:.4g}"),
+                ("q(0) [deg]", ", ".join(f"{v:.2f}" for v in info["q0_deg"])),
+                ("q(1) [deg]", ", ".join(f"{v:.2f}" for v in info["q_end_deg"])),
+                ("max node error", f"{loop.max_node_error:.3g}"),
+                ("d, eq. (12)", f"{loop.max_mid_error:.3g}"),
+                ("Newton iterations", loop.iterations), ("FK evaluations", loop.fk_evals),
+                ("seconds", f"{loop.seconds:.3f}")]
+        for k, v in rows:
+            print(f"{k:>18}  {v}")
+        if args.out:
+            print(f"{'written':>18}  {args.out}")
+
+
+def cmd_bench(args):
+    from .bench import run_bench, format_table
+
+    with Progress("bench") as progress:
+        records = run_bench(repeat=args.repeat, progress=progress)
+    print(json.dumps(records, indent=1) if args.json else format_table(records))
+
+
+def build_parser():
+    p = _Parser(prog="python -m rik", description="Repeatable inverse kinematics by the "
+                "elastic band method (Duleba & Opałka, 2013).")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    s = sub.add_parser("solve", help="compute a loop for one robot and path")
+    s.add_argument("--robot", required=True, choices=sorted(ROBOTS))
+    where = s.add_mutually_exclusive_group()
+    where.add_argument("--path", type=int, choices=(1, 2), default=1,
+                       help="the paper's Path 1 (circle) or Path 2 (Lissajous-like)")
+    where.add_argument("--path-file", metavar="FILE.csv",
+                       help="your closed path: CSV with header x,y[,z], rows in order")
+    s.add_argument("--close", action="store_true",
+                   help="accept an open path from --path-file by joining its ends")
+    s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration in degrees")
+    s.add_argument("--method", choices=sorted(METHODS), default="scheme2")
+    s.add_argument("--variant", choices=VARIANTS, default="described")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] and k(q)")
+    s.set_defaults(func=cmd_solve)
+
+    b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
+    b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
+    b.add_argument("--json", action="store_true", help="print a list of JSON records")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv=None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        if getattr(args, "repeat", 1) < 1:
+            raise UsageError("--repeat must be at least 1")
+        args.func(args)
+    except (UsageError, PathError, StartError, ReachError, NewtonError, ValueError) as exc:
+        print(f"rik: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("rik: interrupted", file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,245 @@
+"""The Newton algorithm of eq. (6) with null-space optimisation, eqs. (14)-(17).
+
+One routine, :func:`newton`, serves every method in rik: the pseudo-inverse tracker (no
+quality function), Scheme 1 (one goal at a time) and Scheme 2 (a batch of goals at once).
+It is vectorised over a batch of independent goals: every array has a leading batch axis B.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+
+class NewtonError(RuntimeError):
+    """A Newton run that did not reach its goal (unreachable point, stall or iteration cap).
+
+    Attributes: ``index`` (row of the batch), ``goal``, ``residual`` (‖x_f − k(q)‖ when it
+    stopped), ``q`` (the configuration it stopped at), ``reason``.
+    """
+
+    def __init__(self, reason, index, goal, residual, q):
+        self.reason, self.index, self.goal, self.residual, self.q = reason, index, goal, residual, q
+        goal_txt = ", ".join(f"{g:.6g}" for g in np.atleast_1d(goal))
+        super().__init__(f"Newton did not reach goal ({goal_txt}): {reason}; "
+                         f"residual {residual:.3g}")
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Settings of :func:`newton`; the defaults are the paper's where it gives them.
+
+    step                Δ, the largest norm of one configuration change, radians (paper: 0.5°).
+    tol                 stop when ‖x_f − k(q)‖ < tol, task units (paper: 0.001).
+    full_step           take the whole Newton step once it is shorter than Δ (NOTES open
+                        point 2: the paper's "Δ = ‖k(q_i) − x_f‖" mixes units; this reading
+                        reproduces its pseudo-inverse results).
+    decrease            sufficient-decrease factor c of the convergence condition (17): a
+                        step that also moves in the null space must achieve the fraction c of
+                        the error drop of the pure Newton step of the same length. c = 0 is
+                        (17) as printed ("any decrease", which can stall: open point 1).
+    n_search            number of candidate splits of the 1-D search of eqs. (16)-(17).
+    singular_threshold  below this smallest singular value of J the damped pseudo-inverse
+                        Jᵀ(JJᵀ + γI)⁻¹ replaces J#.
+    damping             γ of the damped pseudo-inverse.
+    max_iter            iteration cap per goal; reaching it raises NewtonError.
+    min_step            Δ is halved when no admissible step exists; below this it has stalled.
+    """
+
+    step: float = np.deg2rad(0.5)
+    tol: float = 1e-3
+    full_step: bool = True
+    decrease: float = 0.5
+    n_search: int = 16
+    singular_threshold: float = 1e-3
+    damping: float = 1e-4
+    max_iter: int = 20000
+    min_step: float = 1e-12
+
+    def __post_init__(self):
+        checks = [
+            (self.step > 0, "step must be positive"),
+            (self.tol > 0, "tol must be positive"),
+            (0 <= self.decrease < 1, "decrease must lie in [0, 1)"),
+            (self.n_search >= 2, "n_search must be at least 2"),
+            (self.singular_threshold >= 0, "singular_threshold must be >= 0"),
+            (self.damping > 0, "damping must be positive"),
+            (self.max_iter >= 1, "max_iter must be at least 1"),
+            (0 < self.min_step < self.step, "min_step must lie in (0, step)"),
+        ]
+        for ok, msg in checks:
+            if not ok:
+                raise ValueError(f"NewtonOptions: {msg}")
+
+    def with_(self, **changes) -> "NewtonOptions":
+        return replace(self, **changes)
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of one batched :func:`newton` call.
+
+    q (B, n) final configurations, x (B, m) their images, error (B,) ‖x_f − k(q)‖,
+    iterations (B,) steps taken per goal, fk_evals the forward-kinematics evaluations
+    (one per configuration, candidates of the 1-D search included), damped (B,) how many
+    steps used the damped pseudo-inverse, and path (list of (B, n) iterates) when recorded.
+    """
+
+    q: np.ndarray
+    x: np.ndarray
+    error: np.ndarray
+    iterations: np.ndarray
+    fk_evals: int
+    damped: np.ndarray
+    path: list | None = None
+
+    @property
+    def converged(self) -> bool:
+        return True  # a run that does not converge raises NewtonError instead
+
+
+def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
+    """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γI)⁻¹ near singular configurations.
+
+    Computed from the SVD J = U S Vᵀ (batched over leading axes): J# = V S⁻¹ Uᵀ, and the
+    damped form is V S/(S² + γ) Uᵀ, used where the smallest singular value is below the
+    threshold. Returns (J#, damped) with damped a boolean per matrix.
+
+    >>> import numpy as np
+    >>> Jp, damped = pseudo_inverse(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]))
+    >>> Jp.round(3).tolist(), bool(damped)
+    ([[1.0, 0.0], [0.0, 0.5], [0.0, 0.0]], False)
+    """
+    U, S, Vt = np.linalg.svd(J, full_matrices=False)
+    damped = S[..., -1] < singular_threshold
+    inv = np.where(damped[..., None], S / (S * S + damping), 1.0 / np.where(S > 0, S, 1.0))
+    return np.swapaxes(Vt, -1, -2) @ (inv[..., :, None] * np.swapaxes(U, -1, -2)), damped
+
+
+def _unit(v, n):
+    return v / np.where(n > 0, n, 1.0)[..., None]
+
+
+def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonOptions(),
+           record=False) -> NewtonResult:
+    """Solve k(q) = x_f for a batch of goals by the Newton algorithm, eq. (6).
+
+    Each iteration computes the two components of eq. (6),
+
+        Δq¹ = J#(q)(x_f − k(q))              (eq. 14, convergence)
+        Δq² = −(I − J#(q)J(q)) ∂f/∂q          (eq. 15, null-space descent of f),
+
+    and a step Δq = ξ₁Δq¹ + ξ₂Δq² of norm Δ (eq. 16). ξ₂ comes from a 1-D search of f over
+    ``n_search`` splits between the two directions, restricted to splits that satisfy the
+    convergence condition (17) with the sufficient-decrease factor ``options.decrease``.
+    Without a quality function (ξ₂ = 0) this is the plain, step-capped pseudo-inverse Newton
+    method. The step norm Δ is ``options.step``, or the Newton step's own norm once that is
+    shorter (``full_step``); when even the pure Newton step fails (17), Δ is halved and the
+    iteration repeated.
+
+    Parameters
+    ----------
+    robot : a :class:`rik.robots.Robot`.
+    q_start : (B, n) or (n,) start configurations, radians.
+    goals : (B, m) or (m,) goal points x_f.
+    quality : optional object with ``value(q, rows, state)`` -> (K, b) and
+        ``gradient(q, rows, state)`` -> (b, n), see :mod:`rik.quality`. ``rows`` are the batch
+        rows being evaluated and ``state`` the current (B, n) iterates of the whole batch,
+        which lets a goal's f depend on other goals' iterates (Scheme 2, eq. 11).
+    options : :class:`NewtonOptions`.
+    record : keep every iterate of the batch in ``result.path`` (for figures).
+
+    Raises
+    ------
+    NewtonError if a goal cannot be reached: the step stalls below ``min_step`` (a point out
+    of reach, or a local minimum of the error) or ``max_iter`` iterations pass.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rik.robots import PlanarPendulum
+    >>> r = newton(PlanarPendulum(), np.deg2rad([10.0, 20.0, 30.0]), [1.5, 1.5])
+    >>> bool(r.error[0] < 1e-3), int(r.iterations[0]) > 0
+    (True, True)
+    """
+    opt = options
+    single = np.ndim(q_start) == 1
+    q = np.array(np.atleast_2d(q_start), dtype=float)
+    goals = np.atleast_2d(np.asarray(goals, dtype=float))
+    if goals.shape[0] == 1 and q.shape[0] > 1:
+        goals = np.repeat(goals, q.shape[0], axis=0)
+    if q.shape[1] != robot.n_joints or goals.shape != (q.shape[0], robot.task_dim):
+        raise ValueError(f"newton: q_start {q.shape} and goals {goals.shape} do not fit "
+                         f"{robot.name} (n={robot.n_joints}, m={robot.task_dim})")
+    B = q.shape[0]
+    x = robot.fk(q)
+    err = np.linalg.norm(goals - x, axis=1)
+    iters = np.zeros(B, dtype=int)
+    damped_count = np.zeros(B, dtype=int)
+    delta = np.full(B, opt.step)
+    fk_evals = B
+    path = [q.copy()] if record else None
+    eye = np.eye(robot.n_joints)
+    if quality is not None:
+        angles = np.linspace(0.0, np.pi / 2, opt.n_search)
+        cos_t, sin_t = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
+
+    active = np.flatnonzero(err >= opt.tol)
+    while active.size:
+        over = active[iters[active] >= opt.max_iter]
+        if over.size:
+            i = over[0]
+            raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i], err[i], q[i])
+        qa, ea, erra = q[active], goals[active] - x[active], err[active]
+        J = robot.jacobian(qa)
+        Jp, damped = pseudo_inverse(J, opt.singular_threshold, opt.damping)
+        dq1 = (Jp @ ea[:, :, None])[:, :, 0]  # eq. (14)
+        n1 = np.linalg.norm(dq1, axis=1)
+        D = np.minimum(delta[active], n1) if opt.full_step else delta[active]
+        u1 = _unit(dq1, n1)
+        if quality is None:
+            cand = (qa + D[:, None] * u1)[None]
+        else:
+            grad = quality.gradient(qa, active, q)
+            dq2 = -((eye - Jp @ J) @ grad[:, :, None])[:, :, 0]  # eq. (15), descent of f
+            u2 = _unit(dq2, np.linalg.norm(dq2, axis=1))
+            # splits ξ₁Δq¹ + ξ₂Δq² of norm Δ (eq. 16), from pure Newton (angle 0) to pure
+            # null-space motion (angle π/2)
+            u = cos_t * u1 + sin_t * u2
+            u = _unit(u, np.linalg.norm(u, axis=2))
+            cand = qa + D[None, :, None] * u
+        xc = robot.fk(cand)
+        fk_evals += cand.shape[0] * cand.shape[1]
+        errc = np.linalg.norm(goals[active] - xc, axis=2)
+        newton_ok = errc[0] < erra  # condition (17) for the pure Newton step
+        if quality is None:
+            pick = np.zeros(active.size, dtype=int)
+        else:
+            # (17) with sufficient decrease: a share c of the pure Newton step's error drop
+            admissible = errc <= erra - opt.decrease * (erra - errc[0])
+            admissible[0] = newton_ok
+            f = np.where(admissible, quality.value(cand, active, q), np.inf)
+            pick = np.argmin(f, axis=0)
+        cols = np.arange(active.size)
+        moved, stuck = active[newton_ok], active[~newton_ok]
+        q[moved] = cand[pick, cols][newton_ok]
+        x[moved] = xc[pick, cols][newton_ok]
+        err[moved] = errc[pick, cols][newton_ok]
+        iters[moved] += 1
+        damped_count[active] += damped
+        delta[moved] = opt.step
+        delta[stuck] = 0.5 * D[~newton_ok]
+        if record:
+            path.append(q.copy())
+        stalled = stuck[delta[stuck] < opt.min_step]
+        if stalled.size:
+            i = stalled[0]
+            raise NewtonError("the error stopped decreasing (goal out of reach, or a local "
+                              "minimum of the error)", i, goals[i], err[i], q[i])
+        active = active[err[active] >= opt.tol]
+
+    result = NewtonResult(q=q, x=x, error=err, iterations=iters, fk_evals=fk_evals,
+                          damped=damped_count, path=path)
+    if single:
+        result.q, result.x = q[0], x[0]
+    return result

@@ -1,0 +1,180 @@
+"""Closed task-space paths x(s), s in [0, 1], eq. (3).
+
+A *path* is any object with ``name``, ``dim`` (m, the task-space dimension) and a vectorised
+``__call__(s)`` that maps s of shape (...) to points of shape (..., m) with x(0) = x(1).
+
+The paper's two paths are :class:`Circle` (Path 1, eq. 20) and :class:`Lissajous` (Path 2,
+eq. 21); :func:`read_path_csv` makes a user's closed path from waypoints.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+class PathError(ValueError):
+    """A path that cannot be used: bad file, bad numbers, open path. The message says where."""
+
+
+@dataclass(frozen=True)
+class _PaperPath:
+    center: tuple[float, ...] = (1.0, 1.0, 0.0)
+    radius: float = 0.9
+    dim: int = 3
+
+    def __post_init__(self):
+        if self.dim not in (2, 3):
+            raise ValueError(f"a path lives in 2-D or 3-D, not {self.dim}-D")
+        if len(self.center) != 3:
+            raise ValueError("the centre needs three coordinates (z is dropped in 2-D)")
+
+    def __call__(self, s):
+        s = np.asarray(s, dtype=float)
+        xyz = np.stack(self._xyz(s), axis=-1) * self.radius + np.asarray(self.center)
+        return xyz[..., : self.dim]
+
+
+@dataclass(frozen=True)
+class Circle(_PaperPath):
+    """Path 1, eq. (20): x = xc + R cos 2πs, y = yc + R sin 2πs, z = zc + R cos 2πs."""
+
+    name: str = "path1"
+
+    def _xyz(self, s):
+        c, si = np.cos(2 * np.pi * s), np.sin(2 * np.pi * s)
+        return c, si, c
+
+
+@dataclass(frozen=True)
+class Lissajous(_PaperPath):
+    """Path 2, eq. (21): x = xc + R sin 2πs, y = yc + R sin πs - R/4 cos 8πs, z = zc + R cos 2πs."""
+
+    name: str = "path2"
+
+    def _xyz(self, s):
+        return (np.sin(2 * np.pi * s), np.sin(np.pi * s) - 0.25 * np.cos(8 * np.pi * s),
+                np.cos(2 * np.pi * s))
+
+
+PATHS = {1: Circle, 2: Lissajous}
+
+
+@dataclass(frozen=True, eq=False)
+class SplinePath:
+    """A closed path through waypoints, interpolated by a periodic cubic spline.
+
+    s is the cumulative chord length, scaled to [0, 1], so equal steps in s are roughly
+    equal steps along the path. ``points`` holds the distinct waypoints (the closing row
+    dropped); x(0) = x(1) = points[0].
+    """
+
+    points: np.ndarray
+    name: str = "user path"
+    source: str = ""
+    knots: np.ndarray = field(init=False, repr=False)
+    _spline: CubicSpline = field(init=False, repr=False)
+
+    def __post_init__(self):
+        pts = np.asarray(self.points, dtype=float)
+        closed = np.vstack([pts, pts[:1]])
+        chords = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+        knots = np.concatenate([[0.0], np.cumsum(chords)]) / chords.sum()
+        object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "_spline", CubicSpline(knots, closed, bc_type="periodic"))
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    def __call__(self, s):
+        s = np.asarray(s, dtype=float)
+        return self._spline(np.mod(s, 1.0))
+
+
+def path_from_points(points, *, name="user path", close=False, tol=1e-6, source="") -> SplinePath:
+    """Build a closed :class:`SplinePath` from waypoints (rows in order).
+
+    The first and last rows must agree to ``tol`` (a closed path); otherwise the path is
+    open and refused, unless ``close=True`` joins the last row back to the first.
+    """
+    where = f"{source}: " if source else ""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise PathError(f"{where}waypoints need 2 or 3 columns (x, y[, z]), got shape {pts.shape}")
+    bad = np.argwhere(~np.isfinite(pts))
+    if len(bad):
+        r, c = bad[0]
+        raise PathError(f"{where}row {r + 1}: {'xyz'[c]} is {pts[r, c]} (NaN or infinite)")
+    gap = float(np.linalg.norm(pts[-1] - pts[0])) if len(pts) else 0.0
+    if gap <= tol:
+        pts = pts[:-1]
+    elif not close:
+        raise PathError(f"{where}the path is open: the last row is {gap:.4g} from the first "
+                        f"(tolerance {tol:g}); close it or pass close=True (--close)")
+    if len(pts) < 3:
+        raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got {len(pts)}")
+    steps = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
+    if (steps <= tol).any():
+        r = int(np.argmax(steps <= tol))
+        raise PathError(f"{where}rows {r + 1} and {r + 2} repeat the same point")
+    return SplinePath(pts, name=name, source=source)
+
+
+def read_path_csv(filename, *, dim=None, close=False, tol=1e-6) -> SplinePath:
+    """Read waypoints from a CSV file with a header row naming columns x, y and optionally z.
+
+    Rows are the waypoints in order along the path; the first and last row must coincide
+    (within ``tol``) unless ``close=True``. ``dim=2`` drops a z column (as the paper does for
+    the planar pendulum); ``dim=3`` requires one. Errors name the file and the data row
+    (row 1 is the first row below the header).
+    """
+    name = str(filename)
+    try:
+        with open(filename, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise PathError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise PathError(f"{name}: not a text CSV file") from None
+    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    if not rows:
+        raise PathError(f"{name}: the file is empty")
+    header = [h.strip().lower() for h in rows[0]]
+    if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
+        raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")
+    width = len(header)
+    data = []
+    for i, row in enumerate(rows[1:], start=1):
+        if len(row) != width:
+            raise PathError(f"{name}: row {i}: expected {width} values, got {len(row)}")
+        try:
+            data.append([float(v) for v in row])
+        except ValueError:
+            raise PathError(f"{name}: row {i}: not a number in {','.join(row)!r}") from None
+    if not data:
+        raise PathError(f"{name}: no waypoints below the header")
+    points = np.array(data)
+    if dim is not None:
+        if dim > width:
+            raise PathError(f"{name}: a {dim}-D task needs columns x, y, z; the file has "
+                            f"{','.join(header)}")
+        points = points[:, :dim]
+    label = FilePath(name).stem
+    return path_from_points(points, name=label, close=close, tol=tol, source=name)
+
+
+def make_path(number: int, *, center=(1.0, 1.0, 0.0), radius=0.9, dim=3):
+    """The paper's Path 1 (eq. 20) or Path 2 (eq. 21)."""
+    try:
+        cls = PATHS[int(number)]
+    except (KeyError, ValueError):
+        raise ValueError(f"unknown path {number!r}; the paper has paths 1 and 2") from None
+    if not (radius > 0 and math.isfinite(radius)):
+        raise ValueError(f"the radius must be positive, got {radius}")
+    return cls(center=tuple(float(c) for c in center), radius=float(radius), dim=dim)

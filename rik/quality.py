@@ -1,0 +1,79 @@
+"""Quality functions f(q) optimised in the null space of the Jacobian, eqs. (10)-(11).
+
+A quality function is an object with two batched methods used by :func:`rik.newton.newton`:
+
+``value(q, rows, state)``     q (K, b, n): K candidate configurations of b batch rows
+                               -> f values (K, b);
+``gradient(q, rows, state)``  q (b, n) -> ∂f/∂q (b, n).
+
+``rows`` (b,) are the indices of those rows in the batch and ``state`` (B, n) holds the
+current iterates of the whole batch (so f of one goal may depend on its neighbours' iterates).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _distances(q, anchors):
+    # q (..., b, n), anchors (b, A, n) -> (..., b, A)
+    return np.linalg.norm(q[..., None, :] - anchors, axis=-1)
+
+
+class AnchorDistance:
+    """f(q) = Σ_a ‖q − q_a‖, the distance to fixed anchor configurations: eq. (10).
+
+    With anchors q(s_i), q(s_{i+1}) this is eq. (10) of Scheme 1; with the single anchor q(0)
+    it is Scheme 1's first f, ‖q − q(0)‖. ``squared=True`` uses Σ‖q − q_a‖² instead (the
+    smooth form that eq. (5) would suggest; NOTES open point 9).
+
+    >>> import numpy as np
+    >>> f = AnchorDistance(np.array([[[0.0, 0.0], [2.0, 0.0]]]))
+    >>> float(f.value(np.array([[[1.0, 0.0]]]), np.array([0]), None)[0, 0])
+    2.0
+    """
+
+    def __init__(self, anchors, squared=False):
+        self.anchors = np.asarray(anchors, dtype=float)  # (B, A, n)
+        self.squared = squared
+
+    def _anchors(self, rows, state):
+        return self.anchors[rows]
+
+    def value(self, q, rows, state):
+        d = _distances(q, self._anchors(rows, state))
+        return (d * d if self.squared else d).sum(-1)
+
+    def gradient(self, q, rows, state):
+        a = self._anchors(rows, state)
+        diff = q[:, None, :] - a
+        if self.squared:
+            return 2.0 * diff.sum(1)
+        d = np.linalg.norm(diff, axis=-1, keepdims=True)
+        # the distance is not differentiable where q meets an anchor: use 0 there
+        return np.where(d > 0, diff / np.where(d > 0, d, 1.0), 0.0).sum(1)
+
+
+class NeighbourCoupling(AnchorDistance):
+    """Eq. (11): f(q) = ‖q − q(s_{i−1})‖ + ‖q − q(s_{i+1})‖ with the neighbours' *current* iterates.
+
+    ``left``/``right`` (B,) give each row's neighbour as a row of the same batch, or −1 for a
+    fixed configuration taken from ``fixed_left``/``fixed_right`` (B, n) (a finished node or
+    q(0)). ``own=True`` is eq. (11) as printed (NOTES open point 5): the node's own iterate
+    q(s_i^j) replaces the left neighbour, a term whose gradient vanishes at the iterate, so only
+    the right neighbour pulls.
+    """
+
+    def __init__(self, left, right, fixed_left, fixed_right, squared=False, own=False):
+        self.left, self.right = np.asarray(left), np.asarray(right)
+        self.fixed_left = np.asarray(fixed_left, dtype=float)
+        self.fixed_right = np.asarray(fixed_right, dtype=float)
+        self.squared, self.own = squared, own
+
+    def _anchors(self, rows, state):
+        li, ri = self.left[rows], self.right[rows]
+        if self.own:
+            left = state[rows]
+        else:
+            left = np.where((li >= 0)[:, None], state[np.maximum(li, 0)], self.fixed_left[rows])
+        right = np.where((ri >= 0)[:, None], state[np.maximum(ri, 0)], self.fixed_right[rows])
+        return np.stack([left, right], axis=1)

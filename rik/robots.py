@@ -1,0 +1,196 @@
+"""Robot models: forward kinematics, analytic Jacobians and link points.
+
+A *robot* in rik is any object with this small interface (see :class:`Robot`):
+
+``name``           a short identifier,
+``n_joints``       n, the dimension of the configuration space,
+``task_dim``       m, the dimension of the task space (m < n for a redundant arm),
+``fk(q)``          forward kinematics k(q), eq. (1): q of shape (..., n) -> x of shape (..., m),
+``jacobian(q)``    J(q) = dk/dq: q of shape (..., n) -> J of shape (..., m, n),
+``link_points(q)`` the points of the links for drawing: (..., p, 3).
+
+Angles are in radians everywhere inside rik; degrees appear only at the edges (CLI, tables).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """The interface every robot model offers (a structural type: no subclassing needed)."""
+
+    name: str
+    n_joints: int
+    task_dim: int
+
+    def fk(self, q: np.ndarray) -> np.ndarray: ...
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray: ...
+
+    def link_points(self, q: np.ndarray) -> np.ndarray: ...
+
+
+def _as_config(q, n: int) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (n,):
+        raise ValueError(f"a configuration needs {n} joint angles, got shape {q.shape}")
+    return q
+
+
+@dataclass(frozen=True)
+class PlanarPendulum:
+    """The 3-DOF planar pendulum of the paper, eq. (18).
+
+    x = a1 c1 + a2 c12 + a3 c123,  y = a1 s1 + a2 s12 + a3 s123.
+
+    >>> import numpy as np
+    >>> PlanarPendulum().fk(np.zeros(3))
+    array([3., 0.])
+    """
+
+    a: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    name: str = "pendulum"
+    n_joints: int = 3
+    task_dim: int = 2
+    neutral: tuple = (0.0, np.pi / 3, np.pi / 3)  # a comfortable, non-singular posture
+
+    def __post_init__(self):
+        if len(self.a) != 3 or not all(np.isfinite(self.a)) or min(self.a) <= 0:
+            raise ValueError(f"the pendulum needs three positive link lengths, got {self.a}")
+
+    @property
+    def reach(self) -> float:
+        """Largest distance from the base the end-effector can reach."""
+        return float(sum(self.a))
+
+    def _angles(self, q):
+        q = _as_config(q, 3)
+        return np.cumsum(q, axis=-1)  # q1, q1+q2, q1+q2+q3
+
+    def fk(self, q):
+        """Forward kinematics, eq. (18)."""
+        phi = self._angles(q)
+        a = np.asarray(self.a)
+        return np.stack([(a * np.cos(phi)).sum(-1), (a * np.sin(phi)).sum(-1)], axis=-1)
+
+    def jacobian(self, q):
+        """Analytic Jacobian of eq. (18): column j sums the links from j onwards."""
+        phi = self._angles(q)
+        a = np.asarray(self.a)
+        # reverse cumulative sums: d x / d q_j = -sum_{k>=j} a_k sin(phi_k)
+        dx = -np.flip(np.cumsum(np.flip(a * np.sin(phi), -1), -1), -1)
+        dy = np.flip(np.cumsum(np.flip(a * np.cos(phi), -1), -1), -1)
+        return np.stack([dx, dy], axis=-2)
+
+    def link_points(self, q):
+        """Base, the two intermediate joints and the end-effector, in 3-D (z = 0)."""
+        phi = self._angles(q)
+        a = np.asarray(self.a)
+        xy = np.cumsum(np.stack([a * np.cos(phi), a * np.sin(phi)], -1), axis=-2)
+        pts = np.concatenate([np.zeros(xy.shape[:-2] + (1, 2)), xy], axis=-2)
+        return np.concatenate([pts, np.zeros(pts.shape[:-1] + (1,))], axis=-1)
+
+
+@dataclass(frozen=True)
+class Puma:
+    """Positional kinematics of the PUMA robot, eq. (19) (after Lee, 1982).
+
+    x = c1 A - s1 (d2 + d6 s4 s5),  y = s1 A + c1 (d2 + d6 s4 s5),
+    z = -a2 s2 + d4 c23 + d6 (c5 c23 - c4 s5 s23),
+    A = a2 c2 + d4 s23 + d6 (c4 s5 c23 + c5 s23).
+
+    Six joints, but q6 does not appear in eq. (19): its Jacobian column is zero.
+
+    >>> import numpy as np
+    >>> Puma().fk(np.zeros(6)).round(4)
+    array([0.432 , 0.0745, 0.488 ])
+    """
+
+    a2: float = 0.432
+    d2: float = 0.0745
+    d4: float = 0.432
+    d6: float = 0.056
+    name: str = "puma"
+    n_joints: int = 6
+    task_dim: int = 3
+    neutral: tuple = (0.0, np.pi / 3, -np.pi / 3, np.pi / 4, np.pi / 4, np.pi / 4)
+
+    @property
+    def reach(self) -> float:
+        """An upper bound of the end-effector's distance from the base (triangle inequality)."""
+        return float(np.hypot(self.d2, self.a2 + self.d4 + self.d6))
+
+    def _trig(self, q):
+        q = _as_config(q, 6)
+        q1, q2, q3, q4, q5 = np.moveaxis(q[..., :5], -1, 0)
+        return (np.cos(q1), np.sin(q1), np.cos(q2), np.sin(q2), np.cos(q2 + q3),
+                np.sin(q2 + q3), np.cos(q4), np.sin(q4), np.cos(q5), np.sin(q5))
+
+    def fk(self, q):
+        """Forward kinematics, eq. (19)."""
+        c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
+        A = self.a2 * c2 + self.d4 * s23 + self.d6 * (c4 * s5 * c23 + c5 * s23)
+        B = self.d2 + self.d6 * s4 * s5
+        z = -self.a2 * s2 + self.d4 * c23 + self.d6 * (c5 * c23 - c4 * s5 * s23)
+        return np.stack([c1 * A - s1 * B, s1 * A + c1 * B, z], axis=-1)
+
+    def jacobian(self, q):
+        """Analytic Jacobian of eq. (19); the sixth column is identically zero."""
+        c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
+        a2, d2, d4, d6 = self.a2, self.d2, self.d4, self.d6
+        A = a2 * c2 + d4 * s23 + d6 * (c4 * s5 * c23 + c5 * s23)
+        B = d2 + d6 * s4 * s5
+        # partial derivatives of A, B with respect to q2..q5 (A and B do not depend on q1)
+        A23 = d4 * c23 + d6 * (-c4 * s5 * s23 + c5 * c23)  # dA/dq3 (= part of dA/dq2)
+        A_2 = -a2 * s2 + A23
+        A_4 = -d6 * s4 * s5 * c23
+        A_5 = d6 * (c4 * c5 * c23 - s5 * s23)
+        B_4 = d6 * c4 * s5
+        B_5 = d6 * s4 * c5
+        z23 = -d4 * s23 + d6 * (-c5 * s23 - c4 * s5 * c23)
+        zero = np.zeros_like(c1)
+        rows = [
+            [-s1 * A - c1 * B, c1 * A_2, c1 * A23, c1 * A_4 - s1 * B_4, c1 * A_5 - s1 * B_5, zero],
+            [c1 * A - s1 * B, s1 * A_2, s1 * A23, s1 * A_4 + c1 * B_4, s1 * A_5 + c1 * B_5, zero],
+            [zero, -a2 * c2 + z23, z23, d6 * s4 * s5 * s23, d6 * (-s5 * c23 - c4 * c5 * s23), zero],
+        ]
+        return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+    def link_points(self, q):
+        """Base, shoulder offset, elbow, wrist centre and tool point (consistent with eq. 19)."""
+        c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
+        zero = np.zeros_like(c1)
+        base = np.stack([zero, zero, zero], -1)
+        shoulder = np.stack([-s1 * self.d2, c1 * self.d2, zero], -1)
+        elbow = shoulder + self.a2 * np.stack([c1 * c2, s1 * c2, -s2], -1)
+        wrist = elbow + self.d4 * np.stack([c1 * s23, s1 * s23, c23], -1)
+        u = c4 * s5 * c23 + c5 * s23
+        approach = np.stack([c1 * u - s1 * s4 * s5, s1 * u + c1 * s4 * s5,
+                             c5 * c23 - c4 * s5 * s23], -1)
+        tool = wrist + self.d6 * approach
+        return np.stack([base, shoulder, elbow, wrist, tool], axis=-2)
+
+
+ROBOTS = {"pendulum": PlanarPendulum, "puma": Puma}
+
+
+def make_robot(name: str) -> Robot:
+    """The paper's robot called ``name`` ('pendulum' or 'puma')."""
+    try:
+        return ROBOTS[name]()
+    except KeyError:
+        raise ValueError(f"unknown robot {name!r}; choose one of {', '.join(ROBOTS)}") from None
+
+
+def check_robot(robot) -> None:
+    """Raise TypeError naming what a user's robot object lacks."""
+    missing = [a for a in ("name", "n_joints", "task_dim", "fk", "jacobian") if not hasattr(robot, a)]
+    if missing:
+        raise TypeError(f"a robot needs {', '.join(missing)} (see rik.robots.Robot)")
+    if not robot.task_dim < robot.n_joints:
+        raise ValueError(f"{robot.name}: repeatable inverse kinematics needs a redundant arm "
+                         f"(task_dim {robot.task_dim} < n_joints {robot.n_joints})")

@@ -1,0 +1,76 @@
+"""Scheme 1, the sequential elastic band (Section 2, Fig. 1a)."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .band import CurrentLoop, check_start
+from .options import BandOptions
+from .result import make_loop
+
+
+def chord_distance(points, a, b):
+    """Distance of each point from the line through a and b (from a itself when a = b)."""
+    chord = b - a
+    length = np.linalg.norm(chord)
+    rel = points - a
+    if length < 1e-12:
+        return np.linalg.norm(rel, axis=-1)
+    u = chord / length
+    return np.linalg.norm(rel - np.outer(rel @ u, u), axis=-1)
+
+
+def furthest_node(loop: CurrentLoop, targets, a, b) -> int:
+    """The grid node j in (a, b) whose point x(s_j) is furthest from the chord x(s_a)x(s_b)."""
+    inner = np.arange(a + 1, b)
+    d = chord_distance(targets[inner], targets[a], targets[b])
+    return int(inner[np.argmax(d)])
+
+
+def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None):
+    """Scheme 1: add node configurations one at a time where the loop is furthest off the path.
+
+    The first node is the point x(s*) furthest from x(0), reached by Newton from q(0) with
+    f = ‖q − q(0)‖. Then, phase by phase, every segment [s_i, s_{i+1}] of the loop that fails
+    the stop criterion (13) receives the candidate node furthest from the chord
+    x(s_i)x(s_{i+1}); its Newton run starts at the interpolation of eqs. (8)-(9) and minimises
+    f = ‖q − q(s_i)‖ + ‖q − q(s_{i+1})‖, eq. (10), in the null space of J (eqs. 14-17).
+    Candidates lie on the grid s = j/``options.grid``; with δ = 0 the grid is used up.
+    The loop is closed at every stage, and each node is solved on its own (sequentially).
+
+    Returns a :class:`rik.result.Loop` whose ``phase`` labels the phase that added each node.
+
+    >>> from rik.setups import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> loop = scheme1(st.robot, st.path, st.q0, BandOptions(grid=8))
+    >>> loop.n_points, loop.closed
+    (9, True)
+    """
+    t0 = time.perf_counter()
+    q0 = check_start(robot, path, q0, options.newton.tol)
+    n = options.grid
+    loop = CurrentLoop(robot, path, q0, n)
+    targets = path(loop.s)
+    segments, phase, done = [(0, n)], 0, 0
+    while True:
+        failing = set(loop.failing(segments, options.delta))
+        if not failing:
+            break
+        phase += 1
+        refined = []
+        for a, b in segments:  # in order of s
+            if (a, b) not in failing:
+                refined.append((a, b))
+                continue
+            j = furthest_node(loop, targets, a, b)
+            loop.solve_nodes(np.array([j]), np.array([a]), np.array([b]), options, q0, phase)
+            refined += [(a, j), (j, b)]
+            done += 1
+            if progress:
+                progress(done, n - 1)
+        segments = refined
+    s, q, phases = loop.nodes()
+    return make_loop(robot, path, s, q, method="scheme1", phase=phases,
+                     seconds=time.perf_counter() - t0, iterations=loop.iterations,
+                     fk_evals=loop.fk_evals, options=options.as_dict())
