@@ -43,28 +43,31 @@ def _parse_q0(text, n):
 
 
 def _setup(args):
-    """The robot, path and q0 the arguments ask for; says on stderr when q0 was computed."""
+    """The robot, path and q0 the arguments ask for, and a note when q0 was computed."""
     robot = make_robot(args.robot)
     if args.path_file:
         path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
         q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 else None
         setup, found = user_setup(robot, path, q0)
+        note = None
         if found:
             deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
-            print(f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from the "
-                  f"{robot.name}'s neutral posture", file=sys.stderr)
-        return setup
+            note = (f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from the "
+                    f"{robot.name}'s neutral posture")
+        return setup, note
     setup = paper_setup(args.robot, args.path)
     if args.q0:
         setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints), setup.key)
-    return setup
+    return setup, None
 
 
 def cmd_solve(args):
-    setup = _setup(args)
+    setup, note = _setup(args)
     with Progress(f"{args.method} on {setup.label}") as progress:
         loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
                      progress=progress)
+    if note:  # after the solve, so that a failing run still prints one line only
+        print(note, file=sys.stderr)
     if args.out:
         loop.to_csv(args.out)
     if args.json:

@@ -1,0 +1,33 @@
+import os
+import sys
+
+import numpy as np
+import pytest
+
+import rik
+
+# the CLI entry module runs main() on import: keep doctest collection away from it
+collect_ignore = [os.path.join(os.path.dirname(rik.__file__), "__main__.py")]
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+@pytest.fixture(scope="session")
+def setups():
+    return {st.key: st for st in rik.paper_setups()}
+
+
+@pytest.fixture
+def run_cli(tmp_path):
+    """Run ``python -m rik`` in a subprocess; returns CompletedProcess."""
+    import subprocess
+
+    def run(*args, cwd=None):
+        return subprocess.run([sys.executable, "-m", "rik", *args], capture_output=True,
+                              text=True, cwd=cwd or tmp_path, timeout=600)
+
+    return run
+
+
+def rng(seed=0):
+    return np.random.default_rng(seed)

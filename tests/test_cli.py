@@ -1,0 +1,99 @@
+"""python -m rik: results on stdout, one-line errors with exit status 2."""
+import json
+import re
+
+import numpy as np
+import pytest
+
+from rik import paper
+
+GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
+
+
+def test_puma_pinv_json_prints_the_paper_numbers(run_cli):
+    res = run_cli("solve", "--robot", "puma", "--path", "1", "--method", "pinv", "--json")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    for key in ["robot", "path", "method", "n_points", "length_deg", "closure_deg", "q0_deg",
+                "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
+        assert key in d
+    assert abs(d["length_deg"] - paper.TABLES[("puma", 1)]["pinv"].length_deg) < 0.1
+    assert np.abs(np.array(d["q_end_deg"]) - paper.PINV_FINAL_DEG[("puma", 1)]).max() < 0.05
+
+
+def test_out_writes_csv_and_text_summary(run_cli, tmp_path):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "2", "--method", "pinv",
+                  "--out", "loop.csv")
+    assert res.returncode == 0, res.stderr
+    assert "length [deg]" in res.stdout
+    header = (tmp_path / "loop.csv").read_text().splitlines()[0]
+    assert header == "s,q1_deg,q2_deg,q3_deg,x,y,phase"
+
+
+def test_user_path_without_q0_finds_one_and_says_so(run_cli, tmp_path):
+    (tmp_path / "p.csv").write_text(GOOD)
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--method", "pinv",
+                  "--json")
+    assert res.returncode == 0, res.stderr
+    assert "found on x(0) by Newton" in res.stderr
+    d = json.loads(res.stdout)  # stdout is only the JSON
+    assert d["n_points"] == 201 and d["max_node_error"] < 1e-3
+
+
+BAD = {
+    "missing file": (["--path-file", "missing.csv"], "cannot read"),
+    "unreadable file": (["--path-file", "binary.csv"], "not a text CSV"),
+    "a folder": (["--path-file", "folder.csv"], "cannot read"),
+    "non-numeric": (["--path-file", "words.csv"], "row 2: not a number"),
+    "NaN": (["--path-file", "nan.csv"], "row 3: y is nan"),
+    "infinite": (["--path-file", "inf.csv"], "row 1: x is inf"),
+    "too few rows": (["--path-file", "short.csv"], "at least 3 distinct"),
+    "open path": (["--path-file", "open.csv"], "the path is open"),
+    "out of reach": (["--path-file", "far.csv"], r"reach at s = .*near row"),
+    "q0 wrong length": (["--path", "1", "--q0", "1,2"], "needs 3 angles"),
+    "q0 not numbers": (["--path", "1", "--q0", "a,b,c"], "comma-separated"),
+    "q0 off x(0)": (["--path", "1", "--q0", "0,0,0"], r"misses x\(0\)"),
+    "unknown method": (["--path", "1", "--method", "magic"], "invalid choice: 'magic'"),
+}
+FILES = {
+    "words.csv": "x,y\n1.5,1\n1,abc\n0.5,1\n1.5,1\n",
+    "nan.csv": "x,y\n1.5,1\n1,1.5\n0.5,nan\n1.5,1\n",
+    "inf.csv": "x,y\ninf,1\n1,1.5\n0.5,1\n1.5,1\n",
+    "short.csv": "x,y\n1.5,1\n1,1.5\n1.5,1\n",
+    "open.csv": "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n",
+    "far.csv": "x,y\n1.5,1\n1,1.5\n0.5,1\n4,4\n1.5,1\n",
+}
+
+
+@pytest.mark.parametrize("case", BAD, ids=list(BAD))
+def test_bad_input_gives_one_line_and_status_2(run_cli, tmp_path, case):
+    for name, text in FILES.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "binary.csv").write_bytes(b"\xff\xfe\x00\x81garbage")
+    (tmp_path / "folder.csv").mkdir()
+    args, message = BAD[case]
+    res = run_cli("solve", "--robot", "pendulum", "--method", "scheme2", *args, "--out", "o.csv")
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rik: error: "), res.stderr
+    assert "Traceback" not in res.stderr
+
+    assert re.search(message, lines[0]), lines[0]
+    assert not (tmp_path / "o.csv").exists() and res.stdout == ""
+
+
+def test_unknown_robot(run_cli):
+    res = run_cli("solve", "--robot", "scara")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "scara" in res.stderr
+
+
+@pytest.mark.parametrize("method", ["pinv", "scheme2"])
+def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
+    # within the PUMA's distance bound, but on its base axis, which the shoulder offset d2
+    # keeps it from: Newton stalls and the error names the node point
+    (tmp_path / "p.csv").write_text("x,y,z\n0.1,0.1,0\n0,0,0.5\n-0.1,0.1,0\n0.1,-0.1,0\n0.1,0.1,0\n")
+    res = run_cli("solve", "--robot", "puma", "--path-file", "p.csv", "--method", method,
+                  "--out", "o.csv")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert re.match(r"rik: error: node point s = 0\.3\d*: Newton did not reach goal", res.stderr)
+    assert not (tmp_path / "o.csv").exists()

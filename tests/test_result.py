@@ -1,0 +1,39 @@
+"""The Loop result type and its exports."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import rik
+
+
+@pytest.fixture(scope="module")
+def loop():
+    st = rik.paper_setup("pendulum", 1)
+    return rik.solve(st.robot, st.path, st.q0, "scheme2", levels=4)
+
+
+def test_measures(loop):
+    d = np.linalg.norm(np.diff(loop.q, axis=0), axis=1)
+    assert np.isclose(loop.length_deg, np.rad2deg(d.sum()))
+    assert loop.closed and loop.closure_deg == 0.0
+    assert loop.n_points == 17 and list(loop.phase[:3]) == [0, 4, 3]
+
+
+def test_frame_and_csv_roundtrip(loop, tmp_path):
+    df = loop.to_frame()
+    assert list(df.columns) == ["s", "q1_deg", "q2_deg", "q3_deg", "x", "y", "phase"]
+    out = tmp_path / "loop.csv"
+    loop.to_csv(out)
+    back = pd.read_csv(out)
+    assert np.allclose(back[["q1_deg", "q2_deg", "q3_deg"]].to_numpy(), loop.q_deg)
+    assert [p.name for p in tmp_path.iterdir()] == ["loop.csv"]  # no temporary left behind
+
+
+def test_json_has_the_documented_fields(loop):
+    d = json.loads(loop.to_json())
+    for key in ["robot", "path", "method", "n_points", "length_deg", "closure_deg", "q0_deg",
+                "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
+        assert key in d
+    assert d["n_points"] == len(d["s"]) == len(d["q_deg"])

@@ -1,0 +1,73 @@
+"""Kinematics: analytic Jacobians, batching, the paper's initial configurations."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import rik
+from rik import paper
+
+ROBOTS = [rik.PlanarPendulum(), rik.PlanarPendulum((0.5, 1.2, 0.7)), rik.Puma()]
+
+
+def numeric_jacobian(robot, q, h=1e-6):
+    cols = [(robot.fk(q + h * e) - robot.fk(q - h * e)) / (2 * h) for e in np.eye(robot.n_joints)]
+    return np.stack(cols, axis=-1)
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: f"{r.name}")
+@settings(max_examples=50, deadline=None)
+@given(data=st.data())
+def test_jacobian_matches_central_differences(robot, data):
+    q = data.draw(arrays(float, (robot.n_joints,), elements=st.floats(-np.pi, np.pi)))
+    # central differences are exact to O(h²) ≈ 1e-12; 1e-7 leaves room for rounding
+    assert np.allclose(robot.jacobian(q), numeric_jacobian(robot, q), atol=1e-7)
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
+def test_batched_evaluation_equals_one_by_one(robot):
+    q = np.random.default_rng(1).uniform(-3, 3, (4, 5, robot.n_joints))
+    x, J = robot.fk(q), robot.jacobian(q)
+    assert x.shape == (4, 5, robot.task_dim) and J.shape == (4, 5, robot.task_dim, robot.n_joints)
+    assert np.allclose(x[2, 3], robot.fk(q[2, 3])) and np.allclose(J[1, 4], robot.jacobian(q[1, 4]))
+    pts = robot.link_points(q)
+    assert np.allclose(pts[..., -1, : robot.task_dim], x)  # the last link point is k(q)
+
+
+def test_pendulum_closed_form():
+    r = rik.PlanarPendulum()
+    assert np.allclose(r.fk(np.deg2rad([90.0, 0, 0])), [0, 3])
+    assert np.allclose(r.fk(np.deg2rad([0, 90.0, 90.0])), [0, 1])
+
+
+def test_puma_sixth_joint_does_not_move_the_tool():
+    r = rik.Puma()
+    q = np.random.default_rng(2).uniform(-3, 3, (10, 6))
+    assert np.all(r.jacobian(q)[..., 5] == 0)  # NOTES §3: eq. (19) has no q6
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_paper_initial_configurations_lie_on_x0(setups, key):
+    st_ = setups[key]
+    miss = np.linalg.norm(st_.robot.fk(st_.q0) - st_.path(0.0))
+    # q0 is printed to 0.01°; that rounding moves the tool by < 5e-4 on these arms (NOTES §4),
+    # which is below the Newton tolerance 0.001
+    assert miss < 5e-4
+
+
+def test_puma_paths_are_the_printed_ones_scaled_by_a_tenth(setups):
+    for p in (1, 2):
+        st_ = setups[("puma", p)]
+        printed = rik.make_path(p, center=paper.PATH_CENTER, radius=paper.PATH_RADIUS)
+        assert np.linalg.norm(printed(0.0)) > st_.robot.reach  # the printed circle is out of reach
+        assert np.allclose(st_.path(np.linspace(0, 1, 11)), 0.1 * printed(np.linspace(0, 1, 11)))
+
+
+def test_bad_configurations_are_refused():
+    with pytest.raises(ValueError, match="3 joint angles"):
+        rik.PlanarPendulum().fk(np.zeros(4))
+    with pytest.raises(ValueError, match="positive link lengths"):
+        rik.PlanarPendulum((1, -1, 1))
+    with pytest.raises(ValueError, match="unknown robot"):
+        rik.make_robot("scara")
