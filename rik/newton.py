@@ -10,6 +10,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .smalllinalg import inverse, inverse_and_det, smallest_eigenvalue
+
 
 class NewtonError(RuntimeError):
     """A Newton run that did not reach its goal (unreachable point, stall or iteration cap).
@@ -101,19 +103,31 @@ class NewtonResult:
 def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
     """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γI)⁻¹ near singular configurations.
 
-    Computed from the SVD J = U S Vᵀ (batched over leading axes): J# = V S⁻¹ Uᵀ, and the
-    damped form is V S/(S² + γ) Uᵀ, used where the smallest singular value is below the
-    threshold. Returns (J#, damped) with damped a boolean per matrix.
+    Batched over leading axes. A matrix counts as near-singular when its smallest singular
+    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``. Returns
+    (J#, damped) with damped a boolean per matrix.
 
     >>> import numpy as np
     >>> Jp, damped = pseudo_inverse(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]))
     >>> Jp.round(3).tolist(), bool(damped)
     ([[1.0, 0.0], [0.0, 0.5], [0.0, 0.0]], False)
     """
-    U, S, Vt = np.linalg.svd(J, full_matrices=False)
-    damped = S[..., -1] < singular_threshold
-    inv = np.where(damped[..., None], S / (S * S + damping), 1.0 / np.where(S > 0, S, 1.0))
-    return np.swapaxes(Vt, -1, -2) @ (inv[..., :, None] * np.swapaxes(U, -1, -2)), damped
+    Jt = np.swapaxes(J, -1, -2)
+    G = J @ Jt
+    G_inv, det = inverse_and_det(G)
+    m, limit = G.shape[-1], singular_threshold ** 2
+    # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
+    maybe = det < limit * np.trace(G, axis1=-2, axis2=-1) ** (m - 1)
+    damped = np.zeros(det.shape, dtype=bool)
+    if maybe.any():
+        damped[maybe] = smallest_eigenvalue(G[maybe]) < limit
+        if damped.any():
+            G_inv[damped] = inverse(G[damped] + damping * np.eye(m))
+    return Jt @ G_inv, damped
+
+
+def _norm(v):
+    return np.sqrt((v * v).sum(-1))
 
 
 def _unit(v, n):
@@ -173,13 +187,12 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                          f"{robot.name} (n={robot.n_joints}, m={robot.task_dim})")
     B = q.shape[0]
     x = robot.fk(q)
-    err = np.linalg.norm(goals - x, axis=1)
+    err = _norm(goals - x)
     iters = np.zeros(B, dtype=int)
     damped_count = np.zeros(B, dtype=int)
     delta = np.full(B, opt.step)
     fk_evals = B
     path = [q.copy()] if record else None
-    eye = np.eye(robot.n_joints)
     if quality is not None:
         angles = np.linspace(0.0, np.pi / 2, opt.n_search)
         cos_t, sin_t = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
@@ -194,23 +207,24 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         J = robot.jacobian(qa)
         Jp, damped = pseudo_inverse(J, opt.singular_threshold, opt.damping)
         dq1 = (Jp @ ea[:, :, None])[:, :, 0]  # eq. (14)
-        n1 = np.linalg.norm(dq1, axis=1)
+        n1 = _norm(dq1)
         D = np.minimum(delta[active], n1) if opt.full_step else delta[active]
         u1 = _unit(dq1, n1)
         if quality is None:
             cand = (qa + D[:, None] * u1)[None]
         else:
             grad = quality.gradient(qa, active, q)
-            dq2 = -((eye - Jp @ J) @ grad[:, :, None])[:, :, 0]  # eq. (15), descent of f
-            u2 = _unit(dq2, np.linalg.norm(dq2, axis=1))
+            # eq. (15), descent of f: −(I − J#J)∂f/∂q
+            dq2 = (Jp @ (J @ grad[:, :, None]))[:, :, 0] - grad
+            u2 = _unit(dq2, _norm(dq2))
             # splits ξ₁Δq¹ + ξ₂Δq² of norm Δ (eq. 16), from pure Newton (angle 0) to pure
             # null-space motion (angle π/2)
             u = cos_t * u1 + sin_t * u2
-            u = _unit(u, np.linalg.norm(u, axis=2))
+            u = _unit(u, _norm(u))
             cand = qa + D[None, :, None] * u
         xc = robot.fk(cand)
         fk_evals += cand.shape[0] * cand.shape[1]
-        errc = np.linalg.norm(goals[active] - xc, axis=2)
+        errc = _norm(goals[active] - xc)
         newton_ok = errc[0] < erra  # condition (17) for the pure Newton step
         if quality is None:
             pick = np.zeros(active.size, dtype=int)

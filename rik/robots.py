@@ -125,40 +125,52 @@ class Puma:
         return float(np.hypot(self.d2, self.a2 + self.d4 + self.d6))
 
     def _trig(self, q):
+        # one cos and one sin call for all joints (numpy call overhead dominates small batches)
         q = _as_config(q, 6)
-        q1, q2, q3, q4, q5 = np.moveaxis(q[..., :5], -1, 0)
-        return (np.cos(q1), np.sin(q1), np.cos(q2), np.sin(q2), np.cos(q2 + q3),
-                np.sin(q2 + q3), np.cos(q4), np.sin(q4), np.cos(q5), np.sin(q5))
+        c, s = np.cos(q[..., :5]), np.sin(q[..., :5])
+        q23 = q[..., 1] + q[..., 2]
+        return (c[..., 0], s[..., 0], c[..., 1], s[..., 1], np.cos(q23), np.sin(q23),
+                c[..., 3], s[..., 3], c[..., 4], s[..., 4])
 
     def fk(self, q):
         """Forward kinematics, eq. (19)."""
         c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
-        A = self.a2 * c2 + self.d4 * s23 + self.d6 * (c4 * s5 * c23 + c5 * s23)
+        c4s5 = c4 * s5
+        A = self.a2 * c2 + self.d4 * s23 + self.d6 * (c4s5 * c23 + c5 * s23)
         B = self.d2 + self.d6 * s4 * s5
-        z = -self.a2 * s2 + self.d4 * c23 + self.d6 * (c5 * c23 - c4 * s5 * s23)
-        return np.stack([c1 * A - s1 * B, s1 * A + c1 * B, z], axis=-1)
+        x = np.empty(np.shape(c1) + (3,))
+        x[..., 0] = c1 * A - s1 * B
+        x[..., 1] = s1 * A + c1 * B
+        x[..., 2] = -self.a2 * s2 + self.d4 * c23 + self.d6 * (c5 * c23 - c4s5 * s23)
+        return x
 
     def jacobian(self, q):
         """Analytic Jacobian of eq. (19); the sixth column is identically zero."""
         c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
         a2, d2, d4, d6 = self.a2, self.d2, self.d4, self.d6
-        A = a2 * c2 + d4 * s23 + d6 * (c4 * s5 * c23 + c5 * s23)
+        c4s5 = c4 * s5
+        A = a2 * c2 + d4 * s23 + d6 * (c4s5 * c23 + c5 * s23)
         B = d2 + d6 * s4 * s5
-        # partial derivatives of A, B with respect to q2..q5 (A and B do not depend on q1)
-        A23 = d4 * c23 + d6 * (-c4 * s5 * s23 + c5 * c23)  # dA/dq3 (= part of dA/dq2)
-        A_2 = -a2 * s2 + A23
+        # A and B do not depend on q1; dA/dq3 is also the q3-part of dA/dq2
+        A_3 = d4 * c23 + d6 * (c5 * c23 - c4s5 * s23)
+        A_2 = A_3 - a2 * s2
         A_4 = -d6 * s4 * s5 * c23
         A_5 = d6 * (c4 * c5 * c23 - s5 * s23)
-        B_4 = d6 * c4 * s5
+        B_4 = d6 * c4s5
         B_5 = d6 * s4 * c5
-        z23 = -d4 * s23 + d6 * (-c5 * s23 - c4 * s5 * c23)
-        zero = np.zeros_like(c1)
-        rows = [
-            [-s1 * A - c1 * B, c1 * A_2, c1 * A23, c1 * A_4 - s1 * B_4, c1 * A_5 - s1 * B_5, zero],
-            [c1 * A - s1 * B, s1 * A_2, s1 * A23, s1 * A_4 + c1 * B_4, s1 * A_5 + c1 * B_5, zero],
-            [zero, -a2 * c2 + z23, z23, d6 * s4 * s5 * s23, d6 * (-s5 * c23 - c4 * c5 * s23), zero],
-        ]
-        return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+        z_3 = -d4 * s23 - d6 * (c5 * s23 + c4s5 * c23)  # dz/dq3
+        J = np.zeros(np.shape(c1) + (3, 6))
+        J[..., 0, 0] = -s1 * A - c1 * B
+        J[..., 1, 0] = c1 * A - s1 * B
+        J[..., 0, 1], J[..., 1, 1], J[..., 2, 1] = c1 * A_2, s1 * A_2, z_3 - a2 * c2
+        J[..., 0, 2], J[..., 1, 2], J[..., 2, 2] = c1 * A_3, s1 * A_3, z_3
+        J[..., 0, 3] = c1 * A_4 - s1 * B_4
+        J[..., 1, 3] = s1 * A_4 + c1 * B_4
+        J[..., 2, 3] = d6 * s4 * s5 * s23
+        J[..., 0, 4] = c1 * A_5 - s1 * B_5
+        J[..., 1, 4] = s1 * A_5 + c1 * B_5
+        J[..., 2, 4] = -d6 * (s5 * c23 + c4 * c5 * s23)
+        return J
 
     def link_points(self, q):
         """Base, shoulder offset, elbow, wrist centre and tool point (consistent with eq. 19)."""

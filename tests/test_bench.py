@@ -1,0 +1,21 @@
+"""The benchmark's records (speed itself is measured by `python -m rik bench`, not asserted)."""
+import json
+
+import rik
+from rik.bench import format_table, run_bench
+
+
+def test_records_have_the_documented_fields():
+    records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",))
+    assert [(r["method"], r["batch"]) for r in records] == [
+        ("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False)]
+    for r in records:
+        for key in ["robot", "path", "method", "variant", "batch", "seconds", "ratio_to_pinv",
+                    "iterations", "fk_evals", "length_deg"]:
+            assert key in r
+    assert records[0]["ratio_to_pinv"] == 1.0
+    assert records[3]["max_q_difference"] < 1e-9  # node by node is the same computation
+    assert records[2]["speedup_vs_node_by_node"] > 0
+    json.dumps(records)
+    text = format_table(records)
+    assert "described scheme2 / pinv <= 4" in text

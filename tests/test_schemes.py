@@ -1,0 +1,129 @@
+"""Scheme 1, Scheme 2 and the stop criterion against Tables 1-2 and the loop invariants."""
+import functools
+
+import numpy as np
+import pytest
+
+import rik
+from rik import paper
+from rik.band import NodeError
+
+KEYS = paper.SETUP_KEYS
+SCHEMES = ["scheme1", "scheme2"]
+
+
+@functools.lru_cache(maxsize=None)
+def loop(key, method, variant, **changes):
+    st = rik.paper_setup(*key)
+    return rik.solve(st.robot, st.path, st.q0, method, variant, **changes)
+
+
+@pytest.mark.parametrize("method", SCHEMES)
+@pytest.mark.parametrize("key", KEYS)
+def test_table_preset_reproduces_the_tables(key, method):
+    got, printed = loop(key, method, "table"), paper.TABLES[key][method]
+    # 0.5 %: the paper's q(0) is rounded to 0.01° and its 1-D search of eqs. (16)-(17) is
+    # unspecified; across search settings our Scheme 2 lengths move by about 0.3 % (book ch. 7)
+    assert abs(got.length_deg / printed.length_deg - 1) < 0.005
+    assert got.n_points == printed.n_points
+
+
+@pytest.mark.parametrize("variant", ["described", "table"])
+@pytest.mark.parametrize("method", SCHEMES)
+@pytest.mark.parametrize("key", KEYS)
+def test_every_loop_is_closed_and_accurate(key, method, variant):
+    got = loop(key, method, variant)
+    assert got.closed and got.closure_deg == 0.0
+    assert got.max_node_error < rik.NewtonOptions().tol  # each node within the Newton tolerance
+    # with the grid used up, the chord between nodes stays close to the path: d of eq. (12)
+    # is of the order of the Newton tolerance (the nodes themselves may each miss by up to tol)
+    assert got.max_mid_error < 3 * rik.NewtonOptions().tol
+    assert np.all(np.diff(got.s) > 0) and got.s[0] == 0 and got.s[-1] == 1
+
+
+@pytest.mark.parametrize("method", SCHEMES)
+@pytest.mark.parametrize("key", [k for k in KEYS if k[0] == "pendulum"])
+def test_described_loops_are_no_longer_than_the_table_loops(key, method):
+    assert loop(key, method, "described").length_deg <= loop(key, method, "table").length_deg
+
+
+@pytest.mark.parametrize("variant", ["described", "table"])
+@pytest.mark.parametrize("key", KEYS)
+def test_scheme2_node_by_node_gives_the_same_loop(key, variant):
+    batched = loop(key, "scheme2", variant)
+    single = loop(key, "scheme2", variant, batch=False)
+    assert np.abs(batched.q - single.q).max() < 1e-9
+    assert batched.iterations == single.iterations
+
+
+def test_scheme1_adds_the_furthest_point_first():
+    got = loop(("pendulum", 2), "scheme1", "described")
+    first = got.s[got.phase == 1]
+    st = rik.paper_setup("pendulum", 2)
+    grid = np.arange(201) / 200
+    far = grid[np.argmax(np.linalg.norm(st.path(grid) - st.path(0.0), axis=1))]
+    assert list(first) == [far]
+    assert sorted(set(got.phase)) == list(range(got.phase.max() + 1))  # phases 0, 1, 2, ...
+
+
+def test_scheme2_levels_are_dyadic():
+    got = loop(("pendulum", 1), "scheme2", "described")
+    for level in range(1, 9):
+        s = got.s[got.phase == level]
+        assert np.allclose(s, (2 * np.arange(2 ** (level - 1)) + 1) / 2 ** level)
+
+
+@pytest.mark.parametrize("method", SCHEMES)
+def test_stop_criterion_stops_refining_segments_that_pass(method):
+    delta = 0.02
+    got = loop(("pendulum", 1), method, "described", delta=delta)
+    full = loop(("pendulum", 1), method, "described")
+    assert got.closed and got.n_points < full.n_points
+    assert got.max_mid_error <= delta  # eq. (13) holds everywhere when refinement stops
+
+
+def test_literal_scheme2_all_at_once_is_longer_than_the_table():
+    # NOTES open point 8: every node at once from q(0) overshoots Table 1 by 6-11 %
+    got = loop(("pendulum", 1), "scheme2", "table", schedule="all")
+    assert got.closed and got.n_points == 257
+    ratio = got.length_deg / paper.TABLES[("pendulum", 1)]["scheme2"].length_deg
+    assert 1.06 < ratio < 1.11
+
+
+def test_condition_17_as_printed_stalls():
+    # NOTES open point 1: with c = 0, steps that barely reduce the error are admissible and the
+    # first node wanders along its self-motion manifold instead of converging
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(NodeError, match="no convergence in 3000 iterations") as exc:
+        rik.solve(st.robot, st.path, st.q0, "scheme2", decrease=0.0, max_iter=3000)
+    assert exc.value.s == 0.5 and exc.value.residual > 0.5
+
+
+def test_printed_interpolation_weights_change_scheme1():
+    # NOTES open point 4: eq. (8) as printed starts a node near the far neighbour
+    printed = loop(("pendulum", 1), "scheme1", "described", weights="printed")
+    corrected = loop(("pendulum", 1), "scheme1", "described")
+    assert printed.closed and printed.max_node_error < 1e-3
+    assert printed.iterations > corrected.iterations
+
+
+def test_schemes_on_a_users_path(tmp_path):
+    f = tmp_path / "ellipse.csv"
+    s = np.linspace(0, 1, 13)
+    pts = np.c_[1.2 + 0.5 * np.cos(2 * np.pi * s), 1.0 + 0.3 * np.sin(2 * np.pi * s)]
+    f.write_text("x,y\n" + "\n".join(f"{x:.6f},{y:.6f}" for x, y in pts) + "\n")
+    path = rik.read_path_csv(f)
+    st, found = rik.setups.user_setup(rik.PlanarPendulum(), path)
+    assert found
+    for method in SCHEMES:
+        got = rik.solve(st.robot, path, st.q0, method)
+        assert got.closed and got.max_node_error < 1e-3
+
+
+def test_bad_options_are_refused():
+    with pytest.raises(ValueError, match="start must be one of"):
+        rik.BandOptions(start="middle")
+    with pytest.raises(TypeError, match="unknown option"):
+        rik.BandOptions().with_(speed=3)
+    with pytest.raises(ValueError, match="unknown variant"):
+        rik.preset("fast", "scheme1")
