@@ -126,9 +126,21 @@ def build_parser():
     return p
 
 
+def _join_q0(argv):
+    """'--q0 -20,40,70' -> '--q0=-20,40,70': argparse would read a leading '-' as an option."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    out = []
+    for arg in argv:
+        if out and out[-1] == "--q0":
+            out[-1] = f"--q0={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv=None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser().parse_args(_join_q0(argv))
         if getattr(args, "repeat", 1) < 1:
             raise UsageError("--repeat must be at least 1")
         args.func(args)

@@ -40,6 +40,13 @@ def test_user_path_without_q0_finds_one_and_says_so(run_cli, tmp_path):
     assert d["n_points"] == 201 and d["max_node_error"] < 1e-3
 
 
+def test_q0_with_a_negative_first_angle(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv",
+                  "--q0", "-18.96,37.93,70.54", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["q0_deg"] == [-18.96, 37.93, 70.54]
+
+
 BAD = {
     "missing file": (["--path-file", "missing.csv"], "cannot read"),
     "unreadable file": (["--path-file", "binary.csv"], "not a text CSV"),
