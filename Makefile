@@ -6,7 +6,6 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
 export JUPYTER_PREFER_ENV_PATH := 1
-export MPLBACKEND := Agg
 
 .PHONY: venv test book book-strict bench clean
 

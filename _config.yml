@@ -2,7 +2,7 @@ title: "rik: repeatable inverse kinematics by the elastic band"
 author: the rik developers
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [".venv", "_build", "tests", "rik", "README.md", "**.ipynb_checkpoints"]
+exclude_patterns: [".venv", "_build", "tests", "rik", "README.md", ".pytest_cache", ".hypothesis", "**.ipynb_checkpoints"]
 
 execute:
   execute_notebooks: force
@@ -39,5 +39,6 @@ sphinx:
     - sphinx-mathjax-offline
   config:
     html_show_copyright: true
+    numfig: false
     nb_merge_streams: true
     suppress_warnings: []

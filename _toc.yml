@@ -1,2 +1,10 @@
 format: jb-book
 root: book/index
+chapters:
+  - file: book/01-introduction
+  - file: book/02-newton
+  - file: book/03-elastic-band
+  - file: book/04-models-paths
+  - file: book/05-pendulum
+  - file: book/06-puma
+  - file: book/08-report

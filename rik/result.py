@@ -74,6 +74,11 @@ class Loop:
     def q_deg(self) -> np.ndarray:
         return np.rad2deg(self.q)
 
+    def at(self, s) -> np.ndarray:
+        """q(s) of the loop, radians: linear interpolation between the node configurations."""
+        s = np.asarray(s, dtype=float)
+        return np.stack([np.interp(s, self.s, self.q[:, j]) for j in range(self.q.shape[1])], -1)
+
     def summary(self) -> dict:
         """The scalar results (no arrays), JSON-ready."""
         return {

@@ -75,16 +75,20 @@ class PlanarPendulum:
         """Forward kinematics, eq. (18)."""
         phi = self._angles(q)
         a = np.asarray(self.a)
-        return np.stack([(a * np.cos(phi)).sum(-1), (a * np.sin(phi)).sum(-1)], axis=-1)
+        x = np.empty(phi.shape[:-1] + (2,))
+        x[..., 0] = (a * np.cos(phi)).sum(-1)
+        x[..., 1] = (a * np.sin(phi)).sum(-1)
+        return x
 
     def jacobian(self, q):
         """Analytic Jacobian of eq. (18): column j sums the links from j onwards."""
         phi = self._angles(q)
         a = np.asarray(self.a)
-        # reverse cumulative sums: d x / d q_j = -sum_{k>=j} a_k sin(phi_k)
-        dx = -np.flip(np.cumsum(np.flip(a * np.sin(phi), -1), -1), -1)
-        dy = np.flip(np.cumsum(np.flip(a * np.cos(phi), -1), -1), -1)
-        return np.stack([dx, dy], axis=-2)
+        J = np.empty(phi.shape[:-1] + (2, 3))
+        # reverse cumulative sums: dx/dq_j = -sum_{k>=j} a_k sin(phi_k), dy/dq_j likewise with cos
+        J[..., 0, :] = -np.cumsum((a * np.sin(phi))[..., ::-1], -1)[..., ::-1]
+        J[..., 1, :] = np.cumsum((a * np.cos(phi))[..., ::-1], -1)[..., ::-1]
+        return J
 
     def link_points(self, q):
         """Base, the two intermediate joints and the end-effector, in 3-D (z = 0)."""

@@ -71,11 +71,16 @@ def check_reach(robot, path, n=200):
                          f"({point}) is {dist[j]:.4g} from the base, the arm reaches {reach:.4g}")
 
 
-def start_on_path(robot, path, options=None):
-    """A configuration on x(0), by Newton from the robot's neutral posture (or all zeros)."""
+def start_on_path(robot, path, guess=None, options=None):
+    """A configuration on x(0) (to 1e-6), by Newton from ``guess`` or the robot's neutral posture.
+
+    With the paper's rounded q(0) as the guess this *snaps* it onto x(0) (NOTES §4).
+    """
     from .newton import NewtonError, NewtonOptions, newton
 
-    guess = np.asarray(getattr(robot, "neutral", np.zeros(robot.n_joints)), dtype=float)
+    if guess is None:
+        guess = getattr(robot, "neutral", np.zeros(robot.n_joints))
+    guess = np.asarray(guess, dtype=float)
     opts = (options or NewtonOptions()).with_(tol=min((options or NewtonOptions()).tol, 1e-6))
     try:
         return newton(robot, guess, path(0.0), None, opts).q

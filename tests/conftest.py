@@ -9,7 +9,6 @@ import rik
 # the CLI entry module runs main() on import: keep doctest collection away from it
 collect_ignore = [os.path.join(os.path.dirname(rik.__file__), "__main__.py")]
 
-os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,285 @@
+"""Figures of the book: each function draws one of the paper's figures from rik results.
+
+matplotlib is imported here only, so the numerical library does not depend on it.
+"""
+from __future__ import annotations
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import numpy as np
+
+METHOD_LABELS = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2",
+                 "optimal": "optimal loop", "rmp": "repetitive-motion tracker"}
+PANEL = "abcdefgh"
+
+
+def use_book_style():
+    """Sizes and colours shared by every figure of the book (deterministic PNG output)."""
+    mpl.rcParams.update({
+        "figure.dpi": 100, "savefig.dpi": 100, "font.size": 9, "axes.titlesize": 10,
+        "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,
+        "figure.constrained_layout.use": True, "animation.embed_limit": 40.0,
+    })
+
+
+def label(loop) -> str:
+    return METHOD_LABELS.get(loop.method, loop.method)
+
+
+def joint_trajectories(loops, title=None, height=3.0):
+    """Figs. 6, 7, 9, 10: the joint angles q_j(s) in degrees, one panel per method.
+
+    A hollow marker at s = 1 shows q(1); on an open loop it differs from q(0).
+    """
+    fig, axes = plt.subplots(1, len(loops), figsize=(3.1 * len(loops), height), sharey=True,
+                             squeeze=False)
+    colors = plt.cm.tab10.colors
+    for ax, tag, loop in zip(axes[0], PANEL, loops):
+        for j in range(loop.q.shape[1]):
+            ax.plot(loop.s, loop.q_deg[:, j], color=colors[j], lw=1.4, label=f"$q_{j + 1}$")
+            ax.plot([1.0], [loop.q_deg[-1, j]], "o", mfc="white", color=colors[j], ms=4)
+        ax.set_title(f"{tag}) {label(loop)}")
+        ax.set_xlabel("s")
+        ax.set_xlim(0, 1)
+    axes[0, 0].set_ylabel("joint angle [°]")
+    axes[0, -1].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def draw_planar_arm(ax, robot, q, color="C0", alpha=1.0, lw=2.0, joints=True):
+    """The pendulum at configuration q, in the plane."""
+    pts = robot.link_points(q)[:, :2]
+    ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=lw, alpha=alpha, solid_capstyle="round")
+    if joints:
+        ax.plot(pts[:-1, 0], pts[:-1, 1], "o", color=color, ms=4, alpha=alpha)
+    return pts
+
+
+def pendulum_structure(robot, q):
+    """Fig. 3: the 3-DOF planar pendulum drawn at q, with its joint angles and links."""
+    fig, ax = plt.subplots(figsize=(4.6, 4.2))
+    pts = draw_planar_arm(ax, robot, q, color="k", lw=2.5)
+    ax.plot(*pts[-1], "s", color="C3", ms=6, label="end-effector (x, y)")
+    heading = np.cumsum(q)
+    prev = np.concatenate([[0.0], heading[:-1]])
+    for j in range(3):
+        r = 0.28
+        arc = np.linspace(prev[j], heading[j], 30)
+        ax.plot(pts[j, 0] + r * np.cos(arc), pts[j, 1] + r * np.sin(arc), color="C0", lw=1)
+        ax.plot(pts[j, 0] + np.array([0, 0.45 * np.cos(prev[j])]),
+                pts[j, 1] + np.array([0, 0.45 * np.sin(prev[j])]), ":", color="0.5", lw=1)
+        mid = 0.5 * (prev[j] + heading[j])
+        ax.annotate(f"$q_{j + 1}$", pts[j, :2] + 0.42 * np.array([np.cos(mid), np.sin(mid)]),
+                    color="C0", ha="center", va="center")
+        centre = 0.5 * (pts[j] + pts[j + 1])
+        normal = np.array([-np.sin(heading[j]), np.cos(heading[j])])
+        ax.annotate(f"$a_{j + 1}$", centre[:2] + 0.15 * normal, ha="center", va="center")
+    ax.plot([-0.15, 0.15], [0, 0], color="k", lw=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend(loc="lower right")
+    return fig
+
+
+def puma_structure(robot, q):
+    """Fig. 4: the PUMA's positional structure at q in 3-D (links of eq. 19, metres)."""
+    fig = plt.figure(figsize=(5.2, 4.6))
+    ax = fig.add_subplot(projection="3d")
+    pts = robot.link_points(q)
+    names = ["base (joints 1, 2)", "shoulder offset $d_2$", "elbow (joint 3)",
+             "wrist (joints 4, 5)", "tool point"]
+    ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-", color="k", lw=2.5)
+    for p, name, c in zip(pts, names, plt.cm.tab10.colors):
+        ax.scatter(*p, color=c, s=30, label=name, depthshade=False)
+    ax.plot([0, 0], [0, 0], [-0.25, 0], color="0.4", lw=5)  # the column of the base
+    _equal_3d(ax, np.vstack([pts, [[0, 0, -0.25]]]))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(loc="upper left", fontsize=7)
+    return fig
+
+
+def _equal_3d(ax, pts, pad=0.05):
+    lo, hi = pts.min(0), pts.max(0)
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo).max() + pad
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+
+
+def paths_figure(paths, n=400):
+    """Fig. 5: the closed paths in 3-D, with x(0) and the direction of travel marked."""
+    fig = plt.figure(figsize=(3.3 * len(paths), 3.3))
+    s = np.linspace(0, 1, n)
+    for k, path in enumerate(paths):
+        ax = fig.add_subplot(1, len(paths), k + 1, projection="3d")
+        x = path(s)
+        ax.plot(x[:, 0], x[:, 1], x[:, 2], color="C0")
+        ax.scatter(*x[0], color="C3", s=25, depthshade=False, label="x(0) = x(1)")
+        ax.quiver(*x[0], *(x[8] - x[0]) * 3, color="C3", arrow_length_ratio=0.4)
+        ax.set_title(f"{PANEL[k]}) {path.name.replace('path', 'Path ')}")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+        ax.legend(loc="upper left")
+    return fig
+
+
+def stroboscopic(robot, loops, path=None, frames=20):
+    """Fig. 8: postures of the pendulum along the path, every 1/frames of s, per method."""
+    fig, axes = plt.subplots(1, len(loops), figsize=(3.1 * len(loops), 3.3), sharex=True,
+                             sharey=True, squeeze=False)
+    for ax, tag, loop in zip(axes[0], PANEL, loops):
+        pick = np.unique(np.searchsorted(loop.s, np.linspace(0, 1, frames + 1)).clip(0, len(loop.s) - 1))
+        shades = plt.cm.viridis(np.linspace(0, 0.9, len(pick)))
+        for i, c in zip(pick, shades):
+            draw_planar_arm(ax, robot, loop.q[i], color=c, alpha=0.8, lw=1.2, joints=False)
+        if path is not None:
+            xs = path(np.linspace(0, 1, 300))
+            ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8)
+        draw_planar_arm(ax, robot, loop.q[0], color="C3", lw=1.8)
+        draw_planar_arm(ax, robot, loop.q[-1], color="k", lw=1.0)
+        ax.set_title(f"{tag}) {label(loop)}")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+    axes[0, 0].set_ylabel("y")
+    return fig
+
+
+def animation_html(robot, loops, path=None, frames=60, interval=80):
+    """The stroboscopic view as a JavaScript animation (HTML), one panel per method."""
+    from matplotlib.animation import FuncAnimation
+
+    fig, axes = plt.subplots(1, len(loops), figsize=(2.6 * len(loops), 2.4), sharex=True,
+                             sharey=True, squeeze=False, dpi=72)
+    lines, traces = [], []
+    pts = np.concatenate([robot.link_points(loop.q)[..., :2].reshape(-1, 2) for loop in loops])
+    lo, hi = pts.min(0) - 0.15, pts.max(0) + 0.15
+    for ax, tag, loop in zip(axes[0], PANEL, loops):
+        if path is not None:
+            xs = path(np.linspace(0, 1, 300))
+            ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8)
+        draw_planar_arm(ax, robot, loop.q[0], color="C3", alpha=0.35, lw=1.2)
+        lines.append(ax.plot([], [], "o-", color="C0", lw=2, ms=3)[0])
+        traces.append(ax.plot([], [], "-", color="C1", lw=1)[0])
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.set_title(f"{tag}) {label(loop)}")
+    s_frames = np.linspace(0, 1, frames)
+
+    def update(k):
+        for line, trace, loop in zip(lines, traces, loops):
+            i = min(np.searchsorted(loop.s, s_frames[k]), len(loop.s) - 1)
+            pts = robot.link_points(loop.q[i])[:, :2]
+            line.set_data(pts[:, 0], pts[:, 1])
+            tip = loop.x[: i + 1]
+            trace.set_data(tip[:, 0], tip[:, 1])
+        return lines + traces
+
+    anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=True)
+    html = anim.to_jshtml(default_mode="loop")
+    plt.close(fig)
+    return html
+
+
+def node_phases(loops, path, max_labels=40):
+    """Figs. 1a/1b: node points on the path, each labelled by the phase that added it."""
+    fig, axes = plt.subplots(1, len(loops), figsize=(3.6 * len(loops), 3.6), squeeze=False)
+    xs = path(np.linspace(0, 1, 400))
+    for ax, tag, loop in zip(axes[0], PANEL, loops):
+        ax.plot(xs[:, 0], xs[:, 1], color="0.75", lw=1)
+        pts = path(loop.s)
+        top = max(int(loop.phase.max()), 1)
+        sc = ax.scatter(pts[:, 0], pts[:, 1], c=loop.phase, cmap="plasma", vmin=0, vmax=top,
+                        s=18, zorder=3)
+        if loop.n_points <= max_labels:
+            for p, ph in zip(pts[:-1], loop.phase[:-1]):
+                ax.annotate(str(ph), p, textcoords="offset points", xytext=(4, 4), fontsize=7)
+        ax.set_title(f"{tag}) {label(loop)}: {loop.n_points} points")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        fig.colorbar(sc, ax=ax, shrink=0.8, label="phase" if loop.method == "scheme1" else "level")
+    return fig
+
+
+def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None):
+    """Fig. 2: a Newton run from its start to its node point.
+
+    Left: the task-space trace k(q_j) of the iterates with a few postures of the arm. Right: the
+    joint angles of the iterates against the iteration number, and dashed those of ``compare``
+    (another run's iterates), if given.
+    """
+    iterates = np.asarray(iterates)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(8.2, 3.5), gridspec_kw={"width_ratios": [1, 1.2]})
+    if path is not None:
+        xs = path(np.linspace(0, 1, 300))
+        ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8, label="path")
+    tip = robot.fk(iterates)
+    pick = np.linspace(0, len(iterates) - 1, postures).round().astype(int)
+    shades = plt.cm.viridis(np.linspace(0, 0.9, len(pick)))
+    for i, c in zip(pick, shades):
+        draw_planar_arm(ax, robot, iterates[i], color=c, lw=1.3, alpha=0.9)
+    ax.plot(tip[:, 0], tip[:, 1], ".", color="C1", ms=2, label="$k(q_j)$")
+    ax.plot(*goal, "*", color="C3", ms=11, label="node point $x(s_m)$")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend(loc="lower left", fontsize=7)
+    ax.set_title("a) task space")
+    deg = np.rad2deg(iterates)
+    for j in range(deg.shape[1]):
+        bx.plot(deg[:, j], color=f"C{j}", label=f"$q_{j + 1}$")
+        if compare is not None:
+            bx.plot(np.rad2deg(compare)[:, j], "--", color=f"C{j}", lw=1)
+    bx.set_xlabel("iteration j")
+    bx.set_ylabel("joint angle [°]")
+    bx.legend()
+    bx.set_title("b) configuration $q_j$")
+    return fig
+
+
+def start_and_end(robot, loops, path=None):
+    """The arm at s = 0 and at s = 1 for each loop: the same tool point, the same posture?"""
+    fig, axes = plt.subplots(1, len(loops), figsize=(3.3 * len(loops), 3.2), sharex=True,
+                             sharey=True, squeeze=False)
+    for ax, tag, loop in zip(axes[0], PANEL, loops):
+        if path is not None:
+            xs = path(np.linspace(0, 1, 300))
+            ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8, label="path")
+        draw_planar_arm(ax, robot, loop.q[0], color="C3", lw=3.5, alpha=0.6)
+        draw_planar_arm(ax, robot, loop.q[-1], color="k", lw=1.2)
+        ax.plot([], [], color="C3", lw=3.5, alpha=0.6, label="q(0)")
+        ax.plot([], [], color="k", lw=1.2, label="q(1)")
+        ax.set_title(f"{tag}) {label(loop)}: gap {loop.closure_deg:.2f}°")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.legend(loc="lower left", fontsize=7)
+    axes[0, 0].set_ylabel("y")
+    return fig
+
+
+def midpoint_error_by_phase(loops, robot, path):
+    """d of eq. (12) of the loop made of the nodes of phases 0..p, against its node count."""
+    from .result import midpoint_distance
+
+    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    for loop in loops:
+        counts, ds = [], []
+        for p in range(1, int(loop.phase.max()) + 1):
+            keep = loop.phase <= p
+            d = midpoint_distance(robot, path, loop.s[keep], loop.q[keep]).max()
+            counts.append(int(keep.sum()))
+            ds.append(d)
+        ax.loglog(counts, ds, "o-", ms=3, label=label(loop))
+    ref = np.array([8.0, 256.0])
+    ax.loglog(ref, 0.5 * (ref / 8.0) ** -2, ":", color="0.4", label="slope −2")
+    ax.set_xlabel("number of node points")
+    ax.set_ylabel("d, eq. (12)")
+    ax.legend()
+    return fig

@@ -1,0 +1,266 @@
+"""Tables that set our results beside the paper's (used by the book and the tests).
+
+The tolerances below are the claims of this reproduction; each says why it is what it is.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from . import paper
+from .band import NodeError
+from .paths import make_path
+from .setups import paper_setup
+from .solve import solve
+
+TOLERANCES = {
+    # q(0) is printed to 0.01° and the tables to 0.01°: the tracker agrees to a few hundredths
+    "pinv_length_deg": 0.1,
+    # the final configurations are printed to 0.01°; rounding of q(0) moves them by ~0.02°
+    "final_q_deg": 0.05,
+    # the 1-D search of eqs. (16)-(17) is unspecified: reasonable settings move Scheme 2 by ~0.3 %
+    "scheme_length_rel": 0.005,
+    # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms (NOTES §4)
+    "q0_miss": 5e-4,
+}
+METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
+
+
+def run_setup(key, variants=("table", "described"), methods=("pinv", "scheme1", "scheme2")):
+    """Every (variant, method) loop of one of the paper's set-ups; pinv runs once."""
+    st = paper_setup(*key)
+    loops = {}
+    for m in methods:
+        for v in (variants[:1] if m == "pinv" else variants):
+            loops[(v, m)] = solve(st.robot, st.path, st.q0, m, v)
+    return loops
+
+
+def table_comparison(key, loops) -> pd.DataFrame:
+    """Table 1 or 2 for one path: the paper's row beside ours, per method and preset.
+
+    The index names each row ('pinv', 'scheme1_table', 'scheme1_described', ...); columns are
+    length_paper, length_ours (degrees), length_diff_pct, points_paper, points_ours,
+    time_paper, time_ours (seconds) and ratio_paper, ratio_ours (time over the tracker's).
+    """
+    rows = paper.TABLES[key]
+    pinv = next(loop for (v, m), loop in loops.items() if m == "pinv")
+    out, index = [], []
+    for (variant, method), loop in loops.items():
+        printed = rows[method]
+        index.append("pinv" if method == "pinv" else f"{method}_{variant}")
+        out.append({
+            "length_paper": printed.length_deg, "length_ours": loop.length_deg,
+            "length_diff_pct": 100 * (loop.length_deg / printed.length_deg - 1),
+            "points_paper": printed.n_points, "points_ours": loop.n_points,
+            "time_paper": printed.seconds, "time_ours": loop.seconds,
+            "ratio_paper": printed.seconds / rows["pinv"].seconds,
+            "ratio_ours": loop.seconds / pinv.seconds,
+        })
+    return pd.DataFrame(out, index=index)
+
+
+ROW_NAMES = {"pinv": "pseudo-inverse", "scheme1_table": "Scheme 1 (table)",
+             "scheme1_described": "Scheme 1 (described)", "scheme2_table": "Scheme 2 (table)",
+             "scheme2_described": "Scheme 2 (described)"}
+
+
+def styled_table(df):
+    """:func:`table_comparison` laid out like the paper's tables, paper and ours side by side."""
+    cols = pd.MultiIndex.from_tuples([
+        ("length [°]", "paper"), ("length [°]", "ours"), ("length [°]", "diff. [%]"),
+        ("points", "paper"), ("points", "ours"), ("time [s]", "paper"), ("time [s]", "ours"),
+        ("time / pinv", "paper"), ("time / pinv", "ours")])
+    shown = pd.DataFrame(df[["length_paper", "length_ours", "length_diff_pct", "points_paper",
+                             "points_ours", "time_paper", "time_ours", "ratio_paper",
+                             "ratio_ours"]].to_numpy(), columns=cols,
+                         index=[ROW_NAMES.get(i, i) for i in df.index])
+    fmt = {c: "{:.2f}" for c in cols}
+    fmt.update({("length [°]", "diff. [%]"): "{:+.2f}", ("points", "paper"): "{:.0f}",
+                ("points", "ours"): "{:.0f}", ("time [s]", "ours"): "{:.3f}",
+                ("time / pinv", "paper"): "{:.1f}", ("time / pinv", "ours"): "{:.1f}"})
+    return shown.style.format(fmt)
+
+
+def table_summary(tables) -> dict:
+    """The numbers the text quotes about a set of :func:`table_comparison` tables (floats)."""
+    frames = list(tables.values())
+
+    def worst(col, rows, fn=abs):
+        return float(max(fn(t.loc[r, col]) for t in frames for r in rows))
+
+    lengths = {f"len_{k[0]}{k[1]}_{row}": float(v)
+               for k, t in tables.items() for row, v in t["length_ours"].items()}
+    return {
+        **lengths,
+        "pinv_worst_diff_deg": float(max(abs(t.loc["pinv", "length_ours"] - t.loc["pinv", "length_paper"])
+                                         for t in frames)),
+        "table_worst_diff_pct": worst("length_diff_pct", ["scheme1_table", "scheme2_table"]),
+        "s1_table_worst_diff_deg": float(max(abs(t.loc["scheme1_table", "length_ours"]
+                                                 - t.loc["scheme1_table", "length_paper"])
+                                             for t in frames)),
+        "s2_table_ratio_max": worst("ratio_ours", ["scheme2_table"], float),
+        "s1_table_ratio_min": float(min(t.loc["scheme1_table", "ratio_ours"] for t in frames)),
+        "described_ratio_max": worst("ratio_ours", ["scheme1_described", "scheme2_described"], float),
+    }
+
+
+def final_configurations(key, loop) -> pd.DataFrame:
+    """The tracker's q(1) beside the one printed in Section 3, joint by joint."""
+    printed = np.array(paper.PINV_FINAL_DEG[key])
+    ours = loop.q_deg[-1]
+    return pd.DataFrame({"joint": [f"q{j + 1}" for j in range(len(printed))],
+                         "paper q(1) [°]": printed, "our q(1) [°]": ours,
+                         "difference [°]": ours - printed})
+
+
+def reproduction_checks(loops_by_key) -> pd.DataFrame:
+    """Every number the paper prints against ours: value, difference, tolerance, verdict.
+
+    ``loops_by_key`` maps each set-up key to the output of :func:`run_setup` (with the
+    'table' preset, the one that claims the tables).
+    """
+    rows = []
+
+    def add(quantity, printed, ours, diff, tol, unit):
+        rows.append({"quantity": quantity, "paper": printed, "ours": ours,
+                     "difference": diff, "tolerance": tol, "unit": unit,
+                     "verdict": "reproduced" if abs(diff) <= tol else "differs"})
+
+    for key, loops in loops_by_key.items():
+        st = paper_setup(*key)
+        name = f"{key[0]}, Path {key[1]}"
+        miss = float(np.linalg.norm(st.robot.fk(st.q0) - st.path(0.0)))
+        add(f"{name}: ‖k(q(0)) − x(0)‖", 0.0, miss, miss, TOLERANCES["q0_miss"], "task units")
+        for method in ("pinv", "scheme1", "scheme2"):
+            loop = loops[("table", method)]
+            printed = paper.TABLES[key][method]
+            if method == "pinv":
+                add(f"{name}: {METHOD_NAMES[method]} length", printed.length_deg,
+                    loop.length_deg, loop.length_deg - printed.length_deg,
+                    TOLERANCES["pinv_length_deg"], "°")
+            else:
+                rel = loop.length_deg / printed.length_deg - 1
+                add(f"{name}: {METHOD_NAMES[method]} length", printed.length_deg,
+                    loop.length_deg, 100 * rel, 100 * TOLERANCES["scheme_length_rel"], "%")
+            add(f"{name}: {METHOD_NAMES[method]} points", printed.n_points, loop.n_points,
+                loop.n_points - printed.n_points, 0, "points")
+        q_end = loops[("table", "pinv")].q_deg[-1]
+        for j, (p, o) in enumerate(zip(paper.PINV_FINAL_DEG[key], q_end)):
+            add(f"{name}: pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°")
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One way to read an open point: the method and preset it changes, and the change."""
+
+    point: str
+    name: str
+    method: str
+    variant: str
+    changes: dict = field(default_factory=dict)
+
+
+READINGS = [
+    Reading("1", "sufficient decrease c = 0.5 (default)", "scheme2", "table"),
+    Reading("1", "c = 0.25", "scheme2", "table", {"decrease": 0.25}),
+    Reading("1", "c = 0.75", "scheme2", "table", {"decrease": 0.75}),
+    Reading("1", "c = 0, (17) as printed", "scheme2", "table", {"decrease": 0.0, "max_iter": 3000}),
+    Reading("—", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
+    Reading("—", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
+    Reading("2", "full Newton step once shorter than Δ (default)", "pinv", "table"),
+    Reading("2", "always a step of Δ", "pinv", "table", {"full_step": False}),
+    Reading("4", "eq. (8) weights corrected (default)", "scheme1", "described"),
+    Reading("4", "eq. (8) weights as printed", "scheme1", "described", {"weights": "printed"}),
+    Reading("5", "eq. (11) neighbours i−1, i+1 (all at once)", "scheme2", "table", {"schedule": "all"}),
+    Reading("5", "eq. (11) as printed: own iterate, i+1 (all at once)", "scheme2", "table",
+            {"schedule": "all", "coupling": "printed"}),
+    Reading("7", "Scheme 1: plain Newton from q(0) (table)", "scheme1", "table"),
+    Reading("7", "Scheme 1: from the current loop, with eq. (10) (described)", "scheme1", "described"),
+    Reading("8", "Scheme 2: level by level from q(0) (table)", "scheme2", "table"),
+    Reading("8", "Scheme 2: all nodes at once from q(0)", "scheme2", "table", {"schedule": "all"}),
+    Reading("8", "Scheme 2: level by level from the current loop (described)", "scheme2", "described"),
+    Reading("9", "Scheme 2 with squared distances in f", "scheme2", "table", {"squared": True}),
+    Reading("9", "Scheme 1 (described) with squared distances in f", "scheme1", "described",
+            {"squared": True}),
+]
+
+
+def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.DataFrame:
+    """Length of the loop under each reading, per set-up (NaN where the run stalls).
+
+    ``known`` maps set-up keys to :func:`run_setup` results; a reading that is just a preset
+    (no changes) takes its loop from there instead of solving again.
+    """
+    rows = []
+    for r in readings:
+        row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
+        for key in keys:
+            loop = None if r.changes or known is None else known[key].get((r.variant, r.method))
+            if loop is None:
+                st = paper_setup(*key)
+                try:
+                    loop = solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes)
+                except NodeError:
+                    loop = None
+            row[f"{key[0]} P{key[1]}"] = np.nan if loop is None else loop.length_deg
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def styled(df, precision=2, percent=(), small=()):
+    """A pandas Styler with the book's number formats (no index column)."""
+    fmt = {c: f"{{:.{precision}f}}" for c in df.select_dtypes("number").columns}
+    fmt.update({c: "{:+.2f}" for c in df.columns if "difference" in c})
+    fmt.update({c: "{:.1e}" for c in small})
+    fmt.update({c: "{:d}" for c in df.columns if "points" in c})
+    return df.style.format(fmt, na_rep="stalls").hide(axis="index")
+
+
+def preset_comparison(loops_by_key) -> pd.DataFrame:
+    """The 'described' against the 'table' preset: length, cost and accuracy per scheme."""
+    rows = []
+    for key, loops in loops_by_key.items():
+        for method in ("scheme1", "scheme2"):
+            t, d = loops[("table", method)], loops[("described", method)]
+            rows.append({
+                "set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+                "table length [°]": t.length_deg, "described length [°]": d.length_deg,
+                "difference [%]": 100 * (d.length_deg / t.length_deg - 1),
+                "table iterations": t.iterations, "described iterations": d.iterations,
+                "table d": t.max_mid_error, "described d": d.max_mid_error,
+            })
+    return pd.DataFrame(rows)
+
+
+def timing_ratios(loops_by_key) -> pd.DataFrame:
+    """Each scheme's time over the tracker's time in the same process, beside the paper's ratio."""
+    rows = []
+    for key, loops in loops_by_key.items():
+        pinv = loops[("table", "pinv")].seconds
+        printed = paper.TABLES[key]
+        for method in ("scheme1", "scheme2"):
+            row = {"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+                   "paper ratio": printed[method].seconds / printed["pinv"].seconds}
+            for variant in ("table", "described"):
+                row[f"ours, {variant}"] = loops[(variant, method)].seconds / pinv
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def initial_configuration_checks() -> pd.DataFrame:
+    """How far k(q(0)) of each printed q(0) is from x(0) of the printed path and of 0.1 of it."""
+    rows = []
+    for key in paper.SETUP_KEYS:
+        st = paper_setup(*key)
+        tool = st.robot.fk(st.q0)
+        printed = make_path(key[1], center=paper.PATH_CENTER, radius=paper.PATH_RADIUS,
+                            dim=st.robot.task_dim)(0.0)
+        rows.append({"robot": key[0], "path": key[1],
+                     "k(q(0))": ", ".join(f"{v:.4f}" for v in tool),
+                     "miss of x(0)": float(np.linalg.norm(tool - printed)),
+                     "miss of 0.1·x(0)": float(np.linalg.norm(tool - 0.1 * printed))})
+    return pd.DataFrame(rows)

@@ -1,0 +1,147 @@
+"""The book: structure of the sources, and every chapter executed with nbclient.
+
+Each chapter runs once in a fresh kernel (the venv's own python3); the tests read back the
+values it glued and assert them against the paper's, with the tolerances of rik.report, and
+check that every regenerated figure of the paper was drawn.
+"""
+import ast
+import functools
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+os.environ["JUPYTER_PREFER_ENV_PATH"] = "1"  # the venv's kernelspec, not a user-level one
+
+import jupytext  # noqa: E402
+import nbclient  # noqa: E402
+import yaml  # noqa: E402
+
+from rik import paper  # noqa: E402
+from rik.report import TOLERANCES  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+BOOK = ROOT / "book"
+PAPER_FIGURES = {"fig-1", "fig-2", "fig-3", "fig-4", "fig-5", "fig-6", "fig-7", "fig-8",
+                 "fig-9", "fig-10"}
+
+
+def toc_files():
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = [toc["root"]] + [c["file"] for c in toc.get("chapters", [])]
+    return [ROOT / f"{f}.md" for f in files]
+
+
+CHAPTERS = [p for p in toc_files() if p.name != "index.md"]
+
+
+def test_every_chapter_is_in_the_toc():
+    listed = set(toc_files())
+    on_disk = {p for p in BOOK.glob("*.md")}
+    assert on_disk - listed == set(), "chapters missing from _toc.yml"
+    assert all(p.exists() for p in listed)
+
+
+def test_no_committed_notebook_has_outputs():
+    tracked = subprocess.run(["git", "ls-files", "*.ipynb"], cwd=ROOT, capture_output=True,
+                             text=True).stdout.split()
+    for name in tracked:
+        nb = jupytext.read(ROOT / name)
+        for cell in nb.cells:
+            assert not cell.get("outputs") and not cell.get("execution_count"), name
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
+def test_chapters_are_python3_notebooks_without_algorithm_code(chapter):
+    nb = jupytext.read(chapter)
+    assert nb.metadata["kernelspec"]["name"] == "python3"
+    code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    # chapters call rik and plot; algorithms (and helpers) live in the library
+    assert "\ndef " not in "\n" + code and "\nclass " not in "\n" + code
+
+
+def test_the_kernel_is_this_environments_python():
+    from jupyter_client.kernelspec import KernelSpecManager
+
+    argv0 = KernelSpecManager().get_kernel_spec("python3").argv[0]
+    exe = Path(sys.executable if argv0 in ("python", "python3") else argv0)
+    assert Path(sys.prefix) in exe.resolve().parents or exe.resolve() == Path(sys.executable).resolve()
+
+
+@functools.lru_cache(maxsize=None)
+def executed(name):
+    nb = jupytext.read(BOOK / f"{name}.md")
+    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(BOOK)}})
+    client.execute()
+    glued, figures = {}, {}
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        for out in cell.get("outputs", []):
+            meta = out.get("metadata", {})
+            if "scrapbook" in meta:
+                # during execution myst-nb prefixes the MIME types (application/papermill.record/)
+                text = next(v for k, v in out["data"].items() if k.endswith("text/plain"))
+                try:
+                    glued[meta["scrapbook"]["name"]] = ast.literal_eval(text)
+                except (ValueError, SyntaxError):
+                    glued[meta["scrapbook"]["name"]] = text
+        fig = cell.metadata.get("mystnb", {}).get("figure", {}).get("name")
+        if fig:
+            figures[fig] = any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
+    return glued, figures
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
+def test_chapter_executes_and_draws_its_figures(chapter):
+    glued, figures = executed(chapter.stem)
+    assert glued, "a chapter states computed numbers through glue"
+    assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
+
+
+def test_every_paper_figure_is_regenerated():
+    names = set()
+    for chapter in CHAPTERS:
+        names |= set(executed(chapter.stem)[1])
+    assert PAPER_FIGURES <= names
+
+
+def test_introduction_shows_the_open_and_the_closed_loop():
+    g = executed("01-introduction")[0]
+    assert g["intro_pinv_gap"] > 1.0 and g["intro_band_gap"] == 0.0
+    assert g["intro_band_err"] < 1e-3
+
+
+def test_initial_configurations_and_puma_scale():
+    g = executed("04-models-paths")[0]
+    assert g["pend_miss_max"] < TOLERANCES["q0_miss"]
+    assert g["puma_miss_max"] < TOLERANCES["q0_miss"]  # on 0.1·x(0) ...
+    assert g["puma_miss_full"] > 1.0  # ... and nowhere near the printed x(0)
+    assert g["puma_x0_norm"] > g["puma_reach"]
+    assert g["puma_q6_col"] == 0.0
+
+
+@pytest.mark.parametrize("chapter,robot", [("05-pendulum", "pendulum"), ("06-puma", "puma")])
+def test_tables_reproduced_in_the_book(chapter, robot):
+    g = executed(chapter)[0]
+    for p in (1, 2):
+        rows = paper.TABLES[(robot, p)]
+        assert abs(g[f"len_{robot}{p}_pinv"] - rows["pinv"].length_deg) < TOLERANCES["pinv_length_deg"]
+        for method in ("scheme1", "scheme2"):
+            ours = g[f"len_{robot}{p}_{method}_table"]
+            assert abs(ours / rows[method].length_deg - 1) < TOLERANCES["scheme_length_rel"]
+        assert g[f"qend_max_diff_{robot}{p}"] < TOLERANCES["final_q_deg"]
+
+
+def test_reproduction_report_verdicts():
+    g = executed("08-report")[0]
+    assert g["n_reproduced"] == g["n_checks"] > 40
+    assert g["c0_stalls"] >= 1  # condition (17) as printed stalls (open point 1)
+    # open point 8: all nodes at once overshoots the table by far more than the tolerance
+    assert g["all_excess_min"] > 10 * 100 * TOLERANCES["scheme_length_rel"]
+    assert g["levels_dev_max"] < 2.0
+    assert g["described_pend_worst"] <= 0.0  # described never longer on the pendulum
+    assert g["snap_max_change"] < 0.05  # NOTES §4

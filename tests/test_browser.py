@@ -1,0 +1,86 @@
+"""The built book in a real browser: math typeset by the local MathJax, figures loaded.
+
+Runs where Debian's chromium is installed and the book has been built (`make book`); skipped
+otherwise, unless RIK_REQUIRE_BROWSER=1 (set by .ci/run) turns the skip into a failure.
+"""
+import functools
+import http.server
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import threading
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+HTML = ROOT / "_build" / "html"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+REQUIRED = os.environ.get("RIK_REQUIRE_BROWSER") == "1"
+
+if not (CHROMIUM and (HTML / "index.html").exists()):
+    reason = "needs chromium and a built book (make book)"
+    if REQUIRED:
+        pytest.fail(reason, pytrace=False)
+    pytest.skip(reason, allow_module_level=True)
+
+PAGES = sorted(p.relative_to(HTML).as_posix() for p in (HTML / "book").glob("*.html"))
+
+# a same-origin harness page: loads a chapter in an iframe, waits for MathJax, then reports
+HARNESS = """<!doctype html><html><body><pre id="out">pending</pre><script>
+const f = document.createElement('iframe'); f.width = 1200; f.height = 900;
+f.src = new URLSearchParams(location.search).get('page');
+f.onload = () => setTimeout(() => {
+  const d = f.contentDocument;
+  const imgs = [...d.querySelectorAll('img')].filter(i => !i.id.startsWith('_anim_img'));
+  document.getElementById('out').textContent = JSON.stringify({
+    math: d.querySelectorAll('mjx-container').length,
+    raw_math: d.querySelectorAll('.math').length,
+    images: imgs.length,
+    broken: imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src)});
+}, 4000);
+document.body.appendChild(f);
+</script></body></html>"""
+
+
+class QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def server():
+    (HTML / "_harness.html").write_text(HARNESS)
+    handler = functools.partial(QuietHandler, directory=str(HTML))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{httpd.server_address[1]}"
+    httpd.shutdown()
+    (HTML / "_harness.html").unlink()
+
+
+def render(url):
+    with tempfile.TemporaryDirectory() as profile:
+        out = subprocess.run(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", f"--user-data-dir={profile}", "--virtual-time-budget=15000",
+             "--dump-dom", url], capture_output=True, text=True, timeout=120)
+    text = out.stdout.split('<pre id="out">', 1)[1].split("</pre>", 1)[0]
+    return json.loads(text.replace("&quot;", '"'))
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_page_typesets_math_and_loads_figures(server, page):
+    result = render(f"{server}/_harness.html?page=/{page}")
+    if result["raw_math"]:
+        assert result["math"] > 0, "formulas left as raw TeX: MathJax did not run"
+    assert result["broken"] == []
+
+
+def test_mathjax_is_served_locally():
+    html = (HTML / "book" / "02-newton.html").read_text()
+    assert "_static/mathjax/tex-chtml.js" in html and "cdn.jsdelivr" not in html
+    assert (HTML / "_static" / "mathjax" / "tex-chtml.js").exists()
