@@ -12,7 +12,7 @@ import pandas as pd
 from . import paper
 from .band import NodeError
 from .paths import make_path
-from .setups import paper_setup
+from .setups import paper_setup, start_on_path
 from .solve import solve
 
 TOLERANCES = {
@@ -119,38 +119,45 @@ def final_configurations(key, loop) -> pd.DataFrame:
 def reproduction_checks(loops_by_key) -> pd.DataFrame:
     """Every number the paper prints against ours: value, difference, tolerance, verdict.
 
-    ``loops_by_key`` maps each set-up key to the output of :func:`run_setup` (with the
-    'table' preset, the one that claims the tables).
+    ``loops_by_key`` maps each set-up key to the output of :func:`run_setup` (the 'table'
+    preset is the one that claims the tables). Indexed by (set-up, quantity).
     """
-    rows = []
+    rows, index = [], []
 
-    def add(quantity, printed, ours, diff, tol, unit):
-        rows.append({"quantity": quantity, "paper": printed, "ours": ours,
-                     "difference": diff, "tolerance": tol, "unit": unit,
-                     "verdict": "reproduced" if abs(diff) <= tol else "differs"})
+    def add(setup, quantity, printed, ours, diff, tol, unit):
+        index.append((setup, quantity))
+        rows.append({"paper": printed, "ours": ours, "difference": diff, "tolerance": tol,
+                     "unit": unit, "verdict": "reproduced" if abs(diff) <= tol else "differs"})
 
     for key, loops in loops_by_key.items():
         st = paper_setup(*key)
         name = f"{key[0]}, Path {key[1]}"
         miss = float(np.linalg.norm(st.robot.fk(st.q0) - st.path(0.0)))
-        add(f"{name}: ‖k(q(0)) − x(0)‖", 0.0, miss, miss, TOLERANCES["q0_miss"], "task units")
+        add(name, "q(0) on x(0): ‖k(q(0)) − x(0)‖", 0.0, miss, miss, TOLERANCES["q0_miss"],
+            "task units")
         for method in ("pinv", "scheme1", "scheme2"):
             loop = loops[("table", method)]
             printed = paper.TABLES[key][method]
+            label = METHOD_NAMES[method]
             if method == "pinv":
-                add(f"{name}: {METHOD_NAMES[method]} length", printed.length_deg,
-                    loop.length_deg, loop.length_deg - printed.length_deg,
-                    TOLERANCES["pinv_length_deg"], "°")
+                add(name, f"{label} length", printed.length_deg, loop.length_deg,
+                    loop.length_deg - printed.length_deg, TOLERANCES["pinv_length_deg"], "°")
             else:
                 rel = loop.length_deg / printed.length_deg - 1
-                add(f"{name}: {METHOD_NAMES[method]} length", printed.length_deg,
-                    loop.length_deg, 100 * rel, 100 * TOLERANCES["scheme_length_rel"], "%")
-            add(f"{name}: {METHOD_NAMES[method]} points", printed.n_points, loop.n_points,
+                add(name, f"{label} length", printed.length_deg, loop.length_deg, 100 * rel,
+                    100 * TOLERANCES["scheme_length_rel"], "%")
+            add(name, f"{label} points", printed.n_points, loop.n_points,
                 loop.n_points - printed.n_points, 0, "points")
         q_end = loops[("table", "pinv")].q_deg[-1]
         for j, (p, o) in enumerate(zip(paper.PINV_FINAL_DEG[key], q_end)):
-            add(f"{name}: pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°")
-    return pd.DataFrame(rows)
+            add(name, f"pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°")
+    return pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["set-up", "quantity"]))
+
+
+def styled_checks(df):
+    """:func:`reproduction_checks` with the book's number formats."""
+    return df.style.format({"paper": "{:.6g}", "ours": "{:.6g}", "difference": "{:+.2g}",
+                            "tolerance": "{:g}"})
 
 
 @dataclass(frozen=True)
@@ -216,24 +223,33 @@ def styled(df, precision=2, percent=(), small=()):
     fmt = {c: f"{{:.{precision}f}}" for c in df.select_dtypes("number").columns}
     fmt.update({c: "{:+.2f}" for c in df.columns if "difference" in c})
     fmt.update({c: "{:.1e}" for c in small})
-    fmt.update({c: "{:d}" for c in df.columns if "points" in c})
+    fmt.update({c: "{:d}" for c in df.select_dtypes("integer").columns})
     return df.style.format(fmt, na_rep="stalls").hide(axis="index")
 
 
 def preset_comparison(loops_by_key) -> pd.DataFrame:
-    """The 'described' against the 'table' preset: length, cost and accuracy per scheme."""
-    rows = []
+    """The 'described' against the 'table' preset: length, Newton iterations and d of eq. (12)."""
+    rows, index = [], []
     for key, loops in loops_by_key.items():
         for method in ("scheme1", "scheme2"):
             t, d = loops[("table", method)], loops[("described", method)]
-            rows.append({
-                "set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
-                "table length [°]": t.length_deg, "described length [°]": d.length_deg,
-                "difference [%]": 100 * (d.length_deg / t.length_deg - 1),
-                "table iterations": t.iterations, "described iterations": d.iterations,
-                "table d": t.max_mid_error, "described d": d.max_mid_error,
-            })
-    return pd.DataFrame(rows)
+            index.append((f"{key[0]}, Path {key[1]}", METHOD_NAMES[method]))
+            rows.append([t.length_deg, d.length_deg, 100 * (d.length_deg / t.length_deg - 1),
+                         t.iterations, d.iterations, t.max_mid_error, d.max_mid_error])
+    cols = pd.MultiIndex.from_tuples([
+        ("length [°]", "table"), ("length [°]", "described"), ("length [°]", "diff. [%]"),
+        ("Newton iterations", "table"), ("Newton iterations", "described"),
+        ("d, eq. (12)", "table"), ("d, eq. (12)", "described")])
+    return pd.DataFrame(rows, columns=cols,
+                        index=pd.MultiIndex.from_tuples(index, names=["set-up", "method"]))
+
+
+def styled_presets(df):
+    fmt = {c: "{:.2f}" for c in df.columns}
+    fmt.update({("length [°]", "diff. [%]"): "{:+.2f}",
+                ("Newton iterations", "table"): "{:.0f}", ("Newton iterations", "described"): "{:.0f}",
+                ("d, eq. (12)", "table"): "{:.1e}", ("d, eq. (12)", "described"): "{:.1e}"})
+    return df.style.format(fmt)
 
 
 def timing_ratios(loops_by_key) -> pd.DataFrame:
@@ -263,4 +279,58 @@ def initial_configuration_checks() -> pd.DataFrame:
                      "k(q(0))": ", ".join(f"{v:.4f}" for v in tool),
                      "miss of x(0)": float(np.linalg.norm(tool - printed)),
                      "miss of 0.1·x(0)": float(np.linalg.norm(tool - 0.1 * printed))})
+    return pd.DataFrame(rows)
+
+
+def reading_summary(effects) -> dict:
+    """The numbers the report quotes about :func:`reading_effects` (floats and ints)."""
+    cols = [f"{k[0]} P{k[1]}" for k in paper.SETUP_KEYS]
+    by = effects.set_index("reading")[cols]
+    search = by.loc[["sufficient decrease c = 0.5 (default)", "c = 0.25", "c = 0.75",
+                     "1-D search over 8 splits", "1-D search over 64 splits"]]
+    printed = {c: paper.TABLES[k] for c, k in zip(cols, paper.SETUP_KEYS)}
+
+    def excess(reading, method):
+        return [100 * (by.loc[reading, c] / printed[c][method].length_deg - 1) for c in cols]
+
+    all_at_once = excess("Scheme 2: all nodes at once from q(0)", "scheme2")
+    levels = [abs(by.loc["Scheme 2: level by level from q(0) (table)", c]
+                  - printed[c]["scheme2"].length_deg) for c in cols]
+    return {
+        "search_spread_pct": float(100 * (search.max() / search.min() - 1).max()),
+        "c0_stalls": int(by.loc["c = 0, (17) as printed"].isna().sum()),
+        "all_excess_min": float(min(all_at_once)), "all_excess_max": float(max(all_at_once)),
+        "levels_dev_max": float(max(levels)),
+        "s1_table_dev_max": float(max(abs(e) for e in excess(
+            "Scheme 1: plain Newton from q(0) (table)", "scheme1"))),
+    }
+
+
+def snapping_effects(loops_by_key, methods=("pinv", "scheme2")) -> pd.DataFrame:
+    """Lengths with q(0) snapped onto x(0) by Newton (to 1e-6) against q(0) as printed."""
+    rows = []
+    for key, loops in loops_by_key.items():
+        st = paper_setup(*key)
+        snapped = start_on_path(st.robot, st.path, guess=st.q0)
+        for method in methods:
+            printed_q0 = loops[("table", method)]
+            moved = solve(st.robot, st.path, snapped, method, "table")
+            rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+                         "q(0) moved [°]": float(np.rad2deg(np.abs(snapped - st.q0).max())),
+                         "length change [°]": moved.length_deg - printed_q0.length_deg,
+                         "length change [%]": 100 * (moved.length_deg / printed_q0.length_deg - 1)})
+    return pd.DataFrame(rows)
+
+
+def batching_speedups(loops_by_key, cases) -> pd.DataFrame:
+    """Scheme 2 solved node by node against the batched loop in ``loops_by_key``, per (key, preset)."""
+    rows = []
+    for key, variant in cases:
+        st = paper_setup(*key)
+        batched = loops_by_key[key][(variant, "scheme2")]
+        single = solve(st.robot, st.path, st.q0, "scheme2", variant, batch=False)
+        rows.append({"set-up": f"{key[0]}, Path {key[1]}", "preset": variant,
+                     "node by node [s]": single.seconds, "batched [s]": batched.seconds,
+                     "speed-up": single.seconds / batched.seconds,
+                     "same loop": bool(np.abs(single.q - batched.q).max() < 1e-9)})
     return pd.DataFrame(rows)

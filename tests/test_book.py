@@ -144,4 +144,8 @@ def test_reproduction_report_verdicts():
     assert g["all_excess_min"] > 10 * 100 * TOLERANCES["scheme_length_rel"]
     assert g["levels_dev_max"] < 2.0
     assert g["described_pend_worst"] <= 0.0  # described never longer on the pendulum
-    assert g["snap_max_change"] < 0.05  # NOTES §4
+    # NOTES §4: snapping q(0) onto x(0) moves the tracker by hundredths; the schemes stay within
+    # the tolerance of the tables
+    assert g["snap_pinv_max"] < 0.05
+    assert g["snap_s2_max_pct"] < 100 * TOLERANCES["scheme_length_rel"]
+    assert g["batch_same_loop"] is True
