@@ -39,6 +39,7 @@ sphinx:
     - sphinx-mathjax-offline
   config:
     html_show_copyright: true
-    numfig: false
+    html_static_path: [book/_static]
+    html_css_files: [rik.css]
     nb_merge_streams: true
     suppress_warnings: []

@@ -7,4 +7,5 @@ chapters:
   - file: book/04-models-paths
   - file: book/05-pendulum
   - file: book/06-puma
+  - file: book/07-beyond
   - file: book/08-report

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .newton import NewtonError, newton
+from .obstacles import ObstaclePenalty
 from .quality import AnchorDistance
 
 
@@ -81,18 +82,27 @@ class CurrentLoop:
             return lam * self.q[a] + (1 - lam) * self.q[b]
         return (1 - lam) * self.q[a] + lam * self.q[b]
 
+    def quality(self, anchors, options):
+        """f of eq. (10) for nodes with these anchors (b, 2, n), plus obstacles if any."""
+        if not options.optimise:
+            return None
+        f = AnchorDistance(anchors, options.squared)
+        if options.obstacles:
+            f = ObstaclePenalty(f, options.obstacles, options.obstacle_weight,
+                                options.obstacle_margin, self.robot)
+        return f
+
     def solve_nodes(self, j, a, b, options, q0, phase, batch=True):
         """Run Newton for nodes j (towards x(s_j)) with f of eq. (10) anchored at nodes a, b."""
-        quality = (AnchorDistance(np.stack([self.q[a], self.q[b]], axis=1), options.squared)
-                   if options.optimise else None)
+        anchors = np.stack([self.q[a], self.q[b]], axis=1)
+        quality = self.quality(anchors, options)
         starts = self.starts(j, a, b, options, q0)
         goals = self.path(self.s[j])
         if batch:
             self._run(j, starts, goals, quality, options)
         else:
             for k in range(len(j)):
-                one = None if quality is None else AnchorDistance(quality.anchors[k:k + 1],
-                                                                  options.squared)
+                one = self.quality(anchors[k:k + 1], options)
                 self._run(j[k:k + 1], starts[k:k + 1], goals[k:k + 1], one, options)
         self.phase[j] = phase
 

@@ -21,6 +21,7 @@ CELLS = [("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False
 # speed targets (issue 3): ratio to the pseudo-inverse time, per preset and method
 TARGETS = {("described", "scheme2"): 4.0, ("described", "scheme1"): 19.0}
 BATCH_SPEEDUP_TARGET = 10.0
+OPTIMUM_SPEEDUP_TARGET = 3.0
 
 
 def _run(st, method, variant, batch):
@@ -66,7 +67,39 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
                 else:
                     rec["max_q_difference"] = float(np.abs(loop.q - other[0].q).max())
             records.append(rec)
+        records += _optimum_records(st, loops[("described", "scheme2", True)][0],
+                                    loops[("described", "pinv", True)][1], repeat)
     return records
+
+
+def _optimum_records(st, warm, pinv_seconds, repeat):
+    """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start."""
+    from .ipopt import ipopt_loop
+    from .optimal import optimal_loop
+    from .result import trajectory_length
+
+    runs = [optimal_loop(st.robot, st.path, st.q0, warm=warm) for _ in range(repeat)]
+    ours = statistics.median(r.seconds for r in runs)
+    opt = runs[0]
+    base = {"robot": st.robot.name, "path": st.path.name, "variant": "described", "batch": True,
+            "paper_ratio": None, "n_points": opt.n_points}
+    rec = {**base, "method": "optimal", "seconds": ours, "ratio_to_pinv": ours / pinv_seconds,
+           "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
+           "kkt_residual": opt.info["kkt_residual"]}
+    try:
+        ipopt_runs = [ipopt_loop(st.robot, st.path, st.q0, warm) for _ in range(repeat)]
+    except ImportError:  # casadi is pinned in requirements.txt; without it there is no check
+        return [rec]
+    total = statistics.median(i["seconds"] + i["build_seconds"] for _, i in ipopt_runs)
+    solve_only = statistics.median(i["seconds"] for _, i in ipopt_runs)
+    q, info = ipopt_runs[0]
+    length = trajectory_length(q)
+    rec.update(speedup_vs_ipopt=total / ours, speedup_vs_ipopt_solve=solve_only / ours)
+    ipopt = {**base, "method": "ipopt", "seconds": total, "ratio_to_pinv": total / pinv_seconds,
+             "solve_seconds": solve_only, "build_seconds": total - solve_only,
+             "iterations": info["iterations"], "fk_evals": 0, "length_deg": length,
+             "length_diff_to_optimal_deg": length - opt.length_deg, "status": info["status"]}
+    return [rec, ipopt]
 
 
 def _paper_ratio(key, method):
@@ -84,6 +117,15 @@ def target_report(records) -> list[str]:
             worst = max(r["ratio_to_pinv"] for r in cells)
             lines.append(f"{variant} {method} / pinv <= {limit:g}: {met}/{len(cells)} set-ups "
                          f"(worst {worst:.2f})")
+    opt = [r for r in records if "speedup_vs_ipopt" in r]
+    if opt:
+        met = sum(r["speedup_vs_ipopt"] >= OPTIMUM_SPEEDUP_TARGET for r in opt)
+        lines.append(f"optimal vs IPOPT (build + solve) >= {OPTIMUM_SPEEDUP_TARGET:g}x: "
+                     f"{met}/{len(opt)} set-ups (lowest {min(r['speedup_vs_ipopt'] for r in opt):.1f}x;"
+                     f" against IPOPT's solve call alone: lowest "
+                     f"{min(r['speedup_vs_ipopt_solve'] for r in opt):.2f}x)")
+        agree = [abs(r["length_diff_to_optimal_deg"]) for r in records if r["method"] == "ipopt"]
+        lines.append(f"optimal vs IPOPT length: largest difference {max(agree):.2e} deg")
     for variant in sorted({r["variant"] for r in records}):
         cells = [r for r in records if r["variant"] == variant and "speedup_vs_node_by_node" in r]
         if cells:
@@ -100,7 +142,7 @@ def format_table(records) -> str:
             f"{'x pinv':>7} {'paper':>6} {'iters':>7} {'FK evals':>9} {'length':>8}")
     lines = [head, "-" * len(head)]
     for r in records:
-        paper_ratio = "" if r["paper_ratio"] is None else f"{r['paper_ratio']:.1f}"
+        paper_ratio = "" if r.get("paper_ratio") is None else f"{r['paper_ratio']:.1f}"
         lines.append(f"{r['robot']:9} {r['path']:6} {r['variant']:10} {r['method']:8} "
                      f"{'yes' if r['batch'] else 'no':5} {r['seconds']:8.3f} "
                      f"{r['ratio_to_pinv']:7.2f} {paper_ratio:>6} {r['iterations']:7d} "

@@ -1,4 +1,4 @@
-"""Command line: ``python -m rik solve | bench``.
+"""Command line: ``python -m rik solve | drift | bench``.
 
 Errors in what the user gave (files, numbers, options) end the program with status 2 and one
 line on stderr; results go to stdout (``--json`` keeps stdout to one JSON document).
@@ -13,6 +13,8 @@ import numpy as np
 
 from .band import StartError
 from .newton import NewtonError
+from .optimal import OptimalError
+from .options import BandOptions
 from .options import VARIANTS
 from .paths import PathError, read_path_csv
 from .progress import Progress
@@ -90,6 +92,31 @@ def cmd_solve(args):
             print(f"{'written':>18}  {args.out}")
 
 
+def cmd_drift(args):
+    from .drift import CLOSED_METHODS, OPEN_METHODS, repeat_path
+
+    setup, note = _setup(args)
+    records = []
+    methods = args.methods.split(",") if args.methods else list(OPEN_METHODS + CLOSED_METHODS)
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise UsageError(f"--methods: unknown method {unknown[0]!r}; choose from "
+                         f"{', '.join(METHODS)}")
+    with Progress(f"drift on {setup.label}") as progress:
+        for k, method in enumerate(methods):
+            records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
+                                   args.variant, gain=args.gain,
+                                   progress=lambda d, t, k=k: progress(k * t + d, len(methods) * t))
+    if note:
+        print(note, file=sys.stderr)
+    if args.json:
+        print(json.dumps(records))
+    else:
+        print(f"{'method':8} {'cycle':>5} {'gap [deg]':>10} {'length [deg]':>13}")
+        for r in records:
+            print(f"{r['method']:8} {r['cycle']:5d} {r['gap_deg']:10.3f} {r['length_deg']:13.2f}")
+
+
 def cmd_bench(args):
     from .bench import run_bench, format_table
 
@@ -119,6 +146,21 @@ def build_parser():
     s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] and k(q)")
     s.set_defaults(func=cmd_solve)
 
+    d = sub.add_parser("drift", help="repeat the path and watch the configuration drift")
+    d.add_argument("--robot", required=True, choices=sorted(ROBOTS))
+    where = d.add_mutually_exclusive_group()
+    where.add_argument("--path", type=int, choices=(1, 2), default=1)
+    where.add_argument("--path-file", metavar="FILE.csv")
+    d.add_argument("--close", action="store_true")
+    d.add_argument("--q0", metavar="DEG,DEG,...")
+    d.add_argument("--cycles", type=int, default=10, help="how many times to run the path")
+    d.add_argument("--methods", metavar="M,M,...", help="default: pinv,rmp,scheme1,scheme2,optimal")
+    d.add_argument("--variant", choices=VARIANTS, default="described")
+    d.add_argument("--gain", type=float, default=BandOptions().gain,
+                   help="gain c of the repetitive-motion tracker (rmp)")
+    d.add_argument("--json", action="store_true", help="print a list of JSON records")
+    d.set_defaults(func=cmd_drift)
+
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
     b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
@@ -143,8 +185,11 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(_join_q0(argv))
         if getattr(args, "repeat", 1) < 1:
             raise UsageError("--repeat must be at least 1")
+        if getattr(args, "cycles", 1) < 1:
+            raise UsageError("--cycles must be at least 1")
         args.func(args)
-    except (UsageError, PathError, StartError, ReachError, NewtonError, ValueError) as exc:
+    except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
+            ValueError) as exc:
         print(f"rik: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

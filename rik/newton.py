@@ -193,9 +193,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     delta = np.full(B, opt.step)
     fk_evals = B
     path = [q.copy()] if record else None
-    if quality is not None:
-        angles = np.linspace(0.0, np.pi / 2, opt.n_search)
-        cos_t, sin_t = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
+    angles = np.linspace(0.0, np.pi / 2, opt.n_search)
+    splits = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
 
     active = np.flatnonzero(err >= opt.tol)
     while active.size:
@@ -203,25 +202,10 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         if over.size:
             i = over[0]
             raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i], err[i], q[i])
-        qa, ea, erra = q[active], goals[active] - x[active], err[active]
-        J = robot.jacobian(qa)
-        Jp, damped = pseudo_inverse(J, opt.singular_threshold, opt.damping)
-        dq1 = (Jp @ ea[:, :, None])[:, :, 0]  # eq. (14)
-        n1 = _norm(dq1)
+        erra = err[active]
+        cand, n1, damped = _candidates(robot, q, active, goals[active] - x[active], delta[active],
+                                       quality, splits, opt)
         D = np.minimum(delta[active], n1) if opt.full_step else delta[active]
-        u1 = _unit(dq1, n1)
-        if quality is None:
-            cand = (qa + D[:, None] * u1)[None]
-        else:
-            grad = quality.gradient(qa, active, q)
-            # eq. (15), descent of f: −(I − J#J)∂f/∂q
-            dq2 = (Jp @ (J @ grad[:, :, None]))[:, :, 0] - grad
-            u2 = _unit(dq2, _norm(dq2))
-            # splits ξ₁Δq¹ + ξ₂Δq² of norm Δ (eq. 16), from pure Newton (angle 0) to pure
-            # null-space motion (angle π/2)
-            u = cos_t * u1 + sin_t * u2
-            u = _unit(u, _norm(u))
-            cand = qa + D[None, :, None] * u
         xc = robot.fk(cand)
         fk_evals += cand.shape[0] * cand.shape[1]
         errc = _norm(goals[active] - xc)
@@ -234,13 +218,9 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
             admissible[0] = newton_ok
             f = np.where(admissible, quality.value(cand, active, q), np.inf)
             pick = np.argmin(f, axis=0)
-        cols = np.arange(active.size)
-        moved, stuck = active[newton_ok], active[~newton_ok]
-        q[moved] = cand[pick, cols][newton_ok]
-        x[moved] = xc[pick, cols][newton_ok]
-        err[moved] = errc[pick, cols][newton_ok]
-        iters[moved] += 1
+        _move(q, x, err, iters, active, newton_ok, cand, xc, errc, pick)
         damped_count[active] += damped
+        moved, stuck = active[newton_ok], active[~newton_ok]
         delta[moved] = opt.step
         delta[stuck] = 0.5 * D[~newton_ok]
         if record:
@@ -257,3 +237,36 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     if single:
         result.q, result.x = q[0], x[0]
     return result
+
+
+def _candidates(robot, q, active, e, delta, quality, splits, opt):
+    """Candidate steps of the active rows: (K, b, n) configurations, ‖Δq¹‖ and damping flags.
+
+    Without f there is one candidate, the capped Newton step along Δq¹ (eq. 14). With f the
+    candidates split a step of norm Δ (eq. 16) between the unit vectors of Δq¹ and of the
+    descent direction −(I − J#J)∂f/∂q (eq. 15), from pure Newton to pure null-space motion.
+    """
+    qa = q[active]
+    J = robot.jacobian(qa)
+    Jp, damped = pseudo_inverse(J, opt.singular_threshold, opt.damping)
+    dq1 = (Jp @ e[:, :, None])[:, :, 0]  # eq. (14)
+    n1 = _norm(dq1)
+    D = np.minimum(delta, n1) if opt.full_step else delta
+    u1 = _unit(dq1, n1)
+    if quality is None:
+        return (qa + D[:, None] * u1)[None], n1, damped
+    grad = quality.gradient(qa, active, q)
+    dq2 = (Jp @ (J @ grad[:, :, None]))[:, :, 0] - grad  # eq. (15), descent of f
+    cos_t, sin_t = splits
+    u = cos_t * u1 + sin_t * _unit(dq2, _norm(dq2))
+    return qa + D[None, :, None] * _unit(u, _norm(u)), n1, damped
+
+
+def _move(q, x, err, iters, active, ok, cand, xc, errc, pick):
+    """Take the picked candidate in the rows where ``ok``."""
+    cols = np.arange(active.size)
+    moved = active[ok]
+    q[moved] = cand[pick, cols][ok]
+    x[moved] = xc[pick, cols][ok]
+    err[moved] = errc[pick, cols][ok]
+    iters[moved] += 1

@@ -49,7 +49,12 @@ class BandOptions:
               finished neighbours) or 'all' (every node at once from q(0), coupled to its
               neighbours' current iterates: the literal reading, NOTES open point 8).
     coupling  'neighbours' (i−1, i+1) or 'printed' (own iterate and i+1) in eq. (11).
-    batch     Scheme 2 runs a level's nodes as one vectorised Newton call (True) or one by one.
+    batch     solve the nodes of one level (Scheme 2) or phase (Scheme 1) as one vectorised
+              Newton call (True) or one by one (False); the loop is the same.
+    gain      c of the repetitive-motion tracker (method 'rmp'), per unit of s.
+    obstacles discs to keep the arm away from (:class:`rik.obstacles.Disc`); they add a penalty
+              to f of eqs. (10)-(11), weighted by ``obstacle_weight`` and active within
+              ``obstacle_margin`` of a disc.
     newton    :class:`rik.newton.NewtonOptions`.
     """
 
@@ -63,6 +68,10 @@ class BandOptions:
     schedule: str = "levels"
     coupling: str = "neighbours"
     batch: bool = True
+    gain: float = 10.0
+    obstacles: tuple = ()
+    obstacle_weight: float = 100.0
+    obstacle_margin: float = 0.1
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self):
@@ -77,6 +86,8 @@ class BandOptions:
             raise ValueError(f"grid must be an integer >= 2, got {self.grid}")
         if int(self.levels) != self.levels or not 1 <= self.levels <= 16:
             raise ValueError(f"levels must be an integer in 1..16, got {self.levels}")
+        if not self.gain >= 0:
+            raise ValueError(f"gain must be >= 0, got {self.gain}")
 
     def with_(self, **changes) -> "BandOptions":
         """A copy with some fields changed; NewtonOptions fields may be given directly too."""
@@ -93,16 +104,17 @@ class BandOptions:
 
 
 # The two presets. 'described' follows Section 2 of the paper; 'table' holds the readings
-# whose numbers match Tables 1 and 2 (NOTES open points 7 and 8).
+# whose numbers match Tables 1 and 2 (NOTES open points 7 and 8). Scheme 1 runs node after
+# node, the sequential scheme the paper times; Scheme 2 runs each level as one batch.
 PRESETS = {
     "described": {
         "pinv": BandOptions(),
-        "scheme1": BandOptions(start="trajectory", optimise=True),
+        "scheme1": BandOptions(start="trajectory", optimise=True, batch=False),
         "scheme2": BandOptions(start="trajectory", optimise=True, schedule="levels"),
     },
     "table": {
         "pinv": BandOptions(),
-        "scheme1": BandOptions(start="q0", optimise=False),
+        "scheme1": BandOptions(start="q0", optimise=False, batch=False),
         "scheme2": BandOptions(start="q0", optimise=True, schedule="levels"),
     },
 }

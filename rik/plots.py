@@ -129,7 +129,7 @@ def paths_figure(paths, n=400):
     return fig
 
 
-def stroboscopic(robot, loops, path=None, frames=20):
+def stroboscopic(robot, loops, path=None, frames=20, titles=None):
     """Fig. 8: postures of the pendulum along the path, every 1/frames of s, per method."""
     fig, axes = plt.subplots(1, len(loops), figsize=(3.1 * len(loops), 3.3), sharex=True,
                              sharey=True, squeeze=False)
@@ -143,7 +143,7 @@ def stroboscopic(robot, loops, path=None, frames=20):
             ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8)
         draw_planar_arm(ax, robot, loop.q[0], color="C3", lw=1.8)
         draw_planar_arm(ax, robot, loop.q[-1], color="k", lw=1.0)
-        ax.set_title(f"{tag}) {label(loop)}")
+        ax.set_title(f"{tag}) {label(loop) if titles is None else titles[PANEL.index(tag)]}")
         ax.set_aspect("equal")
         ax.set_xlabel("x")
     axes[0, 0].set_ylabel("y")
@@ -282,4 +282,62 @@ def midpoint_error_by_phase(loops, robot, path):
     ax.set_xlabel("number of node points")
     ax.set_ylabel("d, eq. (12)")
     ax.legend()
+    return fig
+
+
+def drift_figure(records):
+    """Gap to q(0) after each cycle, per method (records of rik.drift.repeat_path)."""
+    fig, ax = plt.subplots(figsize=(5.6, 3.2))
+    methods = list(dict.fromkeys(r["method"] for r in records))
+    for k, m in enumerate(methods):
+        rows = [r for r in records if r["method"] == m]
+        ax.plot([r["cycle"] for r in rows], [r["gap_deg"] for r in rows], "o-", ms=3,
+                color=f"C{k}", label=METHOD_LABELS.get(m, m), lw=2.5 - 0.4 * k)
+    ax.set_xlabel("cycle")
+    ax.set_ylabel("gap ‖q − q(0)‖ after the cycle [°]")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def manifold_scan(curves, labels, marks):
+    """Loop length against the position of q(0) on its self-motion manifold, one line per path."""
+    fig, ax = plt.subplots(figsize=(6.0, 3.2))
+    for k, (lengths, name, mark) in enumerate(zip(curves, labels, marks)):
+        t = np.linspace(0, 1, len(lengths), endpoint=False)
+        ax.plot(t, lengths, "-", color=f"C{k}", label=name)
+        ax.plot(t[mark], lengths[mark], "*", color=f"C{k}", ms=11, mec="k")
+    ax.set_xlabel("position of q(0) along the self-motion manifold of x(0) (fraction of a turn)")
+    ax.set_ylabel("optimal loop length [°]")
+    ax.legend()
+    return fig
+
+
+def obstacle_figure(robot, loops, disc, path, frames=24, titles=None):
+    """Stroboscopic views of loops beside a disc obstacle (drawn in grey)."""
+    fig = stroboscopic(robot, loops, path, frames, titles)
+    for ax in fig.axes:
+        ax.add_patch(plt.Circle(disc.center, disc.radius, color="0.3", alpha=0.6, zorder=5))
+    return fig
+
+
+def placement_map(df, marker=None, label=None):
+    """Heat map of the optimal loop length over path centres; grey where there is no loop."""
+    xs, ys = np.sort(df["x"].unique()), np.sort(df["y"].unique())
+    grid = df.pivot(index="y", columns="x", values="length_deg").reindex(index=ys, columns=xs)
+    fig, ax = plt.subplots(figsize=(5.4, 4.4))
+    ax.set_facecolor("0.85")
+    step = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
+    im = ax.imshow(grid.to_numpy(), origin="lower", cmap="viridis",
+                   extent=(xs[0] - step, xs[-1] + step, ys[0] - step, ys[-1] + step))
+    fig.colorbar(im, ax=ax, label="optimal loop length [°]")
+    missing = df[df["status"] != "ok"]
+    for status, mk in (("out of reach", "x"), ("no loop found", "+")):
+        part = missing[missing["status"] == status]
+        ax.plot(part["x"], part["y"], mk, color="0.4", ms=4, ls="none", label=status)
+    if marker is not None:
+        ax.plot(*marker, "*", color="C3", ms=14, mec="k", label=label)
+    ax.plot(0, 0, "ks", ms=5, label="base of the arm")
+    ax.set_xlabel("path centre $x_c$")
+    ax.set_ylabel("path centre $y_c$")
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     return fig

@@ -42,6 +42,7 @@ class Loop:
     iterations        Newton iterations summed over all nodes
     fk_evals          forward-kinematics evaluations (1-D search candidates included)
     options           the settings that made the loop
+    info              method-specific diagnostics (e.g. the optimal loop's KKT residual)
     """
 
     method: str
@@ -61,6 +62,7 @@ class Loop:
     fk_evals: int
     variant: str | None = None
     options: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -73,6 +75,11 @@ class Loop:
     @property
     def q_deg(self) -> np.ndarray:
         return np.rad2deg(self.q)
+
+    @property
+    def energy(self) -> float:
+        """Σ_k ‖q_{k+1} − q_k‖² / (s_{k+1} − s_k), rad²: the integral of eq. (5) for this loop."""
+        return float(((np.diff(self.q, axis=0) ** 2).sum(1) / np.diff(self.s)).sum())
 
     def at(self, s) -> np.ndarray:
         """q(s) of the loop, radians: linear interpolation between the node configurations."""
@@ -92,8 +99,8 @@ class Loop:
 
     def to_dict(self) -> dict:
         """Summary plus the trajectory (s, q in degrees), JSON-ready."""
-        return {**self.summary(), "options": self.options, "s": self.s.tolist(),
-                "q_deg": self.q_deg.tolist()}
+        return {**self.summary(), "energy": self.energy, "info": self.info,
+                "options": self.options, "s": self.s.tolist(), "q_deg": self.q_deg.tolist()}
 
     def to_json(self, **kw) -> str:
         return json.dumps(self.to_dict(), **kw)

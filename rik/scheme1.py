@@ -37,7 +37,9 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
     x(s_i)x(s_{i+1}); its Newton run starts at the interpolation of eqs. (8)-(9) and minimises
     f = ‖q − q(s_i)‖ + ‖q − q(s_{i+1})‖, eq. (10), in the null space of J (eqs. 14-17).
     Candidates lie on the grid s = j/``options.grid``; with δ = 0 the grid is used up.
-    The loop is closed at every stage, and each node is solved on its own (sequentially).
+    The loop is closed at every stage. With ``batch=False`` (the presets) each node is solved
+    on its own, sequentially; ``batch=True`` solves the nodes of one phase as one vectorised
+    batch, which gives the same loop, since they depend only on the nodes of earlier phases.
 
     Returns a :class:`rik.result.Loop` whose ``phase`` labels the phase that added each node.
 
@@ -58,18 +60,21 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
         if not failing:
             break
         phase += 1
-        refined = []
-        for a, b in segments:  # in order of s
-            if (a, b) not in failing:
-                refined.append((a, b))
-                continue
-            j = furthest_node(loop, targets, a, b)
-            loop.solve_nodes(np.array([j]), np.array([a]), np.array([b]), options, q0, phase)
-            refined += [(a, j), (j, b)]
-            done += 1
-            if progress:
-                progress(done, n - 1)
-        segments = refined
+        picks = [(a, furthest_node(loop, targets, a, b), b) for a, b in segments
+                 if (a, b) in failing]
+        a, j, b = (np.array(v) for v in zip(*picks))
+        if options.batch:  # a phase's nodes depend only on older nodes: one batch, same result
+            loop.solve_nodes(j, a, b, options, q0, phase)
+        else:  # one node after another, in order of s, as the paper describes
+            for k in range(len(j)):
+                loop.solve_nodes(j[k:k + 1], a[k:k + 1], b[k:k + 1], options, q0, phase)
+        new_nodes = dict(zip(a.tolist(), j.tolist()))
+        segments = [part for seg in segments
+                    for part in (((seg[0], new_nodes[seg[0]]), (new_nodes[seg[0]], seg[1]))
+                                 if seg in failing else (seg,))]
+        done += len(j)
+        if progress:
+            progress(done, n - 1)
     s, q, phases = loop.nodes()
     return make_loop(robot, path, s, q, method="scheme1", phase=phases,
                      seconds=time.perf_counter() - t0, iterations=loop.iterations,

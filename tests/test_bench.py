@@ -8,7 +8,8 @@ from rik.bench import format_table, run_bench
 def test_records_have_the_documented_fields():
     records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",))
     assert [(r["method"], r["batch"]) for r in records] == [
-        ("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False)]
+        ("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False),
+        ("optimal", True), ("ipopt", True)]
     for r in records:
         for key in ["robot", "path", "method", "variant", "batch", "seconds", "ratio_to_pinv",
                     "iterations", "fk_evals", "length_deg"]:
@@ -16,6 +17,9 @@ def test_records_have_the_documented_fields():
     assert records[0]["ratio_to_pinv"] == 1.0
     assert records[3]["max_q_difference"] < 1e-9  # node by node is the same computation
     assert records[2]["speedup_vs_node_by_node"] > 0
+    opt, ipopt = records[4], records[5]
+    assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01 and opt["speedup_vs_ipopt"] > 0
+    assert ipopt["seconds"] >= ipopt["solve_seconds"] > 0
     json.dumps(records)
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text

@@ -149,3 +149,14 @@ def test_reproduction_report_verdicts():
     assert g["snap_pinv_max"] < 0.05
     assert g["snap_s2_max_pct"] < 100 * TOLERANCES["scheme_length_rel"]
     assert g["batch_same_loop"] is True
+
+
+def test_beyond_the_paper():
+    g = executed("07-beyond")[0]
+    assert g["opt_energy_min"] >= 0.0  # no loop has less energy than the optimum
+    assert g["ipopt_diff_max"] < 0.01 and g["ipopt_kkt_max"] < 1e-9
+    assert g["drift_pinv_max"] > 3 * g["drift_pinv_first"] > 0 and g["drift_loops_max"] == 0.0
+    assert 0 < g["drift_rmp_last"] < 2.0
+    assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
+    assert g["place_n"] >= 225 and g["place_n_ok"] > 100
+    assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]

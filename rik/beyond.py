@@ -1,0 +1,68 @@
+"""Tables for the chapter "Beyond the paper": the schemes against the optimal loop, IPOPT's
+check of the optimum, and the repetitive-motion tracker's gain."""
+from __future__ import annotations
+
+import pandas as pd
+
+from . import paper
+from .drift import repeat_path
+from .optimal import optimal_loop
+from .report import METHOD_NAMES
+from .result import trajectory_length
+from .setups import paper_setup
+from .solve import solve
+
+
+def optimum_comparison(keys=paper.SETUP_KEYS):
+    """Each scheme (both presets) against the optimal loop on the same grid of node points.
+
+    Scheme 2 is compared with the optimum on s = i/256, Scheme 1 with the optimum on
+    s = j/200. Returns (table, optima) where optima maps (key, grid) to the optimal Loop.
+    Scheme 1 runs phase by phase in batches here (the same loop as node by node, faster).
+    """
+    rows, optima = [], {}
+    for key in keys:
+        st = paper_setup(*key)
+        for method, grid in (("scheme1", 200), ("scheme2", 256)):
+            loops = {v: solve(st.robot, st.path, st.q0, method, v, batch=True)
+                     for v in ("table", "described")}
+            best = optimal_loop(st.robot, st.path, st.q0, warm=loops["described"], intervals=grid)
+            optima[(key, grid)] = best
+            for variant, loop in loops.items():
+                rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+                             "preset": variant, "points": loop.n_points,
+                             "length [°]": loop.length_deg, "optimum length [°]": best.length_deg,
+                             "above optimum, length [%]": 100 * (loop.length_deg / best.length_deg - 1),
+                             "above optimum, energy [%]": 100 * (loop.energy / best.energy - 1)})
+    return pd.DataFrame(rows), optima
+
+
+def ipopt_check(keys=paper.SETUP_KEYS):
+    """rik's optimal loops (257 points) against IPOPT's from the same warm start, with times."""
+    from .ipopt import ipopt_loop
+
+    rows = []
+    for key in keys:
+        st = paper_setup(*key)
+        warm = solve(st.robot, st.path, st.q0, "scheme2")
+        ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
+        q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
+        rows.append({"set-up": f"{key[0]}, Path {key[1]}", "rik length [°]": ours.length_deg,
+                     "IPOPT length [°]": trajectory_length(q),
+                     "difference [°]": trajectory_length(q) - ours.length_deg,
+                     "KKT residual": ours.info["kkt_residual"],
+                     "rik [s]": ours.seconds, "IPOPT solve [s]": info["seconds"],
+                     "IPOPT build + solve [s]": info["seconds"] + info["build_seconds"]})
+    return pd.DataFrame(rows)
+
+
+def rmp_gains(key, gains, cycles=6):
+    """The repetitive-motion tracker's gap after ``cycles`` cycles and its length, per gain c."""
+    st = paper_setup(*key)
+    rows = []
+    for c in gains:
+        rec = repeat_path(st.robot, st.path, st.q0, "rmp", cycles, gain=c)
+        rows.append({"gain c": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
+                     f"gap after {cycles} cycles [°]": rec[-1]["gap_deg"],
+                     "length of the last cycle [°]": rec[-1]["length_deg"]})
+    return pd.DataFrame(rows)

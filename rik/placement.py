@@ -1,0 +1,75 @@
+"""Where to put the path: the optimal loop's length over placements of its centre.
+
+The paper notes that the PUMA's loops are much longer on one path than on the other and asks
+path designers to place paths with care (end of Section 3). This module maps the length of
+the best closed loop (rik.optimal) over a grid of centres.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .newton import NewtonError
+from .optimal import OptimalError
+from .parallel import parallel_map
+from .paths import make_path
+from .setups import ReachError, check_reach, start_on_path
+from .solve import solve
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One job of the sweep: a robot, the paper's path number, a centre and the settings."""
+
+    robot: object
+    path_number: int
+    center: tuple
+    radius: float
+    levels: int
+
+
+def loop_at(job: Placement) -> dict:
+    """The optimal loop's length for one placement, or NaN with the reason it has none."""
+    robot = job.robot
+    path = make_path(job.path_number, center=job.center, radius=job.radius, dim=robot.task_dim)
+    row = {"x": job.center[0], "y": job.center[1], "length_deg": np.nan, "status": "ok"}
+    try:
+        check_reach(robot, path)
+    except ReachError:
+        row["status"] = "out of reach"
+        return row
+    try:
+        q0 = start_on_path(robot, path)
+        row["length_deg"] = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
+    except (ReachError, NewtonError, OptimalError, np.linalg.LinAlgError):
+        row["status"] = "no loop found"
+    return row
+
+
+def sweep(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6, workers=None,
+          progress=None) -> pd.DataFrame:
+    """Optimal-loop length for the path centred at every (x, y) of the grid xs × ys.
+
+    Each start configuration is found by Newton from the robot's neutral posture; the loop has
+    2**levels + 1 nodes. Runs on all cores. Returns columns x, y, length_deg (NaN where there
+    is none) and status ('ok', 'out of reach', 'no loop found').
+    """
+    jobs = [Placement(robot, path_number, (float(x), float(y), z), radius, levels)
+            for y in ys for x in xs]
+    return pd.DataFrame(parallel_map(loop_at, jobs, workers, progress))
+
+
+def summary(df, radius) -> dict:
+    """Mean lengths of placements whose circle encloses the base and of the others, and the best."""
+    ok = df[df["status"] == "ok"]
+    encloses = np.hypot(ok["x"], ok["y"]) < radius
+    best = ok.loc[ok["length_deg"].idxmin()]
+    return {"n": int(len(df)), "n_ok": int(len(ok)),
+            "n_out": int((df["status"] == "out of reach").sum()),
+            "n_failed": int((df["status"] == "no loop found").sum()),
+            "enclosing_mean": float(ok[encloses]["length_deg"].mean()),
+            "other_mean": float(ok[~encloses]["length_deg"].mean()),
+            "best_length": float(best["length_deg"]), "best_x": float(best["x"]),
+            "best_y": float(best["y"]), "worst_length": float(ok["length_deg"].max())}

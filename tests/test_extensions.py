@@ -1,0 +1,50 @@
+"""The extensions of Section 4: obstacles, the choice of q(0), the placement of the path."""
+import numpy as np
+
+import rik
+from rik.obstacles import Disc, clearance, loop_clearance
+from rik.placement import Placement, loop_at, summary, sweep
+from rik.start import null_space_basis, optimise_start, self_motion_curve
+
+
+def test_clearance_of_a_link_through_a_disc():
+    arm = rik.PlanarPendulum()
+    q = np.zeros(3)  # stretched along x
+    assert np.isclose(clearance(arm, q, Disc((1.5, 0.0), 0.2)), -0.2)
+    assert np.isclose(clearance(arm, q, Disc((1.5, 1.0), 0.2)), 0.8)
+
+
+def test_obstacle_penalty_gives_a_closed_loop_that_avoids_the_disc():
+    st = rik.paper_setup("pendulum", 1)
+    disc = Disc((0.45, -0.5), 0.12)
+    free = rik.solve(st.robot, st.path, st.q0, "scheme2")
+    avoid = rik.solve(st.robot, st.path, st.q0, "scheme2", obstacles=(disc,))
+    assert loop_clearance(st.robot, free, disc) < 0  # the disc is in the way
+    assert loop_clearance(st.robot, avoid, disc) > 0 and avoid.closed
+    assert avoid.max_node_error < 1e-3 and avoid.length_deg > free.length_deg
+
+
+def test_self_motion_curve_stays_over_x0_and_closes():
+    st = rik.paper_setup("pendulum", 1)
+    curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=10.0)
+    # every traced point is projected onto x(0); the first is the paper's rounded q(0)
+    assert np.abs(st.robot.fk(curve[1:]) - st.path(0.0)).max() < 1e-8
+    assert len(curve) > 10
+    assert null_space_basis(st.robot, st.q0).shape == (3, 1)
+
+
+def test_optimised_start_is_no_worse_and_on_x0():
+    st = rik.paper_setup("pendulum", 2)
+    q0, best, first = optimise_start(st.robot, st.path, st.q0, levels=5, max_evals=20)
+    assert best <= first and np.linalg.norm(st.robot.fk(q0) - st.path(0.0)) < 1e-6
+
+
+def test_placement_sweep_marks_unreachable_placements():
+    arm = rik.PlanarPendulum()
+    df = sweep(arm, 1, [1.0, 2.5], [1.0], levels=4, workers=2)
+    assert list(df["status"]) == ["ok", "out of reach"]
+    assert np.isfinite(df["length_deg"][0]) and np.isnan(df["length_deg"][1])
+    info = summary(df, 0.9)
+    assert info["n_ok"] == 1 and info["n_out"] == 1
+    one = loop_at(Placement(arm, 1, (1.0, 1.0, 0.0), 0.9, 4))
+    assert np.isclose(one["length_deg"], df["length_deg"][0])  # same job, in or out of the pool

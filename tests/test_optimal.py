@@ -1,0 +1,77 @@
+"""The optimal loop of least energy (eq. 5) by SQP, checked against IPOPT."""
+import numpy as np
+import pytest
+
+import rik
+from rik import paper
+from rik.ipopt import ipopt_loop
+from rik.optimal import OptimalError, kinematic_hessian, kkt_matrix, optimal_loop
+from rik.result import trajectory_length
+
+
+@pytest.fixture(scope="module")
+def solved():
+    out = {}
+    for st in rik.paper_setups():
+        warm = rik.solve(st.robot, st.path, st.q0, "scheme2")
+        out[st.key] = (st, warm, optimal_loop(st.robot, st.path, st.q0, warm=warm))
+    return out
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_kkt_conditions_hold(solved, key):
+    st, warm, best = solved[key]
+    assert best.closed and best.n_points == 257
+    assert best.info["kkt_residual"] < 1e-9
+    x = st.robot.fk(best.q[1:-1])
+    assert np.abs(x - st.path(best.s[1:-1])).max() < 1e-9  # on the path, not just within tol
+    assert best.energy <= warm.energy  # least energy: never above the loop it started from
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_agrees_with_ipopt(solved, key):
+    st, warm, best = solved[key]
+    q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
+    assert info["status"] == "Solve_Succeeded"
+    # the issue's claim: the same optimum to 0.01° of length (we see 1e-7°)
+    assert abs(trajectory_length(q) - best.length_deg) < 0.01
+    assert np.abs(q - best.q).max() < 1e-5
+
+
+def test_kkt_matrix_is_banded_and_symmetric(solved):
+    st, warm, best = solved[("puma", 1)]
+    Q = best.q[1:-1]
+    lam = np.random.default_rng(0).normal(size=(len(Q), 3))
+    H = 4 * np.eye(6) + np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(st.robot, Q))
+    A = kkt_matrix(H, st.robot.jacobian(Q)).tocsr()
+    assert abs(A - A.T).max() < 1e-12
+    coo = A.tocoo()
+    assert np.abs(coo.row - coo.col).max() <= 6 + 3  # within n + m of the diagonal: O(N) solve
+
+
+def test_kinematic_hessian_matches_second_differences():
+    r = rik.Puma()
+    q = np.random.default_rng(4).uniform(-1, 1, (3, 6))
+    H = kinematic_hessian(r, q)
+    h = 1e-4
+    i, j = 1, 3
+    ei, ej = np.eye(6)[i] * h, np.eye(6)[j] * h
+    second = (r.fk(q + ei + ej) - r.fk(q + ei - ej) - r.fk(q - ei + ej) + r.fk(q - ei - ej)) / (4 * h * h)
+    assert np.allclose(H[:, :, i, j], second, atol=1e-6)
+
+
+def test_solve_optimal_on_a_users_path(tmp_path):
+    s = np.linspace(0, 1, 13)
+    pts = np.c_[1.2 + 0.5 * np.cos(2 * np.pi * s), 1.0 + 0.3 * np.sin(2 * np.pi * s)]
+    f = tmp_path / "e.csv"
+    f.write_text("x,y\n" + "\n".join(f"{x:.6f},{y:.6f}" for x, y in pts) + "\n")
+    path = rik.read_path_csv(f)
+    st, _ = rik.setups.user_setup(rik.PlanarPendulum(), path)
+    best = rik.solve(st.robot, path, st.q0, "optimal")
+    assert best.closed and best.info["kkt_residual"] < 1e-9
+
+
+def test_iteration_cap_is_reported():
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(OptimalError, match="KKT residual"):
+        optimal_loop(st.robot, st.path, st.q0, rik.BandOptions(levels=5), max_iter=1)
