@@ -18,5 +18,9 @@ from .setups import Setup, paper_setup, paper_setups
 from .solve import METHODS, solve
 from .tracker import pinv_tracker
 from .band import NodeError, StartError
+from .drift import repeat_path
+from .obstacles import Disc
+from .optimal import OptimalError, optimal_loop
+from .rmp import rmp_tracker
 
 __version__ = "0.1.0"

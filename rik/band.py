@@ -1,7 +1,7 @@
 """What the elastic-band schemes share: the current loop, node runs, the stop criterion.
 
-The loop lives on a grid of candidate node parameters s_j; ``have[j]`` marks the nodes found
-so far. The loop is closed from the start (the trivial loop q(0) -> q(s_max) = q(0), Step 1)
+The loop lives on a grid of candidate node parameters s_j; ``phase[j] >= 0`` marks the nodes
+found so far (and the phase that added them). The loop is closed from the start (the trivial loop q(0) -> q(s_max) = q(0), Step 1)
 and every node keeps it closed: the invariant of the algorithm.
 """
 from __future__ import annotations
@@ -11,6 +11,7 @@ import numpy as np
 from .newton import NewtonError, newton
 from .obstacles import ObstaclePenalty
 from .quality import AnchorDistance
+from .result import segment_midpoint_errors
 
 
 class StartError(ValueError):
@@ -67,11 +68,10 @@ class CurrentLoop:
         return [seg for seg, di in zip(segments, d) if di > delta]
 
     def midpoint_distance(self, a, b):
-        """‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ per segment: the terms of d in eq. (12)."""
-        q_mid = 0.5 * (self.q[a] + self.q[b])
-        s_mid = 0.5 * (self.s[a] + self.s[b])
+        """The terms of d in eq. (12) for the segments from node a to node b."""
         self.fk_evals += len(a)
-        return np.linalg.norm(self.robot.fk(q_mid) - self.path(s_mid), axis=1)
+        return segment_midpoint_errors(self.robot, self.path, self.s[a], self.s[b],
+                                       self.q[a], self.q[b])
 
     def starts(self, j, a, b, options, q0):
         """Start configurations of new nodes j between nodes a and b: eqs. (8)-(9)."""

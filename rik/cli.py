@@ -66,8 +66,9 @@ def _setup(args):
 def cmd_solve(args):
     setup, note = _setup(args)
     with Progress(f"{args.method} on {setup.label}") as progress:
+        changes = {} if args.gain is None else {"gain": args.gain}
         loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
-                     progress=progress)
+                     progress=progress, **changes)
     if note:  # after the solve, so that a failing run still prints one line only
         print(note, file=sys.stderr)
     if args.out:
@@ -142,6 +143,7 @@ def build_parser():
     s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration in degrees")
     s.add_argument("--method", choices=sorted(METHODS), default="scheme2")
     s.add_argument("--variant", choices=VARIANTS, default="described")
+    s.add_argument("--gain", type=float, help="gain c of the repetitive-motion tracker (rmp)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] and k(q)")
     s.set_defaults(func=cmd_solve)

@@ -14,11 +14,14 @@ def trajectory_length(q) -> float:
     return float(np.rad2deg(np.linalg.norm(np.diff(q, axis=0), axis=1).sum()))
 
 
+def segment_midpoint_errors(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
+    """‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ for segments from (s_a, q_a) to (s_b, q_b): eq. (12)."""
+    return np.linalg.norm(robot.fk(0.5 * (q_a + q_b)) - path(0.5 * (s_a + s_b)), axis=-1)
+
+
 def midpoint_distance(robot, path, s, q) -> np.ndarray:
-    """Per segment ‖k((q_i + q_{i+1})/2) − x((s_i + s_{i+1})/2)‖; its maximum is d of eq. (12)."""
-    q_mid = 0.5 * (q[1:] + q[:-1])
-    s_mid = 0.5 * (s[1:] + s[:-1])
-    return np.linalg.norm(robot.fk(q_mid) - path(s_mid), axis=1)
+    """The terms of d in eq. (12) for consecutive nodes; their maximum is d."""
+    return segment_midpoint_errors(robot, path, s[:-1], s[1:], q[:-1], q[1:])
 
 
 @dataclass

@@ -51,16 +51,15 @@ def _level_by_level(loop, q0, options, progress):
     n = len(loop.s) - 1
     segments = [(0, n)]
     for level in range(1, options.levels + 1):
-        failing = set(loop.failing(segments, options.delta))
+        failing = loop.failing(segments, options.delta)
         if not failing:
             break
-        a = np.array([seg[0] for seg in segments if seg in failing])
-        b = np.array([seg[1] for seg in segments if seg in failing])
-        mid = (a + b) // 2
-        loop.solve_nodes(mid, a, b, options, q0, level, batch=options.batch)
-        segments = [part for seg in segments
-                    for part in (((seg[0], (seg[0] + seg[1]) // 2), ((seg[0] + seg[1]) // 2, seg[1]))
-                                 if seg in failing else (seg,))]
+        a, b = (np.array(v) for v in zip(*failing))
+        loop.solve_nodes((a + b) // 2, a, b, options, q0, level, batch=options.batch)
+        split = set(failing)
+        segments = [part for lo, hi in segments
+                    for part in (((lo, (lo + hi) // 2), ((lo + hi) // 2, hi))
+                                 if (lo, hi) in split else ((lo, hi),))]
         if progress:
             progress(level, options.levels)
 
