@@ -155,7 +155,7 @@ def animation_html(robot, loops, path=None, frames=60, interval=80):
     from matplotlib.animation import FuncAnimation
 
     fig, axes = plt.subplots(1, len(loops), figsize=(2.6 * len(loops), 2.4), sharex=True,
-                             sharey=True, squeeze=False, dpi=72)
+                             sharey=True, squeeze=False, dpi=64)
     lines, traces = [], []
     pts = np.concatenate([robot.link_points(loop.q)[..., :2].reshape(-1, 2) for loop in loops])
     lo, hi = pts.min(0) - 0.15, pts.max(0) + 0.15
@@ -181,6 +181,8 @@ def animation_html(robot, loops, path=None, frames=60, interval=80):
             trace.set_data(tip[:, 0], tip[:, 1])
         return lines + traces
 
+    fig.canvas.draw()  # lay the figure out once; re-running the layout engine per frame is slow
+    fig.set_layout_engine("none")
     anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=True)
     html = anim.to_jshtml(default_mode="loop")
     plt.close(fig)

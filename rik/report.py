@@ -175,7 +175,8 @@ READINGS = [
     Reading("1", "sufficient decrease c = 0.5 (default)", "scheme2", "table"),
     Reading("1", "c = 0.25", "scheme2", "table", {"decrease": 0.25}),
     Reading("1", "c = 0.75", "scheme2", "table", {"decrease": 0.75}),
-    Reading("1", "c = 0, (17) as printed", "scheme2", "table", {"decrease": 0.0, "max_iter": 3000}),
+    # a node needs about 250 iterations from q(0); four times that counts as a stall
+    Reading("1", "c = 0, (17) as printed", "scheme2", "table", {"decrease": 0.0, "max_iter": 1000}),
     Reading("—", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
     Reading("—", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
     Reading("2", "full Newton step once shorter than Δ (default)", "pinv", "table"),
