@@ -9,14 +9,11 @@ path. It does not close the loop in one cycle, but the gap shrinks from cycle to
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from .band import NodeError, check_start
-from .newton import NewtonError, newton, pseudo_inverse
+from .newton import pseudo_inverse
 from .options import BandOptions
-from .result import make_loop
+from .tracker import track
 
 
 def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=None, q_ref=None):
@@ -33,33 +30,14 @@ def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=
     >>> loop.n_points, loop.closure_deg < 34.0
     (201, True)
     """
-    t0 = time.perf_counter()
-    q0 = check_start(robot, path, q0, options.newton.tol)
-    q_ref = q0 if q_ref is None else np.asarray(q_ref, dtype=float)
-    n = options.grid
-    ds = 1.0 / n
-    s = np.arange(n + 1) / n
-    goals = path(s)
-    q = np.empty((n + 1, robot.n_joints))
-    q[0] = q0
-    iterations, fk_evals = 0, 0
+    q_ref = np.asarray(q0 if q_ref is None else q_ref, dtype=float)
+    ds = 1.0 / options.grid
     eye = np.eye(robot.n_joints)
-    for i in range(1, n + 1):
-        qi = q[i - 1]
-        Jp, _ = pseudo_inverse(robot.jacobian(qi), options.newton.singular_threshold,
-                               options.newton.damping)
-        null = eye - Jp @ robot.jacobian(qi)
-        predicted = qi + Jp @ (goals[i] - robot.fk(qi)) - options.gain * ds * null @ (qi - q_ref)
-        try:
-            r = newton(robot, predicted, goals[i], None, options.newton)
-        except NewtonError as err:
-            raise NodeError(err, s[i]) from None
-        q[i] = r.q
-        iterations += int(r.iterations.sum()) + 1
-        fk_evals += r.fk_evals + 1
-        if progress and (i % 10 == 0 or i == n):
-            progress(i, n)
-    loop = make_loop(robot, path, s, q, method="rmp", seconds=time.perf_counter() - t0,
-                     iterations=iterations, fk_evals=fk_evals,
-                     options={"grid": n, "gain": options.gain, "newton": options.as_dict()["newton"]})
-    return loop
+    nw = options.newton
+
+    def predictor(q, i, s, goal):
+        J = robot.jacobian(q)
+        Jp, _ = pseudo_inverse(J, nw.singular_threshold, nw.damping)
+        return q + Jp @ (goal - robot.fk(q)) - options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
+
+    return track(robot, path, q0, options, "rmp", predictor, progress, {"gain": options.gain})

@@ -65,16 +65,19 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
         a, j, b = (np.array(v) for v in zip(*picks))
         if options.batch:  # a phase's nodes depend only on older nodes: one batch, same result
             loop.solve_nodes(j, a, b, options, q0, phase)
+            done += len(j)
+            if progress:
+                progress(done, n - 1)
         else:  # one node after another, in order of s, as the paper describes
             for k in range(len(j)):
                 loop.solve_nodes(j[k:k + 1], a[k:k + 1], b[k:k + 1], options, q0, phase)
+                done += 1
+                if progress:
+                    progress(done, n - 1)
         new_nodes = dict(zip(a.tolist(), j.tolist()))
         segments = [part for seg in segments
                     for part in (((seg[0], new_nodes[seg[0]]), (new_nodes[seg[0]], seg[1]))
                                  if seg in failing else (seg,))]
-        done += len(j)
-        if progress:
-            progress(done, n - 1)
     s, q, phases = loop.nodes()
     return make_loop(robot, path, s, q, method="scheme1", phase=phases,
                      seconds=time.perf_counter() - t0, iterations=loop.iterations,
