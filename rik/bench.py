@@ -55,7 +55,8 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
             pinv_seconds = loops[(v, "pinv", True)][1]
             rec = {
                 "robot": st.robot.name, "path": st.path.name, "method": m, "variant": v,
-                "batch": b, "seconds": seconds, "ratio_to_pinv": seconds / pinv_seconds,
+                # vectorised over nodes? (the tracker and the presets' Scheme 1 are sequential)
+                "batch": bool(loop.options.get("batch", False)), "seconds": seconds, "ratio_to_pinv": seconds / pinv_seconds,
                 "paper_ratio": _paper_ratio(st.key, m), "iterations": loop.iterations,
                 "fk_evals": loop.fk_evals, "length_deg": loop.length_deg,
                 "n_points": loop.n_points,

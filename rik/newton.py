@@ -117,7 +117,7 @@ def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
     G_inv, det = inverse_and_det(G)
     m, limit = G.shape[-1], singular_threshold ** 2
     # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
-    maybe = det < limit * np.einsum("...ii->...", G) ** (m - 1)
+    maybe = det < limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1)
     damped = np.zeros(det.shape, dtype=bool)
     if maybe.any():
         damped[maybe] = smallest_eigenvalue(G[maybe]) < limit

@@ -16,7 +16,8 @@ import numpy as np
 
 def _distances(q, anchors):
     # q (..., b, n), anchors (b, A, n) -> (..., b, A)
-    return np.linalg.norm(q[..., None, :] - anchors, axis=-1)
+    diff = q[..., None, :] - anchors
+    return np.sqrt((diff * diff).sum(-1))
 
 
 class AnchorDistance:
@@ -48,7 +49,7 @@ class AnchorDistance:
         diff = q[:, None, :] - a
         if self.squared:
             return 2.0 * diff.sum(1)
-        d = np.linalg.norm(diff, axis=-1, keepdims=True)
+        d = np.sqrt((diff * diff).sum(-1, keepdims=True))
         # the distance is not differentiable where q meets an anchor: use 0 there
         return np.where(d > 0, diff / np.where(d > 0, d, 1.0), 0.0).sum(1)
 

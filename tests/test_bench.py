@@ -8,7 +8,7 @@ from rik.bench import format_table, run_bench
 def test_records_have_the_documented_fields():
     records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",))
     assert [(r["method"], r["batch"]) for r in records] == [
-        ("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False),
+        ("pinv", False), ("scheme1", False), ("scheme2", True), ("scheme2", False),
         ("optimal", True), ("ipopt", True)]
     for r in records:
         for key in ["robot", "path", "method", "variant", "batch", "seconds", "ratio_to_pinv",
