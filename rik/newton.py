@@ -85,6 +85,7 @@ class NewtonResult:
     iterations (B,) steps taken per goal, fk_evals the forward-kinematics evaluations
     (one per configuration, candidates of the 1-D search included), damped (B,) how many
     steps used the damped pseudo-inverse, and path (list of (B, n) iterates) when recorded.
+    Every row has converged: a run that does not raises NewtonError instead.
     """
 
     q: np.ndarray
@@ -94,10 +95,6 @@ class NewtonResult:
     fk_evals: int
     damped: np.ndarray
     path: list | None = None
-
-    @property
-    def converged(self) -> bool:
-        return True  # a run that does not converge raises NewtonError instead
 
 
 def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):

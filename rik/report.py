@@ -219,7 +219,7 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.
     return pd.DataFrame(rows)
 
 
-def styled(df, precision=2, percent=(), small=()):
+def styled(df, precision=2, small=()):
     """A pandas Styler with the book's number formats (no index column)."""
     fmt = {c: f"{{:.{precision}f}}" for c in df.select_dtypes("number").columns}
     fmt.update({c: "{:+.2f}" for c in df.columns if "difference" in c})

@@ -4,6 +4,7 @@ from __future__ import annotations
 from .optimal import optimal_loop
 from .options import BandOptions, preset
 from .rmp import rmp_tracker
+from .robots import check_robot
 from .scheme1 import scheme1
 from .scheme2 import scheme2
 from .tracker import pinv_tracker
@@ -37,6 +38,7 @@ def solve(robot, path, q0, method="scheme2", variant="described", options: BandO
     >>> loop.n_points, loop.closed, loop.max_node_error < 1e-3
     (17, True, True)
     """
+    check_robot(robot)
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     opts = options if options is not None else preset(variant, method)

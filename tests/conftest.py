@@ -1,7 +1,6 @@
 import os
 import sys
 
-import numpy as np
 import pytest
 
 import rik
@@ -27,6 +26,3 @@ def run_cli(tmp_path):
 
     return run
 
-
-def rng(seed=0):
-    return np.random.default_rng(seed)

@@ -71,3 +71,16 @@ def test_bad_configurations_are_refused():
         rik.PlanarPendulum((1, -1, 1))
     with pytest.raises(ValueError, match="unknown robot"):
         rik.make_robot("scara")
+
+
+def test_a_users_robot_is_checked():
+    class NotARobot:
+        name = "stick"
+        n_joints = 2
+        task_dim = 2
+
+    with pytest.raises(TypeError, match="fk, jacobian"):
+        rik.solve(NotARobot(), rik.make_path(1, dim=2), [0.0, 0.0], "pinv")
+    NotARobot.fk = NotARobot.jacobian = lambda self, q: q
+    with pytest.raises(ValueError, match="redundant"):
+        rik.solve(NotARobot(), rik.make_path(1, dim=2), [0.0, 0.0], "pinv")
