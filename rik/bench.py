@@ -11,9 +11,9 @@ import statistics
 import numpy as np
 
 from . import paper
-from .options import VARIANTS
-from .setups import paper_setups
-from .solve import solve
+from .core.options import VARIANTS
+from .core.setups import paper_setups
+from .core.solve import solve
 
 # (method, batch): Scheme 2 runs vectorised and, for comparison, node by node
 CELLS = [("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False)]
@@ -75,9 +75,9 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
 
 def _optimum_records(st, warm, pinv_seconds, repeat):
     """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start."""
-    from .ipopt import ipopt_loop
-    from .optimal import optimal_loop
-    from .result import trajectory_length
+    from .beyond.ipopt import ipopt_loop
+    from .beyond.optimal import optimal_loop
+    from .core.result import trajectory_length
 
     runs = [optimal_loop(st.robot, st.path, st.q0, warm=warm) for _ in range(repeat)]
     ours = statistics.median(r.seconds for r in runs)

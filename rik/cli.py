@@ -11,16 +11,16 @@ import sys
 
 import numpy as np
 
-from .band import StartError
-from .newton import NewtonError
-from .optimal import OptimalError
-from .options import BandOptions
-from .options import VARIANTS
-from .paths import PathError, read_path_csv
+from .core.band import StartError
+from .core.newton import NewtonError
+from .beyond.optimal import OptimalError
+from .core.options import BandOptions
+from .core.options import VARIANTS
+from .core.paths import PathError, read_path_csv
 from .progress import Progress
-from .robots import ROBOTS, make_robot
-from .setups import ReachError, paper_setup, user_setup
-from .solve import METHODS, solve
+from .core.robots import ROBOTS, make_robot
+from .core.setups import ReachError, paper_setup, user_setup
+from .core.solve import METHODS, solve
 
 
 class UsageError(Exception):
@@ -94,7 +94,7 @@ def cmd_solve(args):
 
 
 def cmd_drift(args):
-    from .drift import CLOSED_METHODS, OPEN_METHODS, repeat_path
+    from .beyond.drift import CLOSED_METHODS, OPEN_METHODS, repeat_path
 
     setup, note = _setup(args)
     records = []

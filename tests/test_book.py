@@ -20,7 +20,7 @@ import nbclient  # noqa: E402
 import yaml  # noqa: E402
 
 from rik import paper  # noqa: E402
-from rik.report import TOLERANCES  # noqa: E402
+from rik.tolerances import TOLERANCES  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import rik
-from rik.drift import repeat_path, wrapped_gap_deg
+from rik.beyond.drift import repeat_path, wrapped_gap_deg
 
 
 @pytest.fixture(scope="module")

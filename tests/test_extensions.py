@@ -2,9 +2,9 @@
 import numpy as np
 
 import rik
-from rik.obstacles import Disc, clearance, loop_clearance
-from rik.placement import Placement, loop_at, summary, sweep
-from rik.start import null_space_basis, optimise_start, self_motion_curve
+from rik.beyond.obstacles import Disc, clearance, loop_clearance
+from rik.beyond.placement import Placement, loop_at, summary, sweep
+from rik.beyond.start import null_space_basis, optimise_start, self_motion_curve
 
 
 def test_clearance_of_a_link_through_a_disc():

@@ -4,7 +4,7 @@ import pytest
 
 import rik
 from rik import NewtonError, NewtonOptions, newton
-from rik.quality import AnchorDistance
+from rik.core.quality import AnchorDistance
 
 PEND = rik.PlanarPendulum()
 Q = np.deg2rad([10.0, 40.0, 60.0])

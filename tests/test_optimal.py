@@ -4,9 +4,9 @@ import pytest
 
 import rik
 from rik import paper
-from rik.ipopt import ipopt_loop
-from rik.optimal import OptimalError, kinematic_hessian, kkt_matrix, optimal_loop
-from rik.result import trajectory_length
+from rik.beyond.ipopt import ipopt_loop
+from rik.beyond.optimal import OptimalError, kinematic_hessian, kkt_matrix, optimal_loop
+from rik.core.result import trajectory_length
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_solve_optimal_on_a_users_path(tmp_path):
     f = tmp_path / "e.csv"
     f.write_text("x,y\n" + "\n".join(f"{x:.6f},{y:.6f}" for x, y in pts) + "\n")
     path = rik.read_path_csv(f)
-    st, _ = rik.setups.user_setup(rik.PlanarPendulum(), path)
+    st, _ = rik.core.setups.user_setup(rik.PlanarPendulum(), path)
     best = rik.solve(st.robot, path, st.q0, "optimal")
     assert best.closed and best.info["kkt_residual"] < 1e-9
 

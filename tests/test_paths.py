@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import rik
-from rik.paths import PathError
+from rik.core.paths import PathError
 
 
 @pytest.mark.parametrize("number", [1, 2])

@@ -6,7 +6,7 @@ import pytest
 
 import rik
 from rik import paper
-from rik.band import NodeError
+from rik.core.band import NodeError
 
 KEYS = paper.SETUP_KEYS
 SCHEMES = ["scheme1", "scheme2"]
@@ -113,7 +113,7 @@ def test_schemes_on_a_users_path(tmp_path):
     pts = np.c_[1.2 + 0.5 * np.cos(2 * np.pi * s), 1.0 + 0.3 * np.sin(2 * np.pi * s)]
     f.write_text("x,y\n" + "\n".join(f"{x:.6f},{y:.6f}" for x, y in pts) + "\n")
     path = rik.read_path_csv(f)
-    st, found = rik.setups.user_setup(rik.PlanarPendulum(), path)
+    st, found = rik.core.setups.user_setup(rik.PlanarPendulum(), path)
     assert found
     for method in SCHEMES:
         got = rik.solve(st.robot, path, st.q0, method)

@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from .newton import NewtonOptions, newton
+from ..core.newton import NewtonOptions, newton
 from .parallel import parallel_map
-from .solve import solve
+from ..core.solve import solve
 
 
 def project(robot, x, q, tol=1e-9):

@@ -28,7 +28,7 @@ def scheme2(robot, path, q0, options: BandOptions = BandOptions(), progress=None
 
     ``batch=False`` solves the nodes of a level one at a time (same result, for timing).
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
     >>> loop = scheme2(st.robot, st.path, st.q0, BandOptions(levels=3))
     >>> loop.n_points, loop.closed

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import pandas as pd
 
-from . import paper
-from .drift import repeat_path
-from .optimal import optimal_loop
-from .report import METHOD_NAMES
-from .result import trajectory_length
-from .setups import paper_setup
-from .solve import solve
+from .. import paper
+from ..beyond.drift import repeat_path
+from ..beyond.optimal import optimal_loop
+from .tables import METHOD_NAMES
+from ..core.result import trajectory_length
+from ..core.setups import paper_setup
+from ..core.solve import solve
 
 
 def optimum_comparison(keys=paper.SETUP_KEYS):
@@ -39,7 +39,7 @@ def optimum_comparison(keys=paper.SETUP_KEYS):
 
 def ipopt_check(keys=paper.SETUP_KEYS):
     """rik's optimal loops (257 points) against IPOPT's from the same warm start, with times."""
-    from .ipopt import ipopt_loop
+    from ..beyond.ipopt import ipopt_loop
 
     rows = []
     for key in keys:

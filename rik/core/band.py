@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from .newton import NewtonError, newton
-from .obstacles import ObstaclePenalty
+from ..beyond.obstacles import ObstaclePenalty
 from .quality import AnchorDistance
 from .result import segment_midpoint_errors
+from .robots import task_distance
 
 
 class StartError(ValueError):
@@ -27,7 +28,7 @@ def check_start(robot, path, q0, tol) -> np.ndarray:
     if not np.isfinite(q0).all():
         raise StartError("q0 has a NaN or infinite angle")
     x0 = path(0.0)
-    miss = float(np.linalg.norm(robot.fk(q0) - x0))
+    miss = float(task_distance(robot, x0, robot.fk(q0)))
     if miss >= tol:
         where = ", ".join(f"{v:.6g}" for v in x0)
         raise StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .robots import task_distance
+
 
 def trajectory_length(q) -> float:
     """Σ_k ‖q(s_{k+1}) − q(s_k)‖ in degrees, the length that Tables 1-2 report."""
@@ -16,7 +18,7 @@ def trajectory_length(q) -> float:
 
 def segment_midpoint_errors(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
     """‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ for segments from (s_a, q_a) to (s_b, q_b): eq. (12)."""
-    return np.linalg.norm(robot.fk(0.5 * (q_a + q_b)) - path(0.5 * (s_a + s_b)), axis=-1)
+    return task_distance(robot, path(0.5 * (s_a + s_b)), robot.fk(0.5 * (q_a + q_b)))
 
 
 def midpoint_distance(robot, path, s, q) -> np.ndarray:
@@ -149,7 +151,7 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
         target=target, phase=np.zeros(len(s), int) if phase is None else np.asarray(phase),
         length_deg=trajectory_length(q),
         closure_deg=float(np.rad2deg(np.linalg.norm(q[-1] - q[0]))),
-        max_node_error=float(np.linalg.norm(x - target, axis=1).max()),
+        max_node_error=float(task_distance(robot, target, x).max()),
         max_mid_error=float(midpoint_distance(robot, path, s, q).max()),
         seconds=float(seconds), iterations=int(iterations), fk_evals=int(fk_evals),
         variant=variant, options=dict(options or {}),

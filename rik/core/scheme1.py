@@ -43,7 +43,7 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
 
     Returns a :class:`rik.result.Loop` whose ``phase`` labels the phase that added each node.
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
     >>> loop = scheme1(st.robot, st.path, st.q0, BandOptions(grid=8))
     >>> loop.n_points, loop.closed

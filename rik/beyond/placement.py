@@ -11,12 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .newton import NewtonError
+from ..core.newton import NewtonError
 from .optimal import OptimalError
 from .parallel import parallel_map
-from .paths import make_path
-from .setups import ReachError, check_reach, start_on_path
-from .solve import solve
+from ..core.paths import make_path
+from ..core.setups import ReachError, check_reach, start_on_path
+from ..core.solve import solve
 
 
 @dataclass(frozen=True)

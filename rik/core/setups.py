@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import paper
+from .. import paper
 from .paths import make_path
 from .robots import PlanarPendulum, Puma
 

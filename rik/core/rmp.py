@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .newton import pseudo_inverse
+from .robots import task_error
 from .options import BandOptions
 from .tracker import track
 
@@ -24,7 +25,7 @@ def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=
     within the Newton tolerance (the corrector). ``q_ref`` is the configuration it is pulled
     towards, q(0) of the first cycle by default.
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
     >>> loop = rmp_tracker(st.robot, st.path, st.q0)
     >>> loop.n_points, loop.closure_deg < 34.0
@@ -38,6 +39,6 @@ def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=
     def predictor(q, i, s, goal):
         J = robot.jacobian(q)
         Jp, _ = pseudo_inverse(J, nw.singular_threshold, nw.damping)
-        return q + Jp @ (goal - robot.fk(q)) - options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
+        return q + Jp @ task_error(robot, goal, robot.fk(q)) - options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
 
     return track(robot, path, q0, options, "rmp", predictor, progress, {"gain": options.gain})

@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .robots import task_distance, task_error
 from .smalllinalg import inverse, inverse_and_det, smallest_eigenvalue
 
 
@@ -168,7 +169,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     Examples
     --------
     >>> import numpy as np
-    >>> from rik.robots import PlanarPendulum
+    >>> from rik import PlanarPendulum
     >>> r = newton(PlanarPendulum(), np.deg2rad([10.0, 20.0, 30.0]), [1.5, 1.5])
     >>> bool(r.error[0] < 1e-3), int(r.iterations[0]) > 0
     (True, True)
@@ -184,7 +185,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                          f"{robot.name} (n={robot.n_joints}, m={robot.task_dim})")
     B = q.shape[0]
     x = robot.fk(q)
-    err = _norm(goals - x)
+    err = task_distance(robot, goals, x)
     iters = np.zeros(B, dtype=int)
     damped_count = np.zeros(B, dtype=int)
     delta = np.full(B, opt.step)
@@ -200,12 +201,12 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
             i = over[0]
             raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i], err[i], q[i])
         erra = err[active]
-        cand, n1, damped = _candidates(robot, q, active, goals[active] - x[active], delta[active],
+        cand, n1, damped = _candidates(robot, q, active, task_error(robot, goals[active], x[active]), delta[active],
                                        quality, splits, opt)
         D = np.minimum(delta[active], n1) if opt.full_step else delta[active]
         xc = robot.fk(cand)
         fk_evals += cand.shape[0] * cand.shape[1]
-        errc = _norm(goals[active] - xc)
+        errc = task_distance(robot, goals[active], xc)
         newton_ok = errc[0] < erra  # condition (17) for the pure Newton step
         if quality is None:
             pick = np.zeros(active.size, dtype=int)

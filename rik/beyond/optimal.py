@@ -16,9 +16,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_banded
 
-from .band import check_start
-from .options import BandOptions
-from .result import make_loop
+from ..core.band import check_start
+from ..core.options import BandOptions
+from ..core.result import make_loop
+from ..core.robots import task_error
 
 
 class OptimalError(RuntimeError):
@@ -92,7 +93,7 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
     The KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) must fall below ``tol``; the returned
     Loop's ``info`` holds it, the SQP iteration count and the energy.
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
     >>> loop = optimal_loop(st.robot, st.path, st.q0, BandOptions(levels=5))
     >>> loop.closed, loop.info["kkt_residual"] < 1e-9
@@ -106,7 +107,7 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
     s = np.arange(N + 1) / N
     warm_seconds = 0.0
     if warm is None:
-        from .scheme2 import scheme2
+        from ..core.scheme2 import scheme2
 
         warm = scheme2(robot, path, q0, options)
         warm_seconds = warm.seconds
@@ -120,7 +121,7 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
         return 2.0 * (2.0 * full[1:-1] - full[:-2] - full[2:])
 
     def merit(Q, mu):
-        c = robot.fk(Q) - X
+        c = -task_error(robot, X, robot.fk(Q))
         return energy(np.vstack([q0, Q, q0])) + mu * np.abs(c).sum()
 
     J = robot.jacobian(Q)
@@ -129,7 +130,7 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
     lam = -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0]
     fk_evals, kkt = b, np.inf
     for it in range(1, max_iter + 1):
-        c = robot.fk(Q) - X
+        c = -task_error(robot, X, robot.fk(Q))
         r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
         kkt = max(np.abs(r_q).max(), np.abs(c).max())
         if kkt < tol:

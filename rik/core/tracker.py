@@ -50,7 +50,7 @@ def pinv_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress
     configuration of goal i−1 starts the Newton run for goal i. Nothing pulls the trajectory
     back to q(0), so q(1) differs from q(0) in general: the loop does not close.
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
     >>> loop = pinv_tracker(st.robot, st.path, st.q0)
     >>> loop.n_points, loop.closed

@@ -1,7 +1,4 @@
-"""Tables that set our results beside the paper's (used by the book and the tests).
-
-The tolerances below are the claims of this reproduction; each says why it is what it is.
-"""
+"""Tables that set our results beside the paper's (used by the book and the tests)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -9,22 +6,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from . import paper
-from .band import NodeError
-from .paths import make_path
-from .setups import paper_setup, start_on_path
-from .solve import solve
+from .. import paper
+from ..tolerances import TOLERANCES
+from ..core.band import NodeError
+from ..core.paths import make_path
+from ..core.setups import paper_setup, start_on_path
+from ..core.solve import solve
 
-TOLERANCES = {
-    # q(0) is printed to 0.01° and the tables to 0.01°: the tracker agrees to a few hundredths
-    "pinv_length_deg": 0.1,
-    # the final configurations are printed to 0.01°; rounding of q(0) moves them by ~0.02°
-    "final_q_deg": 0.05,
-    # the 1-D search of eqs. (16)-(17) is unspecified: reasonable settings move Scheme 2 by ~0.3 %
-    "scheme_length_rel": 0.005,
-    # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms (NOTES §4)
-    "q0_miss": 5e-4,
-}
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
 
 

@@ -191,6 +191,24 @@ class Puma:
         return np.stack([base, shoulder, elbow, wrist, tool], axis=-2)
 
 
+def task_error(robot, goal, x):
+    """x_f − k(q), the error the Newton algorithm drives to zero (eqs. 6, 14).
+
+    A point task subtracts coordinates. A robot whose task space is not a vector space (a pose
+    task: position and orientation) defines ``robot.task_error(goal, x)`` returning a tangent
+    vector of length ``task_dim`` (e.g. the position error and the rotation vector of
+    R_goal·Rᵀ); its ``jacobian`` must then be the Jacobian of that error's linearisation.
+    """
+    own = getattr(robot, "task_error", None)
+    return np.asarray(goal) - x if own is None else own(goal, x)
+
+
+def task_distance(robot, goal, x):
+    """‖x_f − k(q)‖ with :func:`task_error`: the distance of eqs. (12), (13) and (17)."""
+    e = task_error(robot, goal, x)
+    return np.sqrt((e * e).sum(-1))
+
+
 ROBOTS = {"pendulum": PlanarPendulum, "puma": Puma}
 
 

@@ -268,7 +268,7 @@ def start_and_end(robot, loops, path=None):
 
 def midpoint_error_by_phase(loops, robot, path):
     """d of eq. (12) of the loop made of the nodes of phases 0..p, against its node count."""
-    from .result import midpoint_distance
+    from ..core.result import midpoint_distance
 
     fig, ax = plt.subplots(figsize=(5.0, 3.2))
     for loop in loops:

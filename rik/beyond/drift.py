@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .solve import solve
+from ..core.solve import solve
 
 OPEN_METHODS = ("pinv", "rmp")      # re-track every cycle from where the last one ended
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # one closed loop, replayed

@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from .robots import PlanarPendulum, Puma
+from ..core.robots import PlanarPendulum, Puma
 
 
 def _casadi_fk(robot, q):

@@ -1,7 +1,7 @@
 """One entry point for every method: :func:`solve`."""
 from __future__ import annotations
 
-from .optimal import optimal_loop
+from ..beyond.optimal import optimal_loop
 from .options import BandOptions, preset
 from .rmp import rmp_tracker
 from .robots import check_robot
@@ -32,7 +32,7 @@ def solve(robot, path, q0, method="scheme2", variant="described", options: BandO
     (BandOptions or NewtonOptions names, e.g. ``decrease=0.25``). ``progress(done, total)`` is
     called as the run advances. Returns a :class:`rik.result.Loop`.
 
-    >>> from rik.setups import paper_setup
+    >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 2)
     >>> loop = solve(st.robot, st.path, st.q0, "scheme2", levels=4)
     >>> loop.n_points, loop.closed, loop.max_node_error < 1e-3

@@ -1,0 +1,2 @@
+"""Beyond the paper: the optimal loop (and its IPOPT check), drift over repeated cycles,
+obstacles, the choice of q(0) and of the path's placement. Built on :mod:`rik.core`."""
