@@ -7,5 +7,6 @@ chapters:
   - file: book/04-models-paths
   - file: book/05-pendulum
   - file: book/06-puma
-  - file: book/07-beyond
-  - file: book/08-report
+  - file: book/07-optimal
+  - file: book/08-extensions
+  - file: book/10-report

@@ -137,7 +137,7 @@ def test_tables_reproduced_in_the_book(chapter, robot):
 
 
 def test_reproduction_report_verdicts():
-    g = executed("08-report")[0]
+    g = executed("10-report")[0]
     assert g["n_reproduced"] == g["n_checks"] > 40
     assert g["c0_stalls"] >= 1  # condition (17) as printed stalls (open point 1)
     # open point 8: all nodes at once overshoots the table by far more than the tolerance
@@ -151,12 +151,16 @@ def test_reproduction_report_verdicts():
     assert g["batch_same_loop"] is True
 
 
-def test_beyond_the_paper():
-    g = executed("07-beyond")[0]
+def test_the_optimal_loop_and_repeated_cycles():
+    g = executed("07-optimal")[0]
     assert g["opt_energy_min"] >= 0.0  # no loop has less energy than the optimum
     assert g["ipopt_diff_max"] < 0.01 and g["ipopt_kkt_max"] < 1e-9
     assert g["drift_pinv_max"] > 3 * g["drift_pinv_first"] > 0 and g["drift_loops_max"] == 0.0
     assert 0 < g["drift_rmp_last"] < 2.0
+
+
+def test_the_extensions_of_section_4():
+    g = executed("08-extensions")[0]
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
