@@ -19,6 +19,7 @@ $(STAMP): requirements.txt pyproject.toml
 	touch $(STAMP)
 
 test: venv
+	$(BIN)/python -m ruff check rik tests
 	$(BIN)/python -m pytest
 
 book: venv

@@ -37,7 +37,14 @@ latex:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   config:
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_ivar: true
+    autodoc_typehints: none
+    autodoc_member_order: bysource
     html_show_copyright: true
     html_static_path: [book/_static]
     html_css_files: [rik.css]

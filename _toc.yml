@@ -10,3 +10,4 @@ chapters:
   - file: book/07-optimal
   - file: book/08-extensions
   - file: book/10-report
+  - file: book/api

@@ -56,7 +56,8 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
             rec = {
                 "robot": st.robot.name, "path": st.path.name, "method": m, "variant": v,
                 # vectorised over nodes? (the tracker and the presets' Scheme 1 are sequential)
-                "batch": bool(loop.options.get("batch", False)), "seconds": seconds, "ratio_to_pinv": seconds / pinv_seconds,
+                "batch": bool(loop.options.get("batch", False)), "seconds": seconds,
+                "ratio_to_pinv": seconds / pinv_seconds,
                 "paper_ratio": _paper_ratio(st.key, m), "iterations": loop.iterations,
                 "fk_evals": loop.fk_evals, "length_deg": loop.length_deg,
                 "n_points": loop.n_points,

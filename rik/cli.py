@@ -14,9 +14,10 @@ import numpy as np
 from .core.band import StartError
 from .core.newton import NewtonError
 from .beyond.optimal import OptimalError
-from .core.options import BandOptions
+from .core.options import RmpOptions
 from .core.options import VARIANTS
 from .core.paths import PathError, read_path_csv
+from .core.result import LoopError
 from .progress import Progress
 from .core.robots import ROBOTS, make_robot
 from .core.setups import ReachError, paper_setup, user_setup
@@ -105,8 +106,9 @@ def cmd_drift(args):
                          f"{', '.join(METHODS)}")
     with Progress(f"drift on {setup.label}") as progress:
         for k, method in enumerate(methods):
+            changes = {"gain": args.gain} if method == "rmp" else {}
             records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
-                                   args.variant, gain=args.gain,
+                                   args.variant, **changes,
                                    progress=lambda d, t, k=k: progress(k * t + d, len(methods) * t))
     if note:
         print(note, file=sys.stderr)
@@ -158,7 +160,7 @@ def build_parser():
     d.add_argument("--cycles", type=int, default=10, help="how many times to run the path")
     d.add_argument("--methods", metavar="M,M,...", help="default: pinv,rmp,scheme1,scheme2,optimal")
     d.add_argument("--variant", choices=VARIANTS, default="described")
-    d.add_argument("--gain", type=float, default=BandOptions().gain,
+    d.add_argument("--gain", type=float, default=RmpOptions().gain,
                    help="gain c of the repetitive-motion tracker (rmp)")
     d.add_argument("--json", action="store_true", help="print a list of JSON records")
     d.set_defaults(func=cmd_drift)
@@ -190,7 +192,7 @@ def main(argv=None) -> int:
         if getattr(args, "cycles", 1) < 1:
             raise UsageError("--cycles must be at least 1")
         args.func(args)
-    except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
+    except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError, LoopError,
             ValueError) as exc:
         print(f"rik: error: {exc}", file=sys.stderr)
         return 2

@@ -20,7 +20,10 @@ def test_pseudo_inverse_gap_grows(records):
 
 @pytest.mark.parametrize("method", ["scheme2", "optimal"])
 def test_closed_loops_do_not_drift(records, method):
+    # every cycle is solved again from where the last ended: a loop that did not close, or
+    # whose solve depended on more than its start, would show a gap here
     assert all(r["gap_deg"] == 0.0 for r in records[method])
+    assert len({r["length_deg"] for r in records[method]}) == 1
 
 
 def test_repetitive_motion_tracker_settles_near_q0(records):

@@ -1,8 +1,9 @@
 """The extensions of Section 4: obstacles, the choice of q(0), the placement of the path."""
 import numpy as np
+import pytest
 
 import rik
-from rik.beyond.obstacles import Disc, clearance, loop_clearance
+from rik.beyond.obstacles import Disc, ObstacleTerm, clearance, loop_clearance
 from rik.beyond.placement import Placement, loop_at, summary, sweep
 from rik.beyond.start import null_space_basis, optimise_start, self_motion_curve
 
@@ -18,7 +19,7 @@ def test_obstacle_penalty_gives_a_closed_loop_that_avoids_the_disc():
     st = rik.paper_setup("pendulum", 1)
     disc = Disc((0.45, -0.5), 0.12)
     free = rik.solve(st.robot, st.path, st.q0, "scheme2")
-    avoid = rik.solve(st.robot, st.path, st.q0, "scheme2", obstacles=(disc,))
+    avoid = rik.solve(st.robot, st.path, st.q0, "scheme2", terms=(ObstacleTerm(st.robot, [disc]),))
     assert loop_clearance(st.robot, free, disc) < 0  # the disc is in the way
     assert loop_clearance(st.robot, avoid, disc) > 0 and avoid.closed
     assert avoid.max_node_error < 1e-3 and avoid.length_deg > free.length_deg
@@ -30,13 +31,22 @@ def test_self_motion_curve_stays_over_x0_and_closes():
     # every traced point is projected onto x(0); the first is the paper's rounded q(0)
     assert np.abs(st.robot.fk(curve[1:]) - st.path(0.0)).max() < 1e-8
     assert len(curve) > 10
+    # closes: the last point is within one step of the first (angles wrapped), and the curve
+    # goes round (its points are not all near the start)
+    wrap = np.angle(np.exp(1j * (curve - curve[0])))
+    gaps = np.linalg.norm(wrap, axis=1)
+    assert gaps[-1] < np.deg2rad(10.0) * 1.5 and gaps.max() > np.deg2rad(90.0)
+    with pytest.raises(RuntimeError, match="did not close"):
+        self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=10.0, max_points=5)
     assert null_space_basis(st.robot, st.q0).shape == (3, 1)
 
 
-def test_optimised_start_is_no_worse_and_on_x0():
+def test_optimised_start_gains_on_path_2_and_stays_on_x0():
     st = rik.paper_setup("pendulum", 2)
     q0, best, first = optimise_start(st.robot, st.path, st.q0, levels=5, max_evals=20)
-    assert best <= first and np.linalg.norm(st.robot.fk(q0) - st.path(0.0)) < 1e-6
+    # the book shows a shorter loop from a start near the paper's: a strict gain here
+    assert best < first - 0.1 and np.linalg.norm(st.robot.fk(q0) - st.path(0.0)) < 1e-6
+    assert np.isclose(rik.solve(st.robot, st.path, q0, "optimal", levels=5).length_deg, best)
 
 
 def test_placement_sweep_marks_unreachable_placements():

@@ -122,8 +122,8 @@ def test_schemes_on_a_users_path(tmp_path):
 
 def test_bad_options_are_refused():
     with pytest.raises(ValueError, match="start must be one of"):
-        rik.BandOptions(start="middle")
-    with pytest.raises(TypeError, match="unknown option"):
-        rik.BandOptions().with_(speed=3)
+        rik.Scheme2Options(start="middle")
+    with pytest.raises(rik.OptionError, match="'scheme1' does not read option 'speed'"):
+        rik.Scheme1Options().with_(speed=3)
     with pytest.raises(ValueError, match="unknown variant"):
         rik.preset("fast", "scheme1")

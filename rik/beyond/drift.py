@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.options import PRESETS
 from ..core.solve import solve
 
-OPEN_METHODS = ("pinv", "rmp")      # re-track every cycle from where the last one ended
-CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # one closed loop, replayed
+OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
+CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
 
 
 def wrapped_gap_deg(q, q0) -> float:
@@ -19,21 +20,21 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
                 **changes) -> list[dict]:
     """Run the path ``cycles`` times with ``method``; one record per cycle.
 
-    An open method (the pseudo-inverse or repetitive-motion tracker) starts each cycle where
-    the previous one ended; the repetitive-motion tracker keeps pulling towards the first
-    q(0). A closed loop ends exactly where it starts, so it is computed once and replayed.
-    Records: method, cycle, gap_deg (to the first q(0), angles wrapped), length_deg.
+    Every cycle is solved again from where the previous one ended; the repetitive-motion
+    tracker keeps pulling towards the first q(0). ``variant`` applies to the methods its preset
+    covers; the others run as described. Records: method, cycle, gap_deg (to the first q(0),
+    angles wrapped), length_deg, variant.
     """
     if int(cycles) != cycles or cycles < 1:
         raise ValueError(f"cycles must be a whole number >= 1, got {cycles}")
     q0 = np.asarray(q0, dtype=float)
-    start, records, loop = q0, [], None
+    used = variant if method in PRESETS[variant] else "described"
+    extra = {"q_ref": tuple(q0)} if method == "rmp" else {}
+    start, records = q0, []
     for k in range(1, int(cycles) + 1):
-        if loop is None or method in OPEN_METHODS:
-            extra = {"q_ref": q0} if method == "rmp" else {}
-            loop = solve(robot, path, start, method, variant, **changes, **extra)
+        loop = solve(robot, path, start, method, used, **changes, **extra)
         records.append({"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
-                        "length_deg": loop.length_deg, "variant": variant})
+                        "length_deg": loop.length_deg, "variant": used})
         start = loop.q[-1]
         if progress:
             progress(k, cycles)

@@ -33,33 +33,44 @@ def clearance(robot, q, disc: Disc):
     return np.linalg.norm(closest - c, axis=-1).min(-1) - disc.radius
 
 
-class ObstaclePenalty:
-    """f(q) + w Σ_discs max(0, margin − clearance(q))²: a quality function with obstacles.
+class ObstacleTerm:
+    """A term of f that keeps the arm away from discs: w Σ_discs max(0, μ − clearance(q))².
 
-    Wraps any quality function of rik (eqs. 10-11) and adds a penalty that grows as the arm
-    comes within ``margin`` of a disc. Its gradient is the base gradient plus a central
-    difference of the penalty (cheap: the penalty only needs the link points).
+    Passed to the schemes as ``terms=(ObstacleTerm(robot, discs),)``, it is added to f of
+    eqs. (10)-(11) (the extension proposed in Section 4): the penalty grows as the arm comes
+    within the margin μ of a disc. Its gradient is a central difference (cheap: the penalty
+    needs only the link points).
+
+    Parameters
+    ----------
+    robot : a planar robot with ``link_points``.
+    discs : sequence of :class:`Disc`.
+    weight : float
+        w, the penalty's weight.
+    margin : float
+        μ, the clearance below which the penalty acts.
     """
 
-    def __init__(self, base, discs, weight=100.0, margin=0.1, robot=None, h=1e-6):
-        self.base, self.discs, self.weight, self.margin = base, tuple(discs), weight, margin
-        self.robot, self.h = robot, h
+    def __init__(self, robot, discs, weight=100.0, margin=0.1, h=1e-6):
+        self.robot, self.discs = robot, tuple(discs)
+        self.weight, self.margin, self.h = float(weight), float(margin), h
+        if not self.discs:
+            raise ValueError("ObstacleTerm needs at least one disc")
+        if not (self.weight > 0 and self.margin >= 0):
+            raise ValueError("ObstacleTerm: the weight must be positive and the margin >= 0")
 
-    def penalty(self, q):
+    def value(self, q):
         total = 0.0
         for disc in self.discs:
             gap = np.maximum(self.margin - clearance(self.robot, q, disc), 0.0)
             total = total + gap * gap
         return self.weight * total
 
-    def value(self, q, rows, state):
-        return self.base.value(q, rows, state) + self.penalty(q)
-
-    def gradient(self, q, rows, state):
+    def gradient(self, q):
         n = q.shape[-1]
-        steps = self.h * np.eye(n)[:, None, :]
-        dp = (self.penalty(q[None] + steps) - self.penalty(q[None] - steps)) / (2 * self.h)
-        return self.base.gradient(q, rows, state) + dp.T
+        steps = self.h * np.eye(n).reshape((n,) + (1,) * (q.ndim - 1) + (n,))
+        dp = (self.value(q[None] + steps) - self.value(q[None] - steps)) / (2 * self.h)
+        return np.moveaxis(dp, 0, -1)
 
 
 def loop_clearance(robot, loop, disc: Disc, samples=20):

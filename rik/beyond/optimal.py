@@ -16,19 +16,56 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_banded
 
+from dataclasses import dataclass
+
 from ..core.band import check_start
-from ..core.options import BandOptions
+from ..core.options import MethodOptions, Scheme2Options, _check_number
+from ..core.result import energy as loop_energy
 from ..core.result import make_loop
 from ..core.robots import task_error
+from ..core.solve import register
+from ..core.winding import path_winding, winding_offset
 
 
 class OptimalError(RuntimeError):
     """The SQP iteration did not reach the requested KKT residual."""
 
 
-def energy(q) -> float:
-    """Σ‖q_{k+1} − q_k‖² (rad²): the objective, eq. (5) times Δs on a uniform grid."""
-    return float((np.diff(q, axis=0) ** 2).sum())
+@dataclass(frozen=True)
+class OptimalOptions(MethodOptions):
+    """Options of the optimal loop (``method='optimal'``, beyond the paper).
+
+    Attributes
+    ----------
+    levels : int
+        The grid s = i/N with N = 2**levels (Scheme 2's grid), unless ``intervals`` is given.
+    intervals : int or None
+        N, the number of intervals of the grid.
+    kkt_tol : float
+        The SQP stops when the KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is below it.
+    max_iter : int
+        SQP iteration cap; reaching it raises :class:`OptimalError`.
+    newton : NewtonOptions
+        The tolerance of q(0) on x(0), and the warm start's Newton settings.
+    """
+
+    method = "optimal"
+    levels: int = 8
+    intervals: int | None = None
+    kkt_tol: float = 1e-9
+    max_iter: int = 50
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        if self.intervals is not None:
+            _check_number(self.method, "intervals", self.intervals, low=2, integer=True)
+        _check_number(self.method, "kkt_tol", self.kkt_tol, low=0, low_open=True)
+        _check_number(self.method, "max_iter", self.max_iter, low=1, integer=True)
+
+    @property
+    def n_intervals(self) -> int:
+        return int(self.intervals or 2 ** self.levels)
 
 
 def kinematic_hessian(robot, q, h=1e-5):
@@ -83,46 +120,51 @@ def solve_banded_kkt(A, rhs, bandwidth):
     return solve_banded((bandwidth, bandwidth), ab, rhs, check_finite=False)
 
 
-def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=None, tol=1e-9,
-                 max_iter=50, intervals=None, progress=None):
+def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), warm=None,
+                 progress=None):
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
-    N is ``intervals``, by default 2**levels (Scheme 2's grid). ``warm`` is a
-    :class:`rik.result.Loop` to start from (interpolated onto the grid); by default a
-    Scheme 2 loop with the same options is computed first, and its time counted.
-    The KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) must fall below ``tol``; the returned
-    Loop's ``info`` holds it, the SQP iteration count and the energy.
+    N is ``options.n_intervals``. ``warm`` is a :class:`rik.core.result.Loop` to start from
+    (interpolated onto the grid); by default a Scheme 2 loop on the same grid is computed
+    first, and its time counted. The KKT residual must fall below ``options.kkt_tol``; the
+    returned Loop's ``info`` holds it, the SQP iteration count and the energy. On a path that
+    goes round the base the loop ends at q(0) + 2πk (:mod:`rik.core.winding`).
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
-    >>> loop = optimal_loop(st.robot, st.path, st.q0, BandOptions(levels=5))
+    >>> loop = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(levels=5))
     >>> loop.closed, loop.info["kkt_residual"] < 1e-9
     (True, True)
     """
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
-    N = int(intervals or 2 ** options.levels)
-    if N < 2:
-        raise ValueError(f"the optimal loop needs at least 2 intervals, got {N}")
+    N = options.n_intervals
+    tol, max_iter = options.kkt_tol, options.max_iter
     s = np.arange(N + 1) / N
+    k = path_winding(robot, path)
+    q_end = q0 + winding_offset(k)
     warm_seconds = 0.0
     if warm is None:
         from ..core.scheme2 import scheme2
 
-        warm = scheme2(robot, path, q0, options)
+        warm = scheme2(robot, path, q0, Scheme2Options(levels=options.levels,
+                                                       newton=options.newton))
         warm_seconds = warm.seconds
         t0 = time.perf_counter()
     Q = warm.at(s)[1:-1].copy()
     X = path(s[1:-1])
     b, n, m = N - 1, robot.n_joints, robot.task_dim
 
+    def objective(Q):  # eq. (5) times Δs = 1/N: Σ‖q_{i+1} − q_i‖²
+        return loop_energy(s, np.vstack([q0, Q, q_end])) / N
+
     def grad_energy(Q):
-        full = np.vstack([q0, Q, q0])
+        full = np.vstack([q0, Q, q_end])
         return 2.0 * (2.0 * full[1:-1] - full[:-2] - full[2:])
 
     def merit(Q, mu):
         c = -task_error(robot, X, robot.fk(Q))
-        return energy(np.vstack([q0, Q, q0])) + mu * np.abs(c).sum()
+        return objective(Q) + mu * np.abs(c).sum()
 
     J = robot.jacobian(Q)
     g = grad_energy(Q)
@@ -160,10 +202,13 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
     else:
         raise OptimalError(f"SQP stopped after {max_iter} iterations with KKT residual {kkt:.2e} "
                            f"(asked for {tol:g})")
-    q = np.vstack([q0, Q, q0])
+    q = np.vstack([q0, Q, q_end])
     loop = make_loop(robot, path, s, q, method="optimal", seconds=time.perf_counter() - t0,
-                     iterations=it - 1, fk_evals=fk_evals, options=options.as_dict())
+                     iterations=it - 1, fk_evals=fk_evals, options=options.as_dict(), winding=k)
     loop.info = {"kkt_residual": float(kkt), "sqp_iterations": it - 1, "energy": loop.energy,
                  "warm_start": warm.method, "warm_length_deg": warm.length_deg,
                  "warm_seconds": warm_seconds}
     return loop
+
+
+register("optimal", optimal_loop, OptimalOptions)

@@ -15,6 +15,7 @@ from ..core.newton import NewtonError
 from .optimal import OptimalError
 from .parallel import parallel_map
 from ..core.paths import make_path
+from ..core.result import LoopError
 from ..core.setups import ReachError, check_reach, start_on_path
 from ..core.solve import solve
 
@@ -43,7 +44,7 @@ def loop_at(job: Placement) -> dict:
     try:
         q0 = start_on_path(robot, path)
         row["length_deg"] = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
-    except (ReachError, NewtonError, OptimalError, np.linalg.LinAlgError):
+    except (ReachError, NewtonError, OptimalError, LoopError, np.linalg.LinAlgError):
         row["status"] = "no loop found"
     return row
 

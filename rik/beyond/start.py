@@ -30,7 +30,8 @@ def self_motion_curve(robot, x, q, step_deg=2.0, max_points=2000):
     """Trace the one-dimensional self-motion manifold through q (n − m = 1) until it closes.
 
     Steps of ``step_deg`` along the null-space direction, each projected back onto k(q) = x.
-    Returns the configurations (N, n) in order, starting at q.
+    Returns the configurations (N, n) in order, starting at q; raises RuntimeError when the
+    curve has not closed after ``max_points`` points.
     """
     h = np.deg2rad(step_deg)
     pts = [np.asarray(q, dtype=float)]
@@ -43,9 +44,10 @@ def self_motion_curve(robot, x, q, step_deg=2.0, max_points=2000):
         nxt = project(robot, x, pts[-1] + h * d)
         direction = nxt - pts[-1]
         if len(pts) > 3 and np.linalg.norm(np.angle(np.exp(1j * (nxt - pts[0])))) < h:
-            break
+            return np.array(pts)
         pts.append(nxt)
-    return np.array(pts)
+    raise RuntimeError(f"the self-motion curve did not close within {max_points} points of "
+                       f"{step_deg:g}°")
 
 
 def loop_length_from(robot, path, q0, method="optimal", **changes) -> float:

@@ -1,17 +1,20 @@
-"""What the elastic-band schemes share: the current loop, node runs, the stop criterion.
+"""What the elastic-band schemes share: the current loop, node solving and the stop criterion.
 
 The loop lives on a grid of candidate node parameters s_j; ``phase[j] >= 0`` marks the nodes
-found so far (and the phase that added them). The loop is closed from the start (the trivial loop q(0) -> q(s_max) = q(0), Step 1)
-and every node keeps it closed: the invariant of the algorithm.
+found so far (and the phase that added them). The loop is closed from the start (the trivial
+loop q(0) -> q(s_max) = q(0), Step 1 of the algorithm) and every node keeps it closed: the
+invariant of the algorithm. On a path that winds round the first joint's axis, q(s_max) is
+q(0) + 2πk, the same posture (see :mod:`rik.core.winding`).
+
+One mechanism solves nodes for every scheme and schedule: :meth:`CurrentLoop.solve`, which runs
+:func:`solve_node_points` (Newton, errors named by s) and records the nodes.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .newton import NewtonError, newton
-from ..beyond.obstacles import ObstaclePenalty
-from .quality import AnchorDistance
-from .result import segment_midpoint_errors
+from .quality import AnchorDistance, NeighbourCoupling, WithTerms
 from .robots import task_distance
 
 
@@ -28,9 +31,11 @@ def check_start(robot, path, q0, tol) -> np.ndarray:
     if not np.isfinite(q0).all():
         raise StartError("q0 has a NaN or infinite angle")
     x0 = path(0.0)
+    if not np.isfinite(x0).all():
+        raise StartError("the path's start x(0) has a NaN or infinite coordinate")
     miss = float(task_distance(robot, x0, robot.fk(q0)))
-    if miss >= tol:
-        where = ", ".join(f"{v:.6g}" for v in x0)
+    if not miss < tol:
+        where = ", ".join(f"{v:.6g}" for v in np.ravel(x0))
         raise StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "
                          f"by {miss:.3g} (tolerance {tol:g})")
     return q0
@@ -46,14 +51,43 @@ class NodeError(NewtonError):
         RuntimeError.__init__(self, f"node point s = {self.s:.6g}: {err}")
 
 
-class CurrentLoop:
-    """Node configurations on a grid s_j = j/N, found so far (the current trajectory)."""
+def solve_node_points(robot, starts, goals, s, quality, options):
+    """Newton (eq. 6) from ``starts`` to the node points ``goals`` = x(s); errors name s.
 
-    def __init__(self, robot, path, q0, n_intervals):
+    The one place where a Newton failure becomes a :class:`NodeError` (every method's nodes,
+    the trackers' goals included, go through it).
+    """
+    try:
+        return newton(robot, starts, goals, quality, options)
+    except NewtonError as err:
+        raise NodeError(err, np.atleast_1d(s)[err.index]) from None
+
+
+def midpoint_distance(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
+    """The terms of d in eq. (12): ‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ per segment.
+
+    d itself is their maximum over consecutive nodes (:attr:`rik.core.result.Loop.max_mid_error`).
+    """
+    return task_distance(robot, path(0.5 * (s_a + s_b)), robot.fk(0.5 * (q_a + q_b)))
+
+
+def stop_criterion(d, delta):
+    """Condition (13), d ≤ δ, per segment: True where the segment needs no new node."""
+    return np.asarray(d) <= delta
+
+
+class CurrentLoop:
+    """Node configurations on a grid s_j = j/N found so far: the current trajectory.
+
+    ``q_end`` is q(s_max): q(0), or q(0) + 2πk on a path that winds (the same posture).
+    """
+
+    def __init__(self, robot, path, q0, n_intervals, q_end=None):
         self.robot, self.path = robot, path
         self.s = np.arange(n_intervals + 1) / n_intervals
         self.q = np.full((n_intervals + 1, robot.n_joints), np.nan)
-        self.q[0] = self.q[-1] = q0
+        self.q[0] = q0
+        self.q[-1] = q0 if q_end is None else q_end
         self.phase = np.full(n_intervals + 1, -1)
         self.phase[0] = self.phase[-1] = 0
         self.iterations = 0
@@ -65,58 +99,72 @@ class CurrentLoop:
         if not segments:
             return []
         a, b = np.array(segments).T
-        d = self.midpoint_distance(a, b)
-        return [seg for seg, di in zip(segments, d) if di > delta]
-
-    def midpoint_distance(self, a, b):
-        """The terms of d in eq. (12) for the segments from node a to node b."""
         self.fk_evals += len(a)
-        return segment_midpoint_errors(self.robot, self.path, self.s[a], self.s[b],
-                                       self.q[a], self.q[b])
+        d = midpoint_distance(self.robot, self.path, self.s[a], self.s[b], self.q[a], self.q[b])
+        return [seg for seg, ok in zip(segments, stop_criterion(d, delta)) if not ok]
 
-    def starts(self, j, a, b, options, q0):
-        """Start configurations of new nodes j between nodes a and b: eqs. (8)-(9)."""
-        if options.start == "q0":
-            return np.repeat(q0[None], len(j), axis=0)
+    def interpolated_starts(self, j, a, b, weights="corrected"):
+        """q_ini of eq. (8) for new nodes j between nodes a and b, with λ of eq. (9).
+
+        ``weights='printed'`` is eq. (8) as printed, which swaps the weights (open point 4).
+        """
         lam = ((self.s[j] - self.s[a]) / (self.s[b] - self.s[a]))[:, None]  # eq. (9)
-        if options.weights == "printed":  # eq. (8) as printed: swapped weights (open point 4)
+        if weights == "printed":
             return lam * self.q[a] + (1 - lam) * self.q[b]
         return (1 - lam) * self.q[a] + lam * self.q[b]
 
-    def quality(self, anchors, options):
-        """f of eq. (10) for nodes with these anchors (b, 2, n), plus obstacles if any."""
-        if not options.optimise:
-            return None
-        f = AnchorDistance(anchors, options.squared)
-        if options.obstacles:
-            f = ObstaclePenalty(f, options.obstacles, options.obstacle_weight,
-                                options.obstacle_margin, self.robot)
-        return f
+    def solve(self, j, starts, quality, options, phase, batch=True):
+        """Solve the nodes j from ``starts`` with the quality function ``quality(rows)``.
 
-    def solve_nodes(self, j, a, b, options, q0, phase, batch=True):
-        """Run Newton for nodes j (towards x(s_j)) with f of eq. (10) anchored at nodes a, b."""
-        anchors = np.stack([self.q[a], self.q[b]], axis=1)
-        quality = self.quality(anchors, options)
-        starts = self.starts(j, a, b, options, q0)
-        goals = self.path(self.s[j])
-        if batch:
-            self._run(j, starts, goals, quality, options)
-        else:
-            for k in range(len(j)):
-                one = self.quality(anchors[k:k + 1], options)
-                self._run(j[k:k + 1], starts[k:k + 1], goals[k:k + 1], one, options)
+        ``quality`` maps an index array into j to the quality function of those nodes (None
+        for plain Newton). With ``batch`` the nodes run as one vectorised Newton call, else
+        one after another (the same loop when the nodes do not depend on one another).
+        """
+        j = np.asarray(j)
+        groups = [np.arange(len(j))] if batch else [np.array([k]) for k in range(len(j))]
+        for rows in groups:
+            r = solve_node_points(self.robot, starts[rows], self.path(self.s[j[rows]]),
+                                  self.s[j[rows]], quality(rows), options.newton)
+            self.q[j[rows]] = r.q
+            self.iterations += int(r.iterations.sum())
+            self.fk_evals += r.fk_evals
         self.phase[j] = phase
-
-    def _run(self, j, starts, goals, quality, options):
-        try:
-            r = newton(self.robot, starts, goals, quality, options.newton)
-        except NewtonError as err:
-            raise NodeError(err, self.s[j[err.index]]) from None
-        self.q[j] = r.q
-        self.iterations += int(r.iterations.sum())
-        self.fk_evals += r.fk_evals
 
     def nodes(self):
         """(s, q, phase) of the nodes found, in order of s."""
         have = self.phase >= 0
         return self.s[have], self.q[have], self.phase[have]
+
+
+def with_terms(f, options):
+    """f of eqs. (10)-(11) with the option ``terms`` added, or None without optimisation."""
+    if not options.optimise:
+        return None
+    return WithTerms(f, options.terms) if options.terms else f
+
+
+def segment_quality(loop, a, b, options):
+    """``quality(rows)`` for nodes between fixed nodes a and b: f of eq. (10)."""
+    anchors = np.stack([loop.q[a], loop.q[b]], axis=1)
+    return lambda rows: with_terms(AnchorDistance(anchors[rows], options.squared), options)
+
+
+def coupled_quality(left, right, fixed_left, fixed_right, options, own=False):
+    """``quality(rows)`` of eq. (11): each node coupled to its neighbours' current iterates.
+
+    ``left``/``right`` (B,) give each node's neighbour as a row of the batch, or −1 for a fixed
+    configuration (a finished node, or q(0)) taken from ``fixed_left``/``fixed_right`` (B, n).
+    With every neighbour fixed (Scheme 2 level by level) eq. (11) is eq. (10) and the nodes may
+    run in any grouping; nodes coupled to each other's iterates must run as one batch.
+    """
+    left, right = np.asarray(left), np.asarray(right)
+    coupled = bool((left >= 0).any() or (right >= 0).any())
+
+    def quality(rows):
+        if coupled and len(rows) != len(left):
+            raise ValueError("eq. (11) couples these nodes to each other's iterates: they "
+                             "run as one batch")
+        f = NeighbourCoupling(left[rows], right[rows], fixed_left[rows], fixed_right[rows],
+                              options.squared, own=own)
+        return with_terms(f, options)
+    return quality

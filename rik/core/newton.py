@@ -1,24 +1,47 @@
 """The Newton algorithm of eq. (6) with null-space optimisation, eqs. (14)-(17).
 
 One routine, :func:`newton`, serves every method in rik: the pseudo-inverse tracker (no
-quality function), Scheme 1 (one goal at a time) and Scheme 2 (a batch of goals at once).
-It is vectorised over a batch of independent goals: every array has a leading batch axis B.
+quality function), Scheme 1 (one goal at a time) and Scheme 2 (a batch of goals at once). It is
+vectorised over a batch of independent goals: every array has a leading batch axis B.
+
+Each equation has one function, batched over leading axes, which both :func:`newton` and the
+readable single-goal step :func:`newton_step` call:
+
+=============  ==========================================================
+eq. (6)        :func:`pseudo_inverse` (J#) and :func:`newton` (the iteration)
+eq. (14)       :func:`range_step`, Δq¹ = J#(x_f − k(q))
+eq. (15)       :func:`null_space_step`, Δq² = −(I − J#J) ∂f/∂q
+eq. (16)       :func:`split_steps`, candidates ξ₁Δq¹ + ξ₂Δq² of norm Δ
+eq. (17)       :func:`admissible`, the convergence condition with sufficient decrease
+=============  ==========================================================
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
+from .options import NewtonOptions
 from .robots import task_distance, task_error
 from .smalllinalg import inverse, inverse_and_det, smallest_eigenvalue
+
+__all__ = ["NewtonError", "NewtonOptions", "NewtonResult", "newton", "newton_step",
+           "pseudo_inverse", "range_step", "null_space_step", "split_steps", "admissible"]
 
 
 class NewtonError(RuntimeError):
     """A Newton run that did not reach its goal (unreachable point, stall or iteration cap).
 
-    Attributes: ``index`` (row of the batch), ``goal``, ``residual`` (‖x_f − k(q)‖ when it
-    stopped), ``q`` (the configuration it stopped at), ``reason``.
+    Attributes
+    ----------
+    reason : str
+    index : int
+        Row of the batch.
+    goal : ndarray
+    residual : float
+        ‖x_f − k(q)‖ when it stopped.
+    q : ndarray
+        The configuration it stopped at.
     """
 
     def __init__(self, reason, index, goal, residual, q):
@@ -28,65 +51,28 @@ class NewtonError(RuntimeError):
                          f"residual {residual:.3g}")
 
 
-@dataclass(frozen=True)
-class NewtonOptions:
-    """Settings of :func:`newton`; the defaults are the paper's where it gives them.
-
-    step                Δ, the largest norm of one configuration change, radians (paper: 0.5°).
-    tol                 stop when ‖x_f − k(q)‖ < tol, task units (paper: 0.001).
-    full_step           take the whole Newton step once it is shorter than Δ (NOTES open
-                        point 2: the paper's "Δ = ‖k(q_i) − x_f‖" mixes units; this reading
-                        reproduces its pseudo-inverse results).
-    decrease            sufficient-decrease factor c of the convergence condition (17): a
-                        step that also moves in the null space must achieve the fraction c of
-                        the error drop of the pure Newton step of the same length. c = 0 is
-                        (17) as printed ("any decrease", which can stall: open point 1).
-    n_search            number of candidate splits of the 1-D search of eqs. (16)-(17).
-    singular_threshold  below this smallest singular value of J the damped pseudo-inverse
-                        Jᵀ(JJᵀ + γI)⁻¹ replaces J#.
-    damping             γ of the damped pseudo-inverse.
-    max_iter            iteration cap per goal; reaching it raises NewtonError.
-    min_step            Δ is halved when no admissible step exists; below this it has stalled.
-    """
-
-    step: float = np.deg2rad(0.5)
-    tol: float = 1e-3
-    full_step: bool = True
-    decrease: float = 0.5
-    n_search: int = 16
-    singular_threshold: float = 1e-3
-    damping: float = 1e-4
-    max_iter: int = 20000
-    min_step: float = 1e-12
-
-    def __post_init__(self):
-        checks = [
-            (self.step > 0, "step must be positive"),
-            (self.tol > 0, "tol must be positive"),
-            (0 <= self.decrease < 1, "decrease must lie in [0, 1)"),
-            (self.n_search >= 2, "n_search must be at least 2"),
-            (self.singular_threshold >= 0, "singular_threshold must be >= 0"),
-            (self.damping > 0, "damping must be positive"),
-            (self.max_iter >= 1, "max_iter must be at least 1"),
-            (0 < self.min_step < self.step, "min_step must lie in (0, step)"),
-        ]
-        for ok, msg in checks:
-            if not ok:
-                raise ValueError(f"NewtonOptions: {msg}")
-
-    def with_(self, **changes) -> "NewtonOptions":
-        return replace(self, **changes)
-
-
 @dataclass
 class NewtonResult:
     """Outcome of one batched :func:`newton` call.
 
-    q (B, n) final configurations, x (B, m) their images, error (B,) ‖x_f − k(q)‖,
-    iterations (B,) steps taken per goal, fk_evals the forward-kinematics evaluations
-    (one per configuration, candidates of the 1-D search included), damped (B,) how many
-    steps used the damped pseudo-inverse, and path (list of (B, n) iterates) when recorded.
-    Every row has converged: a run that does not raises NewtonError instead.
+    Attributes
+    ----------
+    q : ndarray (B, n)
+        Final configurations.
+    x : ndarray (B, m)
+        Their images k(q).
+    error : ndarray (B,)
+        ‖x_f − k(q)‖.
+    iterations : ndarray (B,)
+        Steps taken per goal.
+    fk_evals : int
+        Forward-kinematics evaluations (one per configuration, 1-D search candidates included).
+    damped : ndarray (B,)
+        How many steps used the damped pseudo-inverse.
+    path : list of ndarray (B, n) or None
+        Every iterate of the batch, when recorded.
+
+    Every row has converged: a run that does not raises :class:`NewtonError` instead.
     """
 
     q: np.ndarray
@@ -102,9 +88,14 @@ def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
     """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γI)⁻¹ near singular configurations.
 
     Batched over leading axes. A matrix counts as near-singular when its smallest singular
-    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``. Returns
-    (J#, damped) with damped a boolean per matrix.
+    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``.
 
+    Returns
+    -------
+    (J#, damped) : J# of shape (..., n, m) and a boolean per matrix.
+
+    Examples
+    --------
     >>> import numpy as np
     >>> Jp, damped = pseudo_inverse(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]))
     >>> Jp.round(3).tolist(), bool(damped)
@@ -112,13 +103,14 @@ def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
     """
     Jt = np.swapaxes(J, -1, -2)
     G = J @ Jt
-    G_inv, det = inverse_and_det(G)
     m, limit = G.shape[-1], singular_threshold ** 2
-    # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
-    maybe = det < limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        G_inv, det = inverse_and_det(G)
+        # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
+        maybe = ~(det >= limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1))
     damped = np.zeros(det.shape, dtype=bool)
     if maybe.any():
-        damped[maybe] = smallest_eigenvalue(G[maybe]) < limit
+        damped[maybe] = ~(smallest_eigenvalue(G[maybe]) >= limit)
         if damped.any():
             G_inv[damped] = inverse(G[damped] + damping * np.eye(m))
     return Jt @ G_inv, damped
@@ -132,39 +124,143 @@ def _unit(v, n):
     return v / np.where(n > 0, n, 1.0)[..., None]
 
 
+def range_step(Jp, e):
+    """Δq¹ = J#(q)(x_f − k(q)), the convergence component of eq. (6): eq. (14).
+
+    ``Jp`` (..., n, m) and ``e`` = x_f − k(q) (..., m) -> (..., n).
+    """
+    return (Jp @ e[..., :, None])[..., 0]
+
+
+def null_space_step(J, Jp, grad):
+    """Δq² = −(I − J#J) ∂f/∂q, the null-space component of eq. (6): eq. (15).
+
+    The sign makes Δq² a descent direction of f (rik always minimises f; open point 3).
+    ``J`` (..., m, n), ``Jp`` (..., n, m), ``grad`` (..., n) -> (..., n).
+    """
+    return (Jp @ (J @ grad[..., :, None]))[..., 0] - grad
+
+
+def split_steps(dq1, dq2, length, n_search):
+    """Candidate steps ξ₁Δq¹ + ξ₂Δq² with ‖ξ₁Δq¹ + ξ₂Δq²‖ = Δ: eq. (16).
+
+    The ``n_search`` candidates turn from the unit vector of Δq¹ (pure Newton, the first) to
+    that of Δq² (pure null-space motion, the last) in equal angles, each scaled to ``length``.
+    ``dq1``, ``dq2`` (..., n), ``length`` (...) -> (n_search, ..., n).
+    """
+    angles = np.linspace(0.0, np.pi / 2, n_search).reshape((-1,) + (1,) * dq1.ndim)
+    u = np.cos(angles) * _unit(dq1, _norm(dq1)) + np.sin(angles) * _unit(dq2, _norm(dq2))
+    return np.asarray(length)[..., None] * _unit(u, _norm(u))
+
+
+def admissible(error_now, error_candidates, decrease):
+    """Condition (17) for each candidate, with a sufficient-decrease factor c = ``decrease``.
+
+    The pure Newton step (candidate 0) must lower the error: ‖k(q + Δq) − x_f‖ < ‖k(q) − x_f‖.
+    Any other candidate must achieve at least the fraction c of the pure Newton step's drop:
+    e_k ≤ e − c(e − e_0). With c = 0 this is (17) as printed (open point 1).
+    ``error_now`` (...), ``error_candidates`` (K, ...) -> boolean (K, ...).
+    """
+    newton_ok = error_candidates[0] < error_now
+    ok = error_candidates <= error_now - decrease * (error_now - error_candidates[0])
+    ok[0] = newton_ok
+    return ok
+
+
+def newton_step(robot, q, goal, quality=None, delta=None, options: NewtonOptions = NewtonOptions()):
+    """One iteration of eq. (6) for a single goal, written in the paper's order (a reference).
+
+    1. Δq¹ = J#(x_f − k(q)), eq. (14);
+    2. Δq² = −(I − J#J)∂f/∂q, eq. (15);
+    3. candidates ξ₁Δq¹ + ξ₂Δq² of norm Δ, eq. (16) (Δ capped at ‖Δq¹‖ with ``full_step``);
+    4. keep the candidates that satisfy (17), take the one with the least f.
+
+    :func:`newton` does the same for a batch of goals; the tests check the two row by row.
+
+    Returns
+    -------
+    (q_next, moved, length) : the new configuration, False when not even the pure Newton step
+        lowers the error (then the caller halves the step ``length`` Δ and repeats), and Δ.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rik import PlanarPendulum
+    >>> q1, moved, length = newton_step(PlanarPendulum(), np.deg2rad([10.0, 40.0, 60.0]), [0.5, 2.0])
+    >>> moved, bool(np.isclose(np.linalg.norm(q1 - np.deg2rad([10.0, 40.0, 60.0])), length))
+    (True, True)
+    """
+    opt = options
+    q = np.asarray(q, dtype=float)
+    delta = opt.step if delta is None else delta
+    J = robot.jacobian(q)
+    Jp, _ = pseudo_inverse(J, opt.singular_threshold, opt.damping)
+    x = robot.fk(q)
+    error = float(task_distance(robot, goal, x))
+    dq1 = range_step(Jp, task_error(robot, goal, x))                       # eq. (14)
+    length = min(delta, float(_norm(dq1))) if opt.full_step else delta
+    if quality is None:
+        candidates = (q + length * _unit(dq1, _norm(dq1)))[None]
+    else:
+        grad = quality.gradient(q[None], np.array([0]), q[None])[0]
+        dq2 = null_space_step(J, Jp, grad)                                  # eq. (15)
+        candidates = q + split_steps(dq1, dq2, length, opt.n_search)        # eq. (16)
+    errors = task_distance(robot, goal, robot.fk(candidates))
+    ok = admissible(error, errors, opt.decrease)                            # eq. (17)
+    if not ok[0]:
+        return q, False, length
+    if quality is None:
+        return candidates[0], True, length
+    f = np.where(ok, quality.value(candidates[:, None], np.array([0]), q[None])[:, 0], np.inf)
+    return candidates[int(np.argmin(f))], True, length
+
+
+def _finite_rows(a, what):
+    bad = np.flatnonzero(~np.isfinite(a).all(-1))
+    if bad.size:
+        raise ValueError(f"newton: {what} of row {bad[0]} has a NaN or infinite value")
+
+
 def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonOptions(),
            record=False) -> NewtonResult:
     """Solve k(q) = x_f for a batch of goals by the Newton algorithm, eq. (6).
 
-    Each iteration computes the two components of eq. (6),
-
-        Δq¹ = J#(q)(x_f − k(q))              (eq. 14, convergence)
-        Δq² = −(I − J#(q)J(q)) ∂f/∂q          (eq. 15, null-space descent of f),
-
-    and a step Δq = ξ₁Δq¹ + ξ₂Δq² of norm Δ (eq. 16). ξ₂ comes from a 1-D search of f over
-    ``n_search`` splits between the two directions, restricted to splits that satisfy the
-    convergence condition (17) with the sufficient-decrease factor ``options.decrease``.
-    Without a quality function (ξ₂ = 0) this is the plain, step-capped pseudo-inverse Newton
-    method. The step norm Δ is ``options.step``, or the Newton step's own norm once that is
-    shorter (``full_step``); when even the pure Newton step fails (17), Δ is halved and the
-    iteration repeated.
+    Each iteration computes the two components of eq. (6), Δq¹ (:func:`range_step`, eq. 14)
+    and Δq² (:func:`null_space_step`, eq. 15), a set of candidate steps of norm Δ
+    (:func:`split_steps`, eq. 16), keeps those that satisfy the convergence condition (17)
+    (:func:`admissible`) and takes the one with the least f. Without a quality function
+    (ξ₂ = 0) this is the plain, step-capped pseudo-inverse Newton method. The step norm Δ is
+    ``options.step``, or the Newton step's own norm once that is shorter (``full_step``); when
+    even the pure Newton step fails (17), Δ is halved and the iteration repeated.
 
     Parameters
     ----------
-    robot : a :class:`rik.robots.Robot`.
-    q_start : (B, n) or (n,) start configurations, radians.
-    goals : (B, m) or (m,) goal points x_f.
-    quality : optional object with ``value(q, rows, state)`` -> (K, b) and
-        ``gradient(q, rows, state)`` -> (b, n), see :mod:`rik.quality`. ``rows`` are the batch
-        rows being evaluated and ``state`` the current (B, n) iterates of the whole batch,
-        which lets a goal's f depend on other goals' iterates (Scheme 2, eq. 11).
-    options : :class:`NewtonOptions`.
-    record : keep every iterate of the batch in ``result.path`` (for figures).
+    robot : robot
+        Any object with the interface of :class:`rik.core.robots.Robot`.
+    q_start : ndarray (B, n) or (n,)
+        Start configurations, radians.
+    goals : ndarray (B, m) or (m,)
+        Goal points x_f.
+    quality : quality function, optional
+        An object with ``value(q, rows, state)`` -> (K, b) and ``gradient(q, rows, state)``
+        -> (b, n), see :mod:`rik.core.quality`. ``rows`` are the batch rows being evaluated and
+        ``state`` the current (B, n) iterates of the whole batch, which lets a goal's f depend
+        on other goals' iterates (Scheme 2, eq. 11).
+    options : NewtonOptions
+    record : bool
+        Keep every iterate of the batch in ``result.path`` (for figures).
+
+    Returns
+    -------
+    NewtonResult
 
     Raises
     ------
-    NewtonError if a goal cannot be reached: the step stalls below ``min_step`` (a point out
-    of reach, or a local minimum of the error) or ``max_iter`` iterations pass.
+    NewtonError
+        If a goal cannot be reached: the step stalls below ``min_step`` (a point out of reach,
+        or a local minimum of the error) or ``max_iter`` iterations pass.
+    ValueError
+        If a start configuration or a goal has a NaN or infinite value, or shapes do not fit.
 
     Examples
     --------
@@ -180,9 +276,12 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     goals = np.atleast_2d(np.asarray(goals, dtype=float))
     if goals.shape[0] == 1 and q.shape[0] > 1:
         goals = np.repeat(goals, q.shape[0], axis=0)
-    if q.shape[1] != robot.n_joints or goals.shape != (q.shape[0], robot.task_dim):
+    width = getattr(robot, "point_dim", robot.task_dim)
+    if q.shape[1] != robot.n_joints or goals.shape != (q.shape[0], width):
         raise ValueError(f"newton: q_start {q.shape} and goals {goals.shape} do not fit "
                          f"{robot.name} (n={robot.n_joints}, m={robot.task_dim})")
+    _finite_rows(q, "the start configuration")
+    _finite_rows(goals, "the goal")
     B = q.shape[0]
     x = robot.fk(q)
     err = task_distance(robot, goals, x)
@@ -191,36 +290,37 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     delta = np.full(B, opt.step)
     fk_evals = B
     path = [q.copy()] if record else None
-    angles = np.linspace(0.0, np.pi / 2, opt.n_search)
-    splits = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
 
-    active = np.flatnonzero(err >= opt.tol)
+    active = np.flatnonzero(~(err < opt.tol))  # NaN counts as not converged
     while active.size:
+        bad = active[~np.isfinite(err[active])]
+        if bad.size:
+            i = bad[0]
+            raise NewtonError("the error is not finite (the kinematics overflowed)", i,
+                              goals[i], float(err[i]), q[i])
         over = active[iters[active] >= opt.max_iter]
         if over.size:
             i = over[0]
-            raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i], err[i], q[i])
+            raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i],
+                              err[i], q[i])
         erra = err[active]
-        cand, n1, damped = _candidates(robot, q, active, task_error(robot, goals[active], x[active]), delta[active],
-                                       quality, splits, opt)
-        D = np.minimum(delta[active], n1) if opt.full_step else delta[active]
+        cand, length, damped = _candidates(robot, q, active, goals[active], x[active],
+                                           delta[active], quality, opt)
         xc = robot.fk(cand)
         fk_evals += cand.shape[0] * cand.shape[1]
         errc = task_distance(robot, goals[active], xc)
-        newton_ok = errc[0] < erra  # condition (17) for the pure Newton step
+        ok = admissible(erra, errc, opt.decrease)                           # eq. (17)
+        newton_ok = ok[0]
         if quality is None:
             pick = np.zeros(active.size, dtype=int)
         else:
-            # (17) with sufficient decrease: a share c of the pure Newton step's error drop
-            admissible = errc <= erra - opt.decrease * (erra - errc[0])
-            admissible[0] = newton_ok
-            f = np.where(admissible, quality.value(cand, active, q), np.inf)
+            f = np.where(ok, quality.value(cand, active, q), np.inf)
             pick = np.argmin(f, axis=0)
         _move(q, x, err, iters, active, newton_ok, cand, xc, errc, pick)
         damped_count[active] += damped
         moved, stuck = active[newton_ok], active[~newton_ok]
         delta[moved] = opt.step
-        delta[stuck] = 0.5 * D[~newton_ok]
+        delta[stuck] = 0.5 * length[~newton_ok]
         if record:
             path.append(q.copy())
         stalled = stuck[delta[stuck] < opt.min_step]
@@ -228,7 +328,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
             i = stalled[0]
             raise NewtonError("the error stopped decreasing (goal out of reach, or a local "
                               "minimum of the error)", i, goals[i], err[i], q[i])
-        active = active[err[active] >= opt.tol]
+        active = active[~(err[active] < opt.tol)]
 
     result = NewtonResult(q=q, x=x, error=err, iterations=iters, fk_evals=fk_evals,
                           damped=damped_count, path=path)
@@ -237,27 +337,22 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     return result
 
 
-def _candidates(robot, q, active, e, delta, quality, splits, opt):
-    """Candidate steps of the active rows: (K, b, n) configurations, ‖Δq¹‖ and damping flags.
+def _candidates(robot, q, active, goals, x, delta, quality, opt):
+    """Candidate configurations (K, b, n) of the active rows, the step length Δ and damping.
 
-    Without f there is one candidate, the capped Newton step along Δq¹ (eq. 14). With f the
-    candidates split a step of norm Δ (eq. 16) between the unit vectors of Δq¹ and of the
-    descent direction −(I − J#J)∂f/∂q (eq. 15), from pure Newton to pure null-space motion.
+    Without f there is one candidate, the capped Newton step along Δq¹ (eq. 14); with f the
+    candidates of eq. (16) between Δq¹ and the descent direction Δq² of eq. (15).
     """
     qa = q[active]
     J = robot.jacobian(qa)
     Jp, damped = pseudo_inverse(J, opt.singular_threshold, opt.damping)
-    dq1 = (Jp @ e[:, :, None])[:, :, 0]  # eq. (14)
+    dq1 = range_step(Jp, task_error(robot, goals, x))                       # eq. (14)
     n1 = _norm(dq1)
-    D = np.minimum(delta, n1) if opt.full_step else delta
-    u1 = _unit(dq1, n1)
+    length = np.minimum(delta, n1) if opt.full_step else delta
     if quality is None:
-        return (qa + D[:, None] * u1)[None], n1, damped
-    grad = quality.gradient(qa, active, q)
-    dq2 = (Jp @ (J @ grad[:, :, None]))[:, :, 0] - grad  # eq. (15), descent of f
-    cos_t, sin_t = splits
-    u = cos_t * u1 + sin_t * _unit(dq2, _norm(dq2))
-    return qa + D[None, :, None] * _unit(u, _norm(u)), n1, damped
+        return (qa + length[:, None] * _unit(dq1, n1))[None], length, damped
+    dq2 = null_space_step(J, Jp, quality.gradient(qa, active, q))           # eq. (15)
+    return qa + split_steps(dq1, dq2, length, opt.n_search), length, damped  # eq. (16)
 
 
 def _move(q, x, err, iters, active, ok, cand, xc, errc, pick):

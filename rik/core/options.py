@@ -1,29 +1,224 @@
-"""Settings of the elastic band and the two presets, ``described`` and ``table``.
+"""Options per method, and the two presets as small sets of differences.
 
-Every point the paper leaves open (NOTES.md, open points 1-9) that changes a result is a
-named field here or in :class:`rik.newton.NewtonOptions`:
+Each method reads its own frozen dataclass of options (as ``scipy.optimize.minimize`` reads
+per-method ``options``); the Newton settings shared by every method are nested once, as
+:class:`NewtonOptions`. Where the paper prints a setting (Δ = 0.5°, tolerance 0.001, Δs = 1/200)
+the default is read from :mod:`rik.paper`, not typed again.
 
-=====================  =====================================================================
-field                  open point
-=====================  =====================================================================
-newton.decrease        1  sufficient-decrease factor of condition (17)
-newton.full_step       2  the whole Newton step once it is shorter than Δ
-weights                4  eq. (8) with the weights of eq. (9) ('corrected') or as printed
-coupling               5  eq. (11) with neighbours i−1, i+1 ('neighbours') or as printed
-delta, grid, levels    6  δ of (13) and the candidate grids (s = j/200; 2⁸ dyadic intervals)
-start, optimise        7  Scheme 1 from the current loop with null-space optimisation, or
-                          plain Newton from q(0)
-start, schedule        8  Scheme 2 level by level, or all nodes at once
-squared                9  f with squared distances (the integrand of eq. 5)
-=====================  =====================================================================
-(Open point 3, the sign of ξ₂, is a convention: rik always descends f. Open point 10 is about
-timing and lives in the benchmark.)
+=====================  ==================================================================
+method                 options class
+=====================  ==================================================================
+``pinv``               :class:`TrackerOptions`
+``rmp``                :class:`RmpOptions`
+``scheme1``            :class:`Scheme1Options`
+``scheme2``            :class:`Scheme2Options`
+``optimal``            :class:`rik.beyond.optimal.OptimalOptions` (an extension)
+=====================  ==================================================================
+
+Every point the paper leaves open that changes a result is a named option; the book's page
+*Open points* lists them with the readings each option selects.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
-from .newton import NewtonOptions
+import numpy as np
+
+from .. import paper
+
+
+class OptionError(ValueError):
+    """An option the chosen method does not read, or a value it cannot take."""
+
+
+def _check_number(owner, name, value, *, low=None, high=None, integer=False, low_open=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise OptionError(f"{owner}: {name} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise OptionError(f"{owner}: {name} must be finite, got {value!r}")
+    if integer and int(value) != value:
+        raise OptionError(f"{owner}: {name} must be a whole number, got {value!r}")
+    if integer and not isinstance(value, (int, np.integer)):
+        raise OptionError(f"{owner}: {name} must be an integer, got {value!r}")
+    if low is not None and (value <= low if low_open else value < low):
+        raise OptionError(f"{owner}: {name} must be {'>' if low_open else '>='} {low}, "
+                          f"got {value!r}")
+    if high is not None and value > high:
+        raise OptionError(f"{owner}: {name} must be <= {high}, got {value!r}")
+
+
+def _check_choice(owner, name, value, allowed):
+    if value not in allowed:
+        raise OptionError(f"{owner}: {name} must be one of {', '.join(allowed)}, got {value!r}")
+
+
+def _check_flag(owner, name, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise OptionError(f"{owner}: {name} must be True or False, got {value!r}")
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Settings of the Newton algorithm, eq. (6) with eqs. (14)-(17); shared by every method.
+
+    Attributes
+    ----------
+    step : float
+        Δ of eq. (16), the largest norm of one configuration change, radians
+        (the paper's 0.5°, :data:`rik.paper.NEWTON_STEP_DEG`).
+    tol : float
+        Stop when ‖x_f − k(q)‖ < tol, task units (the paper's 0.001, :data:`rik.paper.NEWTON_TOL`).
+    full_step : bool
+        Take the whole Newton step once it is shorter than Δ (open point 2).
+    decrease : float
+        Sufficient-decrease factor c of condition (17): a step that also moves in the null space
+        must achieve the fraction c of the error drop of the pure Newton step of the same
+        length; c = 0 is (17) as printed, which can stall (open point 1).
+    n_search : int
+        Number of candidate splits of the 1-D search of eqs. (16)-(17).
+    singular_threshold : float
+        Below this smallest singular value of J the damped pseudo-inverse Jᵀ(JJᵀ + γI)⁻¹
+        replaces J#.
+    damping : float
+        γ of the damped pseudo-inverse.
+    max_iter : int
+        Iteration cap per goal; reaching it raises :class:`rik.core.newton.NewtonError`.
+    min_step : float
+        Δ is halved when no admissible step exists; below this the run has stalled.
+    """
+
+    step: float = float(np.deg2rad(paper.NEWTON_STEP_DEG))
+    tol: float = paper.NEWTON_TOL
+    full_step: bool = True
+    decrease: float = 0.5
+    n_search: int = 16
+    singular_threshold: float = 1e-3
+    damping: float = 1e-4
+    max_iter: int = 20000
+    min_step: float = 1e-12
+
+    def __post_init__(self):
+        who = "NewtonOptions"
+        _check_number(who, "step", self.step, low=0, low_open=True)
+        _check_number(who, "tol", self.tol, low=0, low_open=True)
+        _check_flag(who, "full_step", self.full_step)
+        _check_number(who, "decrease", self.decrease, low=0)
+        if not self.decrease < 1:
+            raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
+        _check_number(who, "n_search", self.n_search, low=2, integer=True)
+        _check_number(who, "singular_threshold", self.singular_threshold, low=0)
+        _check_number(who, "damping", self.damping, low=0, low_open=True)
+        _check_number(who, "max_iter", self.max_iter, low=1, integer=True)
+        _check_number(who, "min_step", self.min_step, low=0, low_open=True)
+        if not self.min_step < self.step:
+            raise OptionError(f"{who}: min_step must be smaller than step")
+
+    def with_(self, **changes) -> "NewtonOptions":
+        """A copy with some fields changed."""
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise OptionError(f"NewtonOptions has no option {', '.join(sorted(unknown))}")
+        return replace(self, **changes)
+
+
+NEWTON_FIELDS = tuple(f.name for f in fields(NewtonOptions))
+
+
+@dataclass(frozen=True)
+class MethodOptions:
+    """What every method's options share: the nested Newton settings and a checked update."""
+
+    method = "method"  # the name of the method these options belong to (class constant)
+    newton: NewtonOptions = field(default_factory=NewtonOptions)
+
+    def __post_init__(self):
+        if not isinstance(self.newton, NewtonOptions):
+            raise OptionError(f"{self.method}: newton must be NewtonOptions, got {self.newton!r}")
+
+    @classmethod
+    def names(cls) -> tuple:
+        """The option names this method reads (its own, then the Newton settings)."""
+        return tuple(f.name for f in fields(cls) if f.name != "newton") + NEWTON_FIELDS
+
+    def with_(self, **changes) -> "MethodOptions":
+        """A copy with options changed; Newton settings may be named directly (``tol=1e-4``).
+
+        An option the method does not read is an error that names the option and the method.
+        """
+        own_names = {f.name for f in fields(self)}
+        unknown = [k for k in changes if k not in own_names and k not in NEWTON_FIELDS]
+        if unknown:
+            raise OptionError(
+                f"method {self.method!r} does not read option{'s' if len(unknown) > 1 else ''} "
+                f"{', '.join(repr(k) for k in unknown)}; it reads "
+                f"{', '.join(n for n in self.names() if n not in NEWTON_FIELDS)} and the Newton "
+                f"settings {', '.join(NEWTON_FIELDS)}")
+        own = {k: v for k, v in changes.items() if k in own_names}
+        newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
+        if newton:
+            own["newton"] = own.get("newton", self.newton).with_(**newton)
+        return replace(self, **own)
+
+    def as_dict(self) -> dict:
+        """The options as a JSON-ready dict (terms by their names)."""
+        out = asdict(self)
+        if "terms" in out:
+            out["terms"] = [type(t).__name__ for t in self.terms]
+        if out.get("q_ref") is not None:
+            out["q_ref"] = list(out["q_ref"])
+        return out
+
+
+PINV_GRID = round(1 / paper.PINV_DS)  # the tracker's goals x(iΔs), Δs = 0.005: 200 intervals
+
+
+@dataclass(frozen=True)
+class TrackerOptions(MethodOptions):
+    """Options of the pseudo-inverse tracker of Section 3 (``method='pinv'``).
+
+    Attributes
+    ----------
+    grid : int
+        Goals x(iΔs), Δs = 1/grid (the paper's Δs = 0.005, :data:`rik.paper.PINV_DS`).
+    newton : NewtonOptions
+    """
+
+    method = "pinv"
+    grid: int = PINV_GRID
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_number(self.method, "grid", self.grid, low=2, integer=True)
+
+
+@dataclass(frozen=True)
+class RmpOptions(TrackerOptions):
+    """Options of the repetitive-motion tracker (``method='rmp'``, beyond the paper).
+
+    Attributes
+    ----------
+    gain : float
+        κ, the pull towards ``q_ref`` per unit of s.
+    q_ref : tuple or None
+        The configuration the tracker is pulled towards (radians); q(0) when None.
+    grid, newton
+        As for :class:`TrackerOptions`.
+    """
+
+    method = "rmp"
+    gain: float = 10.0
+    q_ref: tuple | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_number(self.method, "gain", self.gain, low=0)
+        if self.q_ref is not None:
+            q = np.asarray(self.q_ref, dtype=float)
+            if q.ndim != 1 or not np.isfinite(q).all():
+                raise OptionError(f"rmp: q_ref must be a finite configuration, got {self.q_ref!r}")
+            object.__setattr__(self, "q_ref", tuple(float(v) for v in q))
+
 
 STARTS = ("trajectory", "q0")
 WEIGHTS = ("corrected", "printed")
@@ -32,98 +227,156 @@ COUPLINGS = ("neighbours", "printed")
 
 
 @dataclass(frozen=True)
-class BandOptions:
-    """Settings of the pseudo-inverse tracker and both elastic-band schemes.
+class BandOptions(MethodOptions):
+    """What both elastic-band schemes read.
 
-    start     where a node's Newton run starts: 'trajectory' — the current loop at s, i.e. the
-              interpolation of eqs. (8)-(9) between the neighbouring nodes (q(0) on the first,
-              trivial loop) — or 'q0', always q(0).
-    weights   'corrected' (node near s_i starts near q(s_i)) or 'printed' (eq. 8 as printed).
-    optimise  null-space optimisation of f, eqs. (10)-(11) (ξ₂ ≠ 0); False is plain Newton.
-    squared   f sums squared distances instead of distances.
-    delta     δ of the stop criterion (13); segments whose midpoint distance d exceeds δ are
-              refined until the grid is used up, so 0 refines to the full grid.
-    grid      candidate node points s = j/grid (Scheme 1; the tracker's goals, Δs = 1/grid).
-    levels    Scheme 2 refines dyadically to 2**levels intervals.
-    schedule  Scheme 2: 'levels' (each level's new midpoints run together, coupled to their
-              finished neighbours) or 'all' (every node at once from q(0), coupled to its
-              neighbours' current iterates: the literal reading, NOTES open point 8).
-    coupling  'neighbours' (i−1, i+1) or 'printed' (own iterate and i+1) in eq. (11).
-    batch     solve the nodes of one level (Scheme 2) or phase (Scheme 1) as one vectorised
-              Newton call (True) or one by one (False); the loop is the same.
-    gain      c of the repetitive-motion tracker (method 'rmp'), per unit of s.
-    obstacles discs to keep the arm away from (:class:`rik.obstacles.Disc`); they add a penalty
-              to f of eqs. (10)-(11), weighted by ``obstacle_weight`` and active within
-              ``obstacle_margin`` of a disc.
-    newton    :class:`rik.newton.NewtonOptions`.
+    Attributes
+    ----------
+    start : {'trajectory', 'q0'}
+        Where a node's Newton run starts: on the current loop at s (the interpolation of
+        eqs. (8)-(9) between its neighbours; q(0) on the first, trivial loop) or always at q(0).
+    optimise : bool
+        Null-space optimisation of f, eqs. (10)-(11) (ξ₂ ≠ 0); False is plain Newton.
+    squared : bool
+        f sums squared distances instead of distances (open point 9).
+    delta : float
+        δ of the stop criterion (13); 0 refines to the full grid (open point 6).
+    batch : bool
+        Solve the nodes that do not depend on one another as one vectorised Newton call
+        (True) or one by one (False); the loop is the same.
+    terms : tuple
+        Extra terms of the quality function f (objects with batched ``value(q)`` and
+        ``gradient(q)``), e.g. :class:`rik.beyond.obstacles.ObstacleTerm`.
+    newton : NewtonOptions
     """
 
     start: str = "trajectory"
-    weights: str = "corrected"
     optimise: bool = True
     squared: bool = False
     delta: float = 0.0
-    grid: int = 200
+    batch: bool = True
+    terms: tuple = ()
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_choice(self.method, "start", self.start, STARTS)
+        _check_flag(self.method, "optimise", self.optimise)
+        _check_flag(self.method, "squared", self.squared)
+        _check_flag(self.method, "batch", self.batch)
+        _check_number(self.method, "delta", self.delta, low=0)
+        terms = tuple(self.terms)
+        for t in terms:
+            if not (callable(getattr(t, "value", None)) and callable(getattr(t, "gradient", None))):
+                raise OptionError(f"{self.method}: a term of f needs value(q) and gradient(q), "
+                                  f"got {t!r}")
+        object.__setattr__(self, "terms", terms)
+        if terms and not self.optimise:
+            raise OptionError(f"{self.method}: terms of f act only through the null-space "
+                              "optimisation; they need optimise=True")
+
+
+@dataclass(frozen=True)
+class Scheme1Options(BandOptions):
+    """Options of Scheme 1, the sequential elastic band (``method='scheme1'``).
+
+    Attributes
+    ----------
+    weights : {'corrected', 'printed'}
+        Eq. (8) with the weights of eq. (9) (a node near s_i starts near q(s_i)), or as printed
+        (open point 4).
+    grid : int
+        Candidate node points s = j/grid (open point 6).
+    batch : bool
+        False (default) solves node after node, as the paper describes; True solves the nodes of
+        one phase as one batch (the same loop: they depend only on nodes of earlier phases).
+    start, optimise, squared, delta, terms, newton
+        See :class:`BandOptions`.
+    """
+
+    method = "scheme1"
+    weights: str = "corrected"
+    grid: int = PINV_GRID
+    batch: bool = False
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_choice(self.method, "weights", self.weights, WEIGHTS)
+        _check_number(self.method, "grid", self.grid, low=2, integer=True)
+        if self.weights != "corrected" and self.start == "q0":
+            raise OptionError("scheme1: weights choose the interpolated start of eq. (8); "
+                              "with start='q0' there is none")
+
+
+@dataclass(frozen=True)
+class Scheme2Options(BandOptions):
+    """Options of Scheme 2, the parallel elastic band (``method='scheme2'``).
+
+    Attributes
+    ----------
+    levels : int
+        Dyadic refinement to 2**levels intervals (2**levels + 1 points; open point 6).
+    schedule : {'levels', 'all'}
+        'levels': each level's new midpoints run together, each coupled to its two finished
+        neighbours (then eq. (11) reduces to eq. (10)); 'all': every node at once from q(0),
+        coupled to its neighbours' current iterates (open point 8).
+    coupling : {'neighbours', 'printed'}
+        Eq. (11) with the neighbours i−1, i+1, or as printed: the node's own iterate and i+1
+        (open point 5). Only the 'all' schedule has iterates to couple to.
+    start, optimise, squared, delta, batch, terms, newton
+        See :class:`BandOptions`.
+    """
+
+    method = "scheme2"
     levels: int = 8
     schedule: str = "levels"
     coupling: str = "neighbours"
-    batch: bool = True
-    gain: float = 10.0
-    obstacles: tuple = ()
-    obstacle_weight: float = 100.0
-    obstacle_margin: float = 0.1
-    newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self):
-        for name, allowed in (("start", STARTS), ("weights", WEIGHTS),
-                              ("schedule", SCHEDULES), ("coupling", COUPLINGS)):
-            if getattr(self, name) not in allowed:
-                raise ValueError(f"{name} must be one of {', '.join(allowed)}, "
-                                 f"got {getattr(self, name)!r}")
-        if not self.delta >= 0:
-            raise ValueError(f"delta must be >= 0, got {self.delta}")
-        if int(self.grid) != self.grid or self.grid < 2:
-            raise ValueError(f"grid must be an integer >= 2, got {self.grid}")
-        if int(self.levels) != self.levels or not 1 <= self.levels <= 16:
-            raise ValueError(f"levels must be an integer in 1..16, got {self.levels}")
-        if not self.gain >= 0:
-            raise ValueError(f"gain must be >= 0, got {self.gain}")
-
-    def with_(self, **changes) -> "BandOptions":
-        """A copy with some fields changed; NewtonOptions fields may be given directly too."""
-        newton_names = {f.name for f in fields(NewtonOptions)}
-        own = {k: v for k, v in changes.items() if k not in newton_names}
-        nw = {k: v for k, v in changes.items() if k in newton_names}
-        unknown = set(own) - {f.name for f in fields(BandOptions)}
-        if unknown:
-            raise TypeError(f"unknown option(s): {', '.join(sorted(unknown))}")
-        return replace(self, **own, newton=self.newton.with_(**nw) if nw else self.newton)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
+        super().__post_init__()
+        _check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        _check_choice(self.method, "schedule", self.schedule, SCHEDULES)
+        _check_choice(self.method, "coupling", self.coupling, COUPLINGS)
+        if self.schedule == "all":
+            if self.delta > 0:
+                raise OptionError("scheme2: schedule='all' solves every node at once, so the "
+                                  "stop criterion (13) has no segments to skip; delta must be 0")
+            if not self.batch:
+                raise OptionError("scheme2: schedule='all' couples every node to its "
+                                  "neighbours' iterates, so it cannot run node by node "
+                                  "(batch=False)")
+        elif self.coupling != "neighbours":
+            raise OptionError("scheme2: coupling chooses which iterates eq. (11) uses; with "
+                              "schedule='levels' both neighbours are finished nodes, so only "
+                              "coupling='neighbours' applies")
 
 
-# The two presets. 'described' follows Section 2 of the paper; 'table' holds the readings
-# whose numbers match Tables 1 and 2 (NOTES open points 7 and 8). Scheme 1 runs node after
-# node, the sequential scheme the paper times; Scheme 2 runs each level as one batch.
+# The options class of each method of the core; extensions add theirs (rik.core.solve.register).
+OPTIONS = {"pinv": TrackerOptions, "rmp": RmpOptions, "scheme1": Scheme1Options,
+           "scheme2": Scheme2Options}
+
+# A preset is a small set of differences from the defaults, per method it covers.
+# 'described' follows Section 2 of the paper; 'table' holds the readings whose numbers match
+# Tables 1 and 2 (open points 7 and 8): plain Newton from q(0) for Scheme 1, and every node of
+# Scheme 2 started at q(0).
 PRESETS = {
-    "described": {
-        "pinv": BandOptions(),
-        "scheme1": BandOptions(start="trajectory", optimise=True, batch=False),
-        "scheme2": BandOptions(start="trajectory", optimise=True, schedule="levels"),
-    },
-    "table": {
-        "pinv": BandOptions(),
-        "scheme1": BandOptions(start="q0", optimise=False, batch=False),
-        "scheme2": BandOptions(start="q0", optimise=True, schedule="levels"),
-    },
+    "described": {"pinv": {}, "rmp": {}, "scheme1": {}, "scheme2": {}, "optimal": {}},
+    "table": {"pinv": {}, "scheme1": {"start": "q0", "optimise": False},
+              "scheme2": {"start": "q0"}},
 }
 VARIANTS = tuple(PRESETS)
 
 
-def preset(variant: str, method: str) -> BandOptions:
-    """The options of ``method`` under the preset ``variant`` ('described' or 'table')."""
+def preset(variant: str, method: str, options_class=None) -> MethodOptions:
+    """The options of ``method`` under the preset ``variant`` ('described' or 'table').
+
+    >>> preset("table", "scheme1").start
+    'q0'
+    """
     if variant not in PRESETS:
-        raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(PRESETS)}")
-    methods = PRESETS[variant]
-    return methods.get(method, BandOptions())
+        raise OptionError(f"unknown variant {variant!r}; choose one of {', '.join(PRESETS)}")
+    if method not in PRESETS[variant]:
+        covered = ", ".join(PRESETS[variant])
+        raise OptionError(f"the preset {variant!r} has no reading of method {method!r} "
+                          f"(it covers {covered})")
+    cls = options_class or OPTIONS[method]
+    return cls().with_(**PRESETS[variant][method])

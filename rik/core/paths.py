@@ -178,3 +178,29 @@ def make_path(number: int, *, center=(1.0, 1.0, 0.0), radius=0.9, dim=3):
     if not (radius > 0 and math.isfinite(radius)):
         raise ValueError(f"the radius must be positive, got {radius}")
     return cls(center=tuple(float(c) for c in center), radius=float(radius), dim=dim)
+
+
+def check_path(robot, path, samples=200) -> None:
+    """Refuse a path rik cannot use: wrong dimension, NaN or infinite points, or open.
+
+    Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
+    its size (plus an absolute 1e-12).
+    """
+    width = getattr(robot, "point_dim", robot.task_dim)
+    dim = getattr(path, "dim", None)
+    if dim is not None and dim != width:
+        raise PathError(f"the path is {dim}-D but the {robot.name}'s task space is {width}-D")
+    s = np.arange(samples + 1) / samples
+    with np.errstate(all="ignore"):
+        x = np.asarray(path(s), dtype=float)
+    if x.shape != (samples + 1, width):
+        raise PathError(f"the path gives points of shape {x.shape[1:]} for the {robot.name}, "
+                        f"whose task points have {width} coordinates")
+    bad = np.flatnonzero(~np.isfinite(x).all(-1))
+    if bad.size:
+        raise PathError(f"the path has a NaN or infinite point at s = {s[bad[0]]:.4g}")
+    size = float(np.ptp(x, axis=0).max())
+    gap = float(np.linalg.norm(x[-1] - x[0]))
+    if gap > 1e-9 * size + 1e-12:
+        raise PathError(f"the path is open: x(1) is {gap:.3g} from x(0); a closed path "
+                        "returns to its start")

@@ -1,6 +1,6 @@
 """Quality functions f(q) optimised in the null space of the Jacobian, eqs. (10)-(11).
 
-A quality function is an object with two batched methods used by :func:`rik.newton.newton`:
+A quality function is an object with two batched methods used by :func:`rik.core.newton.newton`:
 
 ``value(q, rows, state)``     q (K, b, n): K candidate configurations of b batch rows
                                -> f values (K, b);
@@ -8,6 +8,10 @@ A quality function is an object with two batched methods used by :func:`rik.newt
 
 ``rows`` (b,) are the indices of those rows in the batch and ``state`` (B, n) holds the
 current iterates of the whole batch (so f of one goal may depend on its neighbours' iterates).
+
+A *term* is simpler: it depends on q alone, with batched ``value(q)`` (..., n) -> (...) and
+``gradient(q)`` (..., n) -> (..., n). Terms (obstacles, joint limits) are added to f by
+:class:`WithTerms`; the schemes take them as the option ``terms``.
 """
 from __future__ import annotations
 
@@ -25,7 +29,7 @@ class AnchorDistance:
 
     With anchors q(s_i), q(s_{i+1}) this is eq. (10) of Scheme 1; with the single anchor q(0)
     it is Scheme 1's first f, ‖q − q(0)‖. ``squared=True`` uses Σ‖q − q_a‖² instead (the
-    smooth form that eq. (5) would suggest; NOTES open point 9).
+    smooth form that eq. (5) would suggest; open point 9).
 
     >>> import numpy as np
     >>> f = AnchorDistance(np.array([[[0.0, 0.0], [2.0, 0.0]]]))
@@ -59,7 +63,7 @@ class NeighbourCoupling(AnchorDistance):
 
     ``left``/``right`` (B,) give each row's neighbour as a row of the same batch, or −1 for a
     fixed configuration taken from ``fixed_left``/``fixed_right`` (B, n) (a finished node or
-    q(0)). ``own=True`` is eq. (11) as printed (NOTES open point 5): the node's own iterate
+    q(0)). ``own=True`` is eq. (11) as printed (open point 5): the node's own iterate
     q(s_i^j) replaces the left neighbour, a term whose gradient vanishes at the iterate, so only
     the right neighbour pulls.
     """
@@ -78,3 +82,24 @@ class NeighbourCoupling(AnchorDistance):
             left = np.where((li >= 0)[:, None], state[np.maximum(li, 0)], self.fixed_left[rows])
         right = np.where((ri >= 0)[:, None], state[np.maximum(ri, 0)], self.fixed_right[rows])
         return np.stack([left, right], axis=1)
+
+
+class WithTerms:
+    """f(q) + Σ_t t(q): a quality function with extra terms that depend on q alone.
+
+    Parameters
+    ----------
+    base : quality function
+        Eq. (10) or eq. (11).
+    terms : sequence of terms
+        Objects with batched ``value(q)`` and ``gradient(q)``, e.g. an obstacle penalty.
+    """
+
+    def __init__(self, base, terms):
+        self.base, self.terms = base, tuple(terms)
+
+    def value(self, q, rows, state):
+        return self.base.value(q, rows, state) + sum(t.value(q) for t in self.terms)
+
+    def gradient(self, q, rows, state):
+        return self.base.gradient(q, rows, state) + sum(t.gradient(q) for t in self.terms)

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .band import midpoint_distance
 from .robots import task_distance
 
 
@@ -16,14 +17,55 @@ def trajectory_length(q) -> float:
     return float(np.rad2deg(np.linalg.norm(np.diff(q, axis=0), axis=1).sum()))
 
 
-def segment_midpoint_errors(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
-    """‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ for segments from (s_a, q_a) to (s_b, q_b): eq. (12)."""
-    return task_distance(robot, path(0.5 * (s_a + s_b)), robot.fk(0.5 * (q_a + q_b)))
+def energy(s, q) -> float:
+    """The integral of eq. (5) for a loop linear between its nodes, rad².
+
+    ∫ ⟨∂q/∂s, ∂q/∂s⟩ ds = Σ_k ‖q_{k+1} − q_k‖² / (s_{k+1} − s_k). The optimal loop
+    (:mod:`rik.beyond.optimal`) minimises it; on a uniform grid that is Σ‖q_{k+1} − q_k‖²
+    times N.
+
+    >>> import numpy as np
+    >>> energy(np.array([0.0, 0.5, 1.0]), np.array([[0.0], [1.0], [0.0]]))
+    4.0
+    """
+    return float(((np.diff(q, axis=0) ** 2).sum(1) / np.diff(s)).sum())
 
 
-def midpoint_distance(robot, path, s, q) -> np.ndarray:
-    """The terms of d in eq. (12) for consecutive nodes; their maximum is d."""
-    return segment_midpoint_errors(robot, path, s[:-1], s[1:], q[:-1], q[1:])
+def path_arcs(robot, path, s, samples=16):
+    """The path's length between consecutive node parameters s (task distance, sampled)."""
+    t = s[:-1, None] + (s[1:] - s[:-1])[:, None] * np.linspace(0.0, 1.0, samples + 1)
+    x = path(t)
+    return task_distance(robot, x[:, 1:], x[:, :-1]).sum(-1)
+
+
+class LoopError(RuntimeError):
+    """A loop that meets the tolerance at its nodes but leaves the path between them."""
+
+
+def check_loop(robot, path, s, q, d_terms):
+    """Refuse a loop whose segments jump (a joint step over the stated bound) or whose
+    midpoint distance (eq. 12) exceeds the path's own length over the segment: the error names
+    the segment (its s range).
+
+    Bounds: :data:`rik.tolerances.LOOP_BOUNDS`.
+    """
+    from ..tolerances import LOOP_BOUNDS
+
+    steps = np.rad2deg(np.abs(np.diff(q, axis=0))).max(axis=1)
+    arcs = path_arcs(robot, path, s)
+    limit = LOOP_BOUNDS["mid_to_arc"] * arcs + LOOP_BOUNDS["mid_floor"] * arcs.sum()
+    bad_step = np.flatnonzero(steps > LOOP_BOUNDS["joint_step_deg"])
+    bad_mid = np.flatnonzero(~(d_terms <= limit))
+    if bad_step.size:
+        i = bad_step[0]
+        raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
+                        f"jumps by {steps[i]:.0f}° (bound {LOOP_BOUNDS['joint_step_deg']:g}°), "
+                        f"so the arm leaves the path inside that segment")
+    if bad_mid.size:
+        i = bad_mid[0]
+        raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} the "
+                        f"interpolated arm is {d_terms[i]:.3g} off the path (eq. 12), more than "
+                        f"the path's own length there ({arcs[i]:.3g})")
 
 
 @dataclass
@@ -33,21 +75,37 @@ class Loop:
     Like scipy's OptimizeResult, all fields are attributes. Angles are radians in ``q``; the
     ``*_deg`` fields and the exports are degrees.
 
-    method, variant   which algorithm made it ('pinv', 'scheme1', 'scheme2', ...) and preset
-    robot, path       names of the robot and the path
-    s (N,), q (N, n)  node parameters and node configurations, s increasing from 0 to 1
-    x (N, m)          k(q) at the nodes;  target (N, m): x(s) at the nodes
-    phase (N,)        the phase (Scheme 1) or level (Scheme 2) that added each node; 0 = q(0)
-    length_deg        Σ‖q_{k+1} − q_k‖, degrees
-    closure_deg       ‖q(1) − q(0)‖, degrees (0 for a closed loop)
-    max_node_error    max_i ‖k(q_i) − x(s_i)‖
-    max_mid_error     d of eq. (12): the largest midpoint distance between consecutive nodes
-    n_points          N
-    seconds           wall time of the solve
-    iterations        Newton iterations summed over all nodes
-    fk_evals          forward-kinematics evaluations (1-D search candidates included)
-    options           the settings that made the loop
-    info              method-specific diagnostics (e.g. the optimal loop's KKT residual)
+    Attributes
+    ----------
+    method, variant : str
+        Which algorithm made it ('pinv', 'scheme1', 'scheme2', ...) and the preset.
+    robot, path : str
+        Names of the robot and the path.
+    s, q : ndarray (N,), (N, n)
+        Node parameters (increasing from 0 to 1) and node configurations.
+    x, target : ndarray (N, m)
+        k(q) at the nodes, and x(s) at the nodes.
+    phase : ndarray (N,)
+        The phase (Scheme 1) or level (Scheme 2) that added each node; 0 = q(0).
+    winding : tuple of int (n,)
+        Whole turns k per joint: the loop ends at q(0) + 2πk, the same posture (0 unless the
+        path goes round the base; see :mod:`rik.core.winding`).
+    length_deg : float
+        Σ‖q_{k+1} − q_k‖, degrees.
+    closure_deg : float
+        ‖q(1) − q(0) − 2πk‖, degrees (0 for a closed loop).
+    max_node_error : float
+        max_i ‖k(q_i) − x(s_i)‖.
+    max_mid_error : float
+        d of eq. (12): the largest midpoint distance between consecutive nodes.
+    seconds : float
+        Wall time of the solve.
+    iterations, fk_evals : int
+        Newton iterations summed over all nodes; forward-kinematics evaluations.
+    options : dict
+        The settings that made the loop.
+    info : dict
+        Method-specific diagnostics (e.g. the optimal loop's KKT residual).
     """
 
     method: str
@@ -65,6 +123,7 @@ class Loop:
     seconds: float
     iterations: int
     fk_evals: int
+    winding: tuple = ()
     variant: str | None = None
     options: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
@@ -75,7 +134,11 @@ class Loop:
 
     @property
     def closed(self) -> bool:
-        return bool(np.array_equal(self.q[0], self.q[-1]))
+        """q(1) = q(0) + 2πk exactly: the loop returns to its posture."""
+        return bool(np.array_equal(self.q[-1], self.q[0] + 2 * np.pi * np.asarray(self._k())))
+
+    def _k(self):
+        return self.winding if len(self.winding) else np.zeros(self.q.shape[1], int)
 
     @property
     def q_deg(self) -> np.ndarray:
@@ -83,8 +146,8 @@ class Loop:
 
     @property
     def energy(self) -> float:
-        """Σ_k ‖q_{k+1} − q_k‖² / (s_{k+1} − s_k), rad²: the integral of eq. (5) for this loop."""
-        return float(((np.diff(self.q, axis=0) ** 2).sum(1) / np.diff(self.s)).sum())
+        """The integral of eq. (5) for this loop, rad² (:func:`energy`)."""
+        return energy(self.s, self.q)
 
     def at(self, s) -> np.ndarray:
         """q(s) of the loop, radians: linear interpolation between the node configurations."""
@@ -98,6 +161,7 @@ class Loop:
             "variant": self.variant, "n_points": self.n_points,
             "length_deg": self.length_deg, "closure_deg": self.closure_deg,
             "q0_deg": self.q_deg[0].tolist(), "q_end_deg": self.q_deg[-1].tolist(),
+            "winding": [int(v) for v in self._k()],
             "max_node_error": self.max_node_error, "max_mid_error": self.max_mid_error,
             "seconds": self.seconds, "iterations": self.iterations, "fk_evals": self.fk_evals,
         }
@@ -141,18 +205,28 @@ def write_atomic(filename, text: str) -> None:
 
 
 def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=0, fk_evals=0,
-              variant=None, options=None) -> Loop:
-    """Assemble a :class:`Loop` and compute its measures from the nodes."""
+              variant=None, options=None, winding=None, check=True) -> Loop:
+    """Assemble a :class:`Loop` and compute its measures from the nodes.
+
+    With ``check`` a loop that leaves the path between its nodes raises :class:`LoopError`
+    (:func:`check_loop`).
+    """
     s, q = np.asarray(s, dtype=float), np.asarray(q, dtype=float)
+    k = np.zeros(q.shape[1], int) if winding is None else np.asarray(winding, int)
     x = robot.fk(q)
     target = path(s)
+    d_terms = midpoint_distance(robot, path, s[:-1], s[1:], q[:-1], q[1:])
+    if not (np.isfinite(q).all() and np.isfinite(x).all()):
+        raise LoopError(f"{method}: the loop has a NaN or infinite configuration")
+    if check:
+        check_loop(robot, path, s, q, d_terms)
     return Loop(
         method=method, robot=robot.name, path=getattr(path, "name", "path"), s=s, q=q, x=x,
         target=target, phase=np.zeros(len(s), int) if phase is None else np.asarray(phase),
         length_deg=trajectory_length(q),
-        closure_deg=float(np.rad2deg(np.linalg.norm(q[-1] - q[0]))),
+        closure_deg=float(np.rad2deg(np.linalg.norm(q[-1] - q[0] - 2 * np.pi * k))),
         max_node_error=float(task_distance(robot, target, x).max()),
-        max_mid_error=float(midpoint_distance(robot, path, s, q).max()),
+        max_mid_error=float(d_terms.max()),
         seconds=float(seconds), iterations=int(iterations), fk_evals=int(fk_evals),
-        variant=variant, options=dict(options or {}),
+        winding=tuple(int(v) for v in k), variant=variant, options=dict(options or {}),
     )

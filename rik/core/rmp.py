@@ -1,8 +1,8 @@
 """A drift-free local tracker: the repetitive-motion scheme of Zhang et al.
 
-It minimises ½‖q̇ + c(q − q(0))‖² subject to J q̇ = ẋ, whose closed form
+It minimises ½‖q̇ + κ(q − q(0))‖² subject to J q̇ = ẋ, whose closed form
 
-    q̇ = J⁺ẋ − c (I − J⁺J)(q − q(0))
+    q̇ = J#ẋ − κ (I − J#J)(q − q(0))
 
 pulls the configuration back towards q(0) inside the null space while the tool follows the
 path. It does not close the loop in one cycle, but the gap shrinks from cycle to cycle.
@@ -13,17 +13,17 @@ import numpy as np
 
 from .newton import pseudo_inverse
 from .robots import task_error
-from .options import BandOptions
+from .options import RmpOptions
 from .tracker import track
 
 
-def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=None, q_ref=None):
-    """Track x(s) with the repetitive-motion scheme; ``options.gain`` is c (per unit of s).
+def rmp_tracker(robot, path, q0, options: RmpOptions = RmpOptions(), progress=None):
+    """Track x(s) with the repetitive-motion scheme; ``options.gain`` is κ (per unit of s).
 
     Each goal x(s_i), s_i = i/``grid``, gets one Euler step of the closed form above with
     Δs = 1/grid (the predictor), after which plain Newton steps (eq. 6, ξ₂ = 0) bring the tool
-    within the Newton tolerance (the corrector). ``q_ref`` is the configuration it is pulled
-    towards, q(0) of the first cycle by default.
+    within the Newton tolerance (the corrector). ``options.q_ref`` is the configuration it is
+    pulled towards, q(0) of the first cycle by default.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -31,7 +31,7 @@ def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=
     >>> loop.n_points, loop.closure_deg < 34.0
     (201, True)
     """
-    q_ref = np.asarray(q0 if q_ref is None else q_ref, dtype=float)
+    q_ref = np.asarray(q0 if options.q_ref is None else options.q_ref, dtype=float)
     ds = 1.0 / options.grid
     eye = np.eye(robot.n_joints)
     nw = options.newton
@@ -39,6 +39,7 @@ def rmp_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=
     def predictor(q, i, s, goal):
         J = robot.jacobian(q)
         Jp, _ = pseudo_inverse(J, nw.singular_threshold, nw.damping)
-        return q + Jp @ task_error(robot, goal, robot.fk(q)) - options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
+        pull = options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
+        return q + Jp @ task_error(robot, goal, robot.fk(q)) - pull
 
-    return track(robot, path, q0, options, "rmp", predictor, progress, {"gain": options.gain})
+    return track(robot, path, q0, options, "rmp", predictor, progress)

@@ -14,7 +14,7 @@ Angles are in radians everywhere inside rik; degrees appear only at the edges (C
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -53,10 +53,11 @@ class PlanarPendulum:
     """
 
     a: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    name: str = "pendulum"
-    n_joints: int = 3
-    task_dim: int = 2
-    neutral: tuple = (0.0, np.pi / 3, np.pi / 3)  # a comfortable, non-singular posture
+    name: ClassVar[str] = "pendulum"
+    n_joints: ClassVar[int] = 3
+    task_dim: ClassVar[int] = 2
+    neutral: ClassVar[tuple] = (0.0, np.pi / 3, np.pi / 3)  # comfortable, non-singular
+    winding_axis: ClassVar[tuple] = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # joint 1, at the base
 
     def __post_init__(self):
         if len(self.a) != 3 or not all(np.isfinite(self.a)) or min(self.a) <= 0:
@@ -118,10 +119,11 @@ class Puma:
     d2: float = 0.0745
     d4: float = 0.432
     d6: float = 0.056
-    name: str = "puma"
-    n_joints: int = 6
-    task_dim: int = 3
-    neutral: tuple = (0.0, np.pi / 3, -np.pi / 3, np.pi / 4, np.pi / 4, np.pi / 4)
+    name: ClassVar[str] = "puma"
+    n_joints: ClassVar[int] = 6
+    task_dim: ClassVar[int] = 3
+    neutral: ClassVar[tuple] = (0.0, np.pi / 3, -np.pi / 3, np.pi / 4, np.pi / 4, np.pi / 4)
+    winding_axis: ClassVar[tuple] = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # joint 1, the z axis
 
     @property
     def reach(self) -> float:
@@ -226,5 +228,6 @@ def check_robot(robot) -> None:
     if missing:
         raise TypeError(f"a robot needs {', '.join(missing)} (see rik.robots.Robot)")
     if not robot.task_dim < robot.n_joints:
-        raise ValueError(f"{robot.name}: repeatable inverse kinematics needs a redundant arm "
-                         f"(task_dim {robot.task_dim} < n_joints {robot.n_joints})")
+        raise ValueError(f"{robot.name}: repeatable inverse kinematics needs a redundant arm, "
+                         f"with more joints ({robot.n_joints}) than task dimensions "
+                         f"({robot.task_dim})")

@@ -5,9 +5,10 @@ import time
 
 import numpy as np
 
-from .band import CurrentLoop, check_start
-from .options import BandOptions
+from .band import CurrentLoop, check_start, segment_quality
+from .options import Scheme1Options
 from .result import make_loop
+from .winding import path_winding, winding_offset
 
 
 def chord_distance(points, a, b):
@@ -28,7 +29,7 @@ def furthest_node(loop: CurrentLoop, targets, a, b) -> int:
     return int(inner[np.argmax(d)])
 
 
-def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None):
+def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progress=None):
     """Scheme 1: add node configurations one at a time where the loop is furthest off the path.
 
     The first node is the point x(s*) furthest from x(0), reached by Newton from q(0) with
@@ -37,22 +38,25 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
     x(s_i)x(s_{i+1}); its Newton run starts at the interpolation of eqs. (8)-(9) and minimises
     f = ‖q − q(s_i)‖ + ‖q − q(s_{i+1})‖, eq. (10), in the null space of J (eqs. 14-17).
     Candidates lie on the grid s = j/``options.grid``; with δ = 0 the grid is used up.
-    The loop is closed at every stage. With ``batch=False`` (the presets) each node is solved
-    on its own, sequentially; ``batch=True`` solves the nodes of one phase as one vectorised
-    batch, which gives the same loop, since they depend only on the nodes of earlier phases.
+    The loop is closed at every stage (on a path round the base, modulo the winding of
+    :func:`rik.core.winding.path_winding`). With ``batch=False`` (the default) each node is
+    solved on its own, sequentially; ``batch=True`` solves the nodes of one phase as one
+    vectorised batch, which gives the same loop, since they depend only on the nodes of
+    earlier phases.
 
-    Returns a :class:`rik.result.Loop` whose ``phase`` labels the phase that added each node.
+    Returns a :class:`rik.core.result.Loop` whose ``phase`` labels the phase that added each node.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
-    >>> loop = scheme1(st.robot, st.path, st.q0, BandOptions(grid=8))
+    >>> loop = scheme1(st.robot, st.path, st.q0, Scheme1Options(grid=8))
     >>> loop.n_points, loop.closed
     (9, True)
     """
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     n = options.grid
-    loop = CurrentLoop(robot, path, q0, n)
+    k = path_winding(robot, path)
+    loop = CurrentLoop(robot, path, q0, n, q_end=q0 + winding_offset(k))
     targets = path(loop.s)
     segments, phase, done = [(0, n)], 0, 0
     while True:
@@ -63,17 +67,17 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
         picks = [(a, furthest_node(loop, targets, a, b), b) for a, b in segments
                  if (a, b) in failing]
         a, j, b = (np.array(v) for v in zip(*picks))
-        if options.batch:  # a phase's nodes depend only on older nodes: one batch, same result
-            loop.solve_nodes(j, a, b, options, q0, phase)
-            done += len(j)
+        # a phase's nodes depend only on older nodes: as one batch or one after another (in
+        # order of s, as the paper describes), the loop is the same
+        groups = [np.arange(len(j))] if options.batch else [np.array([i]) for i in range(len(j))]
+        for rows in groups:
+            starts = (np.repeat(q0[None], len(rows), axis=0) if options.start == "q0"
+                      else loop.interpolated_starts(j[rows], a[rows], b[rows], options.weights))
+            loop.solve(j[rows], starts, segment_quality(loop, a[rows], b[rows], options),
+                       options, phase)
+            done += len(rows)
             if progress:
                 progress(done, n - 1)
-        else:  # one node after another, in order of s, as the paper describes
-            for k in range(len(j)):
-                loop.solve_nodes(j[k:k + 1], a[k:k + 1], b[k:k + 1], options, q0, phase)
-                done += 1
-                if progress:
-                    progress(done, n - 1)
         new_nodes = dict(zip(a.tolist(), j.tolist()))
         segments = [part for seg in segments
                     for part in (((seg[0], new_nodes[seg[0]]), (new_nodes[seg[0]], seg[1]))
@@ -81,4 +85,4 @@ def scheme1(robot, path, q0, options: BandOptions = BandOptions(), progress=None
     s, q, phases = loop.nodes()
     return make_loop(robot, path, s, q, method="scheme1", phase=phases,
                      seconds=time.perf_counter() - t0, iterations=loop.iterations,
-                     fk_evals=loop.fk_evals, options=options.as_dict())
+                     fk_evals=loop.fk_evals, options=options.as_dict(), winding=k)

@@ -1,8 +1,10 @@
-"""One entry point for every method: :func:`solve`."""
+"""One entry point for every method: :func:`solve`, and the registry of methods."""
 from __future__ import annotations
 
-from ..beyond.optimal import optimal_loop
-from .options import BandOptions, preset
+from dataclasses import dataclass
+
+from .options import OPTIONS, MethodOptions, OptionError, PRESETS, preset
+from .paths import check_path
 from .rmp import rmp_tracker
 from .robots import check_robot
 from .scheme1 import scheme1
@@ -10,28 +12,81 @@ from .scheme2 import scheme2
 from .tracker import pinv_tracker
 
 
-def optimal(robot, path, q0, options, progress=None):
-    """The loop of least energy, eq. (5), warm-started from Scheme 2 (see rik.optimal)."""
-    return optimal_loop(robot, path, q0, options, progress=progress)
+@dataclass(frozen=True)
+class Method:
+    """A method of :func:`solve`: the function that runs it and the options class it reads."""
+
+    run: object
+    options: type
 
 
-METHODS = {"pinv": pinv_tracker, "scheme1": scheme1, "scheme2": scheme2, "optimal": optimal,
-           "rmp": rmp_tracker}
+METHODS = {}
 
 
-def solve(robot, path, q0, method="scheme2", variant="described", options: BandOptions | None = None,
-          progress=None, q_ref=None, **changes):
+def register(name, run, options_class):
+    """Make ``run(robot, path, q0, options, progress=None)`` available as ``solve(..., name)``.
+
+    The core registers the paper's methods; extensions (e.g. :mod:`rik.beyond.optimal`) register
+    theirs when imported, so the core never imports them.
+    """
+    METHODS[name] = Method(run, options_class)
+
+
+for _name, _run in (("pinv", pinv_tracker), ("rmp", rmp_tracker), ("scheme1", scheme1),
+                    ("scheme2", scheme2)):
+    register(_name, _run, OPTIONS[_name])
+
+
+def options_for(method, variant="described", options: MethodOptions | None = None, **changes):
+    """The options ``method`` runs with: ``options`` or the preset ``variant``, then ``changes``.
+
+    An option the method does not read is an error that names the option and the method.
+
+    >>> options_for("scheme2", "table", levels=4).start, options_for("scheme2").levels
+    ('q0', 8)
+    """
+    if method not in METHODS:
+        raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    cls = METHODS[method].options
+    if options is None:
+        opts = preset(variant, method, cls)
+    elif isinstance(options, cls):
+        opts = options
+    else:
+        raise OptionError(f"method {method!r} reads {cls.__name__}, got "
+                          f"{type(options).__name__}")
+    return opts.with_(**changes) if changes else opts
+
+
+def solve(robot, path, q0, method="scheme2", variant="described", options=None, progress=None,
+          **changes):
     """Run ``method`` on a robot, a closed path and q(0).
 
-    Methods: 'pinv' (the tracker of Section 3), 'scheme1', 'scheme2' (the elastic band),
-    'optimal' (least energy, eq. (5), beyond the paper) and 'rmp' (a repetitive-motion
-    tracker, beyond the paper).
+    Parameters
+    ----------
+    robot, path : a robot (:class:`rik.core.robots.Robot`) and a closed path x(s), s ∈ [0, 1].
+    q0 : array (n,)
+        The start configuration on x(0), radians.
+    method : str
+        'pinv' (the tracker of Section 3), 'scheme1', 'scheme2' (the elastic band), 'rmp' (a
+        repetitive-motion tracker) and, with :mod:`rik.beyond` imported (``import rik`` does),
+        'optimal' (least energy, eq. (5)).
+    variant : str
+        The preset ('described' or 'table', see :data:`rik.core.options.PRESETS`).
+    options : MethodOptions, optional
+        Replaces the preset entirely (the method's own options class).
+    progress : callable, optional
+        ``progress(done, total)``, called as the run advances.
+    **changes
+        Single options of the method, e.g. ``levels=4`` or a Newton setting ``decrease=0.25``;
+        one the method does not read raises :class:`rik.core.options.OptionError`.
 
-    ``variant`` picks the preset ('described' or 'table', see :mod:`rik.options`);
-    ``options`` replaces the preset entirely, and keyword ``changes`` override single fields
-    (BandOptions or NewtonOptions names, e.g. ``decrease=0.25``). ``progress(done, total)`` is
-    called as the run advances. Returns a :class:`rik.result.Loop`.
+    Returns
+    -------
+    Loop
 
+    Examples
+    --------
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 2)
     >>> loop = solve(st.robot, st.path, st.q0, "scheme2", levels=4)
@@ -39,12 +94,11 @@ def solve(robot, path, q0, method="scheme2", variant="described", options: BandO
     (17, True, True)
     """
     check_robot(robot)
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
-    opts = options if options is not None else preset(variant, method)
-    if changes:
-        opts = opts.with_(**changes)
-    extra = {} if q_ref is None else {"q_ref": q_ref}  # the 'rmp' tracker's attracting posture
-    loop = METHODS[method](robot, path, q0, opts, progress=progress, **extra)
+    opts = options_for(method, variant, options, **changes)
+    check_path(robot, path)
+    loop = METHODS[method].run(robot, path, q0, opts, progress=progress)
     loop.variant = variant if options is None else "custom"
     return loop
+
+
+__all__ = ["METHODS", "Method", "PRESETS", "options_for", "register", "solve"]

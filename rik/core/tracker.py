@@ -1,22 +1,23 @@
 """Local trackers that follow the path goal by goal: the pseudo-inverse tracker of Section 3
-(the paper's baseline) and the machinery the repetitive-motion tracker (rik.rmp) shares."""
+(the paper's baseline) and the machinery the repetitive-motion tracker (rik.core.rmp) shares."""
 from __future__ import annotations
 
 import time
 
 import numpy as np
 
-from .band import NodeError, check_start
-from .newton import NewtonError, newton
-from .options import BandOptions
+from .band import check_start, solve_node_points
+from .options import TrackerOptions
 from .result import make_loop
+from .winding import joint_turns
 
 
-def track(robot, path, q0, options, method, predictor=None, progress=None, extra_options=None):
+def track(robot, path, q0, options, method, predictor=None, progress=None):
     """Goals x(s_i), s_i = i/``options.grid``; plain Newton (eq. 6, ξ₂ = 0) to each from the last.
 
     ``predictor(q, i, s, goal)`` may first move the previous node configuration towards goal i
-    (the repetitive-motion tracker's step); the Newton run then starts from its result.
+    (the repetitive-motion tracker's step); the Newton run then starts from its result. The
+    loop is open: its ``winding`` is the whole turns between q(0) and q(1), if any.
     """
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
@@ -28,22 +29,18 @@ def track(robot, path, q0, options, method, predictor=None, progress=None, extra
     iterations, fk_evals = 0, 0
     for i in range(1, n + 1):
         start = q[i - 1] if predictor is None else predictor(q[i - 1], i, s[i], goals[i])
-        try:
-            r = newton(robot, start, goals[i], None, options.newton)
-        except NewtonError as err:
-            raise NodeError(err, s[i]) from None
+        r = solve_node_points(robot, start, goals[i], s[i:i + 1], None, options.newton)
         q[i] = r.q
         iterations += int(r.iterations.sum())
         fk_evals += r.fk_evals
         if progress and (i % 10 == 0 or i == n):
             progress(i, n)
     return make_loop(robot, path, s, q, method=method, seconds=time.perf_counter() - t0,
-                     iterations=iterations, fk_evals=fk_evals,
-                     options={"grid": n, **(extra_options or {}),
-                              "newton": options.as_dict()["newton"]})
+                     iterations=iterations, fk_evals=fk_evals, options=options.as_dict(),
+                     winding=joint_turns(robot, q[0], q[-1]))
 
 
-def pinv_tracker(robot, path, q0, options: BandOptions = BandOptions(), progress=None):
+def pinv_tracker(robot, path, q0, options: TrackerOptions = TrackerOptions(), progress=None):
     """Follow the path goal by goal with the plain pseudo-inverse Newton algorithm (eq. 6, ξ₂ = 0).
 
     Goals are x(iΔs), Δs = 1/``options.grid`` (paper: 0.005), i = 1, ..., grid; the node

@@ -6,7 +6,7 @@ import pandas as pd
 
 from .. import paper
 from ..beyond.drift import repeat_path
-from ..beyond.optimal import optimal_loop
+from ..beyond.optimal import OptimalOptions, optimal_loop
 from .tables import METHOD_NAMES
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
@@ -26,7 +26,8 @@ def optimum_comparison(keys=paper.SETUP_KEYS):
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
             loops = {v: solve(st.robot, st.path, st.q0, method, v, batch=True)
                      for v in ("table", "described")}
-            best = optimal_loop(st.robot, st.path, st.q0, warm=loops["described"], intervals=grid)
+            best = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(intervals=grid),
+                                warm=loops["described"])
             optima[(key, grid)] = best
             for variant, loop in loops.items():
                 rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],

@@ -1,0 +1,63 @@
+"""Paths that go round the base: the winding a closed joint loop must have.
+
+A revolute joint that turns once returns the arm to the same posture: a closed loop of such an
+arm may end at q(0) + 2πk, k an integer per joint. When the path winds w times round the axis
+of the first joint (fixed in the base), that joint must turn w times, and a loop forced back
+to q(0) exactly would put the whole turn into one segment. The paper's paths do not go round
+the base, so it never meets this (k = 0).
+
+A robot states the axis of its first joint as ``winding_axis = (origin, direction)``: a point
+and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
+about ``direction``. Robots without it are treated as never winding.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def path_winding(robot, path, samples=4096) -> np.ndarray:
+    """k (n,) integers: the turns of each joint that the closed path x(s) demands.
+
+    The winding number w of the path about the first joint's axis (its projection on the
+    plane normal to the axis, sampled at ``samples`` points) goes to joint 1; the others
+    need none.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rik import PlanarPendulum, path_from_points
+    >>> t = np.linspace(0, 2 * np.pi, 13)[:-1]
+    >>> around = path_from_points(np.c_[2 * np.cos(t), 2 * np.sin(t)], close=True)
+    >>> path_winding(PlanarPendulum(), around).tolist()
+    [1, 0, 0]
+    """
+    k = np.zeros(robot.n_joints, dtype=int)
+    axis = getattr(robot, "winding_axis", None)
+    if axis is None:
+        return k
+    origin, direction = (np.asarray(v, dtype=float) for v in axis)
+    direction = direction / np.linalg.norm(direction)
+    pts = np.asarray(path(np.linspace(0.0, 1.0, samples + 1)), dtype=float)[:, :3]
+    if pts.shape[1] == 2:
+        pts = np.c_[pts, np.zeros(len(pts))]
+    rel = pts - origin
+    u = np.cross(direction, [1.0, 0.0, 0.0])
+    if np.linalg.norm(u) < 1e-6:
+        u = np.cross(direction, [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(direction, u)
+    angle = np.unwrap(np.arctan2(rel @ v, rel @ u))
+    k[0] = int(np.rint((angle[-1] - angle[0]) / (2 * np.pi)))
+    return k
+
+
+def winding_offset(k) -> np.ndarray:
+    """2πk, the joint offset between q(s_max) and q(0) of a closed loop (radians)."""
+    return 2 * np.pi * np.asarray(k, dtype=float)
+
+
+def joint_turns(robot, q_start, q_end) -> np.ndarray:
+    """The whole turns k between two configurations of the same posture (revolute joints)."""
+    turns = np.rint((np.asarray(q_end) - np.asarray(q_start)) / (2 * np.pi)).astype(int)
+    revolute = np.asarray(getattr(robot, "revolute", np.ones(robot.n_joints, bool)), bool)
+    return np.where(revolute, turns, 0)

@@ -1,0 +1,141 @@
+"""Options per method (each refuses what it does not read), presets as differences, the paper's
+settings defined once, the package's layers, and the batched Newton against its reference."""
+import ast
+import subprocess
+import sys
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rik
+from rik import paper
+from rik.core import options as opt
+from rik.core.newton import newton_step
+from rik.core.quality import AnchorDistance
+
+ROOT = Path(rik.__file__).resolve().parent
+
+# one option per method that it does not read, and one it does
+FOREIGN = {"pinv": ("levels", {"grid": 100}), "rmp": ("schedule", {"gain": 3.0}),
+           "scheme1": ("levels", {"grid": 50}), "scheme2": ("grid", {"levels": 4}),
+           "optimal": ("terms", {"levels": 4})}
+
+
+@pytest.mark.parametrize("method", sorted(FOREIGN))
+def test_an_option_the_method_does_not_read_is_an_error_naming_both(setups, method):
+    st = setups[("pendulum", 1)]
+    foreign, own = FOREIGN[method]
+    with pytest.raises(rik.OptionError, match=rf"method '{method}' does not read option "
+                                              rf"'{foreign}'"):
+        rik.solve(st.robot, st.path, st.q0, method, **{foreign: 3}, **own)
+    # the issue's example: the tracker with Scheme 2's settings
+    with pytest.raises(rik.OptionError, match="'pinv' does not read options 'levels', 'schedule'"):
+        rik.solve(st.robot, st.path, st.q0, "pinv", levels=3, schedule="all")
+
+
+@pytest.mark.parametrize("method", ["rmp", "optimal"])
+def test_a_preset_without_a_reading_of_the_method_is_refused(setups, method):
+    st = setups[("pendulum", 1)]
+    with pytest.raises(rik.OptionError, match=f"no reading of method '{method}'"):
+        rik.solve(st.robot, st.path, st.q0, method, "table")
+
+
+def test_presets_are_differences_and_paper_settings_come_from_rik_paper():
+    assert opt.PRESETS["table"]["scheme1"] == {"start": "q0", "optimise": False}
+    assert opt.PRESETS["table"]["scheme2"] == {"start": "q0"}
+    assert all(not d for d in opt.PRESETS["described"].values())
+    newton = rik.NewtonOptions()
+    assert newton.step == np.deg2rad(paper.NEWTON_STEP_DEG) and newton.tol == paper.NEWTON_TOL
+    assert rik.TrackerOptions().grid * paper.PINV_DS == pytest.approx(1.0)
+    assert rik.Scheme1Options().grid == rik.TrackerOptions().grid
+
+
+def test_newton_settings_nest_once_and_may_be_named_directly():
+    o = rik.options_for("scheme2", "table", decrease=0.25, levels=5)
+    assert o.newton.decrease == 0.25 and o.levels == 5 and o.start == "q0"
+    names = set(rik.Scheme2Options.names())
+    assert {f.name for f in fields(rik.NewtonOptions)} <= names and "newton" not in names
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"schedule": "all", "delta": 0.01}, "delta must be 0"),
+    ({"schedule": "all", "batch": False}, "cannot run node by node"),
+    ({"coupling": "printed"}, "only coupling='neighbours' applies"),
+    ({"optimise": False, "terms": (rik.ObstacleTerm(rik.PlanarPendulum(),
+                                                     [rik.Disc((1, 1), 0.1)]),)}, "optimise"),
+    ({"levels": 2.0}, "levels must be an integer"),
+    ({"delta": float("nan")}, "delta must be finite"),
+])
+def test_settings_that_cannot_apply_raise(kwargs, match):
+    with pytest.raises(rik.OptionError, match=match):
+        rik.Scheme2Options(**kwargs)
+
+
+def test_gain_and_reference_of_the_repetitive_motion_tracker_are_checked():
+    with pytest.raises(rik.OptionError, match="gain must be finite"):
+        rik.RmpOptions(gain=float("inf"))
+    with pytest.raises(rik.OptionError, match="q_ref"):
+        rik.RmpOptions(q_ref=(0.0, float("nan"), 0.0))
+    with pytest.raises(rik.OptionError, match="weights choose the interpolated start"):
+        rik.Scheme1Options(start="q0", weights="printed")
+
+
+def test_results_record_the_options_the_method_read(setups):
+    st = setups[("pendulum", 1)]
+    loop = rik.solve(st.robot, st.path, st.q0, "pinv", grid=20)
+    assert set(loop.options) == {"grid", "newton"} and loop.options["grid"] == 20
+
+
+def test_import_rik_loads_neither_matplotlib_nor_casadi():
+    code = ("import rik, sys; bad = [m for m in ('matplotlib', 'casadi') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def imported_modules(path):
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            yield "." * node.level + (node.module or "")
+        elif isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+
+
+@pytest.mark.parametrize("module", sorted(p.name for p in (ROOT / "core").glob("*.py")))
+def test_the_core_imports_no_extension_and_no_book_helper(module):
+    for name in imported_modules(ROOT / "core" / module):
+        assert "beyond" not in name and "report" not in name, f"{module} imports {name}"
+        assert "matplotlib" not in name and "casadi" not in name
+
+
+def test_batched_newton_agrees_with_the_single_goal_step_row_by_row():
+    robot = rik.PlanarPendulum()
+    rng = np.random.default_rng(7)
+    qs = rng.uniform(-1, 1, (5, 3)) + np.deg2rad([0, 60, 60])
+    goals = np.array([[0.5, 2.0], [1.0, 1.0], [2.0, 0.5], [-1.0, 1.5], [1.5, 1.5]])
+    anchors = np.stack([qs + 0.2, qs - 0.4], axis=1)
+    f = AnchorDistance(anchors)
+    batch = rik.newton(robot, qs, goals, quality=f, record=True)
+    o = rik.NewtonOptions()
+    halvings = 0
+    for i in range(len(qs)):
+        one = AnchorDistance(anchors[i:i + 1])
+        q, delta, moves = qs[i].copy(), o.step, 0
+        for t in range(1, len(batch.path)):  # one entry per iteration of the batch
+            if np.linalg.norm(goals[i] - robot.fk(q)) < o.tol:
+                break  # this row has converged; the batch leaves it alone
+            q, moved, length = newton_step(robot, q, goals[i], one, delta, o)
+            delta = o.step if moved else 0.5 * length  # Δ halved when (17) fails
+            moves, halvings = moves + moved, halvings + (not moved)
+            assert np.allclose(q, batch.path[t][i], atol=1e-12), (i, t)
+        assert moves == batch.iterations[i] and np.allclose(q, batch.q[i], atol=1e-12)
+    assert batch.iterations.min() > 10  # enough steps for the comparison to mean something
+
+
+def test_single_goal_step_without_f_is_the_capped_newton_step():
+    robot = rik.PlanarPendulum()
+    q = np.deg2rad([10.0, 40.0, 60.0])
+    q1, moved, _ = newton_step(robot, q, [0.5, 2.0])
+    assert moved and np.isclose(np.linalg.norm(q1 - q), np.deg2rad(paper.NEWTON_STEP_DEG))
