@@ -1,6 +1,8 @@
 """The benchmark's records (speed itself is measured by `python -m rik bench`, not asserted)."""
 import json
 
+import pytest
+
 import rik
 from rik.bench import format_table, run_bench
 
@@ -14,12 +16,24 @@ def test_records_have_the_documented_fields():
         for key in ["robot", "path", "method", "variant", "batch", "seconds", "ratio_to_pinv",
                     "iterations", "fk_evals", "length_deg"]:
             assert key in r
-    assert records[0]["ratio_to_pinv"] == 1.0
+    pinv = records[0]["seconds"]
+    for r in records[:5]:  # every ratio is its own time over the tracker's, in the same run
+        assert r["ratio_to_pinv"] == pytest.approx(r["seconds"] / pinv)
     assert records[3]["max_q_difference"] < 1e-9  # node by node is the same computation
-    assert records[2]["speedup_vs_node_by_node"] > 0
+    assert records[2]["speedup_vs_node_by_node"] == pytest.approx(
+        records[3]["seconds"] / records[2]["seconds"])
+    # the records carry the loops' numbers, not only times: the same as a fresh solve
+    st = rik.paper_setup("pendulum", 1)
+    for r in records[:3]:
+        loop = rik.solve(st.robot, st.path, st.q0, r["method"])
+        assert r["length_deg"] == loop.length_deg and r["n_points"] == loop.n_points
+        assert r["iterations"] == loop.iterations
+    printed = rik.paper.TABLES[("pendulum", 1)]
+    assert records[1]["paper_ratio"] == printed["scheme1"].seconds / printed["pinv"].seconds
     opt, ipopt = records[4], records[5]
-    assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01 and opt["speedup_vs_ipopt"] > 0
-    assert ipopt["seconds"] >= ipopt["solve_seconds"] > 0
+    assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01
+    assert opt["speedup_vs_ipopt"] == pytest.approx(ipopt["seconds"] / opt["seconds"])
+    assert ipopt["seconds"] == pytest.approx(ipopt["solve_seconds"] + ipopt["build_seconds"])
     json.dumps(records)
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text

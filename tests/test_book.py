@@ -34,7 +34,9 @@ def toc_files():
     return [ROOT / f"{f}.md" for f in files]
 
 
-CHAPTERS = [p for p in toc_files() if p.name != "index.md"]
+# executed chapters are MyST notebooks (a jupytext header); other pages (the API reference)
+# are plain Markdown
+CHAPTERS = [p for p in toc_files() if p.name != "index.md" and "kernelspec:" in p.read_text()]
 
 
 def test_every_chapter_is_in_the_toc():
@@ -53,13 +55,24 @@ def test_no_committed_notebook_has_outputs():
             assert not cell.get("outputs") and not cell.get("execution_count"), name
 
 
+# what only the library may do: solve kinematics, optimise, or name an algorithm of its own
+ALGORITHM_CALLS = ("np.linalg.solve", "np.linalg.lstsq", "scipy.optimize",
+                   "scipy.linalg", "solve_banded", "minimize(", "casadi")
+ALGORITHM_NAMES = ("newton", "scheme", "sqp", "kkt", "jacobian", "pseudo_inverse", "track")
+
+
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
 def test_chapters_are_python3_notebooks_without_algorithm_code(chapter):
     nb = jupytext.read(chapter)
     assert nb.metadata["kernelspec"]["name"] == "python3"
     code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
-    # chapters call rik and plot; algorithms (and helpers) live in the library
-    assert "\ndef " not in "\n" + code and "\nclass " not in "\n" + code
+    # chapters call rik and plot; algorithms live in the library (small presentation helpers
+    # may be defined in the chapter that uses them)
+    assert not [c for c in ALGORITHM_CALLS if c in code]
+    tree = ast.parse(code)
+    defined = [n.name.lower() for n in ast.walk(tree)
+               if isinstance(n, (ast.FunctionDef, ast.ClassDef))]
+    assert not [d for d in defined if any(a in d for a in ALGORITHM_NAMES)], defined
 
 
 def test_the_kernel_is_this_environments_python():

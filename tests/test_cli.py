@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rik import paper
+from rik.tolerances import TOLERANCES
 
 GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
 
@@ -17,8 +18,9 @@ def test_puma_pinv_json_prints_the_paper_numbers(run_cli):
     for key in ["robot", "path", "method", "n_points", "length_deg", "closure_deg", "q0_deg",
                 "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
         assert key in d
-    assert abs(d["length_deg"] - paper.TABLES[("puma", 1)]["pinv"].length_deg) < 0.1
-    assert np.abs(np.array(d["q_end_deg"]) - paper.PINV_FINAL_DEG[("puma", 1)]).max() < 0.05
+    assert abs(d["length_deg"] - paper.TABLES[("puma", 1)]["pinv"].length_deg) < TOLERANCES["pinv_length_deg"]
+    q_end = np.array(d["q_end_deg"])
+    assert np.abs(q_end - paper.PINV_FINAL_DEG[("puma", 1)]).max() < TOLERANCES["final_q_deg"]
 
 
 def test_out_writes_csv_and_text_summary(run_cli, tmp_path):
@@ -37,7 +39,7 @@ def test_user_path_without_q0_finds_one_and_says_so(run_cli, tmp_path):
     assert res.returncode == 0, res.stderr
     assert "found on x(0) by Newton" in res.stderr
     d = json.loads(res.stdout)  # stdout is only the JSON
-    assert d["n_points"] == 201 and d["max_node_error"] < 1e-3
+    assert d["n_points"] == 201 and d["max_node_error"] < paper.NEWTON_TOL
 
 
 def test_q0_with_a_negative_first_angle(run_cli):

@@ -84,3 +84,12 @@ def test_a_users_robot_is_checked():
     NotARobot.fk = NotARobot.jacobian = lambda self, q: q
     with pytest.raises(ValueError, match="redundant"):
         rik.solve(NotARobot(), rik.make_path(1, dim=2), [0.0, 0.0], "pinv")
+
+
+def test_robot_constants_are_class_constants_not_arguments():
+    assert (rik.PlanarPendulum.n_joints, rik.PlanarPendulum.task_dim) == (3, 2)
+    assert (rik.Puma.n_joints, rik.Puma.task_dim) == (6, 3)
+    with pytest.raises(TypeError):
+        rik.PlanarPendulum(n_joints=5)
+    with pytest.raises(TypeError):
+        rik.Puma(name="other")

@@ -6,6 +6,7 @@ import pytest
 
 import rik
 from rik import paper
+from rik.tolerances import TOLERANCES
 from rik.core.band import NodeError
 
 KEYS = paper.SETUP_KEYS
@@ -24,7 +25,7 @@ def test_table_preset_reproduces_the_tables(key, method):
     got, printed = loop(key, method, "table"), paper.TABLES[key][method]
     # 0.5 %: the paper's q(0) is rounded to 0.01° and its 1-D search of eqs. (16)-(17) is
     # unspecified; across search settings our Scheme 2 lengths move by about 0.3 % (book ch. 7)
-    assert abs(got.length_deg / printed.length_deg - 1) < 0.005
+    assert abs(got.length_deg / printed.length_deg - 1) < TOLERANCES["scheme_length_rel"]
     assert got.n_points == printed.n_points
 
 
@@ -91,7 +92,7 @@ def test_literal_scheme2_all_at_once_is_longer_than_the_table():
 
 
 def test_condition_17_as_printed_stalls():
-    # NOTES open point 1: with c = 0, steps that barely reduce the error are admissible and the
+    # open point 1: with c = 0, steps that barely reduce the error are admissible and the
     # first node wanders along its self-motion manifold instead of converging
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(NodeError, match="no convergence in 3000 iterations") as exc:
@@ -103,7 +104,7 @@ def test_printed_interpolation_weights_change_scheme1():
     # NOTES open point 4: eq. (8) as printed starts a node near the far neighbour
     printed = loop(("pendulum", 1), "scheme1", "described", weights="printed")
     corrected = loop(("pendulum", 1), "scheme1", "described")
-    assert printed.closed and printed.max_node_error < 1e-3
+    assert printed.closed and printed.max_node_error < paper.NEWTON_TOL
     assert printed.iterations > corrected.iterations
 
 
@@ -117,7 +118,7 @@ def test_schemes_on_a_users_path(tmp_path):
     assert found
     for method in SCHEMES:
         got = rik.solve(st.robot, path, st.q0, method)
-        assert got.closed and got.max_node_error < 1e-3
+        assert got.closed and got.max_node_error < paper.NEWTON_TOL
 
 
 def test_bad_options_are_refused():

@@ -4,6 +4,7 @@ import pytest
 
 import rik
 from rik import paper
+from rik.tolerances import TOLERANCES
 
 
 @pytest.fixture(scope="module")
@@ -15,18 +16,18 @@ def pinv_loops():
 def test_length_matches_the_table(pinv_loops, key):
     loop = pinv_loops[key]
     # Tables 1-2 print 0.01°; q(0) is rounded to 0.01° (NOTES §4): agreement to 0.1° is the claim
-    assert abs(loop.length_deg - paper.TABLES[key]["pinv"].length_deg) < 0.1
+    assert abs(loop.length_deg - paper.TABLES[key]["pinv"].length_deg) < TOLERANCES["pinv_length_deg"]
     assert loop.n_points == paper.TABLES[key]["pinv"].n_points == 201
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_final_configuration_matches_section_3(pinv_loops, key):
     q_end = pinv_loops[key].q_deg[-1]
-    assert np.abs(q_end - np.array(paper.PINV_FINAL_DEG[key])).max() < 0.05
+    assert np.abs(q_end - np.array(paper.PINV_FINAL_DEG[key])).max() < TOLERANCES["final_q_deg"]
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_the_tracker_does_not_close_the_loop(pinv_loops, key):
     loop = pinv_loops[key]
     assert not loop.closed and loop.closure_deg > 1.0
-    assert loop.max_node_error < 1e-3  # every goal reached within the Newton tolerance
+    assert loop.max_node_error < paper.NEWTON_TOL  # every goal reached within the Newton tolerance
