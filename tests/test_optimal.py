@@ -74,4 +74,4 @@ def test_solve_optimal_on_a_users_path(tmp_path):
 def test_iteration_cap_is_reported():
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(OptimalError, match="KKT residual"):
-        optimal_loop(st.robot, st.path, st.q0, OptimalOptions(levels=5, max_iter=1))
+        optimal_loop(st.robot, st.path, st.q0, OptimalOptions(levels=5, sqp_max_iter=1))

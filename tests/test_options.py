@@ -139,3 +139,9 @@ def test_single_goal_step_without_f_is_the_capped_newton_step():
     q = np.deg2rad([10.0, 40.0, 60.0])
     q1, moved, _ = newton_step(robot, q, [0.5, 2.0])
     assert moved and np.isclose(np.linalg.norm(q1 - q), np.deg2rad(paper.NEWTON_STEP_DEG))
+
+
+def test_no_method_option_shadows_a_newton_setting():
+    for name, method in rik.METHODS.items():
+        own = {f.name for f in fields(method.options)} - {"newton"}
+        assert not own & set(opt.NEWTON_FIELDS), name

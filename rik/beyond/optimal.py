@@ -19,7 +19,7 @@ from scipy.linalg import solve_banded
 from dataclasses import dataclass
 
 from ..core.band import check_start
-from ..core.options import MethodOptions, Scheme2Options, _check_number
+from ..core.options import MethodOptions, Scheme2Options, check_number
 from ..core.result import energy as loop_energy
 from ..core.result import make_loop
 from ..core.robots import task_error
@@ -43,8 +43,9 @@ class OptimalOptions(MethodOptions):
         N, the number of intervals of the grid.
     kkt_tol : float
         The SQP stops when the KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is below it.
-    max_iter : int
-        SQP iteration cap; reaching it raises :class:`OptimalError`.
+    sqp_max_iter : int
+        SQP iteration cap; reaching it raises :class:`OptimalError` (``max_iter`` is the Newton
+        setting of the warm start).
     newton : NewtonOptions
         The tolerance of q(0) on x(0), and the warm start's Newton settings.
     """
@@ -53,15 +54,15 @@ class OptimalOptions(MethodOptions):
     levels: int = 8
     intervals: int | None = None
     kkt_tol: float = 1e-9
-    max_iter: int = 50
+    sqp_max_iter: int = 50
 
     def __post_init__(self):
         super().__post_init__()
-        _check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
         if self.intervals is not None:
-            _check_number(self.method, "intervals", self.intervals, low=2, integer=True)
-        _check_number(self.method, "kkt_tol", self.kkt_tol, low=0, low_open=True)
-        _check_number(self.method, "max_iter", self.max_iter, low=1, integer=True)
+            check_number(self.method, "intervals", self.intervals, low=2, integer=True)
+        check_number(self.method, "kkt_tol", self.kkt_tol, low=0, low_open=True)
+        check_number(self.method, "sqp_max_iter", self.sqp_max_iter, low=1, integer=True)
 
     @property
     def n_intervals(self) -> int:
@@ -139,7 +140,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     N = options.n_intervals
-    tol, max_iter = options.kkt_tol, options.max_iter
+    tol, max_iter = options.kkt_tol, options.sqp_max_iter
     s = np.arange(N + 1) / N
     k = path_winding(robot, path)
     q_end = q0 + winding_offset(k)

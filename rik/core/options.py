@@ -32,7 +32,7 @@ class OptionError(ValueError):
     """An option the chosen method does not read, or a value it cannot take."""
 
 
-def _check_number(owner, name, value, *, low=None, high=None, integer=False, low_open=False):
+def check_number(owner, name, value, *, low=None, high=None, integer=False, low_open=False):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise OptionError(f"{owner}: {name} must be a number, got {value!r}")
     if not math.isfinite(value):
@@ -48,12 +48,12 @@ def _check_number(owner, name, value, *, low=None, high=None, integer=False, low
         raise OptionError(f"{owner}: {name} must be <= {high}, got {value!r}")
 
 
-def _check_choice(owner, name, value, allowed):
+def check_choice(owner, name, value, allowed):
     if value not in allowed:
         raise OptionError(f"{owner}: {name} must be one of {', '.join(allowed)}, got {value!r}")
 
 
-def _check_flag(owner, name, value):
+def check_flag(owner, name, value):
     if not isinstance(value, (bool, np.bool_)):
         raise OptionError(f"{owner}: {name} must be True or False, got {value!r}")
 
@@ -100,17 +100,17 @@ class NewtonOptions:
 
     def __post_init__(self):
         who = "NewtonOptions"
-        _check_number(who, "step", self.step, low=0, low_open=True)
-        _check_number(who, "tol", self.tol, low=0, low_open=True)
-        _check_flag(who, "full_step", self.full_step)
-        _check_number(who, "decrease", self.decrease, low=0)
+        check_number(who, "step", self.step, low=0, low_open=True)
+        check_number(who, "tol", self.tol, low=0, low_open=True)
+        check_flag(who, "full_step", self.full_step)
+        check_number(who, "decrease", self.decrease, low=0)
         if not self.decrease < 1:
             raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
-        _check_number(who, "n_search", self.n_search, low=2, integer=True)
-        _check_number(who, "singular_threshold", self.singular_threshold, low=0)
-        _check_number(who, "damping", self.damping, low=0, low_open=True)
-        _check_number(who, "max_iter", self.max_iter, low=1, integer=True)
-        _check_number(who, "min_step", self.min_step, low=0, low_open=True)
+        check_number(who, "n_search", self.n_search, low=2, integer=True)
+        check_number(who, "singular_threshold", self.singular_threshold, low=0)
+        check_number(who, "damping", self.damping, low=0, low_open=True)
+        check_number(who, "max_iter", self.max_iter, low=1, integer=True)
+        check_number(who, "min_step", self.min_step, low=0, low_open=True)
         if not self.min_step < self.step:
             raise OptionError(f"{who}: min_step must be smaller than step")
 
@@ -189,7 +189,7 @@ class TrackerOptions(MethodOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_number(self.method, "grid", self.grid, low=2, integer=True)
+        check_number(self.method, "grid", self.grid, low=2, integer=True)
 
 
 @dataclass(frozen=True)
@@ -212,7 +212,7 @@ class RmpOptions(TrackerOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_number(self.method, "gain", self.gain, low=0)
+        check_number(self.method, "gain", self.gain, low=0)
         if self.q_ref is not None:
             q = np.asarray(self.q_ref, dtype=float)
             if q.ndim != 1 or not np.isfinite(q).all():
@@ -259,11 +259,11 @@ class BandOptions(MethodOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_choice(self.method, "start", self.start, STARTS)
-        _check_flag(self.method, "optimise", self.optimise)
-        _check_flag(self.method, "squared", self.squared)
-        _check_flag(self.method, "batch", self.batch)
-        _check_number(self.method, "delta", self.delta, low=0)
+        check_choice(self.method, "start", self.start, STARTS)
+        check_flag(self.method, "optimise", self.optimise)
+        check_flag(self.method, "squared", self.squared)
+        check_flag(self.method, "batch", self.batch)
+        check_number(self.method, "delta", self.delta, low=0)
         terms = tuple(self.terms)
         for t in terms:
             if not (callable(getattr(t, "value", None)) and callable(getattr(t, "gradient", None))):
@@ -300,8 +300,8 @@ class Scheme1Options(BandOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_choice(self.method, "weights", self.weights, WEIGHTS)
-        _check_number(self.method, "grid", self.grid, low=2, integer=True)
+        check_choice(self.method, "weights", self.weights, WEIGHTS)
+        check_number(self.method, "grid", self.grid, low=2, integer=True)
         if self.weights != "corrected" and self.start == "q0":
             raise OptionError("scheme1: weights choose the interpolated start of eq. (8); "
                               "with start='q0' there is none")
@@ -333,9 +333,9 @@ class Scheme2Options(BandOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
-        _check_choice(self.method, "schedule", self.schedule, SCHEDULES)
-        _check_choice(self.method, "coupling", self.coupling, COUPLINGS)
+        check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        check_choice(self.method, "schedule", self.schedule, SCHEDULES)
+        check_choice(self.method, "coupling", self.coupling, COUPLINGS)
         if self.schedule == "all":
             if self.delta > 0:
                 raise OptionError("scheme2: schedule='all' solves every node at once, so the "
