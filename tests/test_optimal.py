@@ -5,7 +5,8 @@ import pytest
 import rik
 from rik import paper
 from rik.beyond.ipopt import ipopt_loop
-from rik.beyond.optimal import OptimalError, kinematic_hessian, kkt_matrix, optimal_loop
+from rik.beyond.optimal import (OptimalError, full_kkt_step, kinematic_hessian, kkt_matrix,
+                                lagrangian_curvature, null_space, optimal_loop, reduced_step)
 from rik.core.result import trajectory_length
 
 
@@ -26,6 +27,49 @@ def test_kkt_conditions_hold(solved, key):
     x = st.robot.fk(best.q[1:-1])
     assert np.abs(x - st.path(best.s[1:-1])).max() < 1e-9  # on the path, not just within tol
     assert best.energy <= warm.energy  # least energy: never above the loop it started from
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_cheap_warm_start_gives_the_same_optimum(solved, key):
+    st, warm, best = solved[key]
+    cheap = optimal_loop(st.robot, st.path, st.q0)  # coarse Scheme 2 refined by grid doubling
+    assert "grid doubling" in cheap.info["warm_start"]
+    assert cheap.info["kkt_residual"] < 1e-9 and cheap.n_points == best.n_points
+    assert abs(cheap.length_deg - best.length_deg) < 0.01
+    assert np.abs(cheap.q - best.q).max() < 1e-6
+
+
+@pytest.mark.parametrize("key", [("pendulum", 1), ("puma", 2)])
+def test_reduced_step_equals_the_full_kkt_step(solved, key):
+    st, warm, best = solved[key]
+    r = st.robot
+    Q = warm.at(best.s)[1:-1]
+    J = r.jacobian(Q)
+    g = 2.0 * (2.0 * Q - np.vstack([st.q0, Q[:-1]]) - np.vstack([Q[1:], st.q0]))
+    c = r.fk(Q) - st.path(best.s[1:-1])
+    basis = null_space(J)
+    lam = -(np.swapaxes(basis[0], 1, 2) @ g[:, :, None])[:, :, 0]  # the SQP's first multipliers
+    dq_r, lam_r = reduced_step(r, Q, J, lam, g, c, basis)
+    dq_f, lam_f = full_kkt_step(r, Q, J, lam, g, c)
+    assert np.abs(dq_r - dq_f).max() < 1e-6 * max(1.0, np.abs(dq_f).max())
+    assert np.abs(lam_r - lam_f).max() < 1e-5 * max(1.0, np.abs(lam_f).max())
+
+
+def test_null_space_basis_is_orthonormal_and_annihilated():
+    r = rik.Puma()
+    J = r.jacobian(np.random.default_rng(2).uniform(-1, 1, (5, 6)))
+    pinv, Z = null_space(J)
+    assert np.abs(J @ Z).max() < 1e-12
+    assert np.abs(np.swapaxes(Z, 1, 2) @ Z - np.eye(3)).max() < 1e-12
+    assert np.abs(J @ pinv - np.eye(3)).max() < 1e-12
+
+
+def test_lagrangian_curvature_matches_the_kinematic_hessian():
+    r = rik.Puma()
+    rng = np.random.default_rng(3)
+    Q, lam, D = rng.uniform(-1, 1, (4, 6)), rng.normal(size=(4, 3)), rng.normal(size=(4, 6, 2))
+    H = np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(r, Q))
+    assert np.allclose(lagrangian_curvature(r, Q, r.jacobian(Q), lam, D), H @ D, atol=1e-6)
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)

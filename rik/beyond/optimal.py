@@ -4,22 +4,31 @@
     subject to k(q_i) = x(s_i),  i = 1..N-1,
 
 the discrete form of eq. (5) (times Δs). Solved by Newton's method on the KKT conditions
-(SQP with the exact Lagrangian Hessian). With the unknowns ordered node by node,
-[q_i, λ_i], the KKT matrix is banded (each node couples only to its neighbours): it is
-assembled as a scipy.sparse matrix and factorised in band storage, in O(N).
+(SQP with the exact Lagrangian Hessian). Each node couples only to its neighbours, so a Newton
+step costs O(N). It is taken in the null space of the constraints (:func:`reduced_step`): the
+linearised constraint J_i dq_i = −c_i fixes dq_i up to a move z_i in the null space of J_i,
+and the z_i solve a block-tridiagonal, symmetric positive definite system with blocks of size
+n − m — a banded Cholesky factorisation. Where that system is not positive definite (or a J_i
+loses rank) the step falls back to the full KKT matrix [[H, Aᵀ], [A, 0]], unknowns ordered
+[q_1, λ_1, q_2, λ_2, ...], factorised by banded LU.
+
+The default warm start is cheap (:func:`cascade_warm_start`): a coarse Scheme 2 loop with large
+Newton steps, whose optimum is refined by doubling the grid (interpolated) and re-solving.
 """
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.linalg import solve_banded
+from scipy.linalg import LinAlgError, solve_banded, solveh_banded
 
 from ..core.band import check_start
 from ..core.options import BandOptions
-from ..core.result import make_loop
+from ..core.result import make_loop, trajectory_length
 from ..core.robots import task_error
+from ..core.smalllinalg import inverse, smallest_eigenvalue
 
 
 class OptimalError(RuntimeError):
@@ -83,15 +92,234 @@ def solve_banded_kkt(A, rhs, bandwidth):
     return solve_banded((bandwidth, bandwidth), ab, rhs, check_finite=False)
 
 
+def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
+    """(Σ_j λ_j ∇²k_j) d at each node, for the k directions D (b, n, k) -> (b, n, k).
+
+    The constraint part of the Lagrangian Hessian applied to a direction is the directional
+    derivative of Jᵀλ; forward differences of the analytic J along the unit directions cost k
+    Jacobian evaluations per node instead of the 2n of :func:`kinematic_hessian`.
+    """
+    scale = np.linalg.norm(D, axis=1)                       # (b, k)
+    unit = D / np.where(scale > 0, scale, 1.0)[:, None, :]
+    Jd = robot.jacobian(Q[None] + h * np.moveaxis(unit, 2, 0))  # (k, b, m, n)
+    dJTlam = np.einsum("kbmn,bm->bnk", Jd - J[None], lam) / h
+    return dJTlam * scale[:, None, :]
+
+
+def null_space(J, rank_tol=1e-10):
+    """Per node, J_i⁺ (b, n, m) and an orthonormal basis Z_i (b, n, n − m) of J_i's null space.
+
+    J⁺ = Jᵀ(JJᵀ)⁻¹ by the closed-form small inverses; Z from Householder reflections of Jᵀ,
+    vectorised over the nodes (numpy's batched QR pays a LAPACK call per node). None when
+    some J_i has (nearly) lost rank: its smallest singular value below ``rank_tol`` times its
+    scale.
+    """
+    b, m, n = J.shape
+    JT = np.swapaxes(J, 1, 2)
+    G = J @ JT
+    scale = max(1.0, float(np.abs(G).max()))
+    if not smallest_eigenvalue(G).min() > rank_tol ** 2 * scale:
+        return None
+    pinv = JT @ inverse(G)
+    A = JT.copy()
+    Qf = np.broadcast_to(np.eye(n), (b, n, n)).copy()
+    for k in range(m):
+        v = A[:, k:, k].copy()
+        v[:, 0] += np.copysign(np.linalg.norm(v, axis=1), v[:, 0])
+        v /= np.linalg.norm(v, axis=1)[:, None]
+        A[:, k:, :] -= 2.0 * v[:, :, None] * np.einsum("bi,bij->bj", v, A[:, k:, :])[:, None, :]
+        Qf[:, :, k:] -= 2.0 * (Qf[:, :, k:] @ v[:, :, None]) * v[:, None, :]
+    return pinv, Qf[:, :, m:]
+
+
+def _neighbours(v):
+    """v_{i−1} + v_{i+1} for node rows v (b, n), with the fixed ends contributing zero."""
+    out = np.zeros_like(v)
+    out[1:] += v[:-1]
+    out[:-1] += v[1:]
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _band_index(b, d):
+    """Where the upper triangle of a block-tridiagonal matrix (b blocks d × d) sits in LAPACK's
+    upper band storage (bandwidth 2d − 1): diagonal-block and off-diagonal-block positions."""
+    u = 2 * d - 1
+    a, c = np.triu_indices(d)
+    blk = np.arange(b) * d
+    rd, cd = (blk[:, None] + a).ravel(), (blk[:, None] + c).ravel()
+    aa, cc = np.meshgrid(np.arange(d), np.arange(d), indexing="ij")
+    ro, co = (blk[:-1, None, None] + aa).ravel(), (blk[1:, None, None] + cc).ravel()
+    return u, (u + rd - cd, cd), (u + ro - co, co), (a, c)
+
+
+def reduced_step(robot, Q, J, lam, g, c, basis):
+    """The SQP step (dQ, λ_new) in the null space of the linearised constraints.
+
+    dq_i = −J_i⁺ c_i + Z_i z_i satisfies J_i dq_i = −c_i; the z_i solve
+    Zᵀ H Z z = −Zᵀ (∇E + H Y p), block-tridiagonal with blocks (n − m) × (n − m) and positive
+    definite near a minimum: one banded Cholesky solve. The new multipliers follow from the
+    first KKT row, λ_i = −J_i⁺ᵀ (∇E + H dq)_i. Raises LinAlgError when Zᵀ H Z is not
+    positive definite.
+    """
+    pinv, Z = basis
+    b, n, d = Z.shape
+    Yp = -(pinv @ c[:, :, None])[:, :, 0]
+    D = np.concatenate([Z, Yp[:, :, None]], axis=2)
+    WD = 4.0 * D + lagrangian_curvature(robot, Q, J, lam, D)   # the node blocks of H applied
+    WZ, WY = WD[:, :, :d], WD[:, :, d]
+    Zt = np.swapaxes(Z, 1, 2)
+    diag = Zt @ WZ
+    diag = 0.5 * (diag + np.swapaxes(diag, 1, 2))
+    off = -2.0 * (Zt[:-1] @ Z[1:])
+    rhs = -(Zt @ (g + WY - 2.0 * _neighbours(Yp))[:, :, None])[:, :, 0]
+    u, (rd, cd), (ro, co), (a, cc) = _band_index(b, d)
+    ab = np.zeros((u + 1, b * d))
+    ab[rd, cd] = diag[:, a, cc].ravel()
+    ab[ro, co] = off.ravel()
+    z = solveh_banded(ab, rhs.ravel(), check_finite=False).reshape(b, d)
+    dQ = Yp + (Z @ z[:, :, None])[:, :, 0]
+    Hdq = WY + (WZ @ z[:, :, None])[:, :, 0] - 2.0 * _neighbours(dQ)
+    lam_new = -(np.swapaxes(pinv, 1, 2) @ (g + Hdq)[:, :, None])[:, :, 0]
+    return dQ, lam_new
+
+
+def full_kkt_step(robot, Q, J, lam, g, c):
+    """The SQP step from the full KKT matrix (banded LU): the fallback of :func:`reduced_step`."""
+    b, m, n = J.shape
+    r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
+    Hq = 4.0 * np.eye(n) + np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
+    rhs = -np.concatenate([r_q, c], axis=1).ravel()
+    step = solve_banded_kkt(kkt_matrix(Hq, J), rhs, n + m).reshape(b, n + m)
+    return step[:, :n], lam + step[:, n:]
+
+
+def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None):
+    """Newton's method on the KKT conditions of eq. (5) on the grid s, from interior nodes Q.
+
+    Returns (Q, kkt_residual, iterations, fk_evals, fallbacks); raises OptimalError when the
+    KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is still above ``tol`` after ``max_iter``
+    steps. ``fallbacks`` counts steps taken with the full KKT matrix.
+    """
+    Q = np.array(Q, dtype=float)
+    X = path(s[1:-1])
+    b = len(Q)
+    ends = _ends(q0, b)
+
+    def grad_energy(Q):
+        return 2.0 * (2.0 * Q - _neighbours(Q) - ends)
+
+    def constraint(Q):
+        return -task_error(robot, X, robot.fk(Q))
+
+    def merit(Q, mu, c):
+        return energy(np.vstack([q0, Q, q0])) + mu * np.abs(c).sum()
+
+    J, g, c = robot.jacobian(Q), grad_energy(Q), constraint(Q)
+    basis = null_space(J)
+    # least-squares multipliers to start: λ_i = −J_i⁺ᵀ ∇_i E
+    lam = (-(np.swapaxes(basis[0], 1, 2) @ g[:, :, None])[:, :, 0] if basis is not None else
+           -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0])
+    fk_evals, kkt, fallbacks = b, np.inf, 0
+    for it in range(1, max_iter + 1):
+        r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
+        kkt = max(np.abs(r_q).max(), np.abs(c).max())
+        if kkt < tol:
+            return Q, float(kkt), it - 1, fk_evals, fallbacks
+        try:
+            if basis is None:
+                raise LinAlgError("a constraint Jacobian lost rank")
+            dQ, lam_new = reduced_step(robot, Q, J, lam, g, c, basis)
+        except LinAlgError:
+            dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
+            fallbacks += 1
+        # backtracking on the l1 merit function E + μ‖c‖₁
+        mu = 2.0 * np.abs(lam_new).max() + 1.0
+        phi0 = merit(Q, mu, c)
+        slope = (g * dQ).sum() - mu * np.abs(c).sum()
+        alpha = 1.0
+        while True:
+            trial = Q + alpha * dQ
+            c_trial = constraint(trial)
+            fk_evals += b
+            if merit(trial, mu, c_trial) <= phi0 + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-8:
+                break
+            alpha *= 0.5
+        Q, c = trial, c_trial
+        lam = lam + alpha * (lam_new - lam)
+        J, g = robot.jacobian(Q), grad_energy(Q)
+        basis = null_space(J)
+        if progress:
+            progress(it, max_iter)
+    raise OptimalError(f"SQP stopped after {max_iter} iterations with KKT residual {kkt:.2e} "
+                       f"(asked for {tol:g})")
+
+
+def _ends(q0, b):
+    """q(0) in the rows of the first and last interior nodes (their fixed neighbours)."""
+    e = np.zeros((b, len(q0)))
+    e[0] += q0
+    e[-1] += q0
+    return e
+
+
+def interpolate(s, q, s_new):
+    """q at s_new, linear between the nodes (s, q), as :meth:`rik.result.Loop.at`."""
+    return np.stack([np.interp(s_new, s, q[:, j]) for j in range(q.shape[1])], -1)
+
+
+def doubling_grids(intervals, coarse_levels):
+    """The grids of the warm-start cascade: ``intervals`` halved while even and ≥ 2**coarse_levels.
+
+    >>> doubling_grids(256, 3)
+    [8, 16, 32, 64, 128, 256]
+    >>> doubling_grids(200, 3)
+    [25, 50, 100, 200]
+    """
+    grids = [int(intervals)]
+    while grids[-1] % 2 == 0 and grids[-1] // 2 >= 2 ** coarse_levels:
+        grids.append(grids[-1] // 2)
+    return grids[::-1]
+
+
+def cascade_warm_start(robot, path, q0, intervals, options=BandOptions(), tol=1e-9, max_iter=50,
+                       coarse_levels=3, coarse_step=np.deg2rad(10.0)):
+    """A cheap warm start for the optimal loop on ``intervals`` intervals.
+
+    A coarse Scheme 2 loop (``coarse_levels`` levels, Newton steps up to ``coarse_step``
+    instead of the paper's 0.5°) starts the SQP on the coarsest grid of
+    :func:`doubling_grids`; each optimum, interpolated, starts the next grid, up to (not
+    including) the final one. Returns (loop, label): a :class:`Loop` to interpolate from.
+    """
+    from ..core.newton import NewtonError
+    from ..core.scheme2 import scheme2
+
+    coarse = options.with_(levels=coarse_levels, delta=0.0)
+    try:
+        loop = scheme2(robot, path, q0, coarse.with_(step=max(coarse_step, options.newton.step)))
+    except NewtonError:  # large steps failed on this path: the configured Newton steps
+        loop = scheme2(robot, path, q0, coarse)
+    label = f"scheme2 (levels={coarse_levels}) refined by grid doubling"
+    s_prev, q_prev = loop.s, loop.q
+    for N in doubling_grids(intervals, coarse_levels)[:-1]:
+        s = np.arange(N + 1) / N
+        Q = sqp(robot, path, q0, s, interpolate(s_prev, q_prev, s)[1:-1], tol, max_iter)[0]
+        s_prev, q_prev = s, np.vstack([q0, Q, q0])
+    return (s_prev, q_prev), label
+
+
 def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=None, tol=1e-9,
-                 max_iter=50, intervals=None, progress=None):
+                 max_iter=50, intervals=None, progress=None, coarse_levels=3,
+                 coarse_step=np.deg2rad(10.0)):
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``intervals``, by default 2**levels (Scheme 2's grid). ``warm`` is a
-    :class:`rik.result.Loop` to start from (interpolated onto the grid); by default a
-    Scheme 2 loop with the same options is computed first, and its time counted.
-    The KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) must fall below ``tol``; the returned
-    Loop's ``info`` holds it, the SQP iteration count and the energy.
+    :class:`rik.result.Loop` to start from (interpolated onto the grid); by default the cheap
+    start of :func:`cascade_warm_start` (``coarse_levels``, ``coarse_step``) is computed first,
+    and should the cascade fail, a full Scheme 2 loop with the same options. The loop's
+    ``seconds`` are end to end (the warm start included when computed here); ``info`` holds
+    the warm start's share, the KKT residual (it must fall below ``tol``), the SQP iteration
+    count on the final grid and the energy.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -105,65 +333,25 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
     if N < 2:
         raise ValueError(f"the optimal loop needs at least 2 intervals, got {N}")
     s = np.arange(N + 1) / N
-    warm_seconds = 0.0
-    if warm is None:
-        from ..core.scheme2 import scheme2
+    computed = warm is None
+    if computed:
+        try:
+            (ws, wq), label = cascade_warm_start(robot, path, q0, N, options, tol, max_iter,
+                                                 coarse_levels, coarse_step)
+        except OptimalError:  # the coarse optima did not converge: the full Scheme 2 start
+            from ..core.scheme2 import scheme2
 
-        warm = scheme2(robot, path, q0, options)
-        warm_seconds = warm.seconds
-        t0 = time.perf_counter()
-    Q = warm.at(s)[1:-1].copy()
-    X = path(s[1:-1])
-    b, n, m = N - 1, robot.n_joints, robot.task_dim
-
-    def grad_energy(Q):
-        full = np.vstack([q0, Q, q0])
-        return 2.0 * (2.0 * full[1:-1] - full[:-2] - full[2:])
-
-    def merit(Q, mu):
-        c = -task_error(robot, X, robot.fk(Q))
-        return energy(np.vstack([q0, Q, q0])) + mu * np.abs(c).sum()
-
-    J = robot.jacobian(Q)
-    g = grad_energy(Q)
-    # least-squares multipliers to start: λ_i = −(J_i J_iᵀ)⁻¹ J_i ∇_i E
-    lam = -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0]
-    fk_evals, kkt = b, np.inf
-    for it in range(1, max_iter + 1):
-        c = -task_error(robot, X, robot.fk(Q))
-        r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
-        kkt = max(np.abs(r_q).max(), np.abs(c).max())
-        if kkt < tol:
-            break
-        Hq = 4.0 * np.eye(n) + np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
-        rhs = -np.concatenate([r_q, c], axis=1).ravel()
-        step = solve_banded_kkt(kkt_matrix(Hq, J), rhs, n + m).reshape(b, n + m)
-        dQ, lam_new = step[:, :n], lam + step[:, n:]
-        # backtracking on the l1 merit function E + μ‖c‖₁
-        mu = 2.0 * np.abs(lam_new).max() + 1.0
-        phi0 = merit(Q, mu)
-        slope = (g * dQ).sum() - mu * np.abs(c).sum()
-        alpha = 1.0
-        while alpha > 1e-8:
-            trial = Q + alpha * dQ
-            fk_evals += b
-            if merit(trial, mu) <= phi0 + 1e-4 * alpha * min(slope, 0.0):
-                break
-            alpha *= 0.5
-        Q = Q + alpha * dQ
-        lam = lam + alpha * (lam_new - lam)
-        J = robot.jacobian(Q)
-        g = grad_energy(Q)
-        fk_evals += b
-        if progress:
-            progress(it, max_iter)
+            warm = scheme2(robot, path, q0, options)
+            (ws, wq), label = (warm.s, warm.q), "scheme2"
     else:
-        raise OptimalError(f"SQP stopped after {max_iter} iterations with KKT residual {kkt:.2e} "
-                           f"(asked for {tol:g})")
+        (ws, wq), label = (warm.s, warm.q), warm.method
+    warm_seconds = time.perf_counter() - t0 if computed else 0.0
+    Q, kkt, iterations, fk_evals, fallbacks = sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1],
+                                                  tol, max_iter, progress)
     q = np.vstack([q0, Q, q0])
     loop = make_loop(robot, path, s, q, method="optimal", seconds=time.perf_counter() - t0,
-                     iterations=it - 1, fk_evals=fk_evals, options=options.as_dict())
-    loop.info = {"kkt_residual": float(kkt), "sqp_iterations": it - 1, "energy": loop.energy,
-                 "warm_start": warm.method, "warm_length_deg": warm.length_deg,
-                 "warm_seconds": warm_seconds}
+                     iterations=iterations, fk_evals=fk_evals, options=options.as_dict())
+    loop.info = {"kkt_residual": kkt, "sqp_iterations": iterations, "energy": loop.energy,
+                 "warm_start": label, "warm_length_deg": trajectory_length(wq),
+                 "warm_seconds": warm_seconds, "full_kkt_steps": fallbacks}
     return loop
