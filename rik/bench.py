@@ -21,7 +21,15 @@ CELLS = [("pinv", True), ("scheme1", True), ("scheme2", True), ("scheme2", False
 # speed targets (issue 3): ratio to the pseudo-inverse time, per preset and method
 TARGETS = {("described", "scheme2"): 4.0, ("described", "scheme1"): 19.0}
 BATCH_SPEEDUP_TARGET = 10.0
-OPTIMUM_SPEEDUP_TARGET = 3.0
+# speed targets (issue 11): the optimal loop end to end (its warm start included) within the
+# tracker's time; its SQP against IPOPT's solve call alone and against IPOPT's build + solve;
+# the growth exponent of time against nodes of the scaling study
+END_TO_END_TARGET = 1.0
+OPTIMUM_SPEEDUP_TARGET = 10.0
+OPTIMUM_SOLVE_SPEEDUP_TARGET = 2.0
+SCALING_EXPONENT_TARGET = 1.1
+SCALING_LEVELS = tuple(range(6, 14))        # 65 ... 8,193 node points
+SCALING_SETUPS = (("pendulum", 1), ("puma", 1))
 
 
 def _run(st, method, variant, batch):
@@ -86,7 +94,8 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
             "paper_ratio": None, "n_points": opt.n_points}
     rec = {**base, "method": "optimal", "seconds": ours, "ratio_to_pinv": ours / pinv_seconds,
            "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
-           "kkt_residual": opt.info["kkt_residual"]}
+           "kkt_residual": opt.info["kkt_residual"],
+           **_end_to_end_fields(st, opt, pinv_seconds, repeat)}
     try:
         ipopt_runs = [ipopt_loop(st.robot, st.path, st.q0, warm) for _ in range(repeat)]
     except ImportError:  # casadi is pinned in requirements.txt; without it there is no check
@@ -103,6 +112,113 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
     return [rec, ipopt]
 
 
+def _end_to_end_fields(st, from_scheme2, pinv_seconds, repeat):
+    """The optimal loop as ``rik.solve(..., "optimal")`` runs it: its own cheap warm start
+    included in the time; its length against the optimum from the full Scheme 2 start."""
+    from .beyond.optimal import optimal_loop
+
+    runs = [optimal_loop(st.robot, st.path, st.q0) for _ in range(repeat)]
+    seconds = statistics.median(r.seconds for r in runs)
+    return {"end_to_end_seconds": seconds, "end_to_end_ratio_to_pinv": seconds / pinv_seconds,
+            "warm_seconds": statistics.median(r.info["warm_seconds"] for r in runs),
+            "end_to_end_length_diff_deg": runs[0].length_deg - from_scheme2.length_deg}
+
+
+def run_scaling(levels=SCALING_LEVELS, keys=SCALING_SETUPS, repeat=3, ipopt=True,
+                progress=None) -> list[dict]:
+    """Time against the number of node points: Scheme 2, the optimal loop and IPOPT.
+
+    For each set-up and each number of levels l (2**l + 1 node points): the described
+    Scheme 2; the optimal loop end to end (its cheap warm start included); IPOPT's solve call
+    from the Scheme 2 loop (its build time in ``build_seconds``). Records: study='scaling',
+    robot, path, method, n_points, seconds (median of ``repeat``), length_deg.
+    """
+    from .core.result import trajectory_length
+    from .core.setups import paper_setup
+
+    records, done, total = [], 0, len(keys) * len(levels)
+    for key in keys:
+        st = paper_setup(*key)
+        solve(st.robot, st.path, st.q0, "scheme2", levels=min(levels))  # warm-up
+        for lv in levels:
+            runs = [solve(st.robot, st.path, st.q0, "scheme2", levels=lv) for _ in range(repeat)]
+            warm = runs[0]
+            opt = [solve(st.robot, st.path, st.q0, "optimal", levels=lv) for _ in range(repeat)]
+            base = {"study": "scaling", "robot": st.robot.name, "path": st.path.name,
+                    "n_points": warm.n_points}
+            records.append({**base, "method": "scheme2", "length_deg": warm.length_deg,
+                            "seconds": statistics.median(r.seconds for r in runs)})
+            records.append({**base, "method": "optimal", "length_deg": opt[0].length_deg,
+                            "seconds": statistics.median(r.seconds for r in opt)})
+            if ipopt:
+                records += _ipopt_scaling(st, warm, base, repeat, trajectory_length)
+            done += 1
+            if progress:
+                progress(done, total)
+    return records
+
+
+def _ipopt_scaling(st, warm, base, repeat, trajectory_length):
+    try:
+        from .beyond.ipopt import ipopt_loop
+
+        runs = [ipopt_loop(st.robot, st.path, st.q0, warm) for _ in range(repeat)]
+    except ImportError:
+        return []
+    return [{**base, "method": "ipopt", "length_deg": trajectory_length(runs[0][0]),
+             "seconds": statistics.median(i["seconds"] for _, i in runs),
+             "build_seconds": statistics.median(i["build_seconds"] for _, i in runs),
+             "status": runs[0][1]["status"]}]
+
+
+def growth_exponents(records) -> dict:
+    """The slope of log(seconds) against log(n_points), least squares, per (robot, path, method)."""
+    groups = {}
+    for r in records:
+        if r.get("study") == "scaling":
+            groups.setdefault((r["robot"], r["path"], r["method"]), []).append(r)
+    out = {}
+    for key, rows in groups.items():
+        if len(rows) >= 2:
+            x = np.log([r["n_points"] for r in rows])
+            y = np.log([r["seconds"] for r in rows])
+            out[key] = float(np.polyfit(x, y, 1)[0])
+    return out
+
+
+def scaling_report(records) -> list[str]:
+    """One line per scaling series: the fitted exponent against the target (rik's methods)."""
+    lines = []
+    for (robot, path, method), k in sorted(growth_exponents(records).items()):
+        n = sorted(r["n_points"] for r in records if r.get("study") == "scaling"
+                   and (r["robot"], r["path"], r["method"]) == (robot, path, method))
+        verdict = ("" if method == "ipopt" else
+                   f" (target <= {SCALING_EXPONENT_TARGET:g}: "
+                   f"{'met' if k <= SCALING_EXPONENT_TARGET else 'NOT met'})")
+        lines.append(f"scaling {robot} {path} {method}: time ~ N^{k:.2f} for N = {n[0]}..{n[-1]}"
+                     f"{verdict}")
+    return lines
+
+
+def optimum_target_lines(records) -> list[str]:
+    """The issue-11 lines: optimal end to end against the tracker, SQP against IPOPT."""
+    opt = [r for r in records if "end_to_end_ratio_to_pinv" in r]
+    lines = []
+    if opt:
+        met = sum(r["end_to_end_ratio_to_pinv"] <= END_TO_END_TARGET for r in opt)
+        lines.append(f"optimal end to end / pinv <= {END_TO_END_TARGET:g}: {met}/{len(opt)} set-ups "
+                     f"(worst {max(r['end_to_end_ratio_to_pinv'] for r in opt):.2f}; length vs "
+                     f"the full Scheme 2 start within "
+                     f"{max(abs(r['end_to_end_length_diff_deg']) for r in opt):.1e} deg)")
+    solve_only = [r for r in records if "speedup_vs_ipopt_solve" in r]
+    if solve_only:
+        met = sum(r["speedup_vs_ipopt_solve"] >= OPTIMUM_SOLVE_SPEEDUP_TARGET for r in solve_only)
+        lines.append(f"optimal vs IPOPT's solve call >= {OPTIMUM_SOLVE_SPEEDUP_TARGET:g}x: "
+                     f"{met}/{len(solve_only)} set-ups (lowest "
+                     f"{min(r['speedup_vs_ipopt_solve'] for r in solve_only):.2f}x)")
+    return lines
+
+
 def _paper_ratio(key, method):
     rows = paper.TABLES.get(key)
     return None if rows is None else rows[method].seconds / rows["pinv"].seconds
@@ -110,6 +226,8 @@ def _paper_ratio(key, method):
 
 def target_report(records) -> list[str]:
     """One line per speed target: how many cells meet it."""
+    scaling = scaling_report(records)
+    records = [r for r in records if r.get("study") != "scaling"]
     lines = []
     for (variant, method), limit in TARGETS.items():
         cells = [r for r in records if r["variant"] == variant and r["method"] == method and r["batch"]]
@@ -125,7 +243,9 @@ def target_report(records) -> list[str]:
                      f"{met}/{len(opt)} set-ups (lowest {min(r['speedup_vs_ipopt'] for r in opt):.1f}x;"
                      f" against IPOPT's solve call alone: lowest "
                      f"{min(r['speedup_vs_ipopt_solve'] for r in opt):.2f}x)")
-        agree = [abs(r["length_diff_to_optimal_deg"]) for r in records if r["method"] == "ipopt"]
+        lines += optimum_target_lines(records)
+        agree = [abs(r["length_diff_to_optimal_deg"]) for r in records
+                 if r["method"] == "ipopt" and "length_diff_to_optimal_deg" in r]
         lines.append(f"optimal vs IPOPT length: largest difference {max(agree):.2e} deg")
     for variant in sorted({r["variant"] for r in records}):
         cells = [r for r in records if r["variant"] == variant and "speedup_vs_node_by_node" in r]
@@ -134,7 +254,8 @@ def target_report(records) -> list[str]:
             low = min(r["speedup_vs_node_by_node"] for r in cells)
             lines.append(f"{variant} scheme2 batched vs node by node >= {BATCH_SPEEDUP_TARGET:g}x: "
                          f"{met}/{len(cells)} set-ups (lowest {low:.1f}x)")
-    return lines
+    return lines + scaling
+
 
 
 def format_table(records) -> str:
@@ -143,6 +264,8 @@ def format_table(records) -> str:
             f"{'x pinv':>7} {'paper':>6} {'iters':>7} {'FK evals':>9} {'length':>8}")
     lines = [head, "-" * len(head)]
     for r in records:
+        if r.get("study") == "scaling":
+            continue
         paper_ratio = "" if r.get("paper_ratio") is None else f"{r['paper_ratio']:.1f}"
         lines.append(f"{r['robot']:9} {r['path']:6} {r['variant']:10} {r['method']:8} "
                      f"{'yes' if r['batch'] else 'no':5} {r['seconds']:8.3f} "

@@ -123,6 +123,11 @@ def cmd_bench(args):
 
     with Progress("bench") as progress:
         records = run_bench(repeat=args.repeat, progress=progress)
+    if args.scaling:
+        from .bench import run_scaling
+
+        with Progress("scaling") as progress:
+            records += run_scaling(repeat=args.repeat, progress=progress)
     print(json.dumps(records, indent=1) if args.json else format_table(records))
 
 
@@ -166,6 +171,9 @@ def build_parser():
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
     b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
+    b.add_argument("--scaling", action="store_true",
+                   help="also time Scheme 2, the optimal loop and IPOPT from 65 to 8,193 node "
+                        "points and fit the growth exponents")
     b.set_defaults(func=cmd_bench)
     return p
 

@@ -1,6 +1,8 @@
 """The benchmark's records (speed itself is measured by `python -m rik bench`, not asserted)."""
 import json
 
+import numpy as np
+
 import rik
 from rik.bench import format_table, run_bench
 
@@ -20,6 +22,27 @@ def test_records_have_the_documented_fields():
     opt, ipopt = records[4], records[5]
     assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01 and opt["speedup_vs_ipopt"] > 0
     assert ipopt["seconds"] >= ipopt["solve_seconds"] > 0
+    # end to end with its own warm start: the same optimum as from the full Scheme 2 loop
+    assert abs(opt["end_to_end_length_diff_deg"]) < 0.01
+    assert opt["end_to_end_seconds"] >= opt["warm_seconds"] > 0
     json.dumps(records)
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text
+    assert "optimal end to end / pinv <= 1" in text and "IPOPT's solve call >= 2x" in text
+
+
+def test_scaling_records_and_their_growth_exponent():
+    from rik.bench import growth_exponents, scaling_report, run_scaling
+
+    records = run_scaling(levels=(4, 5), keys=(("pendulum", 1),), repeat=1)
+    assert [(r["method"], r["n_points"]) for r in records] == [
+        ("scheme2", 17), ("optimal", 17), ("ipopt", 17),
+        ("scheme2", 33), ("optimal", 33), ("ipopt", 33)]
+    # the optimal loop and IPOPT agree at every size
+    for n in (17, 33):
+        ours, theirs = (r["length_deg"] for r in records if r["n_points"] == n and r["method"] != "scheme2")
+        assert abs(ours - theirs) < 0.01
+    k = growth_exponents(records)
+    by_hand = np.log(records[4]["seconds"] / records[1]["seconds"]) / np.log(33 / 17)
+    assert abs(k[("pendulum", "path1", "optimal")] - by_hand) < 1e-9
+    assert len(scaling_report(records)) == 3
