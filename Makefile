@@ -1,5 +1,6 @@
 # make book   -> .venv with the pinned requirements and rik, then the executed book in _build/html
-# make test   -> the same .venv, then the whole test suite
+# make test   -> the same .venv, then the test suite without the slow checks (-m "not slow")
+# make test-slow -> the slow checks only (every chapter executed, ...); CI runs both
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -7,7 +8,7 @@ STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
 export JUPYTER_PREFER_ENV_PATH := 1
 
-.PHONY: venv test book book-strict bench clean
+.PHONY: venv test test-slow book book-strict bench clean
 
 venv: $(STAMP)
 
@@ -19,7 +20,10 @@ $(STAMP): requirements.txt pyproject.toml
 	touch $(STAMP)
 
 test: venv
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m "not slow"
+
+test-slow: venv
+	$(BIN)/python -m pytest -m slow
 
 book: venv
 	rm -rf _build

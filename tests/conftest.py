@@ -1,3 +1,4 @@
+import functools
 import os
 import sys
 
@@ -8,6 +9,12 @@ import rik
 # the CLI entry module runs main() on import: keep doctest collection away from it
 collect_ignore = [os.path.join(os.path.dirname(rik.__file__), "__main__.py")]
 
+
+@functools.lru_cache(maxsize=None)
+def paper_loop(key, method, variant="described", **changes):
+    """One solve of a paper set-up per session, shared by every test module that checks it."""
+    st = rik.paper_setup(*key)
+    return rik.solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 
 @pytest.fixture(scope="session")

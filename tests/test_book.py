@@ -1,7 +1,7 @@
 """The book: structure of the sources, and every chapter executed with nbclient.
 
 Each chapter runs once in a fresh kernel (the venv's own python3); the tests read back the
-values it glued and assert them against the paper's, with the tolerances of rik.report, and
+values it glued (these are marked ``slow``: ``make test-slow`` and CI run them) and assert them against the paper's, with the tolerances of rik.report, and
 check that every regenerated figure of the paper was drawn.
 """
 import ast
@@ -95,6 +95,7 @@ def executed(name):
     return glued, figures
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
 def test_chapter_executes_and_draws_its_figures(chapter):
     glued, figures = executed(chapter.stem)
@@ -102,6 +103,7 @@ def test_chapter_executes_and_draws_its_figures(chapter):
     assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
 
 
+@pytest.mark.slow
 def test_every_paper_figure_is_regenerated():
     names = set()
     for chapter in CHAPTERS:
@@ -109,12 +111,14 @@ def test_every_paper_figure_is_regenerated():
     assert PAPER_FIGURES <= names
 
 
+@pytest.mark.slow
 def test_introduction_shows_the_open_and_the_closed_loop():
     g = executed("01-introduction")[0]
     assert g["intro_pinv_gap"] > 1.0 and g["intro_band_gap"] == 0.0
     assert g["intro_band_err"] < 1e-3
 
 
+@pytest.mark.slow
 def test_initial_configurations_and_puma_scale():
     g = executed("04-models-paths")[0]
     assert g["pend_miss_max"] < TOLERANCES["q0_miss"]
@@ -124,6 +128,7 @@ def test_initial_configurations_and_puma_scale():
     assert g["puma_q6_col"] == 0.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("chapter,robot", [("05-pendulum", "pendulum"), ("06-puma", "puma")])
 def test_tables_reproduced_in_the_book(chapter, robot):
     g = executed(chapter)[0]
@@ -136,6 +141,7 @@ def test_tables_reproduced_in_the_book(chapter, robot):
         assert g[f"qend_max_diff_{robot}{p}"] < TOLERANCES["final_q_deg"]
 
 
+@pytest.mark.slow
 def test_reproduction_report_verdicts():
     g = executed("10-report")[0]
     assert g["n_reproduced"] == g["n_checks"] > 40
@@ -151,14 +157,20 @@ def test_reproduction_report_verdicts():
     assert g["batch_same_loop"] is True
 
 
+@pytest.mark.slow
 def test_the_optimal_loop_and_repeated_cycles():
     g = executed("07-optimal")[0]
     assert g["opt_energy_min"] >= 0.0  # no loop has less energy than the optimum
     assert g["ipopt_diff_max"] < 0.01 and g["ipopt_kkt_max"] < 1e-9
+    # the scaling section: every growth exponent glued, and the same optimum at every size
+    assert {f"growth_{r}_{m}" for r in ("pendulum", "puma")
+            for m in ("scheme2", "optimal", "ipopt")} <= set(g)
+    assert g["scaling_same_optimum"] < 0.01
     assert g["drift_pinv_max"] > 3 * g["drift_pinv_first"] > 0 and g["drift_loops_max"] == 0.0
     assert 0 < g["drift_rmp_last"] < 2.0
 
 
+@pytest.mark.slow
 def test_the_extensions_of_section_4():
     g = executed("08-extensions")[0]
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True

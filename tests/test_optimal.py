@@ -9,12 +9,14 @@ from rik.beyond.optimal import (OptimalError, full_kkt_step, kinematic_hessian, 
                                 lagrangian_curvature, null_space, optimal_loop, reduced_step)
 from rik.core.result import trajectory_length
 
+from conftest import paper_loop
+
 
 @pytest.fixture(scope="module")
 def solved():
     out = {}
     for st in rik.paper_setups():
-        warm = rik.solve(st.robot, st.path, st.q0, "scheme2")
+        warm = paper_loop(st.key, "scheme2")  # the loop test_schemes checks
         out[st.key] = (st, warm, optimal_loop(st.robot, st.path, st.q0, warm=warm))
     return out
 

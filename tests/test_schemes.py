@@ -1,6 +1,4 @@
 """Scheme 1, Scheme 2 and the stop criterion against Tables 1-2 and the loop invariants."""
-import functools
-
 import numpy as np
 import pytest
 
@@ -8,14 +6,10 @@ import rik
 from rik import paper
 from rik.core.band import NodeError
 
+from conftest import paper_loop as loop
+
 KEYS = paper.SETUP_KEYS
 SCHEMES = ["scheme1", "scheme2"]
-
-
-@functools.lru_cache(maxsize=None)
-def loop(key, method, variant, **changes):
-    st = rik.paper_setup(*key)
-    return rik.solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 
 @pytest.mark.parametrize("method", SCHEMES)
@@ -47,7 +41,7 @@ def test_described_loops_are_no_longer_than_the_table_loops(key, method):
     assert loop(key, method, "described").length_deg <= loop(key, method, "table").length_deg
 
 
-@pytest.mark.parametrize("variant", ["described", "table"])
+@pytest.mark.parametrize("variant", ["described", pytest.param("table", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("key", KEYS)
 def test_scheme2_node_by_node_gives_the_same_loop(key, variant):
     batched = loop(key, "scheme2", variant)

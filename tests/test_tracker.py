@@ -2,13 +2,14 @@
 import numpy as np
 import pytest
 
-import rik
 from rik import paper
+
+from conftest import paper_loop
 
 
 @pytest.fixture(scope="module")
 def pinv_loops():
-    return {st.key: rik.solve(st.robot, st.path, st.q0, "pinv") for st in rik.paper_setups()}
+    return {key: paper_loop(key, "pinv") for key in paper.SETUP_KEYS}
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)

@@ -315,8 +315,8 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
 
     N is ``intervals``, by default 2**levels (Scheme 2's grid). ``warm`` is a
     :class:`rik.result.Loop` to start from (interpolated onto the grid); by default the cheap
-    start of :func:`cascade_warm_start` (``coarse_levels``, ``coarse_step``) is computed first,
-    and should the cascade fail, a full Scheme 2 loop with the same options. The loop's
+    start of :func:`cascade_warm_start` (``coarse_levels``, ``coarse_step``) is computed first;
+    should it not lead to an optimum, a full Scheme 2 loop with the same options starts the SQP. The loop's
     ``seconds`` are end to end (the warm start included when computed here); ``info`` holds
     the warm start's share, the KKT residual (it must fall below ``tol``), the SQP iteration
     count on the final grid and the energy.
@@ -338,16 +338,19 @@ def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=Non
         try:
             (ws, wq), label = cascade_warm_start(robot, path, q0, N, options, tol, max_iter,
                                                  coarse_levels, coarse_step)
-        except OptimalError:  # the coarse optima did not converge: the full Scheme 2 start
+            warm_seconds = time.perf_counter() - t0
+            result = sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1], tol, max_iter, progress)
+        except OptimalError:  # the cheap start did not lead to an optimum: the full Scheme 2 start
             from ..core.scheme2 import scheme2
 
             warm = scheme2(robot, path, q0, options)
             (ws, wq), label = (warm.s, warm.q), "scheme2"
+            warm_seconds = time.perf_counter() - t0
+            result = sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1], tol, max_iter, progress)
     else:
-        (ws, wq), label = (warm.s, warm.q), warm.method
-    warm_seconds = time.perf_counter() - t0 if computed else 0.0
-    Q, kkt, iterations, fk_evals, fallbacks = sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1],
-                                                  tol, max_iter, progress)
+        (ws, wq), label, warm_seconds = (warm.s, warm.q), warm.method, 0.0
+        result = sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1], tol, max_iter, progress)
+    Q, kkt, iterations, fk_evals, fallbacks = result
     q = np.vstack([q0, Q, q0])
     loop = make_loop(robot, path, s, q, method="optimal", seconds=time.perf_counter() - t0,
                      iterations=iterations, fk_evals=fk_evals, options=options.as_dict())

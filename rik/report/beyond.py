@@ -13,19 +13,23 @@ from ..core.setups import paper_setup
 from ..core.solve import solve
 
 
-def optimum_comparison(keys=paper.SETUP_KEYS):
+def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
     """Each scheme (both presets) against the optimal loop on the same grid of node points.
 
     Scheme 2 is compared with the optimum on s = i/256, Scheme 1 with the optimum on
     s = j/200. Returns (table, optima) where optima maps (key, grid) to the optimal Loop.
     Scheme 1 runs phase by phase in batches here (the same loop as node by node, faster).
+    A dict passed as ``schemes`` receives the scheme loops, keyed (key, method, preset), for
+    the chapter's later cells to reuse.
     """
     rows, optima = [], {}
+    schemes = {} if schemes is None else schemes
     for key in keys:
         st = paper_setup(*key)
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
             loops = {v: solve(st.robot, st.path, st.q0, method, v, batch=True)
                      for v in ("table", "described")}
+            schemes.update({(key, method, v): loop for v, loop in loops.items()})
             best = optimal_loop(st.robot, st.path, st.q0, warm=loops["described"], intervals=grid)
             optima[(key, grid)] = best
             for variant, loop in loops.items():
@@ -37,14 +41,20 @@ def optimum_comparison(keys=paper.SETUP_KEYS):
     return pd.DataFrame(rows), optima
 
 
-def ipopt_check(keys=paper.SETUP_KEYS):
-    """rik's optimal loops (257 points) against IPOPT's from the same warm start, with times."""
+def ipopt_check(keys=paper.SETUP_KEYS, schemes=None):
+    """rik's optimal loops (257 points) against IPOPT's from the same warm start, with times.
+
+    The warm start is the described Scheme 2 loop, taken from ``schemes`` (as filled by
+    :func:`optimum_comparison`) when it holds one.
+    """
     from ..beyond.ipopt import ipopt_loop
 
-    rows = []
+    rows, schemes = [], schemes or {}
     for key in keys:
         st = paper_setup(*key)
-        warm = solve(st.robot, st.path, st.q0, "scheme2")
+        warm = schemes.get((key, "scheme2", "described"))
+        if warm is None:
+            warm = solve(st.robot, st.path, st.q0, "scheme2")
         ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
         q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
         rows.append({"set-up": f"{key[0]}, Path {key[1]}", "rik length [°]": ours.length_deg,

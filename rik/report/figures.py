@@ -343,3 +343,24 @@ def placement_map(df, marker=None, label=None):
     ax.set_ylabel("path centre $y_c$")
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     return fig
+
+
+def scaling_figure(records, exponents):
+    """Time against the number of node points, log-log, per set-up and method (rik.bench
+    scaling records), with each series' fitted growth exponent in the legend."""
+    robots = list(dict.fromkeys((r["robot"], r["path"]) for r in records))
+    fig, axes = plt.subplots(1, len(robots), figsize=(3.6 * len(robots), 3.2), sharey=True,
+                             squeeze=False)
+    names = {**METHOD_LABELS, "ipopt": "IPOPT (solve call)"}
+    for ax, (robot, path) in zip(axes[0], robots):
+        methods = list(dict.fromkeys(r["method"] for r in records if r["robot"] == robot))
+        for k, m in enumerate(methods):
+            rows = [r for r in records if (r["robot"], r["path"], r["method"]) == (robot, path, m)]
+            n = [r["n_points"] for r in rows]
+            ax.loglog(n, [r["seconds"] for r in rows], "o-", ms=3, color=f"C{k}",
+                      label=f"{names.get(m, m)}: N^{exponents[(robot, path, m)]:.2f}")
+        ax.set_title(f"{robot}, {path}")
+        ax.set_xlabel("node points N")
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("time [s]")
+    return fig
