@@ -28,7 +28,7 @@ from ..core.band import check_start
 from ..core.options import BandOptions
 from ..core.result import make_loop, trajectory_length
 from ..core.robots import task_error
-from ..core.smalllinalg import inverse, smallest_eigenvalue
+from ..core.smalllinalg import inverse_and_det
 
 
 class OptimalError(RuntimeError):
@@ -99,7 +99,7 @@ def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     derivative of Jᵀλ; forward differences of the analytic J along the unit directions cost k
     Jacobian evaluations per node instead of the 2n of :func:`kinematic_hessian`.
     """
-    scale = np.linalg.norm(D, axis=1)                       # (b, k)
+    scale = np.sqrt(np.einsum("bnk,bnk->bk", D, D))          # (b, k)
     unit = D / np.where(scale > 0, scale, 1.0)[:, None, :]
     Jd = robot.jacobian(Q[None] + h * np.moveaxis(unit, 2, 0))  # (k, b, m, n)
     dJTlam = np.einsum("kbmn,bm->bnk", Jd - J[None], lam) / h
@@ -110,26 +110,39 @@ def null_space(J, rank_tol=1e-10):
     """Per node, J_i⁺ (b, n, m) and an orthonormal basis Z_i (b, n, n − m) of J_i's null space.
 
     J⁺ = Jᵀ(JJᵀ)⁻¹ by the closed-form small inverses; Z from Householder reflections of Jᵀ,
-    vectorised over the nodes (numpy's batched QR pays a LAPACK call per node). None when
+    vectorised over the nodes (numpy's batched QR pays a LAPACK call per node); for n = 3,
+    m = 2 the cross product of J's rows. None when
     some J_i has (nearly) lost rank: its smallest singular value below ``rank_tol`` times its
     scale.
     """
     b, m, n = J.shape
     JT = np.swapaxes(J, 1, 2)
     G = J @ JT
+    Ginv, det = inverse_and_det(G)
+    # det(JJᵀ) = Π σ_k²: a σ below rank_tol · scale makes det fall below this bound
     scale = max(1.0, float(np.abs(G).max()))
-    if not smallest_eigenvalue(G).min() > rank_tol ** 2 * scale:
+    if not det.min() > rank_tol ** 2 * scale ** m:
         return None
-    pinv = JT @ inverse(G)
-    A = JT.copy()
-    Qf = np.broadcast_to(np.eye(n), (b, n, n)).copy()
+    pinv = JT @ Ginv
+    if (n, m) == (3, 2):  # one redundant degree in the plane or space: the cross product
+        z = np.cross(J[:, 0], J[:, 1])
+        return pinv, (z / np.sqrt(np.einsum("bi,bi->b", z, z))[:, None])[:, :, None]
+    # Householder vectors v_k of Jᵀ (only the columns still to reduce are updated), then
+    # Z = H_1 ⋯ H_m [0; I]: the last n − m columns of the orthogonal factor
+    A, vs = JT.copy(), []
     for k in range(m):
-        v = A[:, k:, k].copy()
-        v[:, 0] += np.copysign(np.linalg.norm(v, axis=1), v[:, 0])
-        v /= np.linalg.norm(v, axis=1)[:, None]
-        A[:, k:, :] -= 2.0 * v[:, :, None] * np.einsum("bi,bij->bj", v, A[:, k:, :])[:, None, :]
-        Qf[:, :, k:] -= 2.0 * (Qf[:, :, k:] @ v[:, :, None]) * v[:, None, :]
-    return pinv, Qf[:, :, m:]
+        v = np.zeros((b, n))
+        v[:, k:] = A[:, k:, k]
+        v[:, k] += np.copysign(np.sqrt(np.einsum("bi,bi->b", v, v)), v[:, k])
+        v /= np.sqrt(np.einsum("bi,bi->b", v, v))[:, None]
+        if k + 1 < m:
+            A[:, :, k + 1:] -= 2.0 * v[:, :, None] * np.einsum("bi,bij->bj", v, A[:, :, k + 1:])[:, None, :]
+        vs.append(v)
+    Z = np.zeros((b, n, n - m))
+    Z[:, m:, :] = np.eye(n - m)
+    for v in reversed(vs):
+        Z -= 2.0 * v[:, :, None] * np.einsum("bi,bij->bj", v, Z)[:, None, :]
+    return pinv, Z
 
 
 def _neighbours(v):
@@ -226,6 +239,8 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None):
         kkt = max(np.abs(r_q).max(), np.abs(c).max())
         if kkt < tol:
             return Q, float(kkt), it - 1, fk_evals, fallbacks
+        if basis is False:
+            basis = null_space(J)
         try:
             if basis is None:
                 raise LinAlgError("a constraint Jacobian lost rank")
@@ -233,7 +248,9 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None):
         except LinAlgError:
             dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
             fallbacks += 1
-        # backtracking on the l1 merit function E + μ‖c‖₁
+        # backtracking on the l1 merit function E + μ‖c‖₁; a rejected full step first gets a
+        # second-order correction −J⁺c(trial) (the remedy for the Maratos effect: far from the
+        # optimum the curvature of k(q) makes c grow although the step is right)
         mu = 2.0 * np.abs(lam_new).max() + 1.0
         phi0 = merit(Q, mu, c)
         slope = (g * dQ).sum() - mu * np.abs(c).sum()
@@ -244,11 +261,18 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None):
             fk_evals += b
             if merit(trial, mu, c_trial) <= phi0 + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-8:
                 break
+            if alpha == 1.0 and basis:
+                corrected = trial - (basis[0] @ c_trial[:, :, None])[:, :, 0]
+                c_corrected = constraint(corrected)
+                fk_evals += b
+                if merit(corrected, mu, c_corrected) <= phi0 + 1e-4 * min(slope, 0.0):
+                    trial, c_trial = corrected, c_corrected
+                    break
             alpha *= 0.5
         Q, c = trial, c_trial
         lam = lam + alpha * (lam_new - lam)
         J, g = robot.jacobian(Q), grad_energy(Q)
-        basis = null_space(J)
+        basis = False  # computed when a further step is needed
         if progress:
             progress(it, max_iter)
     raise OptimalError(f"SQP stopped after {max_iter} iterations with KKT residual {kkt:.2e} "
