@@ -32,7 +32,7 @@ def test_records_have_the_documented_fields():
 
 
 def test_scaling_records_and_their_growth_exponent():
-    from rik.bench import growth_exponents, scaling_report, run_scaling
+    from rik.bench import growth_exponents, run_scaling, scaling_report
 
     records = run_scaling(levels=(4, 5), keys=(("pendulum", 1),), repeat=1)
     assert [(r["method"], r["n_points"]) for r in records] == [

@@ -1,15 +1,22 @@
 """The optimal loop of least energy (eq. 5) by SQP, checked against IPOPT."""
 import numpy as np
 import pytest
+from conftest import paper_loop
 
 import rik
 from rik import paper
 from rik.beyond.ipopt import ipopt_loop
-from rik.beyond.optimal import (OptimalError, full_kkt_step, kinematic_hessian, kkt_matrix,
-                                lagrangian_curvature, null_space, optimal_loop, reduced_step)
+from rik.beyond.optimal import (
+    OptimalError,
+    full_kkt_step,
+    kinematic_hessian,
+    kkt_matrix,
+    lagrangian_curvature,
+    null_space,
+    optimal_loop,
+    reduced_step,
+)
 from rik.core.result import trajectory_length
-
-from conftest import paper_loop
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +40,7 @@ def test_kkt_conditions_hold(solved, key):
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_cheap_warm_start_gives_the_same_optimum(solved, key):
-    st, warm, best = solved[key]
+    st, _, best = solved[key]
     cheap = optimal_loop(st.robot, st.path, st.q0)  # coarse Scheme 2 refined by grid doubling
     assert "grid doubling" in cheap.info["warm_start"]
     assert cheap.info["kkt_residual"] < 1e-9 and cheap.n_points == best.n_points

@@ -1,12 +1,11 @@
 """Scheme 1, Scheme 2 and the stop criterion against Tables 1-2 and the loop invariants."""
 import numpy as np
 import pytest
+from conftest import paper_loop as loop
 
 import rik
 from rik import paper
 from rik.core.band import NodeError
-
-from conftest import paper_loop as loop
 
 KEYS = paper.SETUP_KEYS
 SCHEMES = ["scheme1", "scheme2"]

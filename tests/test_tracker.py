@@ -1,10 +1,9 @@
 """The pseudo-inverse tracker of Section 3 against the paper's printed numbers."""
 import numpy as np
 import pytest
+from conftest import paper_loop
 
 from rik import paper
-
-from conftest import paper_loop
 
 
 @pytest.fixture(scope="module")

@@ -30,6 +30,10 @@ from ..core.result import make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 
+# the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
+# loop only starts the SQP, and long steps make it a fraction of the tracker's time
+COARSE_STEP = np.deg2rad(10.0)
+
 
 class OptimalError(RuntimeError):
     """The SQP iteration did not reach the requested KKT residual."""
@@ -176,7 +180,7 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     positive definite.
     """
     pinv, Z = basis
-    b, n, d = Z.shape
+    b, _, d = Z.shape
     Yp = -(pinv @ c[:, :, None])[:, :, 0]
     D = np.concatenate([Z, Yp[:, :, None]], axis=2)
     WD = 4.0 * D + lagrangian_curvature(robot, Q, J, lam, D)   # the node blocks of H applied
@@ -307,7 +311,7 @@ def doubling_grids(intervals, coarse_levels):
 
 
 def cascade_warm_start(robot, path, q0, intervals, options=BandOptions(), tol=1e-9, max_iter=50,
-                       coarse_levels=3, coarse_step=np.deg2rad(10.0)):
+                       coarse_levels=3, coarse_step=COARSE_STEP):
     """A cheap warm start for the optimal loop on ``intervals`` intervals.
 
     A coarse Scheme 2 loop (``coarse_levels`` levels, Newton steps up to ``coarse_step``
@@ -334,7 +338,7 @@ def cascade_warm_start(robot, path, q0, intervals, options=BandOptions(), tol=1e
 
 def optimal_loop(robot, path, q0, options: BandOptions = BandOptions(), warm=None, tol=1e-9,
                  max_iter=50, intervals=None, progress=None, coarse_levels=3,
-                 coarse_step=np.deg2rad(10.0)):
+                 coarse_step=COARSE_STEP):
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``intervals``, by default 2**levels (Scheme 2's grid). ``warm`` is a
