@@ -124,6 +124,30 @@ def _end_to_end_fields(st, from_scheme2, pinv_seconds, repeat):
             "end_to_end_length_diff_deg": runs[0].length_deg - from_scheme2.length_deg}
 
 
+def median_seconds(loops_by_key, repeat=3, single_above=0.5) -> dict:
+    """Median solve times of already computed paper loops: each loop's own run and repeat − 1
+    more of the same set-up, method and preset (the report's one timing source).
+
+    ``loops_by_key`` maps a set-up key to {(variant, method): Loop} (as rik.report.tables
+    .run_setup makes them). A run slower than ``single_above`` seconds is timed once: its
+    relative noise is small, and repeating it would lengthen the book's build.
+    Returns {key: {(variant, method): seconds}}.
+    """
+    from .core.setups import paper_setup
+
+    out = {}
+    for key, loops in loops_by_key.items():
+        st = paper_setup(*key)
+        out[key] = {}
+        for (variant, method), loop in loops.items():
+            runs = [loop.seconds]
+            if loop.seconds <= single_above:
+                runs += [solve(st.robot, st.path, st.q0, method, variant).seconds
+                         for _ in range(repeat - 1)]
+            out[key][(variant, method)] = statistics.median(runs)
+    return out
+
+
 def run_scaling(levels=SCALING_LEVELS, keys=SCALING_SETUPS, repeat=3, ipopt=True,
                 progress=None) -> list[dict]:
     """Time against the number of node points: Scheme 2, the optimal loop and IPOPT.

@@ -46,3 +46,15 @@ def test_scaling_records_and_their_growth_exponent():
     by_hand = np.log(records[4]["seconds"] / records[1]["seconds"]) / np.log(33 / 17)
     assert abs(k[("pendulum", "path1", "optimal")] - by_hand) < 1e-9
     assert len(scaling_report(records)) == 3
+
+
+def test_median_seconds_repeats_the_quick_runs_only():
+    from rik.bench import median_seconds
+    from rik.report.tables import run_setup
+
+    loops = {("pendulum", 1): run_setup(("pendulum", 1), methods=("pinv", "scheme2"))}
+    slow = loops[("pendulum", 1)][("table", "scheme2")]
+    t = median_seconds(loops, repeat=3, single_above=slow.seconds - 1e-9)
+    assert t[("pendulum", 1)][("table", "scheme2")] == slow.seconds  # timed once
+    assert set(t[("pendulum", 1)]) == set(loops[("pendulum", 1)]) and all(
+        v > 0 for v in t[("pendulum", 1)].values())

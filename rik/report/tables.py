@@ -241,17 +241,22 @@ def styled_presets(df):
     return df.style.format(fmt)
 
 
-def timing_ratios(loops_by_key) -> pd.DataFrame:
-    """Each scheme's time over the tracker's time in the same process, beside the paper's ratio."""
+def timing_ratios(loops_by_key, seconds=None) -> pd.DataFrame:
+    """Each scheme's time over the tracker's time in the same process, beside the paper's ratio.
+
+    ``seconds`` ({key: {(variant, method): s}}, e.g. rik.bench.median_seconds) replaces the
+    loops' single-run times.
+    """
     rows = []
     for key, loops in loops_by_key.items():
-        pinv = loops[("table", "pinv")].seconds
+        t = {cell: loop.seconds for cell, loop in loops.items()} if seconds is None else seconds[key]
+        pinv = t[("table", "pinv")]
         printed = paper.TABLES[key]
         for method in ("scheme1", "scheme2"):
             row = {"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
                    "paper ratio": printed[method].seconds / printed["pinv"].seconds}
             for variant in ("table", "described"):
-                row[f"ours, {variant}"] = loops[(variant, method)].seconds / pinv
+                row[f"ours, {variant}"] = t[(variant, method)] / pinv
             rows.append(row)
     return pd.DataFrame(rows)
 
