@@ -4,21 +4,22 @@ import re
 
 import numpy as np
 import pytest
-
-from rik import paper
+from conftest import paper_loop
 
 GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
 
 
-def test_puma_pinv_json_prints_the_paper_numbers(run_cli):
+def test_puma_pinv_json_prints_the_librarys_loop(run_cli):
     res = run_cli("solve", "--robot", "puma", "--path", "1", "--method", "pinv", "--json")
     assert res.returncode == 0, res.stderr
     d = json.loads(res.stdout)
     for key in ["robot", "path", "method", "n_points", "length_deg", "closure_deg", "q0_deg",
                 "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
         assert key in d
-    assert abs(d["length_deg"] - paper.TABLES[("puma", 1)]["pinv"].length_deg) < 0.1
-    assert np.abs(np.array(d["q_end_deg"]) - paper.PINV_FINAL_DEG[("puma", 1)]).max() < 0.05
+    # the very loop whose numbers test_tracker checks against the paper (one place for the claim)
+    ours = paper_loop(("puma", 1), "pinv")
+    assert d["length_deg"] == pytest.approx(ours.length_deg, abs=1e-9)
+    assert np.abs(np.array(d["q_deg"]) - ours.q_deg).max() < 1e-9
 
 
 def test_out_writes_csv_and_text_summary(run_cli, tmp_path):
