@@ -12,6 +12,7 @@ from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
+from ..beyond.parallel import parallel_map
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
 
@@ -185,26 +186,40 @@ READINGS = [
 ]
 
 
-def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.DataFrame:
+def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, workers=None) -> pd.DataFrame:
     """Length of the loop under each reading, per set-up (NaN where the run stalls).
 
     ``known`` maps set-up keys to :func:`run_setup` results; a reading that is just a preset
-    (no changes) takes its loop from there instead of solving again.
+    (no changes) takes its loop from there instead of solving again. The other runs are
+    independent and share the cores (``workers`` processes, default all; 1 runs them here):
+    only their lengths are read, never their times.
     """
-    rows = []
-    for r in readings:
-        row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
+    lengths, jobs, cells = {}, [], []
+    for i, r in enumerate(readings):
         for key in keys:
             loop = None if r.changes or known is None else known[key].get((r.variant, r.method))
-            if loop is None:
-                st = paper_setup(*key)
-                try:
-                    loop = solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes)
-                except NodeError:
-                    loop = None
-            row[f"{key[0]} P{key[1]}"] = np.nan if loop is None else loop.length_deg
+            if loop is not None:
+                lengths[(i, key)] = loop.length_deg
+            else:
+                jobs.append((r, key))
+                cells.append((i, key))
+    lengths.update(zip(cells, parallel_map(_reading_length, jobs, workers=workers)))
+    rows = []
+    for i, r in enumerate(readings):
+        row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
+        row.update({f"{key[0]} P{key[1]}": lengths[(i, key)] for key in keys})
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _reading_length(job) -> float:
+    """The loop length of one (reading, set-up key), NaN where a node cannot be reached."""
+    r, key = job
+    st = paper_setup(*key)
+    try:
+        return solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes).length_deg
+    except NodeError:
+        return np.nan
 
 
 def styled(df, precision=2, small=()):
