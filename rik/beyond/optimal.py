@@ -115,9 +115,8 @@ def null_space(J, rank_tol=1e-10):
 
     J⁺ = Jᵀ(JJᵀ)⁻¹ by the closed-form small inverses; Z from Householder reflections of Jᵀ,
     vectorised over the nodes (numpy's batched QR pays a LAPACK call per node); for n = 3,
-    m = 2 the cross product of J's rows. None when
-    some J_i has (nearly) lost rank: its smallest singular value below ``rank_tol`` times its
-    scale.
+    m = 2 the cross product of J's rows. None when some J_i has (nearly) lost rank: its
+    smallest singular value below ``rank_tol`` times its scale.
     """
     b, m, n = J.shape
     JT = np.swapaxes(J, 1, 2)
@@ -265,7 +264,7 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None):
             fk_evals += b
             if merit(trial, mu, c_trial) <= phi0 + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-8:
                 break
-            if alpha == 1.0 and basis:
+            if alpha == 1.0 and basis is not None:
                 corrected = trial - (basis[0] @ c_trial[:, :, None])[:, :, 0]
                 c_corrected = constraint(corrected)
                 fk_evals += b
