@@ -30,6 +30,9 @@ launch_buttons:
   colab_url: ""
   thebe: false
 
+bibtex_bibfiles:
+  - book/references.bib
+
 latex:
   latex_documents:
     targetname: rik.tex

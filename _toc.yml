@@ -9,4 +9,6 @@ chapters:
   - file: book/06-puma
   - file: book/07-optimal
   - file: book/08-extensions
+  - file: book/open-points
   - file: book/10-report
+  - file: book/references

@@ -2,7 +2,7 @@
 
 Times are medians of ``repeat`` runs in one process after a warm-up, and each is also given
 as a ratio to the pseudo-inverse tracker's median in the same run — the only comparison with
-the paper's Mathematica timings that means anything (NOTES open point 10).
+the paper's Mathematica timings that means anything (open point 10 of the book).
 """
 from __future__ import annotations
 
@@ -26,6 +26,8 @@ OPTIMUM_SPEEDUP_TARGET = 3.0
 
 def _run(st, method, variant, batch):
     changes = {} if batch else {"batch": False}
+    if st.tol is not None:  # the paper's tolerance in the robot's units (rik.core.setups)
+        changes["tol"] = st.tol
     return solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 

@@ -59,7 +59,8 @@ def _setup(args):
         return setup, note
     setup = paper_setup(args.robot, args.path)
     if args.q0:
-        setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints), setup.key)
+        setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints),
+                            setup.key, tol=setup.tol)
     return setup, None
 
 
@@ -67,6 +68,8 @@ def cmd_solve(args):
     setup, note = _setup(args)
     with Progress(f"{args.method} on {setup.label}") as progress:
         changes = {} if args.gain is None else {"gain": args.gain}
+        if getattr(setup, "tol", None) is not None:  # the paper's tolerance, robot's units
+            changes["tol"] = setup.tol
         loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
                      progress=progress, **changes)
     if note:  # after the solve, so that a failing run still prints one line only

@@ -17,7 +17,7 @@ NEWTON_STEP_DEG = 0.5       # Δ, the largest change of configuration in one ite
 PINV_DS = 0.005             # Δs between consecutive goals of the pseudo-inverse tracker
 PENDULUM_LINKS = (1.0, 1.0, 1.0)
 PUMA_PARAMETERS = dict(a2=0.432, d2=0.0745, d4=0.432, d6=0.056)   # metres, eq. (19)
-PATH_CENTER = (1.0, 1.0, 0.0)   # printed for both robots (the PUMA runs use 0.1 of it, NOTES §1)
+PATH_CENTER = (1.0, 1.0, 0.0)   # printed for both robots (the PUMA runs use 0.1 of it)
 PATH_RADIUS = 0.9
 
 # Section 3: initial configurations q(0), as printed (rounded to 0.01°)

@@ -11,6 +11,6 @@ TOLERANCES = {
     "final_q_deg": 0.05,
     # the 1-D search of eqs. (16)-(17) is unspecified: reasonable settings move Scheme 2 by ~0.3 %
     "scheme_length_rel": 0.005,
-    # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms (NOTES §4)
+    # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms
     "q0_miss": 5e-4,
 }

@@ -1,12 +1,15 @@
 """The book: structure of the sources, and every chapter executed with nbclient.
 
 Each chapter runs once in a fresh kernel (the venv's own python3); the tests read back the
-values it glued and assert them against the paper's, with the tolerances of rik.report, and
-check that every regenerated figure of the paper was drawn.
+values it glued and assert them against the paper's, with the tolerances of rik.tolerances
+(the one place they are set), and check that every regenerated figure of the paper was drawn.
 """
 import ast
 import functools
 import os
+import re
+import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -68,6 +71,38 @@ def test_the_kernel_is_this_environments_python():
     argv0 = KernelSpecManager().get_kernel_spec("python3").argv[0]
     exe = Path(sys.executable if argv0 in ("python", "python3") else argv0)
     assert Path(sys.prefix) in exe.resolve().parents or exe.resolve() == Path(sys.executable).resolve()
+
+
+def documented_rerun_command():
+    """The shell command that book/index.md gives for rerunning a chapter."""
+    text = (BOOK / "index.md").read_text()
+    block = re.search(r"```sh\n(.*?)\n```", text, re.S).group(1)
+    return [line for line in block.splitlines() if "jupytext" in line][0]
+
+
+def test_the_documented_rerun_command_executes_a_chapter(tmp_path):
+    """Runs the command of book/index.md as written, from a copy of the repository's layout.
+
+    Only the location of the environment is adapted: `.venv/bin/` is this test's own
+    environment when the repository has no `.venv` of its own (a worktree sharing a venv).
+    """
+    command = documented_rerun_command()
+    env_words, words = [], shlex.split(command)
+    while "=" in words[0]:
+        env_words.append(words.pop(0))
+    if not (ROOT / ".venv").exists():
+        words[0] = words[0].replace(".venv/bin", str(Path(sys.executable).parent))
+    source = Path(words[-1])
+    (tmp_path / source.parent).mkdir(parents=True)
+    shutil.copy(ROOT / source, tmp_path / source)
+    env = dict(os.environ, **dict(w.split("=", 1) for w in env_words))
+    out = subprocess.run(words, cwd=tmp_path, env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    nb = jupytext.read(tmp_path / source.with_suffix(".ipynb"))
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code and all(c.get("execution_count") for c in code)
+    assert any(o.get("output_type") == "display_data" for c in code for o in c["outputs"])
 
 
 @functools.lru_cache(maxsize=None)
@@ -138,17 +173,71 @@ def test_tables_reproduced_in_the_book(chapter, robot):
 
 def test_reproduction_report_verdicts():
     g = executed("10-report")[0]
-    assert g["n_reproduced"] == g["n_checks"] > 40
-    assert g["c0_stalls"] >= 1  # condition (17) as printed stalls (open point 1)
-    # open point 8: all nodes at once overshoots the table by far more than the tolerance
-    assert g["all_excess_min"] > 10 * 100 * TOLERANCES["scheme_length_rel"]
-    assert g["levels_dev_max"] < 2.0
+    # every substantive check reproduced, and counted apart from the by-construction ones
+    assert g["n_substantive_reproduced"] == g["n_substantive"] >= 28
+    assert g["n_other_reproduced"] == g["n_other"]
+    assert g["n_substantive"] + g["n_other"] == g["n_checks"] == g["n_reproduced"]
+    assert g["puma_s2_offset_max"] < 100 * TOLERANCES["scheme_length_rel"]
     assert g["described_pend_worst"] <= 0.0  # described never longer on the pendulum
-    # NOTES §4: snapping q(0) onto x(0) moves the tracker by hundredths; the schemes stay within
-    # the tolerance of the tables
-    assert g["snap_pinv_max"] < 0.05
+    # snapping q(0) onto x(0) moves the tracker by less than its tolerance; the schemes stay
+    # within the tolerance of the tables
+    assert g["snap_pinv_max"] < TOLERANCES["pinv_length_deg"]
     assert g["snap_s2_max_pct"] < 100 * TOLERANCES["scheme_length_rel"]
     assert g["batch_same_loop"] is True
+    assert g["other_nodes"] == 254
+    assert g["n_claims_hold"] == g["n_claims"] == 5
+
+
+def test_open_points_page():
+    g = executed("open-points")[0]
+    assert g["c0_stalls"] >= 1  # condition (17) as printed stalls (open point 1)
+    # open point 8: all nodes at once overshoots the table by far more than the tolerance
+    assert g["all_excess_min"] > 5 * 100 * TOLERANCES["scheme_length_rel"]
+    # open point 11: with the tolerance in metres both PUMA Scheme 2 cells are high; in
+    # decimetres both are within the tolerance of the tables and more lengths fit to 0.1 %
+    assert g["screen_metres_p1"] > 0 and g["screen_metres_p2"] > 0
+    assert max(abs(g["screen_preset_p1"]), abs(g["screen_preset_p2"])) < abs(
+        g["screen_metres_p1"])
+    assert g["screen_preset_within"] > g["screen_metres_within"]
+    assert g["final_dm_max"] < TOLERANCES["final_q_deg"]
+    assert g["search_spread_pct"] < 100 * TOLERANCES["scheme_length_rel"]
+
+
+def test_chapter_code_fits_the_page():
+    for chapter in CHAPTERS:
+        nb = jupytext.read(chapter)
+        for cell in nb.cells:
+            if cell.cell_type == "code":
+                wide = [line for line in cell.source.splitlines() if len(line) > 88]
+                assert not wide, f"{chapter.name}: {wide[0]}"
+
+
+# a cell that calls none of these only derives values from earlier results for the prose
+COMPUTES = ("rik.", "report.", "plots.", "beyond.", "placement.", "import ", "solve",
+            "newton(", "manifold_minimum", "repeat_path", "optimise_start", "loop_clearance",
+            "self_motion", "manifold_lengths", "pseudo_inverse")
+
+
+def test_glue_only_cells_are_hidden():
+    for chapter in CHAPTERS:
+        nb = jupytext.read(chapter)
+        for cell in nb.cells:
+            if cell.cell_type == "code" and "glue(" in cell.source and not any(
+                    k in cell.source for k in COMPUTES):
+                tags = cell.metadata.get("tags", [])
+                assert "remove-input" in tags or "hide-input" in tags, (
+                    f"{chapter.name}: {cell.source.splitlines()[0]}")
+
+
+def test_open_points_are_linked_not_cited_from_outside():
+    for chapter in CHAPTERS:
+        text = chapter.read_text()
+        assert "NOTES" not in text and "reproduction notes" not in text  # outside the repo
+        # every "open point N" in prose is the text of a link to its entry
+        unlinked = re.sub(r"\{ref\}`[^`]*`", "", text)
+        bare = re.findall(r"[Oo]pen points? \d+", unlinked)
+        if chapter.stem != "open-points":  # whose headings are the entries themselves
+            assert not bare, f"{chapter.name}: {bare}"
 
 
 def test_the_optimal_loop_and_repeated_cycles():

@@ -32,14 +32,25 @@ PAGES = sorted(p.relative_to(HTML).as_posix() for p in (HTML / "book").glob("*.h
 HARNESS = """<!doctype html><html><body><pre id="out">pending</pre><script>
 const f = document.createElement('iframe'); f.width = 1200; f.height = 900;
 f.src = new URLSearchParams(location.search).get('page');
-f.onload = () => setTimeout(() => {
+f.onload = () => setTimeout(async () => {
   const d = f.contentDocument;
   const imgs = [...d.querySelectorAll('img')].filter(i => !i.id.startsWith('_anim_img'));
+  // the executed notebook offered for download: follow the link, count the code outputs
+  const link = d.querySelector('a.download[href$=".ipynb"]');
+  let notebook = null;
+  if (link) {
+    const r = await fetch(link.href);
+    const nb = r.ok ? await r.json() : {cells: []};
+    const code = nb.cells.filter(c => c.cell_type === 'code');
+    notebook = {status: r.status, code_cells: code.length,
+                outputs: code.reduce((n, c) => n + (c.outputs || []).length, 0)};
+  }
   document.getElementById('out').textContent = JSON.stringify({
     math: d.querySelectorAll('mjx-container').length,
     raw_math: d.querySelectorAll('.math').length,
     images: imgs.length,
-    broken: imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src)});
+    broken: imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src),
+    notebook: notebook});
 }, 4000);
 document.body.appendChild(f);
 </script></body></html>"""
@@ -72,12 +83,21 @@ def render(url):
     return json.loads(text.replace("&quot;", '"'))
 
 
+# chapter pages are executed notebooks; the others (front page, references) are plain pages
+NOT_NOTEBOOKS = {"book/index.html", "book/references.html"}
+
+
 @pytest.mark.parametrize("page", PAGES)
 def test_page_typesets_math_and_loads_figures(server, page):
     result = render(f"{server}/_harness.html?page=/{page}")
     if result["raw_math"]:
         assert result["math"] > 0, "formulas left as raw TeX: MathJax did not run"
     assert result["broken"] == []
+    if page not in NOT_NOTEBOOKS:
+        # the page links its executed notebook, the link resolves, the notebook has outputs
+        nb = result["notebook"]
+        assert nb is not None, "no link to the executed .ipynb"
+        assert nb["status"] == 200 and nb["code_cells"] > 0 and nb["outputs"] > 0
 
 
 def test_mathjax_is_served_locally():

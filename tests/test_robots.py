@@ -44,14 +44,14 @@ def test_pendulum_closed_form():
 def test_puma_sixth_joint_does_not_move_the_tool():
     r = rik.Puma()
     q = np.random.default_rng(2).uniform(-3, 3, (10, 6))
-    assert np.all(r.jacobian(q)[..., 5] == 0)  # NOTES §3: eq. (19) has no q6
+    assert np.all(r.jacobian(q)[..., 5] == 0)  # eq. (19) has no q6
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_paper_initial_configurations_lie_on_x0(setups, key):
     st_ = setups[key]
     miss = np.linalg.norm(st_.robot.fk(st_.q0) - st_.path(0.0))
-    # q0 is printed to 0.01°; that rounding moves the tool by < 5e-4 on these arms (NOTES §4),
+    # q0 is printed to 0.01°; that rounding moves the tool by < 5e-4 on these arms,
     # which is below the Newton tolerance 0.001
     assert miss < 5e-4
 

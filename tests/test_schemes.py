@@ -83,7 +83,8 @@ def test_stop_criterion_stops_refining_segments_that_pass(method):
 
 
 def test_literal_scheme2_all_at_once_is_longer_than_the_table():
-    # NOTES open point 8: every node at once from q(0) overshoots Table 1 by 6-11 %
+    # open point 8 (book/open-points.md): every node at once from q(0) overshoots Table 1
+    # by 6-11 %
     got = loop(("pendulum", 1), "scheme2", "table", schedule="all")
     assert got.closed and got.n_points == 257
     ratio = got.length_deg / paper.TABLES[("pendulum", 1)]["scheme2"].length_deg
@@ -91,8 +92,8 @@ def test_literal_scheme2_all_at_once_is_longer_than_the_table():
 
 
 def test_condition_17_as_printed_stalls():
-    # NOTES open point 1: with c = 0, steps that barely reduce the error are admissible and the
-    # first node wanders along its self-motion manifold instead of converging
+    # open point 1 (book/open-points.md): with c = 0, steps that barely reduce the error are
+    # admissible and the first node wanders along its self-motion manifold instead of converging
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(NodeError, match="no convergence in 3000 iterations") as exc:
         rik.solve(st.robot, st.path, st.q0, "scheme2", decrease=0.0, max_iter=3000)
@@ -100,7 +101,8 @@ def test_condition_17_as_printed_stalls():
 
 
 def test_printed_interpolation_weights_change_scheme1():
-    # NOTES open point 4: eq. (8) as printed starts a node near the far neighbour
+    # open point 4 (book/open-points.md): eq. (8) as printed starts a node near the far
+    # neighbour
     printed = loop(("pendulum", 1), "scheme1", "described", weights="printed")
     corrected = loop(("pendulum", 1), "scheme1", "described")
     assert printed.closed and printed.max_node_error < 1e-3

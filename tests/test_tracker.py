@@ -14,7 +14,7 @@ def pinv_loops():
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_length_matches_the_table(pinv_loops, key):
     loop = pinv_loops[key]
-    # Tables 1-2 print 0.01°; q(0) is rounded to 0.01° (NOTES §4): agreement to 0.1° is the claim
+    # Tables 1-2 print 0.01°; q(0) is rounded to 0.01°: agreement to 0.1° is the claim
     assert abs(loop.length_deg - paper.TABLES[key]["pinv"].length_deg) < 0.1
     assert loop.n_points == paper.TABLES[key]["pinv"].n_points == 201
 

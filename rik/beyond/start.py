@@ -92,3 +92,29 @@ def manifold_lengths(robot, path, curve, levels=5, workers=None, progress=None) 
     """Optimal-loop length (degrees; NaN on failure) from each start in ``curve``, on all cores."""
     jobs = [(robot, path, q, levels) for q in curve]
     return np.array(parallel_map(_optimal_length, jobs, workers, progress))
+
+
+def manifold_minimum(robot, x, q, f, span_deg=3.0, step_deg=0.01):
+    """The minimum of ``f`` on the self-motion manifold of x near q (n − m = 1).
+
+    Projects q onto k(q) = x, traces the manifold from there in both directions over
+    ``span_deg`` of arc in steps of ``step_deg`` and returns (q_min, f_min, arc_deg), where
+    arc_deg is the signed arc length from the projection of q to the minimiser. Used to check
+    where a Newton run with null-space optimisation stops relative to the best configuration
+    it could have reached.
+    """
+    q = project(robot, x, np.asarray(q, dtype=float))
+    h = np.deg2rad(step_deg)
+    d0 = null_space_basis(robot, q)[:, 0]
+    pts, arcs = [q], [0.0]
+    for sign in (1.0, -1.0):
+        cur, direction = q, sign * d0
+        for k in range(1, int(round(span_deg / step_deg)) + 1):
+            basis = null_space_basis(robot, cur)[:, 0]
+            nxt = project(robot, x, cur + h * basis * np.sign(basis @ direction))
+            direction, cur = nxt - cur, nxt
+            pts.append(cur)
+            arcs.append(sign * k * step_deg)
+    values = np.array([f(p) for p in pts])
+    i = int(np.argmin(values))
+    return pts[i], float(values[i]), float(arcs[i])

@@ -2,7 +2,9 @@
 
 The PUMA cannot reach the printed circle (centre (1, 1, 0), R = 0.9): the paper's own initial
 configurations map, through eq. (19), onto 0.1·x(0), so the PUMA runs use the path scaled by
-0.1 (NOTES §1; the book checks this in code).
+0.1 (the book checks this in code). A scale of 0.1 between the printed numbers and metres also
+suggests that the paper's PUMA lengths were in decimetres; its Newton tolerance 0.001 is then
+1e-4 m, and that is the tolerance each set-up carries (``Setup.tol``, in the robot's units).
 """
 from __future__ import annotations
 
@@ -15,16 +17,24 @@ from .paths import make_path
 from .robots import PlanarPendulum, Puma
 
 PATH_SCALE = {"pendulum": 1.0, "puma": 0.1}
+# the printed tolerance 0.001, in the units of the printed numbers, expressed in the robot's
+# units: the pendulum's lengths are unitless, the PUMA's numbers are decimetres (0.1 m)
+TOL_SCALE = {"pendulum": 1.0, "puma": 0.1}
 
 
 @dataclass(frozen=True)
 class Setup:
-    """A robot, a closed path and a start configuration q0 (radians) on x(0)."""
+    """A robot, a closed path and a start configuration q0 (radians) on x(0).
+
+    ``tol`` is the Newton tolerance of the set-up in the robot's units (pass it on as
+    ``rik.solve(..., tol=st.tol)``); None leaves rik's default.
+    """
 
     robot: object
     path: object
     q0: np.ndarray
     key: tuple | None = None
+    tol: float | None = None
 
     @property
     def label(self) -> str:
@@ -40,7 +50,8 @@ def paper_setup(robot: str, path: int) -> Setup:
     scale = PATH_SCALE[robot]
     curve = make_path(path, center=tuple(scale * c for c in paper.PATH_CENTER),
                       radius=scale * paper.PATH_RADIUS, dim=model.task_dim)
-    return Setup(model, curve, np.deg2rad(paper.Q0_DEG[key]), key)
+    return Setup(model, curve, np.deg2rad(paper.Q0_DEG[key]), key,
+                 tol=TOL_SCALE[robot] * paper.NEWTON_TOL)
 
 
 def paper_setups() -> list[Setup]:
@@ -74,7 +85,7 @@ def check_reach(robot, path, n=200):
 def start_on_path(robot, path, guess=None, options=None):
     """A configuration on x(0) (to 1e-6), by Newton from ``guess`` or the robot's neutral posture.
 
-    With the paper's rounded q(0) as the guess this *snaps* it onto x(0) (NOTES §4).
+    With the paper's rounded q(0) as the guess this *snaps* it onto x(0).
     """
     from .newton import NewtonError, NewtonOptions, newton
 

@@ -7,10 +7,9 @@ import pandas as pd
 from .. import paper
 from ..beyond.drift import repeat_path
 from ..beyond.optimal import optimal_loop
-from .tables import METHOD_NAMES
+from .tables import METHOD_NAMES, PRESET_LABELS, solve_paper
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
-from ..core.solve import solve
 
 
 def optimum_comparison(keys=paper.SETUP_KEYS):
@@ -24,13 +23,13 @@ def optimum_comparison(keys=paper.SETUP_KEYS):
     for key in keys:
         st = paper_setup(*key)
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
-            loops = {v: solve(st.robot, st.path, st.q0, method, v, batch=True)
+            loops = {v: solve_paper(st, method, v, batch=True)
                      for v in ("table", "described")}
             best = optimal_loop(st.robot, st.path, st.q0, warm=loops["described"], intervals=grid)
             optima[(key, grid)] = best
             for variant, loop in loops.items():
                 rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
-                             "preset": variant, "points": loop.n_points,
+                             "preset": PRESET_LABELS[variant], "points": loop.n_points,
                              "length [°]": loop.length_deg, "optimum length [°]": best.length_deg,
                              "above optimum, length [%]": 100 * (loop.length_deg / best.length_deg - 1),
                              "above optimum, energy [%]": 100 * (loop.energy / best.energy - 1)})
@@ -44,13 +43,15 @@ def ipopt_check(keys=paper.SETUP_KEYS):
     rows = []
     for key in keys:
         st = paper_setup(*key)
-        warm = solve(st.robot, st.path, st.q0, "scheme2")
+        warm = solve_paper(st, "scheme2")
         ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
         q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
         rows.append({"set-up": f"{key[0]}, Path {key[1]}", "rik length [°]": ours.length_deg,
                      "IPOPT length [°]": trajectory_length(q),
                      "difference [°]": trajectory_length(q) - ours.length_deg,
                      "KKT residual": ours.info["kkt_residual"],
+                     "rik iterations": ours.info["sqp_iterations"],
+                     "IPOPT iterations": info["iterations"],
                      "rik [s]": ours.seconds, "IPOPT solve [s]": info["seconds"],
                      "IPOPT build + solve [s]": info["seconds"] + info["build_seconds"]})
     return pd.DataFrame(rows)
@@ -62,7 +63,7 @@ def rmp_gains(key, gains, cycles=6):
     rows = []
     for c in gains:
         rec = repeat_path(st.robot, st.path, st.q0, "rmp", cycles, gain=c)
-        rows.append({"gain c": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
+        rows.append({"gain κ": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
                      f"gap after {cycles} cycles [°]": rec[-1]["gap_deg"],
                      "length of the last cycle [°]": rec[-1]["length_deg"]})
     return pd.DataFrame(rows)

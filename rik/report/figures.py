@@ -343,3 +343,46 @@ def placement_map(df, marker=None, label=None):
     ax.set_ylabel("path centre $y_c$")
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     return fig
+
+
+def reproduction_figure(checks, classes=None):
+    """Each printed quantity's |difference| as a fraction of its tolerance, by class of result.
+
+    ``checks`` is :func:`rik.report.tables.reproduction_checks`. The top panel holds the
+    substantive checks, the bottom one those that hold by construction or only check the
+    inputs; a point left of the dashed line is within its tolerance.
+    """
+    kinds = [("substantive", "substantive checks"),
+             (("by construction", "input consistency"), "by construction / inputs")]
+    classes = classes or list(dict.fromkeys(checks["class"]))
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 4.6), sharex=True, layout="constrained",
+                             gridspec_kw={"height_ratios": [4, 3]})
+    rng = np.random.default_rng(0)
+    for ax, (kind, title) in zip(axes, kinds):
+        part = checks[checks["kind"].isin(np.atleast_1d(kind))]
+        rows = [(c, k) for c in classes for k in dict.fromkeys(part["kind"])
+                if ((part["class"] == c) & (part["kind"] == k)).any()]
+        for y, (cls, k) in enumerate(rows):
+            sub = part[(part["class"] == cls) & (part["kind"] == k)]
+            ratio = _ratios(sub)
+            ok = sub["verdict"].to_numpy() == "reproduced"
+            jitter = rng.uniform(-0.18, 0.18, len(sub))
+            ax.scatter(ratio[ok], y + jitter[ok], s=22, color="C0", alpha=0.8)
+            ax.scatter(ratio[~ok], y + jitter[~ok], s=30, color="C3", marker="x")
+        labels = [f"{c} ({int(((part['class'] == c) & (part['kind'] == k)).sum())})"
+                  + ("" if k == "substantive" else f", {k}") for c, k in rows]
+        ax.set_yticks(range(len(rows)), labels)
+        ax.set_ylim(len(rows) - 0.5, -0.5)
+        ax.axvline(1.0, color="k", ls="--", lw=1)
+        ax.set_title(title, loc="left", fontsize=10)
+        ax.grid(axis="x", alpha=0.3)
+    axes[-1].set_xlabel("|ours − paper| / tolerance  (point counts: exact match = 0)")
+    axes[-1].set_xlim(-0.03, max(1.2, float(np.nanmax(_ratios(checks))) * 1.1))
+    return fig
+
+
+def _ratios(checks):
+    """|difference| / tolerance per check; 0 where the tolerance is 0 (exact checks)."""
+    tol = checks["tolerance"].to_numpy(float)
+    return np.where(tol > 0, np.abs(checks["difference"].to_numpy(float)) / np.where(
+        tol > 0, tol, 1), 0.0)

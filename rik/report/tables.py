@@ -12,18 +12,41 @@ from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
+from .cache import memo
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
+# how the book names the two presets of rik (ids 'described' and 'table') in tables and text
+PRESET_LABELS = {"described": "as described", "table": "tables' reading"}
+
+
+def solve_paper(st, method, variant="described", **changes):
+    """:func:`rik.solve` on a paper set-up, with the set-up's tolerance (``Setup.tol``)."""
+    if st.tol is not None:
+        changes = {"tol": st.tol, **changes}
+    return solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 
 def run_setup(key, variants=("table", "described"), methods=("pinv", "scheme1", "scheme2")):
-    """Every (variant, method) loop of one of the paper's set-ups; pinv runs once."""
-    st = paper_setup(*key)
-    loops = {}
-    for m in methods:
-        for v in (variants[:1] if m == "pinv" else variants):
-            loops[(v, m)] = solve(st.robot, st.path, st.q0, m, v)
-    return loops
+    """Every (variant, method) loop of one of the paper's set-ups; pinv runs once.
+
+    Within one book build the pages share these runs (:mod:`rik.report.cache`).
+    """
+    def compute():
+        st = paper_setup(*key)
+        loops = {}
+        for m in methods:
+            for v in (variants[:1] if m == "pinv" else variants):
+                loops[(v, m)] = solve_paper(st, m, v)
+        return loops
+
+    return memo("run_setup", (tuple(key), tuple(variants), tuple(methods)), compute)
+
+
+def row_label(method, variant=None) -> str:
+    """'pseudo-inverse', 'Scheme 1, as described', "Scheme 2, tables' reading", ..."""
+    if method == "pinv" or variant is None:
+        return METHOD_NAMES[method]
+    return f"{METHOD_NAMES[method]}, {PRESET_LABELS[variant]}"
 
 
 def table_comparison(key, loops) -> pd.DataFrame:
@@ -50,9 +73,9 @@ def table_comparison(key, loops) -> pd.DataFrame:
     return pd.DataFrame(out, index=index)
 
 
-ROW_NAMES = {"pinv": "pseudo-inverse", "scheme1_table": "Scheme 1 (table)",
-             "scheme1_described": "Scheme 1 (described)", "scheme2_table": "Scheme 2 (table)",
-             "scheme2_described": "Scheme 2 (described)"}
+ROW_NAMES = {"pinv": row_label("pinv"),
+             **{f"{m}_{v}": row_label(m, v) for m in ("scheme1", "scheme2")
+                for v in ("table", "described")}}
 
 
 def styled_table(df):
@@ -104,48 +127,84 @@ def final_configurations(key, loop) -> pd.DataFrame:
                          "difference [°]": ours - printed})
 
 
+# the classes of printed results, in the order the report summarises them
+CHECK_CLASSES = ("tracker lengths", "tracker final configurations", "pendulum scheme lengths",
+                 "PUMA scheme lengths", "point counts", "initial configurations")
+SUBSTANTIVE, BY_CONSTRUCTION, INPUT = "substantive", "by construction", "input consistency"
+
+
 def reproduction_checks(loops_by_key) -> pd.DataFrame:
     """Every number the paper prints against ours: value, difference, tolerance, verdict.
 
     ``loops_by_key`` maps each set-up key to the output of :func:`run_setup` (the 'table'
-    preset is the one that claims the tables). Indexed by (set-up, quantity).
+    preset is the one that claims the tables). Indexed by (set-up, quantity); the columns
+    ``class`` (one of :data:`CHECK_CLASSES`) and ``kind`` say what a check is worth:
+    'substantive' (a run could miss it), 'by construction' (holds whatever the run does: the
+    point counts of the grids, q6 of the PUMA, which eq. (19) does not contain) or 'input
+    consistency' (the printed q(0) lies on x(0)).
     """
     rows, index = [], []
 
-    def add(setup, quantity, printed, ours, diff, tol, unit):
+    def add(setup, quantity, printed, ours, diff, tol, unit, cls, kind=SUBSTANTIVE):
         index.append((setup, quantity))
         rows.append({"paper": printed, "ours": ours, "difference": diff, "tolerance": tol,
-                     "unit": unit, "verdict": "reproduced" if abs(diff) <= tol else "differs"})
+                     "unit": unit, "verdict": "reproduced" if abs(diff) <= tol else "differs",
+                     "class": cls, "kind": kind})
 
     for key, loops in loops_by_key.items():
         st = paper_setup(*key)
         name = f"{key[0]}, Path {key[1]}"
         miss = float(np.linalg.norm(st.robot.fk(st.q0) - st.path(0.0)))
         add(name, "q(0) on x(0): ‖k(q(0)) − x(0)‖", 0.0, miss, miss, TOLERANCES["q0_miss"],
-            "task units")
+            "task units", "initial configurations", INPUT)
         for method in ("pinv", "scheme1", "scheme2"):
             loop = loops[("table", method)]
             printed = paper.TABLES[key][method]
             label = METHOD_NAMES[method]
             if method == "pinv":
                 add(name, f"{label} length", printed.length_deg, loop.length_deg,
-                    loop.length_deg - printed.length_deg, TOLERANCES["pinv_length_deg"], "°")
+                    loop.length_deg - printed.length_deg, TOLERANCES["pinv_length_deg"], "°",
+                    "tracker lengths")
             else:
                 rel = loop.length_deg / printed.length_deg - 1
                 add(name, f"{label} length", printed.length_deg, loop.length_deg, 100 * rel,
-                    100 * TOLERANCES["scheme_length_rel"], "%")
+                    100 * TOLERANCES["scheme_length_rel"], "%", f"{_robot_word(key)} scheme lengths")
             add(name, f"{label} points", printed.n_points, loop.n_points,
-                loop.n_points - printed.n_points, 0, "points")
+                loop.n_points - printed.n_points, 0, "points", "point counts", BY_CONSTRUCTION)
         q_end = loops[("table", "pinv")].q_deg[-1]
         for j, (p, o) in enumerate(zip(paper.PINV_FINAL_DEG[key], q_end)):
-            add(name, f"pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°")
+            fixed = key[0] == "puma" and j == 5  # q6 does not enter eq. (19)
+            add(name, f"pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°",
+                "tracker final configurations", BY_CONSTRUCTION if fixed else SUBSTANTIVE)
     return pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["set-up", "quantity"]))
+
+
+def _robot_word(key):
+    return "pendulum" if key[0] == "pendulum" else "PUMA"
+
+
+def check_summary(checks) -> pd.DataFrame:
+    """:func:`reproduction_checks` by class: how many checks, how many reproduced, the worst
+    |difference| as a fraction of its tolerance, and what kind of check they are."""
+    rows = []
+    for cls in CHECK_CLASSES:
+        part = checks[checks["class"] == cls]
+        for kind in (SUBSTANTIVE, BY_CONSTRUCTION, INPUT):
+            sub = part[part["kind"] == kind]
+            if sub.empty:
+                continue
+            ratio = (sub["difference"].abs() / sub["tolerance"].where(sub["tolerance"] > 0))
+            rows.append({"class": cls, "kind": kind, "checks": len(sub),
+                         "reproduced": int((sub["verdict"] == "reproduced").sum()),
+                         "worst |ours − paper| / tolerance": float(ratio.max())
+                         if ratio.notna().any() else 0.0})
+    return pd.DataFrame(rows)
 
 
 def styled_checks(df):
     """:func:`reproduction_checks` with the book's number formats."""
     return df.style.format({"paper": "{:.6g}", "ours": "{:.6g}", "difference": "{:+.2g}",
-                            "tolerance": "{:g}"})
+                            "tolerance": "{:g}"}).set_table_attributes('class="rik-checks"')
 
 
 @dataclass(frozen=True)
@@ -159,30 +218,61 @@ class Reading:
     changes: dict = field(default_factory=dict)
 
 
+# the iteration cap of the c = 0 reading; reaching it counts as a stall
+MAX_ITER_C0 = 1000
 READINGS = [
-    Reading("1", "sufficient decrease c = 0.5 (default)", "scheme2", "table"),
+    Reading("1", "sufficient decrease c = 0.5 (both presets)", "scheme2", "table"),
     Reading("1", "c = 0.25", "scheme2", "table", {"decrease": 0.25}),
     Reading("1", "c = 0.75", "scheme2", "table", {"decrease": 0.75}),
-    # a node needs about 250 iterations from q(0); four times that counts as a stall
-    Reading("1", "c = 0, (17) as printed", "scheme2", "table", {"decrease": 0.0, "max_iter": 1000}),
-    Reading("—", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
-    Reading("—", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
-    Reading("2", "full Newton step once shorter than Δ (default)", "pinv", "table"),
+    Reading("1", "c = 0, (17) as printed", "scheme2", "table",
+            {"decrease": 0.0, "max_iter": MAX_ITER_C0}),
+    Reading("2", "full Newton step once shorter than Δ (both presets)", "pinv", "table"),
     Reading("2", "always a step of Δ", "pinv", "table", {"full_step": False}),
-    Reading("4", "eq. (8) weights corrected (default)", "scheme1", "described"),
+    Reading("4", "eq. (8) weights corrected (both presets)", "scheme1", "described"),
     Reading("4", "eq. (8) weights as printed", "scheme1", "described", {"weights": "printed"}),
     Reading("5", "eq. (11) neighbours i−1, i+1 (all at once)", "scheme2", "table", {"schedule": "all"}),
     Reading("5", "eq. (11) as printed: own iterate, i+1 (all at once)", "scheme2", "table",
             {"schedule": "all", "coupling": "printed"}),
-    Reading("7", "Scheme 1: plain Newton from q(0) (table)", "scheme1", "table"),
-    Reading("7", "Scheme 1: from the current loop, with eq. (10) (described)", "scheme1", "described"),
-    Reading("8", "Scheme 2: level by level from q(0) (table)", "scheme2", "table"),
+    Reading("7", "Scheme 1: plain Newton from q(0) (tables' reading)", "scheme1", "table"),
+    Reading("7", "Scheme 1: from the current loop, with eq. (10) (as described)", "scheme1",
+            "described"),
+    Reading("8", "Scheme 2: level by level from q(0) (tables' reading)", "scheme2", "table"),
     Reading("8", "Scheme 2: all nodes at once from q(0)", "scheme2", "table", {"schedule": "all"}),
-    Reading("8", "Scheme 2: level by level from the current loop (described)", "scheme2", "described"),
+    Reading("8", "Scheme 2: level by level from the current loop (as described)", "scheme2",
+            "described"),
     Reading("9", "Scheme 2 with squared distances in f", "scheme2", "table", {"squared": True}),
-    Reading("9", "Scheme 1 (described) with squared distances in f", "scheme1", "described",
+    Reading("9", "Scheme 1 (as described) with squared distances in f", "scheme1", "described",
             {"squared": True}),
+    Reading("11", "tracker, tolerance 0.001 in metres", "pinv", "table", {"tol": 1e-3}),
+    Reading("11", "Scheme 1, tolerance 0.001 in metres", "scheme1", "table", {"tol": 1e-3}),
+    Reading("11", "Scheme 2, tolerance 0.001 in metres", "scheme2", "table", {"tol": 1e-3}),
+    Reading("12", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
+    Reading("12", "1-D search over 16 splits (both presets)", "scheme2", "table"),
+    Reading("12", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
 ]
+MAX_ITER_C0 = 1000
+
+_RUNS: dict = {}
+
+
+def reading_loop(key, method, variant, changes=None, known=None):
+    """The loop of one reading on one set-up (None if a node's run stalls), each run once.
+
+    Changes that equal the set-up's own settings (the pendulum's tolerance is 0.001 in both
+    readings of open point 11) are dropped, and a reading that is then just a preset takes its
+    loop from ``known`` (a :func:`run_setup` result) when given.
+    """
+    st = paper_setup(*key)
+    changes = {k: v for k, v in (changes or {}).items() if not (k == "tol" and v == st.tol)}
+    if not changes and known is not None and (variant, method) in known:
+        return known[(variant, method)]
+    tag = (tuple(key), method, variant, tuple(sorted(changes.items())))
+    if tag not in _RUNS:
+        try:
+            _RUNS[tag] = solve_paper(st, method, variant, **changes)
+        except NodeError:
+            _RUNS[tag] = None
+    return _RUNS[tag]
 
 
 def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.DataFrame:
@@ -195,16 +285,129 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.
     for r in readings:
         row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
         for key in keys:
-            loop = None if r.changes or known is None else known[key].get((r.variant, r.method))
-            if loop is None:
-                st = paper_setup(*key)
-                try:
-                    loop = solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes)
-                except NodeError:
-                    loop = None
+            loop = reading_loop(key, r.method, r.variant, r.changes,
+                                None if known is None else known.get(key))
             row[f"{key[0]} P{key[1]}"] = np.nan if loop is None else loop.length_deg
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def effects_of(effects, point) -> pd.DataFrame:
+    """The rows of :func:`reading_effects` for one open point."""
+    return effects[effects["open point"] == str(point)].drop(columns="open point")
+
+
+# The screen of the PUMA's Scheme 2 cells: one factor changed at a time from the tables'
+# reading. Factors that only act on the null-space search leave the tracker and the tables'
+# Scheme 1 (plain Newton) untouched; the step Δ is printed (0.5°), so its rows are a
+# sensitivity of Scheme 2 only.
+SCREEN = [
+    ("tables' reading", "tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°", {}),
+    ("tolerance", "0.001 m (the printed number in metres)", {"tol": 1e-3}),
+    ("sufficient decrease", "c = 0.25", {"decrease": 0.25}),
+    ("sufficient decrease", "c = 0.75", {"decrease": 0.75}),
+    ("1-D search splits", "8", {"n_search": 8}),
+    ("1-D search splits", "64", {"n_search": 64}),
+    ("step cap Δ", "0.25°", {"step": float(np.deg2rad(0.25))}),
+    ("step cap Δ", "1°", {"step": float(np.deg2rad(1.0))}),
+    ("distances in f", "squared", {"squared": True}),
+    ("start", "the current loop (as described)", {"start": "trajectory"}),
+]
+SCREEN_ALL_CELLS = ("tol",)  # factors that also move the tracker's and Scheme 1's cells
+
+
+def puma_screen(known, within=0.001) -> pd.DataFrame:
+    """Each factor of :data:`SCREEN` against the PUMA's Scheme 2 cells (difference in %), and
+    how many of all 12 printed lengths fall within ``within`` (relative) under it.
+
+    ``known`` maps every set-up key to its :func:`run_setup` result.
+    """
+    rows = []
+    for factor, setting, changes in SCREEN:
+        row = {"factor": factor, "setting": setting}
+        cells, counted = 0, True
+        for key in paper.SETUP_KEYS:
+            for method in ("pinv", "scheme1", "scheme2"):
+                moves = method == "scheme2" or any(k in changes for k in SCREEN_ALL_CELLS)
+                if method != "scheme2" and not moves and changes and "step" in changes:
+                    counted = False  # Δ would move these too; not run
+                variant, extra = "table", dict(changes)
+                if extra.get("start") == "trajectory":
+                    variant, extra = "described", {}
+                loop = reading_loop(key, method, variant if method == "scheme2" else "table",
+                                    extra if moves else {}, known.get(key))
+                printed = paper.TABLES[key][method].length_deg
+                rel = np.nan if loop is None else loop.length_deg / printed - 1
+                cells += bool(abs(rel) <= within)
+                if key[0] == "puma" and method == "scheme2":
+                    row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
+        row[f"of 12 lengths within {100 * within:g} %"] = cells if counted else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# the options each method reads today (rik's options are still one bag for all methods, so a
+# loop records every field; these are the ones that change its result). Scheme 2 inserts
+# midpoints, where the weights of eq. (8) are both 1/2, so it does not depend on `weights`.
+READS = {
+    "pinv": {"step", "tol", "full_step", "grid"},
+    "scheme1": {"start", "weights", "optimise", "squared", "delta", "grid", "step", "tol",
+                "full_step", "decrease", "n_search"},
+    "scheme2": {"start", "optimise", "squared", "delta", "levels", "schedule", "coupling",
+                "step", "tol", "full_step", "decrease", "n_search"},
+}
+MATRIX_OPTIONS = ("start", "optimise", "schedule", "weights", "coupling")
+
+
+def preset_matrix(key=("pendulum", 1), names=MATRIX_OPTIONS,
+                  methods=("scheme1", "scheme2")) -> pd.DataFrame:
+    """What each preset sets for each method (start, optimisation, schedule, weights, ...).
+
+    Read from the options the loops record, of short runs (grid = 8, levels = 3) on one
+    set-up; '—' where a method does not read the option.
+    """
+    st = paper_setup(*key)
+    rows = []
+    for variant in ("described", "table"):
+        for method in methods:
+            if method == "pinv" and variant != "described":
+                continue  # the tracker is the same in both presets
+            short = {"levels": 3} if method == "scheme2" else {"grid": 8}
+            opts = solve_paper(st, method, variant, **short).options
+            row = {"preset": "both" if method == "pinv" else PRESET_LABELS[variant],
+                   "id": variant, "method": METHOD_NAMES[method]}
+            for n in names:
+                value = _option(opts, n) if n in READS.get(method, {n}) else "—"
+                if n == "step" and value != "—":
+                    value = f"{np.rad2deg(value):g}°"
+                if isinstance(value, bool):
+                    value = "yes" if value else "no"
+                row[n] = value if isinstance(value, str) else f"{value:g}"
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _option(opts, name):
+    if name in opts:
+        return opts[name]
+    for value in opts.values():
+        if isinstance(value, dict) and name in value:
+            return value[name]
+    return "—"
+
+
+def motion_split(robot, loop) -> dict:
+    """Split a loop's length into motion the task forces and motion in the null space.
+
+    Each segment dq is projected at its midpoint onto the row space of J (J#J dq, the part
+    that moves the tool) and onto the null space ((I − J#J) dq, self-motion). Returns the
+    sums of the segment norms in degrees: 'total' (the length), 'task' and 'null'.
+    """
+    dq = np.diff(loop.q, axis=0)
+    J = robot.jacobian(0.5 * (loop.q[1:] + loop.q[:-1]))
+    task = np.einsum("bij,bjk,bk->bi", np.linalg.pinv(J), J, dq)
+    return {name: float(np.rad2deg(np.linalg.norm(part, axis=1).sum()))
+            for name, part in (("total", dq), ("task", task), ("null", dq - task))}
 
 
 def styled(df, precision=2, small=()):
@@ -275,7 +478,7 @@ def reading_summary(effects) -> dict:
     """The numbers the report quotes about :func:`reading_effects` (floats and ints)."""
     cols = [f"{k[0]} P{k[1]}" for k in paper.SETUP_KEYS]
     by = effects.set_index("reading")[cols]
-    search = by.loc[["sufficient decrease c = 0.5 (default)", "c = 0.25", "c = 0.75",
+    search = by.loc[["sufficient decrease c = 0.5 (both presets)", "c = 0.25", "c = 0.75",
                      "1-D search over 8 splits", "1-D search over 64 splits"]]
     printed = {c: paper.TABLES[k] for c, k in zip(cols, paper.SETUP_KEYS)}
 
@@ -283,7 +486,7 @@ def reading_summary(effects) -> dict:
         return [100 * (by.loc[reading, c] / printed[c][method].length_deg - 1) for c in cols]
 
     all_at_once = excess("Scheme 2: all nodes at once from q(0)", "scheme2")
-    levels = [abs(by.loc["Scheme 2: level by level from q(0) (table)", c]
+    levels = [abs(by.loc["Scheme 2: level by level from q(0) (tables' reading)", c]
                   - printed[c]["scheme2"].length_deg) for c in cols]
     return {
         "search_spread_pct": float(100 * (search.max() / search.min() - 1).max()),
@@ -291,7 +494,44 @@ def reading_summary(effects) -> dict:
         "all_excess_min": float(min(all_at_once)), "all_excess_max": float(max(all_at_once)),
         "levels_dev_max": float(max(levels)),
         "s1_table_dev_max": float(max(abs(e) for e in excess(
-            "Scheme 1: plain Newton from q(0) (table)", "scheme1"))),
+            "Scheme 1: plain Newton from q(0) (tables' reading)", "scheme1"))),
+        "c0_max_iter": MAX_ITER_C0,
+        "full_step_off_max_deg": float((by.loc["always a step of Δ"]
+                                        - by.loc["full Newton step once shorter than Δ "
+                                                 "(both presets)"]).abs().max()),
+        "weights_printed_max_pct": float(100 * (by.loc["eq. (8) weights as printed"]
+                                                / by.loc["eq. (8) weights corrected "
+                                                         "(both presets)"] - 1).abs().max()),
+        "coupling_printed_min_pct": float(100 * (
+            by.loc["eq. (11) as printed: own iterate, i+1 (all at once)"]
+            / by.loc["eq. (11) neighbours i−1, i+1 (all at once)"] - 1).min()),
+        "squared_max_pct": float(100 * (by.loc["Scheme 2 with squared distances in f"]
+                                        / by.loc["Scheme 2: level by level from q(0) "
+                                                 "(tables' reading)"] - 1).abs().max()),
+    }
+
+
+def screen_summary(screen) -> dict:
+    """The numbers the book quotes about :func:`puma_screen`."""
+    cells = [c for c in screen.columns if c.startswith("PUMA")]
+    count = [c for c in screen.columns if c.startswith("of 12")][0]
+    by = screen.set_index("setting")
+    preset = by.loc["tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°"]
+    metres = by.loc["0.001 m (the printed number in metres)"]
+    others = screen[screen["factor"] != "tolerance"]
+    return {
+        "screen_metres_p1": float(metres[cells[0]]), "screen_metres_p2": float(metres[cells[1]]),
+        "screen_preset_p1": float(preset[cells[0]]), "screen_preset_p2": float(preset[cells[1]]),
+        "screen_metres_within": int(metres[count]), "screen_preset_within": int(preset[count]),
+        "screen_best_within": int(screen[count].max()),
+        "screen_best_setting": str(screen.loc[screen[count].idxmax(), "setting"]),
+        "screen_best_factor": str(screen.loc[screen[count].idxmax(), "factor"]),
+        "screen_rows": int(len(screen)),
+        # with the tolerance in metres, does any other factor bring a PUMA Scheme 2 cell below
+        # the printed value? (the metres row itself is the tables' reading of before)
+        "screen_metres_same_side": bool((metres[cells] > 0).all()),
+        "screen_other_min_p2": float(others[cells[1]].min()),
+        "screen_other_max_p2": float(others[cells[1]].max()),
     }
 
 
@@ -303,7 +543,7 @@ def snapping_effects(loops_by_key, methods=("pinv", "scheme2")) -> pd.DataFrame:
         snapped = start_on_path(st.robot, st.path, guess=st.q0)
         for method in methods:
             printed_q0 = loops[("table", method)]
-            moved = solve(st.robot, st.path, snapped, method, "table")
+            moved = solve(st.robot, st.path, snapped, method, "table", tol=st.tol)
             rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
                          "q(0) moved [°]": float(np.rad2deg(np.abs(snapped - st.q0).max())),
                          "length change [°]": moved.length_deg - printed_q0.length_deg,
@@ -317,9 +557,76 @@ def batching_speedups(loops_by_key, cases) -> pd.DataFrame:
     for key, variant in cases:
         st = paper_setup(*key)
         batched = loops_by_key[key][(variant, "scheme2")]
-        single = solve(st.robot, st.path, st.q0, "scheme2", variant, batch=False)
+        single = solve_paper(st, "scheme2", variant, batch=False)
         rows.append({"set-up": f"{key[0]}, Path {key[1]}", "preset": variant,
                      "node by node [s]": single.seconds, "batched [s]": batched.seconds,
                      "speed-up": single.seconds / batched.seconds,
                      "same loop": bool(np.abs(single.q - batched.q).max() < 1e-9)})
     return pd.DataFrame(rows)
+
+
+# what "about the same length" and "much faster" mean in the verdicts on Section 3's claims
+SAME_LENGTH_REL = 0.005   # as long as the scheme tolerance of the tables
+MUCH_FASTER = 2.0         # at least twice as fast
+BARELY_PCT, SIGNIFICANTLY_PCT = 1.0, 10.0  # lengths' spread between the two paths
+
+
+def section3_claims(loops_by_key) -> pd.DataFrame:
+    """The paper's qualitative claims of Section 3, each with our measure and a verdict.
+
+    Uses the tables' reading (the preset that reproduces the tables) and the times of the runs
+    in ``loops_by_key`` (single runs: the orderings, not the seconds, are compared).
+    """
+    def length(key, m):
+        return loops_by_key[key][("table", m)].length_deg
+
+    def seconds(key, m):
+        return loops_by_key[key][("table", m)].seconds
+
+    pend = [k for k in loops_by_key if k[0] == "pendulum"]
+    puma = [k for k in loops_by_key if k[0] == "puma"]
+    schemes = ("scheme1", "scheme2")
+    excess = max(length(k, m) / length(k, "pinv") - 1 for k in pend for m in schemes)
+    paper_excess = max(paper.TABLES[k][m].length_deg / paper.TABLES[k]["pinv"].length_deg - 1
+                       for k in pend for m in schemes)
+    fastest = min(min(seconds(k, m) for m in schemes) / seconds(k, "pinv") for k in loops_by_key)
+    s2_gain = min(seconds(k, "scheme1") / seconds(k, "scheme2") for k in loops_by_key)
+    paper_s2_gain = min(paper.TABLES[k]["scheme1"].seconds / paper.TABLES[k]["scheme2"].seconds
+                        for k in loops_by_key)
+    order_puma = all(seconds(k, "pinv") < seconds(k, "scheme2") < seconds(k, "scheme1")
+                     for k in puma)
+
+    def spread(keys):
+        lengths = [length(k, "pinv") for k in keys]
+        return 100 * (max(lengths) / min(lengths) - 1)
+
+    def printed_spread(keys):
+        lengths = [paper.TABLES[k]["pinv"].length_deg for k in keys]
+        return 100 * (max(lengths) / min(lengths) - 1)
+
+    rows = [
+        ("pendulum: the closed loops are shorter than the tracker's, or about as long",
+         "longest scheme over the tracker [%]", 100 * excess, 100 * paper_excess,
+         excess <= SAME_LENGTH_REL),
+        ("the tracker is the fastest method",
+         "fastest scheme over the tracker [time ratio]", fastest, min(
+             min(paper.TABLES[k][m].seconds for m in schemes) / paper.TABLES[k]["pinv"].seconds
+             for k in loops_by_key), fastest > 1),
+        ("Scheme 2 is much faster than Scheme 1",
+         "Scheme 1 time over Scheme 2 time, least", s2_gain, paper_s2_gain,
+         s2_gain >= MUCH_FASTER),
+        ("the PUMA keeps the ordering tracker < Scheme 2 < Scheme 1 in time",
+         "ordering holds on both paths", "yes" if order_puma else "no", "yes", order_puma),
+        ("the pendulum's lengths barely depend on the path, the PUMA's do",
+         "tracker: pendulum / PUMA spread between paths [%]",
+         f"{spread(pend):.1f} / {spread(puma):.1f}",
+         f"{printed_spread(pend):.1f} / {printed_spread(puma):.1f}",
+         spread(pend) < BARELY_PCT and spread(puma) > SIGNIFICANTLY_PCT),
+    ]
+
+    def text(v):
+        return f"{v:.2f}" if isinstance(v, float) else v
+
+    return pd.DataFrame([{"claim": c, "measure": m, "ours": text(o), "paper": text(p),
+                          "verdict": "holds" if ok else "does not hold"}
+                         for c, m, o, p, ok in rows])

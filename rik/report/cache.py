@@ -1,0 +1,43 @@
+"""Sharing the book's expensive runs between its pages within one build.
+
+Several pages need the same loops (every preset of every set-up of the paper). During a book
+build (when the repository's ``_build`` directory exists) :func:`memo` keeps each result in
+``_build/.rik-cache``, under a key that includes a hash of rik's own source files: a result is
+reused only by code identical to the code that computed it, and ``rm -rf _build`` (what
+``make book`` does) starts from nothing. Outside a build nothing is stored.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1]
+BUILD = PACKAGE.parent / "_build"
+
+
+def _source_hash() -> str:
+    h = hashlib.sha256()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        h.update(path.relative_to(PACKAGE).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def memo(name: str, args: tuple, compute):
+    """``compute()``, or its stored result for (name, args) from earlier in the same build."""
+    if not BUILD.is_dir():
+        return compute()
+    key = hashlib.sha256(repr((_source_hash(), name, args)).encode()).hexdigest()[:24]
+    store = BUILD / ".rik-cache" / f"{name}-{key}.pickle"
+    if store.exists():
+        with store.open("rb") as fh:
+            return pickle.load(fh)
+    result = compute()
+    store.parent.mkdir(parents=True, exist_ok=True)
+    tmp = store.with_suffix(f".{os.getpid()}.tmp")
+    with tmp.open("wb") as fh:
+        pickle.dump(result, fh)
+    tmp.replace(store)  # atomic: a concurrent reader sees the whole file or none
+    return result
