@@ -630,3 +630,21 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
     return pd.DataFrame([{"claim": c, "measure": m, "ours": text(o), "paper": text(p),
                           "verdict": "holds" if ok else "does not hold"}
                          for c, m, o, p, ok in rows])
+
+
+def midpoint_error_slope(loop, robot, path, min_points=8) -> float:
+    """Slope of log d (eq. 12) against log(number of nodes) over a run's phases.
+
+    d is taken for the loop made of the nodes of phases 0..p, for every phase p with at least
+    ``min_points`` nodes; a least-squares line through (log count, log d) gives the slope
+    (−2 for an error that falls as the square of the node spacing).
+    """
+    from ..core.result import midpoint_distance
+
+    counts, ds = [], []
+    for p in range(1, int(loop.phase.max()) + 1):
+        keep = loop.phase <= p
+        if keep.sum() >= min_points:
+            counts.append(keep.sum())
+            ds.append(midpoint_distance(robot, path, loop.s[keep], loop.q[keep]).max())
+    return float(np.polyfit(np.log(counts), np.log(ds), 1)[0])
