@@ -37,7 +37,9 @@ def toc_files():
     return [ROOT / f"{f}.md" for f in files]
 
 
-CHAPTERS = [p for p in toc_files() if p.name != "index.md"]
+# the executable chapters: every page of the toc that is a notebook (not the front page or
+# the references)
+CHAPTERS = [p for p in toc_files() if "kernelspec:" in p.read_text()]
 
 
 def test_every_chapter_is_in_the_toc():

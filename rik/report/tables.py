@@ -202,9 +202,19 @@ def check_summary(checks) -> pd.DataFrame:
 
 
 def styled_checks(df):
-    """:func:`reproduction_checks` with the book's number formats."""
-    return df.style.format({"paper": "{:.6g}", "ours": "{:.6g}", "difference": "{:+.2g}",
-                            "tolerance": "{:g}"}).set_table_attributes('class="rik-checks"')
+    """:func:`reproduction_checks` laid out to fit the page: the unit joins the difference and
+    the tolerance, and the index keeps set-up and quantity."""
+    def with_unit(value, unit, fmt):
+        unit = {"task units": "", "points": "", "°": "°", "%": " %"}.get(unit, f" {unit}")
+        return f"{value:{fmt}}{unit}"
+
+    shown = pd.DataFrame({
+        "paper": df["paper"].map(lambda v: f"{v:.6g}"),
+        "ours": df["ours"].map(lambda v: f"{v:.6g}"),
+        "difference": [with_unit(d, u, "+.2g") for d, u in zip(df["difference"], df["unit"])],
+        "tolerance": [with_unit(t, u, "g") for t, u in zip(df["tolerance"], df["unit"])],
+        "verdict": df["verdict"], "kind": df["kind"]}, index=df.index)
+    return shown.style.set_table_attributes('class="rik-checks"')
 
 
 @dataclass(frozen=True)
