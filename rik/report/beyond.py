@@ -58,7 +58,7 @@ def ipopt_check(keys=paper.SETUP_KEYS):
 
 
 def rmp_gains(key, gains, cycles=6):
-    """The repetitive-motion tracker's gap after ``cycles`` cycles and its length, per gain c."""
+    """The repetitive-motion tracker's gap after ``cycles`` cycles and its length, per gain κ."""
     st = paper_setup(*key)
     rows = []
     for c in gains:

@@ -213,7 +213,10 @@ def styled_checks(df):
         "ours": df["ours"].map(lambda v: f"{v:.6g}"),
         "difference": [with_unit(d, u, "+.2g") for d, u in zip(df["difference"], df["unit"])],
         "tolerance": [with_unit(t, u, "g") for t, u in zip(df["tolerance"], df["unit"])],
-        "verdict": df["verdict"], "kind": df["kind"]}, index=df.index)
+        "verdict": df["verdict"],
+        "kind": df["kind"].replace({INPUT: "input check"})}, index=df.index)
+    shown.index = shown.index.set_levels(
+        [lvl.str.replace(": ‖k(q(0)) − x(0)‖", "", regex=False) for lvl in shown.index.levels])
     return shown.style.set_table_attributes('class="rik-checks"')
 
 
