@@ -30,7 +30,7 @@ PAGES = sorted(p.relative_to(HTML).as_posix() for p in (HTML / "book").glob("*.h
 
 # a same-origin harness page: loads a chapter in an iframe, waits for MathJax, then reports
 HARNESS = """<!doctype html><html><body><pre id="out">pending</pre><script>
-const f = document.createElement('iframe'); f.width = 1200; f.height = 900;
+const f = document.createElement('iframe'); f.width = 1280; f.height = 900;
 f.src = new URLSearchParams(location.search).get('page');
 f.onload = () => setTimeout(async () => {
   const d = f.contentDocument;
@@ -50,6 +50,9 @@ f.onload = () => setTimeout(async () => {
     raw_math: d.querySelectorAll('.math').length,
     images: imgs.length,
     broken: imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src),
+    // code cells that need a horizontal scroll bar at this width
+    wide_code: [...d.querySelectorAll('div.cell_input pre')]
+      .filter(p => p.scrollWidth > p.clientWidth + 1).map(p => p.textContent.slice(0, 60)),
     notebook: notebook});
 }, 4000);
 document.body.appendChild(f);
@@ -93,6 +96,7 @@ def test_page_typesets_math_and_loads_figures(server, page):
     if result["raw_math"]:
         assert result["math"] > 0, "formulas left as raw TeX: MathJax did not run"
     assert result["broken"] == []
+    assert result["wide_code"] == [], "code wider than the page at 1280 px"
     if page not in NOT_NOTEBOOKS:
         # the page links its executed notebook, the link resolves, the notebook has outputs
         nb = result["notebook"]
