@@ -12,9 +12,11 @@ collect_ignore = [os.path.join(os.path.dirname(rik.__file__), "__main__.py")]
 
 @functools.lru_cache(maxsize=None)
 def paper_loop(key, method, variant="described", **changes):
-    """One solve of a paper set-up per session, shared by every test module that checks it."""
-    st = rik.paper_setup(*key)
-    return rik.solve(st.robot, st.path, st.q0, method, variant, **changes)
+    """One solve of a paper set-up per session, shared by every test module that checks it.
+
+    With the set-up's own tolerance (the paper's 0.001 in the robot's units, ``Setup.tol``).
+    """
+    return rik.paper_setup(*key).solve(method, variant, **changes)
 
 
 @pytest.fixture(scope="session")

@@ -7,10 +7,9 @@ import pandas as pd
 from .. import paper
 from ..beyond.drift import repeat_path
 from ..beyond.optimal import OptimalOptions, optimal_loop
-from .tables import METHOD_NAMES
+from .tables import METHOD_NAMES, PRESET_LABELS, solve_paper
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
-from ..core.solve import solve
 
 
 def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
@@ -27,7 +26,7 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
     for key in keys:
         st = paper_setup(*key)
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
-            loops = {v: solve(st.robot, st.path, st.q0, method, v, batch=True)
+            loops = {v: solve_paper(st, method, v, batch=True)
                      for v in ("table", "described")}
             schemes.update({(key, method, v): loop for v, loop in loops.items()})
             best = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(intervals=grid),
@@ -35,7 +34,7 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
             optima[(key, grid)] = best
             for variant, loop in loops.items():
                 rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
-                             "preset": variant, "points": loop.n_points,
+                             "preset": PRESET_LABELS[variant], "points": loop.n_points,
                              "length [°]": loop.length_deg, "optimum length [°]": best.length_deg,
                              "above optimum, length [%]": 100 * (loop.length_deg / best.length_deg - 1),
                              "above optimum, energy [%]": 100 * (loop.energy / best.energy - 1)})
@@ -55,25 +54,27 @@ def ipopt_check(keys=paper.SETUP_KEYS, schemes=None):
         st = paper_setup(*key)
         warm = schemes.get((key, "scheme2", "described"))
         if warm is None:
-            warm = solve(st.robot, st.path, st.q0, "scheme2")
+            warm = solve_paper(st, "scheme2")
         ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
         q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
         rows.append({"set-up": f"{key[0]}, Path {key[1]}", "rik length [°]": ours.length_deg,
                      "IPOPT length [°]": trajectory_length(q),
                      "difference [°]": trajectory_length(q) - ours.length_deg,
                      "KKT residual": ours.info["kkt_residual"],
+                     "rik iterations": ours.info["sqp_iterations"],
+                     "IPOPT iterations": info["iterations"],
                      "rik [s]": ours.seconds, "IPOPT solve [s]": info["seconds"],
                      "IPOPT build + solve [s]": info["seconds"] + info["build_seconds"]})
     return pd.DataFrame(rows)
 
 
 def rmp_gains(key, gains, cycles=6):
-    """The repetitive-motion tracker's gap after ``cycles`` cycles and its length, per gain c."""
+    """The repetitive-motion tracker's gap after ``cycles`` cycles and its length, per gain κ."""
     st = paper_setup(*key)
     rows = []
     for c in gains:
         rec = repeat_path(st.robot, st.path, st.q0, "rmp", cycles, gain=c)
-        rows.append({"gain c": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
+        rows.append({"gain κ": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
                      f"gap after {cycles} cycles [°]": rec[-1]["gap_deg"],
                      "length of the last cycle [°]": rec[-1]["length_deg"]})
     return pd.DataFrame(rows)
