@@ -7,12 +7,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import warnings
 
 import numpy as np
 
+from .beyond.drift import MAX_CYCLES
 from .core.band import StartError
-from .core.newton import NewtonError
+from .core.newton import NewtonError, NewtonOptions
 from .beyond.optimal import OptimalError
 from .core.options import RmpOptions
 from .core.options import VARIANTS
@@ -34,8 +38,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parse_q0(text, n):
+    fields = text.replace(" ", "").split(",")
+    if "" in fields:
+        raise UsageError(f"--q0 has an empty field: {text!r}; give {n} comma-separated angles")
     try:
-        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
+        values = [float(v) for v in fields]
     except ValueError:
         raise UsageError(f"--q0 must be comma-separated degrees, got {text!r}") from None
     if len(values) != n:
@@ -45,13 +52,43 @@ def _parse_q0(text, n):
     return np.deg2rad(values)
 
 
+def _finite(name, minimum=None):
+    """An argparse type: a finite float (not NaN or inf), at least ``minimum``."""
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+        if minimum is not None and value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum:g}, got {text!r}")
+        return value
+    parse.__name__ = name
+    return parse
+
+
+def _check_args(args):
+    """What argparse cannot say: empty values, options that would be silently ignored."""
+    for name in ("q0", "out", "path_file", "methods"):
+        if getattr(args, name, None) == "":
+            raise UsageError(f"--{name.replace('_', '-')} needs a value, got an empty string")
+    if getattr(args, "close", False) and not args.path_file:
+        raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
+    if getattr(args, "repeat", 1) < 1:
+        raise UsageError("--repeat must be at least 1")
+    cycles = getattr(args, "cycles", 1)
+    if cycles < 1 or cycles > MAX_CYCLES:
+        raise UsageError(f"--cycles must lie in 1..{MAX_CYCLES}, got {cycles}")
+
+
 def _setup(args):
     """The robot, path and q0 the arguments ask for, and a note when q0 was computed."""
     robot = make_robot(args.robot)
     if args.path_file:
         path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
-        q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 else None
-        setup, found = user_setup(robot, path, q0)
+        q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 is not None else None
+        setup, found = user_setup(robot, path, q0, tol=NewtonOptions().tol)
         note = None
         if found:
             deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
@@ -59,7 +96,7 @@ def _setup(args):
                     f"{robot.name}'s neutral posture")
         return setup, note
     setup = paper_setup(args.robot, args.path)
-    if args.q0:
+    if args.q0 is not None:
         setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints), setup.key)
     return setup, None
 
@@ -73,7 +110,11 @@ def cmd_solve(args):
     if note:  # after the solve, so that a failing run still prints one line only
         print(note, file=sys.stderr)
     if args.out:
-        loop.to_csv(args.out)
+        try:
+            loop.to_csv(args.out)
+        except OSError as exc:
+            raise UsageError(f"--out {args.out}: cannot write the file "
+                             f"({exc.strerror or exc})") from None
     if args.json:
         print(loop.to_json())
     else:
@@ -113,7 +154,7 @@ def cmd_drift(args):
     if note:
         print(note, file=sys.stderr)
     if args.json:
-        print(json.dumps(records))
+        print(json.dumps(records, allow_nan=False))
     else:
         print(f"{'method':8} {'cycle':>5} {'gap [deg]':>10} {'length [deg]':>13}")
         for r in records:
@@ -150,7 +191,8 @@ def build_parser():
     s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration in degrees")
     s.add_argument("--method", choices=sorted(METHODS), default="scheme2")
     s.add_argument("--variant", choices=VARIANTS, default="described")
-    s.add_argument("--gain", type=float, help="gain c of the repetitive-motion tracker (rmp)")
+    s.add_argument("--gain", type=_finite("gain", 0.0),
+                   help="gain c of the repetitive-motion tracker (rmp), finite and >= 0")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] and k(q)")
     s.set_defaults(func=cmd_solve)
@@ -162,10 +204,11 @@ def build_parser():
     where.add_argument("--path-file", metavar="FILE.csv")
     d.add_argument("--close", action="store_true")
     d.add_argument("--q0", metavar="DEG,DEG,...")
-    d.add_argument("--cycles", type=int, default=10, help="how many times to run the path")
+    d.add_argument("--cycles", type=int, default=10,
+                   help=f"how many times to run the path (at most {MAX_CYCLES})")
     d.add_argument("--methods", metavar="M,M,...", help="default: pinv,rmp,scheme1,scheme2,optimal")
     d.add_argument("--variant", choices=VARIANTS, default="described")
-    d.add_argument("--gain", type=float, default=RmpOptions().gain,
+    d.add_argument("--gain", type=_finite("gain", 0.0), default=RmpOptions().gain,
                    help="gain c of the repetitive-motion tracker (rmp)")
     d.add_argument("--json", action="store_true", help="print a list of JSON records")
     d.set_defaults(func=cmd_drift)
@@ -194,16 +237,24 @@ def _join_q0(argv):
 
 def main(argv=None) -> int:
     try:
-        args = build_parser().parse_args(_join_q0(argv))
-        if getattr(args, "repeat", 1) < 1:
-            raise UsageError("--repeat must be at least 1")
-        if getattr(args, "cycles", 1) < 1:
-            raise UsageError("--cycles must be at least 1")
-        args.func(args)
-    except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError, LoopError,
-            ValueError) as exc:
+        with warnings.catch_warnings():
+            # a numerical warning means a NaN or an overflow somewhere: an error, not a note
+            warnings.simplefilter("error", RuntimeWarning)
+            args = build_parser().parse_args(_join_q0(argv))
+            _check_args(args)
+            args.func(args)
+            sys.stdout.flush()  # a closed pipe shows here, inside the handler below
+    except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
+            LoopError, ValueError) as exc:
         print(f"rik: error: {exc}", file=sys.stderr)
         return 2
+    except RuntimeWarning as exc:
+        print(f"rik: error: numerical failure ({exc}); no result is given", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        # the reader left (``| head``): stop quietly, and keep Python's exit flush from failing
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except KeyboardInterrupt:
         print("rik: interrupted", file=sys.stderr)
         return 130

@@ -8,6 +8,8 @@ from ..core.solve import solve
 
 OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
+# records are kept in memory and every cycle solves once: a bound, not a hang
+MAX_CYCLES = 10_000
 
 
 def wrapped_gap_deg(q, q0) -> float:
@@ -25,8 +27,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
     covers; the others run as described. Records: method, cycle, gap_deg (to the first q(0),
     angles wrapped), length_deg, variant.
     """
-    if int(cycles) != cycles or cycles < 1:
-        raise ValueError(f"cycles must be a whole number >= 1, got {cycles}")
+    if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
+        raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
     q0 = np.asarray(q0, dtype=float)
     used = variant if method in PRESETS[variant] else "described"
     extra = {"q_ref": tuple(q0)} if method == "rmp" else {}

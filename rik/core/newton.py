@@ -28,6 +28,12 @@ from .smalllinalg import inverse, inverse_and_det, smallest_eigenvalue
 __all__ = ["NewtonError", "NewtonOptions", "NewtonResult", "newton", "newton_step",
            "pseudo_inverse", "range_step", "null_space_step", "split_steps", "admissible"]
 
+# A run whose pure Newton step gains less than STALL_GAIN of the error, STALL_WINDOW moves in
+# a row, sits on a positive floor of the error (a goal out of reach): say so early instead of
+# creeping towards the floor until max_iter. A converging run gains far more per step.
+STALL_GAIN = 1e-4
+STALL_WINDOW = 50
+
 
 class NewtonError(RuntimeError):
     """A Newton run that did not reach its goal (unreachable point, stall or iteration cap).
@@ -285,6 +291,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     B = q.shape[0]
     x = robot.fk(q)
     err = task_distance(robot, goals, x)
+    low_gain = np.zeros(B, dtype=int)  # consecutive moves with a negligible Newton gain
     iters = np.zeros(B, dtype=int)
     damped_count = np.zeros(B, dtype=int)
     delta = np.full(B, opt.step)
@@ -311,6 +318,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         errc = task_distance(robot, goals[active], xc)
         ok = admissible(erra, errc, opt.decrease)                           # eq. (17)
         newton_ok = ok[0]
+        gain_low = errc[0] > erra * (1.0 - STALL_GAIN)
         if quality is None:
             pick = np.zeros(active.size, dtype=int)
         else:
@@ -321,13 +329,25 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         moved, stuck = active[newton_ok], active[~newton_ok]
         delta[moved] = opt.step
         delta[stuck] = 0.5 * length[~newton_ok]
-        if record:
-            path.append(q.copy())
-        stalled = stuck[delta[stuck] < opt.min_step]
-        if stalled.size:
-            i = stalled[0]
+        low_gain[moved] = np.where(gain_low[newton_ok], low_gain[moved] + 1, 0)
+        floor = moved[low_gain[moved] >= STALL_WINDOW]
+        if floor.size:
+            i = floor[0]
+            raise NewtonError(f"the error stopped decreasing: even the pure Newton step gained "
+                              f"less than {STALL_GAIN:g} of it over {STALL_WINDOW} steps (goal out "
+                              f"of reach, or a local minimum of the error)", i, goals[i], err[i], q[i])
+        for i in stuck[delta[stuck] < opt.min_step]:
+            # an exactly singular start (a stretched arm) can sit on a saddle of the error
+            # where J#e = 0: try one step along J's right singular vectors before giving up
+            if _escape_saddle(robot, q, x, err, i, goals[i], opt.step):
+                delta[i] = opt.step
+                iters[i] += 1
+                fk_evals += 2 * robot.n_joints
+                continue
             raise NewtonError("the error stopped decreasing (goal out of reach, or a local "
                               "minimum of the error)", i, goals[i], err[i], q[i])
+        if record:
+            path.append(q.copy())
         active = active[~(err[active] < opt.tol)]
 
     result = NewtonResult(q=q, x=x, error=err, iterations=iters, fk_evals=fk_evals,
@@ -335,6 +355,24 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     if single:
         result.q, result.x = q[0], x[0]
     return result
+
+
+def _escape_saddle(robot, q, x, err, i, goal, step):
+    """Move row i by ``step`` along ± a right singular vector of J if that lowers the error.
+
+    At an exactly singular J with the error orthogonal to J's range (the arm stretched, the goal
+    on its line) the Newton direction J#e vanishes although a bent posture gets closer: the
+    error has a saddle there. Returns whether row i moved.
+    """
+    _, _, vt = np.linalg.svd(robot.jacobian(q[i]))
+    cand = q[i] + step * np.concatenate([vt, -vt])
+    xc = robot.fk(cand)
+    errc = task_distance(robot, goal, xc)
+    k = int(np.argmin(errc))
+    if not errc[k] < err[i]:
+        return False
+    q[i], x[i], err[i] = cand[k], xc[k], errc[k]
+    return True
 
 
 def _candidates(robot, q, active, goals, x, delta, quality, opt):

@@ -21,6 +21,20 @@ class PathError(ValueError):
     """A path that cannot be used: bad file, bad numbers, open path. The message says where."""
 
 
+# What a path file may hold. No arm reaches 1e12 task units, and there double precision
+# cannot resolve the Newton tolerance (1e-3) any more; far beyond it squares overflow.
+MAX_COORDINATE = 1e12
+MAX_FILE_BYTES = 16 * 2**20  # 16 MiB: about a million waypoints; /dev/zero is refused, not read
+# waypoints closer than this fraction of the path's size count as the same point
+SAME_POINT_REL = 1e-6
+
+
+def path_size(points) -> float:
+    """The diagonal of the points' bounding box: the scale that point tolerances refer to."""
+    pts = np.asarray(points, dtype=float)
+    return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))) if len(pts) else 0.0
+
+
 @dataclass(frozen=True)
 class _PaperPath:
     center: tuple[float, ...] = (1.0, 1.0, 0.0)
@@ -97,11 +111,14 @@ class SplinePath:
         return self._spline(np.mod(s, 1.0))
 
 
-def path_from_points(points, *, name="user path", close=False, tol=1e-6, source="") -> SplinePath:
+def path_from_points(points, *, name="user path", close=False, tol=None, source="") -> SplinePath:
     """Build a closed :class:`SplinePath` from waypoints (rows in order).
 
     The first and last rows must agree to ``tol`` (a closed path); otherwise the path is
-    open and refused, unless ``close=True`` joins the last row back to the first.
+    open and refused, unless ``close=True`` joins the last row back to the first. Consecutive
+    rows closer than ``tol`` are refused as repeats. ``tol=None`` is ``SAME_POINT_REL`` times
+    the path's size (the diagonal of its bounding box), so a path of any scale is judged alike.
+    Coordinates beyond ``MAX_COORDINATE`` in magnitude are refused.
     """
     where = f"{source}: " if source else ""
     pts = np.asarray(points, dtype=float)
@@ -111,6 +128,13 @@ def path_from_points(points, *, name="user path", close=False, tol=1e-6, source=
     if len(bad):
         r, c = bad[0]
         raise PathError(f"{where}row {r + 1}: {'xyz'[c]} is {pts[r, c]} (NaN or infinite)")
+    huge = np.argwhere(np.abs(pts) > MAX_COORDINATE)
+    if len(huge):
+        r, c = huge[0]
+        raise PathError(f"{where}row {r + 1}: {'xyz'[c]} is {pts[r, c]:g}, beyond the "
+                        f"{MAX_COORDINATE:g} that rik accepts for a coordinate")
+    if tol is None:
+        tol = SAME_POINT_REL * path_size(pts)
     gap = float(np.linalg.norm(pts[-1] - pts[0])) if len(pts) else 0.0
     if gap <= tol:
         pts = pts[:-1]
@@ -122,26 +146,41 @@ def path_from_points(points, *, name="user path", close=False, tol=1e-6, source=
     steps = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
     if (steps <= tol).any():
         r = int(np.argmax(steps <= tol))
-        raise PathError(f"{where}rows {r + 1} and {r + 2} repeat the same point")
+        other = r + 2 if r + 1 < len(pts) else 1
+        raise PathError(f"{where}rows {r + 1} and {other} repeat the same point (closer than "
+                        f"{tol:.3g}, a {SAME_POINT_REL:g} part of the path's size)")
     return SplinePath(pts, name=name, source=source)
 
 
-def read_path_csv(filename, *, dim=None, close=False, tol=1e-6) -> SplinePath:
+def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     """Read waypoints from a CSV file with a header row naming columns x, y and optionally z.
 
     Rows are the waypoints in order along the path; the first and last row must coincide
-    (within ``tol``) unless ``close=True``. ``dim=2`` drops a z column (as the paper does for
-    the planar pendulum); ``dim=3`` requires one. Errors name the file and the data row
-    (row 1 is the first row below the header).
+    (within ``tol``, see :func:`path_from_points`) unless ``close=True``. ``dim=2`` drops a z
+    column (as the paper does for the planar pendulum); ``dim=3`` requires one. Errors name
+    the file and the data row (row 1 is the first row below the header). The file is UTF-8,
+    with or without a byte-order mark (Excel's "CSV UTF-8"), and at most ``MAX_FILE_BYTES``.
     """
     name = str(filename)
     try:
-        with open(filename, newline="") as fh:
-            rows = list(csv.reader(fh))
+        with open(filename, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise PathError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise PathError(f"{name}: larger than {MAX_FILE_BYTES // 2**20} MiB, the most rik reads "
+                        "as a path file")
+    try:
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise PathError(f"{name}: not a text CSV file") from None
+        raise PathError(f"{name}: not a text CSV file (UTF-8)") from None
+    if "\0" in text:
+        raise PathError(f"{name}: not a text CSV file (it holds NUL bytes)")
+    reader, rows = csv.reader(text.splitlines()), []
+    try:
+        rows.extend(reader)
+    except csv.Error as exc:  # e.g. a cell longer than the csv module's field limit
+        raise PathError(f"{name}: line {reader.line_num}: not readable as CSV ({exc})") from None
     rows = [r for r in rows if any(cell.strip() for cell in r)]
     if not rows:
         raise PathError(f"{name}: the file is empty")
@@ -180,19 +219,28 @@ def make_path(number: int, *, center=(1.0, 1.0, 0.0), radius=0.9, dim=3):
     return cls(center=tuple(float(c) for c in center), radius=float(radius), dim=dim)
 
 
-def check_path(robot, path, samples=200) -> None:
-    """Refuse a path rik cannot use: wrong dimension, NaN or infinite points, or open.
+# a path smaller than this many Newton tolerances is met by q(0) alone
+MIN_SIZE_IN_TOL = 10
+
+
+def check_path(robot, path, samples=200, tol=None) -> None:
+    """Refuse a path rik cannot use: wrong dimension, NaN or infinite points, open, or tiny.
 
     Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
-    its size (plus an absolute 1e-12).
+    its size (plus an absolute 1e-12). With the Newton tolerance ``tol``, a path less than
+    ``MIN_SIZE_IN_TOL`` tolerances across is refused: every node would "meet" it at q(0).
     """
     width = getattr(robot, "point_dim", robot.task_dim)
     dim = getattr(path, "dim", None)
     if dim is not None and dim != width:
         raise PathError(f"the path is {dim}-D but the {robot.name}'s task space is {width}-D")
     s = np.arange(samples + 1) / samples
-    with np.errstate(all="ignore"):
-        x = np.asarray(path(s), dtype=float)
+    try:
+        with np.errstate(all="ignore"):  # a non-finite sample is reported below, by s
+            x = np.asarray(path(s), dtype=float)
+    except Exception as exc:  # a user's callable: say which call failed, keep the cause
+        raise PathError(f"the path failed on an array of {samples + 1} values of s: "
+                        f"{exc!r}") from exc
     if x.shape != (samples + 1, width):
         raise PathError(f"the path gives points of shape {x.shape[1:]} for the {robot.name}, "
                         f"whose task points have {width} coordinates")
@@ -204,3 +252,8 @@ def check_path(robot, path, samples=200) -> None:
     if gap > 1e-9 * size + 1e-12:
         raise PathError(f"the path is open: x(1) is {gap:.3g} from x(0); a closed path "
                         "returns to its start")
+    extent = float(np.linalg.norm(np.ptp(x, axis=0)))
+    if tol is not None and extent < MIN_SIZE_IN_TOL * tol:
+        raise PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
+                        f"the Newton tolerance {tol:g}: q(0) alone would meet it; scale the "
+                        "path up or pass a smaller tol")

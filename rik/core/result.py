@@ -1,8 +1,10 @@
 """The one result type every method returns: :class:`Loop`."""
 from __future__ import annotations
 
+import errno
 import json
 import os
+import stat
 import tempfile
 from dataclasses import dataclass, field
 
@@ -39,7 +41,8 @@ def path_arcs(robot, path, s, samples=16):
 
 
 class LoopError(RuntimeError):
-    """A loop that meets the tolerance at its nodes but leaves the path between them."""
+    """A loop that must not be returned: it leaves the path between its nodes, or has NaN or
+    infinite values."""
 
 
 def check_loop(robot, path, s, q, d_terms):
@@ -172,7 +175,8 @@ class Loop:
                 "options": self.options, "s": self.s.tolist(), "q_deg": self.q_deg.tolist()}
 
     def to_json(self, **kw) -> str:
-        return json.dumps(self.to_dict(), **kw)
+        """:meth:`to_dict` as strict JSON (a NaN or infinity raises ValueError, never printed)."""
+        return json.dumps(self.to_dict(), **{"allow_nan": False, **kw})
 
     def to_frame(self):
         """A pandas DataFrame: s, joint angles q1..qn (degrees), k(q) coordinates, phase."""
@@ -190,14 +194,45 @@ class Loop:
         write_atomic(filename, self.to_frame().to_csv(index=False))
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(filename, text: str) -> None:
-    """Write text to filename via a temporary file in the same folder and os.replace."""
-    folder = os.path.dirname(os.path.abspath(filename))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".rik-", suffix=".tmp")
+    """Write text to filename so that a reader never sees a partial file and nothing is harmed.
+
+    * A regular file (or a new name) is written as a temporary file in the same folder,
+      flushed to disk and renamed over the target: a failure (disk full, no permission)
+      leaves the old file as it was and no temporary file behind. The new file gets the mode
+      an existing file had, else the one the umask gives (0666 & ~umask), as ``open`` would.
+    * A symbolic link is followed: its target is replaced as above and the link stays.
+    * Anything else that exists (a device such as /dev/null or /dev/stdout, a FIFO) is
+      written through in place, never replaced by a regular file.
+    * A folder, or a name in a missing folder, raises OSError (IsADirectoryError,
+      FileNotFoundError, ...) before anything is written.
+    """
+    target = os.path.realpath(os.fspath(filename))
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        info = None
+    if info is not None and stat.S_ISDIR(info.st_mode):
+        raise IsADirectoryError(errno.EISDIR, "is a folder", os.fspath(filename))
+    if info is not None and not stat.S_ISREG(info.st_mode):
+        with open(target, "w", newline="") as fh:  # a device or FIFO: write through
+            fh.write(text)
+        return
+    mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=".rik-", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", newline="") as fh:
+            os.fchmod(fh.fileno(), mode)
             fh.write(text)
-        os.replace(tmp, filename)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -11,7 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import paper
-from .paths import make_path
+from scipy.interpolate import PPoly
+
+from .paths import check_path, make_path
 from .robots import PlanarPendulum, Puma
 
 PATH_SCALE = {"pendulum": 1.0, "puma": 0.1}
@@ -52,14 +54,51 @@ class ReachError(ValueError):
     """A path point the robot cannot reach."""
 
 
-def check_reach(robot, path, n=200):
-    """Refuse a path that leaves the robot's reach (when the robot states one) at s = j/n."""
+# a point this little beyond the reach is rounding (e.g. (2.1213…, 2.1213…) for reach 3), not
+# a point out of reach: the stretched arm meets it within the Newton tolerance
+REACH_REL = 1e-9
+# samples of a path for the reach, besides a spline's knots and extremes
+PATH_SAMPLES = 1000
+
+
+def _critical_points(path):
+    """s where ‖x(s)‖ may have a local maximum inside a spline piece (roots of x·x′)."""
+    spline = getattr(path, "_spline", None)
+    if spline is None:
+        return np.empty(0)
+    c = spline.c  # (4, pieces, dim), highest power first
+    dc = c[:-1] * np.arange(3, 0, -1)[:, None, None]  # x′, degree 2
+    prod = np.zeros((6,) + c.shape[1:2])
+    for i in range(4):  # the coefficients of x·x′, degree 5
+        for j in range(3):
+            prod[5 - (3 - i) - (2 - j)] += (c[i] * dc[j]).sum(-1)
+    roots = PPoly(prod, spline.x).roots(extrapolate=False)
+    return roots[np.isfinite(roots)]
+
+
+def _digits(a, b):
+    """Format a and b with just enough digits to tell them apart."""
+    for k in range(4, 18):
+        ta, tb = f"{a:.{k}g}", f"{b:.{k}g}"
+        if ta != tb:
+            return ta, tb
+    return ta, tb
+
+
+def check_reach(robot, path, n=PATH_SAMPLES):
+    """Refuse a path that leaves the robot's reach (when the robot states one).
+
+    ‖x(s)‖ is checked at s = j/n and, for a spline path, at every knot and every critical
+    point of ‖x(s)‖² inside its pieces (where the spline may bulge out between samples).
+    A point up to ``REACH_REL`` of the reach beyond it counts as rounding.
+    """
     reach = getattr(robot, "reach", None)
     if reach is None:
         return
-    s = np.arange(n + 1) / n
+    s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []), _critical_points(path)])
+    s = np.unique(np.clip(s, 0.0, 1.0))
     dist = np.linalg.norm(path(s), axis=1)
-    out = np.flatnonzero(dist > reach)
+    out = np.flatnonzero(dist > reach * (1 + REACH_REL))
     if out.size:
         j = out[0]
         near = ""
@@ -67,8 +106,9 @@ def check_reach(robot, path, n=200):
         if knots is not None:
             near = f", near row {int(np.argmin(np.abs(knots - s[j]))) % (len(knots) - 1) + 1}"
         point = ", ".join(f"{v:.4g}" for v in path(s[j]))
+        d_txt, r_txt = _digits(dist[j], reach)
         raise ReachError(f"the path leaves the {robot.name}'s reach at s = {s[j]:.4g}{near}: "
-                         f"({point}) is {dist[j]:.4g} from the base, the arm reaches {reach:.4g}")
+                         f"({point}) is {d_txt} from the base, the arm reaches {r_txt}")
 
 
 def start_on_path(robot, path, guess=None, options=None):
@@ -88,14 +128,14 @@ def start_on_path(robot, path, guess=None, options=None):
         raise ReachError(f"no start configuration found on x(0): {err}") from None
 
 
-def user_setup(robot, path, q0=None) -> tuple[Setup, bool]:
+def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     """A set-up for a user's path; q0 (radians) is found on x(0) when not given.
 
-    Returns (setup, found) where found says whether q0 was computed here.
+    The path is checked first (:func:`rik.core.paths.check_path`, with the Newton tolerance
+    ``tol`` if given, and :func:`check_reach`). Returns (setup, found) where found says whether
+    q0 was computed here.
     """
-    if path.dim != robot.task_dim:
-        raise ValueError(f"the path is {path.dim}-D but the {robot.name}'s task space is "
-                         f"{robot.task_dim}-D")
+    check_path(robot, path, tol=tol)
     check_reach(robot, path)
     found = q0 is None
     if found:

@@ -19,7 +19,16 @@ def inverse(G):
 
 
 def inverse_and_det(G):
-    """(inverse, determinant) of each symmetric (m, m) matrix in G."""
+    """(inverse, determinant) of each symmetric (m, m) matrix in G.
+
+    A singular matrix (determinant exactly 0) gets an inverse of infs and NaNs without a
+    warning: the caller screens the determinant and replaces those rows (the damped inverse).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _inverse_and_det(G)
+
+
+def _inverse_and_det(G):
     m = G.shape[-1]
     if m == 2:
         a, b, d = G[..., 0, 0], G[..., 0, 1], G[..., 1, 1]
