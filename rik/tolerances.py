@@ -13,6 +13,14 @@ TOLERANCES = {
     "scheme_length_rel": 0.005,
     # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms (NOTES §4)
     "q0_miss": 5e-4,
+    # --- what a loop on a user's path must satisfy (tests/test_robust.py, issue 9) ---
+    # d of eq. (12) with 2**5 intervals on a smooth path that does not wind round the base, as
+    # a share of the arm's reach: observed at most 0.5 %; a loop that unwinds a joint inside one
+    # segment leaves the path by up to twice the reach (200 %)
+    "loop_mid_error_rel": 0.02,
+    # the largest joint change between neighbouring nodes of such a loop (33 nodes), degrees:
+    # observed at most 15°; the unwinding jump of a winding path is 200-359°
+    "loop_joint_step_deg": 45.0,
 }
 
 # What a loop must satisfy between its nodes to count as a result (rik.core.result.check_loop).

@@ -1,0 +1,422 @@
+"""Issue 9: no silent wrong loops, no tracebacks, no harmed files (items 2-8).
+
+Each test reproduces one finding of the issue on the code before the fix; the property-based
+tests at the end draw random smooth closed paths. Winding paths (item 1) are the lead's part.
+"""
+import errno
+import json
+import os
+import re
+import stat
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import rik
+from rik.beyond.drift import repeat_path
+from rik.core import result as result_module
+from rik.core.newton import NewtonError, NewtonOptions, newton, pseudo_inverse
+from rik.core.paths import MAX_FILE_BYTES, PathError, path_from_points, read_path_csv
+from rik.core.result import LoopError, make_loop, write_atomic
+from rik.core.robots import check_robot
+from rik.core.setups import ReachError, check_path, check_reach, start_on_path, user_setup
+
+PEND = rik.PlanarPendulum()
+GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
+
+
+def circle_rows(cx, cy, r, n=8):
+    t = 2 * np.pi * np.arange(n + 1) / n
+    return "x,y\n" + "".join(f"{float(cx + r * np.cos(a))!r},{float(cy + r * np.sin(a))!r}\n" for a in t)
+
+
+def one_error_line(res):
+    """The CLI's promise: status 2, one line on stderr, no traceback, no warning."""
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    assert len(lines) == 1 and lines[0].startswith("rik: error: "), res.stderr
+    assert "Traceback" not in res.stderr and "Warning" not in res.stderr
+    return lines[0]
+
+
+class Curve:
+    """A path given as a plain callable (the API's path protocol)."""
+
+    def __init__(self, f, dim=2, name="curve"):
+        self.f, self.dim, self.name = f, dim, name
+
+    def __call__(self, s):
+        return self.f(np.asarray(s, dtype=float))
+
+
+# --- item 2: NaN and infinity are errors ---------------------------------------------------
+
+def test_nan_goal_is_not_converged():
+    # before: err >= tol is False for NaN, so a NaN goal "solved" in 0 iterations
+    with pytest.raises(NewtonError, match="goal has a NaN or infinite value"):
+        newton(PEND, np.deg2rad([10.0, 20.0, 30.0]), [np.nan, 1.0])
+
+
+def test_non_finite_start_is_refused():
+    with pytest.raises(NewtonError, match="start configuration has a NaN or infinite"):
+        newton(PEND, [0.1, np.inf, 0.3], [1.5, 1.5])
+
+
+class NanBeyond:
+    """The pendulum, but its model returns NaN once joint 1 passes 0.5 rad."""
+
+    name, n_joints, task_dim, reach = "nanbot", 3, 2, 3.0
+
+    def fk(self, q):
+        x = PEND.fk(q)
+        return np.where((np.asarray(q)[..., :1] > 0.5), np.nan, x)
+
+    def jacobian(self, q):
+        return PEND.jacobian(q)
+
+
+def test_nan_iterate_is_an_error():
+    q = np.deg2rad([0.0, 60.0, 60.0])
+    goal = PEND.fk(np.array([1.2, 0.4, 0.4]))  # reached only through joint 1 > 0.5
+    with pytest.raises(NewtonError, match="iterate became NaN or infinite"):
+        newton(NanBeyond(), q, goal)
+
+
+@pytest.mark.parametrize("command", ["solve", "drift"])
+@pytest.mark.parametrize("gain", ["inf", "nan", "-1"])
+def test_cli_refuses_a_non_finite_gain(run_cli, command, gain):
+    # before: --method rmp --gain inf printed NaN angles (and NaN in the JSON) with status 0
+    res = run_cli(command, "--robot", "pendulum", "--path", "1", "--gain", gain, "--json",
+                  *(["--method", "rmp"] if command == "solve" else ["--methods", "rmp"]))
+    assert "argument --gain" in one_error_line(res) and res.stdout == ""
+
+
+def test_a_path_returning_nan_is_refused():
+    # before: Scheme 2 collapsed to a 2-node loop that passed the accuracy check
+    circle = rik.make_path(1, dim=2)
+    holey = Curve(lambda s: np.where((s > 0.3)[..., None] & (s < 0.4)[..., None], np.nan, circle(s)))
+    with pytest.raises(PathError, match=r"NaN or infinite at s = 0\.301"):
+        check_path(PEND, holey)
+
+
+def test_user_setup_finds_no_q0_on_a_nan_start():
+    # before: user_setup returned the neutral posture as a q(0) "found on x(0)"
+    nan_start = Curve(lambda s: np.full(np.shape(s) + (2,), np.nan))
+    with pytest.raises(PathError, match="NaN or infinite at s = 0"):
+        user_setup(PEND, nan_start)
+    with pytest.raises(ReachError, match="NaN or infinite"):
+        start_on_path(PEND, nan_start)
+
+
+def test_no_nan_reaches_a_loop_or_its_json(setups):
+    st = setups[("pendulum", 1)]
+    s = np.linspace(0, 1, 5)
+    q = np.repeat(st.q0[None], 5, axis=0)
+    q[2] = np.nan
+    with pytest.raises(LoopError, match="s = 0.5"):
+        make_loop(st.robot, st.path, s, q, method="test")
+    loop = make_loop(st.robot, st.path, s, np.repeat(st.q0[None], 5, axis=0), method="test")
+    loop.info["bad"] = float("nan")
+    with pytest.raises(ValueError, match="JSON"):
+        loop.to_json()
+
+
+# --- item 3: paths through the API are checked -----------------------------------------------
+
+def test_open_path_through_the_api_is_refused():
+    # before: rik.solve reported a closed loop whose last node was 1.8 units off the path
+    spiral = Curve(lambda s: np.stack([1 + (0.5 + 0.5 * s) * np.cos(2 * np.pi * s),
+                                       (0.5 + 0.5 * s) * np.sin(2 * np.pi * s)], -1))
+    with pytest.raises(PathError, match=r"the path is open: x\(1\) is 0\.5 from x\(0\)"):
+        check_path(PEND, spiral)
+
+
+def test_check_path_accepts_the_papers_paths_and_returns_their_size(setups):
+    for st in setups.values():
+        size = check_path(st.robot, st.path, tol=1e-3)
+        samples = st.path(np.linspace(0, 1, 1001))
+        assert size == pytest.approx(np.linalg.norm(np.ptp(samples, axis=0)))
+
+
+def test_check_path_names_a_wrong_shape_or_dimension():
+    with pytest.raises(PathError, match="3-D but the pendulum's task space is 2-D"):
+        check_path(PEND, rik.make_path(1, dim=3))
+    flat = Curve(lambda s: np.cos(2 * np.pi * s))
+    with pytest.raises(PathError, match=r"must have shape \(1001, 2\), got \(1001,\)"):
+        check_path(PEND, flat)
+    scalar_only = Curve(lambda s: [float(s), 0.0])
+    with pytest.raises(PathError, match="the path failed on an array of 1001 values"):
+        check_path(PEND, scalar_only)
+
+
+# --- item 4: the reach between samples -------------------------------------------------------
+
+def hairpin(scale):
+    """Out along y = -0.05, back along y = +0.05: the spline bulges past the hairpin's tip."""
+    h, n = 0.05, 1000
+    out = np.c_[np.linspace(1.0, 2.99, n), np.full(n, -h)]
+    back = np.c_[np.linspace(2.99, 1.0, n), np.full(n, h)]
+    t = np.linspace(0, np.pi, 20)[1:-1]
+    turn = np.c_[1.0 - h * np.sin(t), -h * np.cos(t)]
+    return path_from_points(scale * np.vstack([out, back, turn]), close=True)
+
+
+def test_reach_is_checked_between_the_samples():
+    probe = hairpin(1.0)
+    bulge = np.linalg.norm(probe(np.linspace(0, 1, 400001)), axis=1).max()
+    path = hairpin(3.0003 / bulge)  # the spline's farthest point: 3.0003, beyond the reach 3
+    on_grid = np.linalg.norm(path(np.arange(201) / 200), axis=1).max()
+    waypoints = np.linalg.norm(path.points, axis=1).max()
+    assert on_grid < PEND.reach and waypoints < PEND.reach  # the old check saw nothing
+    with pytest.raises(ReachError, match=r"is 3\.000\d* from the base, the arm reaches 3\b"):
+        check_reach(PEND, path)
+
+
+def test_boundary_message_shows_the_digits_that_differ():
+    # before: "(2.121, 2.121) is 3 from the base, the arm reaches 3"
+    r = 3.00004
+    far = path_from_points([[r, 0], [0, r], [-r, 0], [0, -r]], close=True)
+    with pytest.raises(ReachError) as exc:
+        check_reach(PEND, far)
+    dist, reach = re.search(r"is (\S+) from the base, the arm reaches (\S+)$", str(exc.value)).groups()
+    assert (dist, reach) == ("3.00004", "3")
+
+
+def test_a_point_at_the_reach_up_to_rounding_is_accepted():
+    rim = rik.make_path(1, center=(0.0, 0.0, 0.0), radius=3.0, dim=2)
+    assert (np.linalg.norm(rim(np.arange(1001) / 1000), axis=1) > 3.0).sum() > 100  # by 4e-16
+    check_reach(PEND, rim)
+
+
+# --- item 5: --out never harms a file --------------------------------------------------------
+
+def solve_out(run_cli, out, *extra):
+    return run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv",
+                   "--out", str(out), *extra)
+
+
+@pytest.mark.parametrize("case", ["missing folder", "a folder", "disk full", "read-only"])
+def test_out_failures_are_one_line(run_cli, tmp_path, case):
+    if case == "missing folder":
+        out, why = tmp_path / "nowhere" / "o.csv", "No such file or directory"
+    elif case == "a folder":
+        out, why = tmp_path, "is a folder"
+    elif case == "disk full":
+        if not os.path.exists("/dev/full"):
+            pytest.skip("no /dev/full here")
+        out, why = "/dev/full", "No space left on device"
+    else:
+        out, why = "/proc/version", ""  # read-only even for root
+    line = one_error_line(solve_out(run_cli, out))
+    assert line.startswith(f"rik: error: --out {out}: cannot write the file") and why in line
+    assert not list(tmp_path.glob(".rik-*"))
+
+
+def test_out_in_a_read_only_folder(run_cli, tmp_path):
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only folders")
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o555)
+    try:
+        assert "Permission denied" in one_error_line(solve_out(run_cli, folder / "o.csv"))
+    finally:
+        folder.chmod(0o755)
+
+
+def test_out_writes_through_a_device_and_never_replaces_it(run_cli):
+    res = solve_out(run_cli, "/dev/null")
+    assert res.returncode == 0, res.stderr
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_out_through_a_symlink_keeps_the_link(run_cli, tmp_path):
+    (tmp_path / "target.csv").write_text("old\n")
+    (tmp_path / "link.csv").symlink_to("target.csv")
+    res = solve_out(run_cli, "link.csv")
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "link.csv").is_symlink()
+    assert (tmp_path / "target.csv").read_text().startswith("s,q1_deg,q2_deg,q3_deg")
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_out_gets_the_mode_the_umask_gives(tmp_path, umask):
+    # before: mkstemp's 0600 whatever the umask
+    code = (f"import os; os.umask({umask}); "
+            "from rik.core.result import write_atomic; write_atomic('o.csv', 'a\\n')")
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True)
+    assert stat.S_IMODE(os.stat(tmp_path / "o.csv").st_mode) == 0o666 & ~umask
+
+
+def test_out_keeps_an_existing_files_mode(tmp_path):
+    f = tmp_path / "o.csv"
+    f.write_text("old\n")
+    f.chmod(0o640)
+    write_atomic(f, "new\n")
+    assert f.read_text() == "new\n" and stat.S_IMODE(f.stat().st_mode) == 0o640
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_partial_one(tmp_path, monkeypatch):
+    f = tmp_path / "o.csv"
+    f.write_text("old\n")
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(result_module.os, "fsync", full)
+    with pytest.raises(OSError, match="No space left"):
+        write_atomic(f, "new\n" * 1000)
+    assert f.read_text() == "old\n" and os.listdir(tmp_path) == ["o.csv"]
+
+
+# --- item 6: bounded reads, closed pipes, bounded cycles ------------------------------------
+
+def test_a_huge_csv_cell_is_one_line(run_cli, tmp_path):
+    (tmp_path / "big.csv").write_text("x,y\n" + "1" * 140_000 + ",1\n")
+    line = one_error_line(run_cli("solve", "--robot", "pendulum", "--path-file", "big.csv"))
+    assert "big.csv: line 2: not readable as CSV" in line
+
+
+def test_path_file_reads_are_bounded(tmp_path):
+    big = tmp_path / "big.csv"
+    with open(big, "wb") as fh:
+        fh.write(b"x,y\n")
+        fh.seek(MAX_FILE_BYTES + 10)
+        fh.write(b"\n")
+    with pytest.raises(PathError, match="larger than 16 MiB"):
+        read_path_csv(big)
+
+
+def test_dev_zero_is_refused_not_read_forever(run_cli):
+    line = one_error_line(run_cli("solve", "--robot", "pendulum", "--path-file", "/dev/zero"))
+    assert "larger than 16 MiB" in line
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "rik", "drift", "--robot", "pendulum",
+                             "--methods", "scheme2,pinv", "--cycles", "200"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.readline()  # `| head -1`
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=600)
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_drift_cycles_are_bounded(run_cli):
+    line = one_error_line(run_cli("drift", "--robot", "pendulum", "--cycles", "1000000000"))
+    assert "--cycles must lie in 1..10000" in line
+    with pytest.raises(ValueError, match="from 1 to 10000"):
+        repeat_path(PEND, rik.make_path(1, dim=2), None, "pinv", 10**9)
+
+
+# --- item 7: no numpy warnings; huge coordinates named ---------------------------------------
+
+def test_exactly_singular_jacobian_gives_no_warning():
+    # the pytest configuration turns RuntimeWarning into an error: this call had one
+    J = PEND.jacobian(np.zeros(3))  # stretched along x: first row exactly zero
+    Jp, damped = pseudo_inverse(J)
+    assert bool(damped) and np.isfinite(Jp).all()
+
+
+def test_huge_coordinates_are_named(run_cli, tmp_path):
+    # before: scipy's "`x` must contain only finite values" and an overflow warning
+    (tmp_path / "huge.csv").write_text("x,y\n1,1\n1e300,0\n0,1\n1,1\n")
+    line = one_error_line(run_cli("solve", "--robot", "pendulum", "--path-file", "huge.csv"))
+    assert "huge.csv: row 2: x is 1e+300, beyond the 1e+12" in line
+
+
+# --- item 8: clear and true messages ----------------------------------------------------------
+
+@pytest.mark.parametrize("method", ["pinv", "scheme1", "scheme2"])
+def test_a_stretched_start_is_not_out_of_reach(run_cli, tmp_path, method):
+    # before: Schemes 1 and 2 failed at s = 0.5 "out of reach" from q0 = 0 (exactly singular J:
+    # the error lies outside J's range, J#e = 0, a saddle of the error), the tracker succeeded
+    (tmp_path / "p.csv").write_text(circle_rows(2.0, 0.0, 1.0))
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--q0", "0,0,0",
+                  "--method", method, "--json")
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    loop = json.loads(res.stdout)
+    assert loop["max_node_error"] < 1e-3 and loop["n_points"] > 2
+
+
+def test_newton_leaves_the_stretched_saddle():
+    r = newton(PEND, np.zeros(3), [1.0, 0.0])
+    assert r.error[0] < 1e-3
+
+
+def test_an_unreachable_goal_is_reported_as_such_early():
+    # before: "no convergence in 20000 iterations" after 4 s of creeping to the error's floor
+    with pytest.raises(NewtonError, match="the error stopped decreasing") as exc:
+        newton(PEND, np.array(PEND.neutral), [3.5, 0.0])
+    assert exc.value.residual == pytest.approx(0.5, abs=0.2)
+
+
+def test_a_tiny_path_is_judged_by_its_own_size():
+    # before: "rows 1 and 2 repeat the same point" for a circle of radius 1e-6
+    t = 2 * np.pi * np.arange(9) / 8
+    tiny = path_from_points(np.c_[1.5 + 1e-6 * np.cos(t), 1e-6 * np.sin(t)])
+    assert len(tiny.points) == 8
+    with pytest.raises(PathError, match="less than 10 times the Newton tolerance"):
+        check_path(PEND, tiny, tol=1e-3)
+    check_path(PEND, tiny, tol=1e-8)
+
+
+def test_excel_csv_utf8_with_a_bom_is_read(tmp_path):
+    (tmp_path / "p.csv").write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert len(read_path_csv(tmp_path / "p.csv").points) == 4
+
+
+CLI_SILENT = {
+    "empty --q0": (["--q0", ""], "--q0 needs a value"),
+    "empty --out": (["--out", ""], "--out needs a value"),
+    "--close with a paper path": (["--close"], "--close joins the ends of a --path-file"),
+    "an empty field in --q0": (["--q0", "-18.96,,37.93,70.54"], "--q0 has an empty field"),
+}
+
+
+@pytest.mark.parametrize("case", CLI_SILENT, ids=list(CLI_SILENT))
+def test_cli_options_are_never_silently_ignored(run_cli, case):
+    args, message = CLI_SILENT[case]
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv", *args)
+    assert message in one_error_line(res)
+
+
+def test_a_non_redundant_arm_is_named_in_words():
+    class Planar2:
+        name, n_joints, task_dim = "two-link", 2, 2
+        fk = jacobian = None
+
+    with pytest.raises(ValueError, match="the arm is not redundant: it has 2 joint"):
+        check_robot(Planar2())
+
+
+# --- the promise: one line, no traceback, no warning ------------------------------------------
+
+HOSTILE = {
+    "gain inf": ["solve", "--method", "rmp", "--gain", "inf"],
+    "q0 with inf": ["solve", "--q0", "inf,0,0"],
+    "huge": ["solve", "--path-file", "huge.csv"],
+    "bom-less binary": ["solve", "--path-file", "bin.csv"],
+    "nul bytes": ["solve", "--path-file", "nul.csv"],
+    "tiny": ["solve", "--path-file", "tiny.csv"],
+    "open": ["solve", "--path-file", "open.csv"],
+    "unreachable start": ["solve", "--path-file", "far.csv"],
+    "out is a folder": ["solve", "--out", "."],
+    "cycles": ["drift", "--cycles", "0"],
+}
+
+
+@pytest.mark.parametrize("case", HOSTILE, ids=list(HOSTILE))
+def test_no_traceback_and_no_warning_for_hostile_input(run_cli, tmp_path, case):
+    (tmp_path / "huge.csv").write_text("x,y\n1,1\n-1e300,1e300\n0,1\n1,1\n")
+    (tmp_path / "bin.csv").write_bytes(b"\xff\xfe\x81garbage")
+    (tmp_path / "nul.csv").write_bytes(b"x,y\n1,1\x00\n")
+    (tmp_path / "tiny.csv").write_text(circle_rows(1.5, 0.0, 1e-6))
+    (tmp_path / "open.csv").write_text("x,y\n1,0\n0,1\n-1,0\n")
+    (tmp_path / "far.csv").write_text(circle_rows(3.5, 0.0, 0.2))
+    cmd, *args = HOSTILE[case]
+    one_error_line(run_cli(cmd, "--robot", "pendulum", *args))
+    assert not list(tmp_path.glob(".rik-*"))
