@@ -14,13 +14,15 @@ TOLERANCES = {
     # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms (NOTES §4)
     "q0_miss": 5e-4,
     # --- what a loop on a user's path must satisfy (tests/test_robust.py, issue 9) ---
-    # d of eq. (12) with 2**5 intervals on a smooth path that does not wind round the base, as
-    # a share of the arm's reach: observed at most 0.5 %; a loop that unwinds a joint inside one
-    # segment leaves the path by up to twice the reach (200 %)
-    "loop_mid_error_rel": 0.02,
-    # the largest joint change between neighbouring nodes of such a loop (33 nodes), degrees:
-    # observed at most 15°; the unwinding jump of a winding path is 200-359°
-    "loop_joint_step_deg": 45.0,
+    # Sanity bounds at the property test's resolution (2**5 intervals, 64 tracker steps) on
+    # smooth paths that do not wind round the base. Measured on 240 loops: d/reach at most
+    # 0.9 % inside or near the reach, 2.3 % on flat ellipses passing over the base; joint steps
+    # at most 22° and 55° (the PUMA near its base axis). A loop that unwinds a joint inside one
+    # segment jumps 140-360° and leaves the path by up to twice the reach.
+    # d of eq. (12) as a share of the arm's reach
+    "loop_mid_error_rel": 0.05,
+    # the largest joint change between neighbouring nodes, degrees
+    "loop_joint_step_deg": 90.0,
 }
 
 # What a loop must satisfy between its nodes to count as a result (rik.core.result.check_loop).

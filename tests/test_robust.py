@@ -420,3 +420,140 @@ def test_no_traceback_and_no_warning_for_hostile_input(run_cli, tmp_path, case):
     cmd, *args = HOSTILE[case]
     one_error_line(run_cli(cmd, "--robot", "pendulum", *args))
     assert not list(tmp_path.glob(".rik-*"))
+
+
+# --- property: random smooth closed paths, every method ---------------------------------------
+
+from hypothesis import HealthCheck, Phase, given, note, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from rik.tolerances import TOLERANCES  # noqa: E402
+
+ROBOTS = {"pendulum": rik.PlanarPendulum(), "puma": rik.Puma()}
+# small grids keep each example to a second or two: 2**5 intervals (Scheme 2, optimal), 64 steps
+METHOD_OPTIONS = {"pinv": {"grid": 64}, "rmp": {"grid": 64}, "scheme1": {"grid": 64},
+                  "scheme2": {"levels": 5}, "optimal": {"levels": 5}}
+CLOSED = ("scheme1", "scheme2", "optimal")
+PROPERTY = settings(max_examples=12, deadline=None, derandomize=True, database=None,
+                    phases=[Phase.explicit, Phase.generate],  # no shrinking: each run costs
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+class Ellipse:
+    """x(s) = c + a cos 2πs u + b sin 2πs v + e (cos 4πs u + sin 4πs v), plus a z wave in 3-D."""
+
+    def __init__(self, c, a, b, angle, e, z_wave, dim):
+        self.c, self.a, self.b, self.e, self.z_wave, self.dim = c, a, b, e, z_wave, dim
+        self.u = np.array([np.cos(angle), np.sin(angle)])
+        self.v = np.array([-np.sin(angle), np.cos(angle)])
+        self.name = "random ellipse"
+
+    def __call__(self, s):
+        t = 2 * np.pi * np.asarray(s, dtype=float)[..., None]
+        xy = (self.c[:2] + self.a * np.cos(t) * self.u + self.b * np.sin(t) * self.v
+              + self.e * (np.cos(2 * t) * self.u + np.sin(2 * t) * self.v))
+        if self.dim == 2:
+            return xy
+        z = self.c[2] + self.z_wave * np.cos(t + 1.0)
+        return np.concatenate([xy, z], axis=-1)
+
+    def __repr__(self):
+        return (f"Ellipse(c={self.c.round(4).tolist()}, a={self.a:.4f}, b={self.b:.4f}, "
+                f"e={self.e:.4f}, u={self.u.round(3).tolist()}, z_wave={self.z_wave:.4f})")
+
+
+@st.composite
+def closed_paths(draw, robot, region):
+    """A smooth closed path for ``robot`` in one region, sizes relative to its reach.
+
+    inside: well within the reach and away from the base; near reach: its farthest point at
+    0.9-1.02 of the reach (out-of-reach ones must be refused); across: a flat ellipse passing
+    over the base, the base outside it; around: a circle round the base (winding ±1).
+    In the first three the base lies outside the curve's xy-projection: no winding.
+    """
+    R, m = robot.reach, robot.task_dim
+    f = lambda lo, hi: draw(st.floats(lo, hi, allow_nan=False))  # noqa: E731
+    phi, angle = f(0, 2 * np.pi), f(0, 2 * np.pi)
+    radial = np.array([np.cos(phi), np.sin(phi)])
+    sign = draw(st.sampled_from([1.0, -1.0]))
+    if region in ("inside", "near reach"):
+        rho = f(0.35, 0.7) * R
+        if region == "inside":
+            extent = f(0.05, 0.9) * min(rho, 0.9 * R - rho)
+        else:
+            extent = min(f(0.9, 1.02) * R - rho, 0.95 * rho)
+        e = f(0.0, 0.2) * extent
+        a = extent - e
+        b = sign * f(0.1, 1.0) * a
+        centre = rho * radial
+    elif region == "across":
+        h = f(0.15, 0.35) * R
+        b = sign * f(0.2, 0.8) * h
+        a = f(1.1, 2.5) * h
+        a = min(a, np.sqrt(max((0.9 * R) ** 2 - (h + abs(b)) ** 2, (1.1 * h) ** 2)))
+        e, angle = 0.0, phi + np.pi / 2  # the long axis runs across the base
+        centre = h * radial
+    else:  # around
+        rho = f(0.0, 0.25) * R
+        a = f(rho + 0.15 * R, 0.85 * R - rho)
+        b, e = sign * a * f(0.7, 1.0), 0.0
+        centre = rho * radial
+    z0, z_wave = (f(-0.3, 0.3) * R, f(0.0, 0.15) * R) if m == 3 else (0.0, 0.0)
+    c = np.array([*centre, z0][:m])
+    return Ellipse(c, a, b, angle, e, z_wave, m)
+
+
+def run_every_method(robot, path):
+    """Every method on the path: a clear rik error, or a loop within the stated bounds."""
+    tol = NewtonOptions().tol
+    try:
+        check_path(robot, path, tol)
+        q0 = start_on_path(robot, path)
+    except (ValueError, RuntimeError) as exc:
+        assert_clear_error(exc)
+        return
+    for method, options in METHOD_OPTIONS.items():
+        note(f"{method} on {path!r}")
+        try:
+            loop = rik.solve(robot, path, q0, method, **options)
+        except (ValueError, RuntimeError) as exc:
+            assert_clear_error(exc)
+            continue
+        assert_good_loop(robot, loop, method, tol)
+
+
+def assert_clear_error(exc):
+    assert type(exc).__module__.startswith("rik."), f"not rik's own error: {exc!r}"
+    assert str(exc).strip(), f"an error without a message: {exc!r}"
+
+
+def assert_good_loop(robot, loop, method, tol):
+    assert np.isfinite(loop.q).all() and np.isfinite(loop.x).all()
+    assert loop.max_node_error < tol, (method, loop.max_node_error)
+    if method in CLOSED:
+        winding = np.asarray(loop.info.get("winding", np.zeros(robot.n_joints)), dtype=float)
+        assert np.allclose(loop.q[-1] - loop.q[0], 2 * np.pi * winding, atol=1e-9), method
+    d_bound = TOLERANCES["loop_mid_error_rel"] * robot.reach
+    assert loop.max_mid_error <= d_bound, (method, loop.max_mid_error, d_bound)
+    step = np.rad2deg(np.abs(np.diff(loop.q, axis=0)).max())
+    assert step <= TOLERANCES["loop_joint_step_deg"], (method, step)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ROBOTS, ids=list(ROBOTS))
+@PROPERTY
+@given(data=st.data())
+def test_random_closed_paths_give_a_clear_error_or_a_good_loop(robot, data):
+    robot = ROBOTS[robot]
+    region = data.draw(st.sampled_from(["inside", "near reach", "across"]), label="region")
+    run_every_method(robot, data.draw(closed_paths(robot, region), label="path"))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=False, reason="winding: lead's part of issue 9")
+@pytest.mark.parametrize("robot", ROBOTS, ids=list(ROBOTS))
+@settings(PROPERTY, max_examples=6)
+@given(data=st.data())
+def test_random_paths_around_the_base(robot, data):
+    robot = ROBOTS[robot]
+    run_every_method(robot, data.draw(closed_paths(robot, "around"), label="path"))
