@@ -1,7 +1,8 @@
 """Issue 9: no silent wrong loops, no tracebacks, no harmed files (items 2-8).
 
 Each test reproduces one finding of the issue on the code before the fix; the property-based
-tests at the end draw random smooth closed paths. Winding paths (item 1) are the lead's part.
+test at the end draws random smooth closed paths, round the base too (item 1, whose own tests
+are in tests/test_winding.py).
 """
 import errno
 import json
@@ -18,10 +19,10 @@ import rik
 from rik.beyond.drift import repeat_path
 from rik.core import result as result_module
 from rik.core.newton import NewtonError, NewtonOptions, newton, pseudo_inverse
-from rik.core.paths import MAX_FILE_BYTES, PathError, path_from_points, read_path_csv
+from rik.core.paths import MAX_FILE_BYTES, PathError, check_path, path_from_points, read_path_csv
 from rik.core.result import LoopError, make_loop, write_atomic
 from rik.core.robots import check_robot
-from rik.core.setups import ReachError, check_path, check_reach, start_on_path, user_setup
+from rik.core.setups import ReachError, check_reach, start_on_path, user_setup
 
 PEND = rik.PlanarPendulum()
 GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
@@ -55,12 +56,12 @@ class Curve:
 
 def test_nan_goal_is_not_converged():
     # before: err >= tol is False for NaN, so a NaN goal "solved" in 0 iterations
-    with pytest.raises(NewtonError, match="goal has a NaN or infinite value"):
+    with pytest.raises(ValueError, match="the goal of row 0 has a NaN or infinite value"):
         newton(PEND, np.deg2rad([10.0, 20.0, 30.0]), [np.nan, 1.0])
 
 
 def test_non_finite_start_is_refused():
-    with pytest.raises(NewtonError, match="start configuration has a NaN or infinite"):
+    with pytest.raises(ValueError, match="start configuration of row 0 has a NaN or infinite"):
         newton(PEND, [0.1, np.inf, 0.3], [1.5, 1.5])
 
 
@@ -80,7 +81,7 @@ class NanBeyond:
 def test_nan_iterate_is_an_error():
     q = np.deg2rad([0.0, 60.0, 60.0])
     goal = PEND.fk(np.array([1.2, 0.4, 0.4]))  # reached only through joint 1 > 0.5
-    with pytest.raises(NewtonError, match="iterate became NaN or infinite"):
+    with pytest.raises(NewtonError, match="Newton step led to a NaN or infinite point"):
         newton(NanBeyond(), q, goal)
 
 
@@ -97,16 +98,16 @@ def test_a_path_returning_nan_is_refused():
     # before: Scheme 2 collapsed to a 2-node loop that passed the accuracy check
     circle = rik.make_path(1, dim=2)
     holey = Curve(lambda s: np.where((s > 0.3)[..., None] & (s < 0.4)[..., None], np.nan, circle(s)))
-    with pytest.raises(PathError, match=r"NaN or infinite at s = 0\.301"):
+    with pytest.raises(PathError, match=r"NaN or infinite point at s = 0\.305"):
         check_path(PEND, holey)
 
 
 def test_user_setup_finds_no_q0_on_a_nan_start():
     # before: user_setup returned the neutral posture as a q(0) "found on x(0)"
     nan_start = Curve(lambda s: np.full(np.shape(s) + (2,), np.nan))
-    with pytest.raises(PathError, match="NaN or infinite at s = 0"):
+    with pytest.raises(PathError, match="NaN or infinite point at s = 0"):
         user_setup(PEND, nan_start)
-    with pytest.raises(ReachError, match="NaN or infinite"):
+    with pytest.raises(ValueError, match="NaN or infinite"):
         start_on_path(PEND, nan_start)
 
 
@@ -115,9 +116,10 @@ def test_no_nan_reaches_a_loop_or_its_json(setups):
     s = np.linspace(0, 1, 5)
     q = np.repeat(st.q0[None], 5, axis=0)
     q[2] = np.nan
-    with pytest.raises(LoopError, match="s = 0.5"):
+    with pytest.raises(LoopError, match="NaN or infinite configuration"):
         make_loop(st.robot, st.path, s, q, method="test")
-    loop = make_loop(st.robot, st.path, s, np.repeat(st.q0[None], 5, axis=0), method="test")
+    loop = make_loop(st.robot, st.path, s, np.repeat(st.q0[None], 5, axis=0), method="test",
+                     check=False)
     loop.info["bad"] = float("nan")
     with pytest.raises(ValueError, match="JSON"):
         loop.to_json()
@@ -133,21 +135,20 @@ def test_open_path_through_the_api_is_refused():
         check_path(PEND, spiral)
 
 
-def test_check_path_accepts_the_papers_paths_and_returns_their_size(setups):
+def test_check_path_accepts_the_papers_paths(setups):
     for st in setups.values():
-        size = check_path(st.robot, st.path, tol=1e-3)
-        samples = st.path(np.linspace(0, 1, 1001))
-        assert size == pytest.approx(np.linalg.norm(np.ptp(samples, axis=0)))
+        check_path(st.robot, st.path, tol=1e-3)
+        check_reach(st.robot, st.path)
 
 
 def test_check_path_names_a_wrong_shape_or_dimension():
     with pytest.raises(PathError, match="3-D but the pendulum's task space is 2-D"):
         check_path(PEND, rik.make_path(1, dim=3))
     flat = Curve(lambda s: np.cos(2 * np.pi * s))
-    with pytest.raises(PathError, match=r"must have shape \(1001, 2\), got \(1001,\)"):
+    with pytest.raises(PathError, match=r"points of shape \(\) for the pendulum"):
         check_path(PEND, flat)
     scalar_only = Curve(lambda s: [float(s), 0.0])
-    with pytest.raises(PathError, match="the path failed on an array of 1001 values"):
+    with pytest.raises(PathError, match="the path failed on an array of 201 values"):
         check_path(PEND, scalar_only)
 
 
@@ -389,7 +390,7 @@ def test_a_non_redundant_arm_is_named_in_words():
         name, n_joints, task_dim = "two-link", 2, 2
         fk = jacobian = None
 
-    with pytest.raises(ValueError, match="the arm is not redundant: it has 2 joint"):
+    with pytest.raises(ValueError, match=r"needs a redundant arm, with more joints \(2\) than task"):
         check_robot(Planar2())
 
 
@@ -434,6 +435,7 @@ ROBOTS = {"pendulum": rik.PlanarPendulum(), "puma": rik.Puma()}
 METHOD_OPTIONS = {"pinv": {"grid": 64}, "rmp": {"grid": 64}, "scheme1": {"grid": 64},
                   "scheme2": {"levels": 5}, "optimal": {"levels": 5}}
 CLOSED = ("scheme1", "scheme2", "optimal")
+REGIONS = ["inside", "near reach", "across", "around"]
 PROPERTY = settings(max_examples=12, deadline=None, derandomize=True, database=None,
                     phases=[Phase.explicit, Phase.generate],  # no shrinking: each run costs
                     suppress_health_check=[HealthCheck.too_slow])
@@ -468,8 +470,9 @@ def closed_paths(draw, robot, region):
 
     inside: well within the reach and away from the base; near reach: its farthest point at
     0.9-1.02 of the reach (out-of-reach ones must be refused); across: a flat ellipse passing
-    over the base, the base outside it; around: a circle round the base (winding ±1).
-    In the first three the base lies outside the curve's xy-projection: no winding.
+    over the base, the base outside it; around: an ellipse round the base (joint 1 winds once;
+    the loop must return to q(0) + 2π there, :mod:`rik.core.winding`). In the first three the
+    base lies outside the curve's xy-projection: no winding.
     """
     R, m = robot.reach, robot.task_dim
     f = lambda lo, hi: draw(st.floats(lo, hi, allow_nan=False))  # noqa: E731
@@ -507,7 +510,8 @@ def run_every_method(robot, path):
     """Every method on the path: a clear rik error, or a loop within the stated bounds."""
     tol = NewtonOptions().tol
     try:
-        check_path(robot, path, tol)
+        check_path(robot, path, tol=tol)
+        check_reach(robot, path)
         q0 = start_on_path(robot, path)
     except (ValueError, RuntimeError) as exc:
         assert_clear_error(exc)
@@ -531,7 +535,7 @@ def assert_good_loop(robot, loop, method, tol):
     assert np.isfinite(loop.q).all() and np.isfinite(loop.x).all()
     assert loop.max_node_error < tol, (method, loop.max_node_error)
     if method in CLOSED:
-        winding = np.asarray(loop.info.get("winding", np.zeros(robot.n_joints)), dtype=float)
+        winding = np.asarray(loop.winding if len(loop.winding) else np.zeros(robot.n_joints))
         assert np.allclose(loop.q[-1] - loop.q[0], 2 * np.pi * winding, atol=1e-9), method
     d_bound = TOLERANCES["loop_mid_error_rel"] * robot.reach
     assert loop.max_mid_error <= d_bound, (method, loop.max_mid_error, d_bound)
@@ -545,15 +549,5 @@ def assert_good_loop(robot, loop, method, tol):
 @given(data=st.data())
 def test_random_closed_paths_give_a_clear_error_or_a_good_loop(robot, data):
     robot = ROBOTS[robot]
-    region = data.draw(st.sampled_from(["inside", "near reach", "across"]), label="region")
+    region = data.draw(st.sampled_from(REGIONS), label="region")
     run_every_method(robot, data.draw(closed_paths(robot, region), label="path"))
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="winding: lead's part of issue 9")
-@pytest.mark.parametrize("robot", ROBOTS, ids=list(ROBOTS))
-@settings(PROPERTY, max_examples=6)
-@given(data=st.data())
-def test_random_paths_around_the_base(robot, data):
-    robot = ROBOTS[robot]
-    run_every_method(robot, data.draw(closed_paths(robot, "around"), label="path"))

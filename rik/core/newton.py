@@ -316,6 +316,12 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         xc = robot.fk(cand)
         fk_evals += cand.shape[0] * cand.shape[1]
         errc = task_distance(robot, goals[active], xc)
+        bad = active[~np.isfinite(errc[0])]
+        if bad.size:  # not "out of reach": the step or the robot model gave NaN or inf
+            i = bad[0]
+            raise NewtonError("the Newton step led to a NaN or infinite point (a singular step, "
+                              "or a robot model returning non-finite values)", i, goals[i],
+                              float(err[i]), q[i])
         ok = admissible(erra, errc, opt.decrease)                           # eq. (17)
         newton_ok = ok[0]
         gain_low = errc[0] > erra * (1.0 - STALL_GAIN)
