@@ -14,6 +14,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, Phase, given, note, settings
+from hypothesis import strategies as st
 
 import rik
 from rik.beyond.drift import repeat_path
@@ -23,6 +25,7 @@ from rik.core.paths import MAX_FILE_BYTES, PathError, check_path, path_from_poin
 from rik.core.result import LoopError, make_loop, write_atomic
 from rik.core.robots import check_robot
 from rik.core.setups import ReachError, check_reach, start_on_path, user_setup
+from rik.tolerances import TOLERANCES
 
 PEND = rik.PlanarPendulum()
 GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
@@ -112,13 +115,13 @@ def test_user_setup_finds_no_q0_on_a_nan_start():
 
 
 def test_no_nan_reaches_a_loop_or_its_json(setups):
-    st = setups[("pendulum", 1)]
+    pset = setups[("pendulum", 1)]
     s = np.linspace(0, 1, 5)
-    q = np.repeat(st.q0[None], 5, axis=0)
+    q = np.repeat(pset.q0[None], 5, axis=0)
     q[2] = np.nan
     with pytest.raises(LoopError, match="NaN or infinite configuration"):
-        make_loop(st.robot, st.path, s, q, method="test")
-    loop = make_loop(st.robot, st.path, s, np.repeat(st.q0[None], 5, axis=0), method="test",
+        make_loop(pset.robot, pset.path, s, q, method="test")
+    loop = make_loop(pset.robot, pset.path, s, np.repeat(pset.q0[None], 5, axis=0), method="test",
                      check=False)
     loop.info["bad"] = float("nan")
     with pytest.raises(ValueError, match="JSON"):
@@ -136,9 +139,9 @@ def test_open_path_through_the_api_is_refused():
 
 
 def test_check_path_accepts_the_papers_paths(setups):
-    for st in setups.values():
-        check_path(st.robot, st.path, tol=1e-3)
-        check_reach(st.robot, st.path)
+    for setup in setups.values():
+        check_path(setup.robot, setup.path, tol=1e-3)
+        check_reach(setup.robot, setup.path)
 
 
 def test_check_path_names_a_wrong_shape_or_dimension():
@@ -424,11 +427,6 @@ def test_no_traceback_and_no_warning_for_hostile_input(run_cli, tmp_path, case):
 
 
 # --- property: random smooth closed paths, every method ---------------------------------------
-
-from hypothesis import HealthCheck, Phase, given, note, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from rik.tolerances import TOLERANCES  # noqa: E402
 
 ROBOTS = {"pendulum": rik.PlanarPendulum(), "puma": rik.Puma()}
 # small grids keep each example to a second or two: 2**5 intervals (Scheme 2, optimal), 64 steps
