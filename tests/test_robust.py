@@ -332,6 +332,12 @@ def test_huge_coordinates_are_named(run_cli, tmp_path):
     assert "huge.csv: row 2: x is 1e+300, beyond the 1e+12" in line
 
 
+def test_huge_coordinates_from_a_callable_are_named():
+    far = Curve(lambda s: np.stack([1e300 * np.cos(2 * np.pi * s), np.sin(2 * np.pi * s)], -1))
+    with pytest.raises(PathError, match="a coordinate beyond 1e[+]12 at s = 0"):
+        check_path(PEND, far)
+
+
 # --- item 8: clear and true messages ----------------------------------------------------------
 
 @pytest.mark.parametrize("method", ["pinv", "scheme1", "scheme2"])

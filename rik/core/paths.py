@@ -224,7 +224,7 @@ MIN_SIZE_IN_TOL = 10
 
 
 def check_path(robot, path, samples=200, tol=None) -> None:
-    """Refuse a path rik cannot use: wrong dimension, NaN or infinite points, open, or tiny.
+    """Refuse a path rik cannot use: wrong dimension, NaN, infinite or huge points, open, or tiny.
 
     Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
     its size (plus an absolute 1e-12). With the Newton tolerance ``tol``, a path less than
@@ -247,6 +247,10 @@ def check_path(robot, path, samples=200, tol=None) -> None:
     bad = np.flatnonzero(~np.isfinite(x).all(-1))
     if bad.size:
         raise PathError(f"the path has a NaN or infinite point at s = {s[bad[0]]:.4g}")
+    huge = np.flatnonzero(np.abs(x).max(-1) > MAX_COORDINATE)
+    if huge.size:  # beyond it distances overflow, and no arm reaches there
+        raise PathError(f"the path has a coordinate beyond {MAX_COORDINATE:g} at s = "
+                        f"{s[huge[0]]:.4g}")
     size = float(np.ptp(x, axis=0).max())
     gap = float(np.linalg.norm(x[-1] - x[0]))
     if gap > 1e-9 * size + 1e-12:
