@@ -299,14 +299,14 @@ def test_dev_zero_is_refused_not_read_forever(run_cli):
 
 
 def test_a_closed_pipe_ends_quietly(tmp_path):
+    # `| head -1` that has already left: the reader's end is closed before rik prints
     proc = subprocess.Popen([sys.executable, "-m", "rik", "drift", "--robot", "pendulum",
-                             "--methods", "scheme2,pinv", "--cycles", "200"],
+                             "--methods", "pinv", "--cycles", "3"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
-    proc.stdout.readline()  # `| head -1`
     proc.stdout.close()
     err = proc.stderr.read().decode()
     proc.wait(timeout=600)
-    assert "Traceback" not in err and "BrokenPipe" not in err, err
+    assert err == "" and proc.returncode == 1, err
 
 
 def test_drift_cycles_are_bounded(run_cli):
