@@ -9,6 +9,7 @@ from .rmp import rmp_tracker
 from .robots import check_robot
 from .scheme1 import scheme1
 from .scheme2 import scheme2
+from .setups import check_reach
 from .tracker import pinv_tracker
 
 
@@ -95,7 +96,8 @@ def solve(robot, path, q0, method="scheme2", variant="described", options=None, 
     """
     check_robot(robot)
     opts = options_for(method, variant, options, **changes)
-    check_path(robot, path)
+    check_path(robot, path, tol=opts.newton.tol)
+    check_reach(robot, path)
     loop = METHODS[method].run(robot, path, q0, opts, progress=progress)
     loop.variant = variant if options is None else "custom"
     return loop
