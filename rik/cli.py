@@ -1,4 +1,4 @@
-"""Command line: ``python -m rik solve | drift | bench``.
+"""Command line: ``python -m rik solve | drift | sweep | bench``.
 
 Errors in what the user gave (files, numbers, options) end the program with status 2 and one
 line on stderr; results go to stdout (``--json`` keeps stdout to one JSON document).
@@ -14,6 +14,7 @@ import numpy as np
 from .core.band import StartError
 from .core.newton import NewtonError
 from .beyond.optimal import OptimalError
+from .beyond.sweep import SweepError
 from .core.options import BandOptions
 from .core.options import VARIANTS
 from .core.paths import PathError, read_path_csv
@@ -118,6 +119,122 @@ def cmd_drift(args):
             print(f"{r['method']:8} {r['cycle']:5d} {r['gap_deg']:10.3f} {r['length_deg']:13.2f}")
 
 
+SWEEPS = {  # kind -> (default --grid, default --levels)
+    "placement": ("15x15", 6), "start": ("36", 5), "readings": (None, None)}
+
+
+def _sweep_grid(kind, text):
+    """--grid as (columns, rows) for placement, (starts,) for start."""
+    import re
+
+    pattern, shape = (r"(\d+)x(\d+)", "NxM, e.g. 15x15") if kind == "placement" else (r"(\d+)", "N")
+    match = re.fullmatch(pattern, text.strip().lower())
+    if not match or min(int(g) for g in match.groups()) < 1:
+        raise UsageError(f"--grid for sweep {kind} must be {shape} (positive), got {text!r}")
+    return tuple(int(g) for g in match.groups())
+
+
+def _check_sweep_args(args):
+    """Refuse what a sweep kind does not read, before any cluster or file is touched."""
+    from pathlib import Path
+
+    grid, levels = SWEEPS[args.kind]
+    if args.kind == "readings":
+        for name in ("grid", "levels"):
+            if getattr(args, name) is not None:
+                raise UsageError(f"sweep readings runs the paper's set-ups; --{name} does not apply")
+    elif args.robot is None:
+        raise UsageError(f"sweep {args.kind} needs --robot")
+    if args.kind == "start":
+        robot = make_robot(args.robot)
+        if robot.n_joints - robot.task_dim != 1:
+            raise UsageError(f"sweep start follows the self-motion manifold of x(0), a curve only "
+                             f"for one degree of redundancy; the {robot.name} has "
+                             f"{robot.n_joints - robot.task_dim}")
+    if args.levels is not None and args.levels < 1:
+        raise UsageError("--levels must be at least 1")
+    if args.workers is not None:
+        if args.workers < 1:
+            raise UsageError("--workers must be at least 1")
+        if args.scheduler not in (None, "inline"):
+            raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
+                             "its own workers")
+    if args.out:
+        out = Path(args.out)
+        if out.is_dir() or not out.parent.is_dir():
+            raise UsageError(f"--out {args.out}: not a file in an existing directory")
+    args.grid = _sweep_grid(args.kind, args.grid or grid) if grid else None
+    args.levels = args.levels or levels
+
+
+def _run_placement(args, run):
+    from . import paper
+    from .beyond import placement
+    from .core.setups import PATH_SCALE
+
+    robot = make_robot(args.robot)
+    scale = PATH_SCALE.get(robot.name, 1.0)
+    radius = scale * paper.PATH_RADIUS
+    span = robot.reach - radius  # centres whose circle can stay within reach
+    nx, ny = args.grid
+    xs, ys = np.linspace(-span, span, nx), np.linspace(-span, span, ny)
+    return placement.sweep(robot, args.path or 1, xs, ys, radius=radius,
+                           z=scale * paper.PATH_CENTER[2], levels=args.levels, **run)
+
+
+def _run_start(args, run):
+    from .beyond.start import self_motion_curve, start_scan, starts_along
+    from .core.setups import paper_setup as setup_of
+
+    st = setup_of(args.robot, args.path or 1)
+    curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=2.0)
+    return start_scan(st.robot, st.path, starts_along(curve, args.grid[0]), args.levels, **run)
+
+
+def _run_readings(args, run):
+    from . import paper
+    from .report.tables import reading_effects
+
+    keys = [k for k in paper.SETUP_KEYS
+            if args.robot in (None, k[0]) and args.path in (None, k[1])]
+    if not keys:
+        raise UsageError(f"the paper has no set-up {args.robot}, path {args.path}")
+    return reading_effects(keys=keys, **run)
+
+
+def cmd_sweep(args):
+    _check_sweep_args(args)
+    runner = {"placement": _run_placement, "start": _run_start, "readings": _run_readings}
+    with Progress(f"sweep {args.kind}") as progress:
+        run = dict(out=args.out, scheduler=args.scheduler, workers=args.workers,
+                   progress=progress)
+        try:
+            df = runner[args.kind](args, run)
+        except KeyboardInterrupt:
+            if args.out:
+                print(f"rik: the finished cells are in {args.out}; run the same command again "
+                      "to compute the rest", file=sys.stderr)
+            raise
+    if not args.out:
+        print(df.to_csv(index=False), end="")
+        return
+    if args.kind == "readings":  # the table of lengths (degrees), from the cells' file
+        print(df.to_string(index=False, na_rep="stalls", float_format="{:.2f}".format))
+    else:
+        info = [("cells", len(df)), ("computed now", df.attrs["computed"]),
+                ("taken from file", df.attrs["reused"])]
+        info += [(status, n) for status, n in df["status"].value_counts(sort=False).items()]
+        ok = df[df["status"] == "ok"]
+        if len(ok):
+            best = ok.loc[ok["length_deg"].idxmin()]
+            where = (f"x = {best['x']:.3g}, y = {best['y']:.3g}" if args.kind == "placement"
+                     else f"start {int(best['start'])}")
+            info.append(("shortest [deg]", f"{best['length_deg']:.2f} at {where}"))
+        for k, v in info:
+            print(f"{k:>18}  {v}")
+    print(f"{'written':>18}  {args.out}")
+
+
 def cmd_bench(args):
     from .bench import run_bench, format_table
 
@@ -163,6 +280,27 @@ def build_parser():
     d.add_argument("--json", action="store_true", help="print a list of JSON records")
     d.set_defaults(func=cmd_drift)
 
+    w = sub.add_parser("sweep", help="map the optimal loop over placements or starts, or screen "
+                       "the readings of the open points; on Dask, resumable from --out")
+    w.add_argument("kind", choices=sorted(SWEEPS),
+                   help="placement: loop length over a grid of path centres; start: over starts "
+                   "on the self-motion manifold of x(0); readings: every reading on each set-up")
+    w.add_argument("--robot", choices=sorted(ROBOTS), help="required for placement and start; "
+                   "readings: default both robots")
+    w.add_argument("--path", type=int, choices=(1, 2), help="the paper's path (default 1; "
+                   "readings: both)")
+    w.add_argument("--grid", metavar="NxM|N", help="placement: NxM centres (default 15x15); "
+                   "start: N starts (default 36)")
+    w.add_argument("--levels", type=int, help="the optimal loop has 2**levels + 1 nodes "
+                   "(default 6 for placement, 5 for start)")
+    w.add_argument("--out", metavar="FILE.csv", help="result file, one row per finished cell; "
+                   "rerunning with it computes only the missing cells (default: CSV to stdout)")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. "
+                   "tcp://10.0.0.5:8786; 'inline' runs here without Dask; default: a local "
+                   "cluster")
+    w.add_argument("--workers", type=int, help="processes of the local cluster (default: cores)")
+    w.set_defaults(func=cmd_sweep)
+
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
     b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
@@ -191,7 +329,7 @@ def main(argv=None) -> int:
             raise UsageError("--cycles must be at least 1")
         args.func(args)
     except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
-            ValueError) as exc:
+            SweepError, ValueError) as exc:
         print(f"rik: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

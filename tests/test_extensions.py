@@ -4,7 +4,8 @@ import numpy as np
 import rik
 from rik.beyond.obstacles import Disc, clearance, loop_clearance
 from rik.beyond.placement import Placement, loop_at, summary, sweep
-from rik.beyond.start import null_space_basis, optimise_start, self_motion_curve
+from rik.beyond.start import (loop_length_from, manifold_lengths, null_space_basis,
+                              optimise_start, self_motion_curve, start_scan, starts_along)
 
 
 def test_clearance_of_a_link_through_a_disc():
@@ -41,10 +42,24 @@ def test_optimised_start_is_no_worse_and_on_x0():
 
 def test_placement_sweep_marks_unreachable_placements():
     arm = rik.PlanarPendulum()
-    df = sweep(arm, 1, [1.0, 2.5], [1.0], levels=4, workers=2)
+    df = sweep(arm, 1, [1.0, 2.5], [1.0], levels=4, scheduler="inline")
     assert list(df["status"]) == ["ok", "out of reach"]
     assert np.isfinite(df["length_deg"][0]) and np.isnan(df["length_deg"][1])
     info = summary(df, 0.9)
     assert info["n_ok"] == 1 and info["n_out"] == 1
     one = loop_at(Placement(arm, 1, (1.0, 1.0, 0.0), 0.9, 4))
-    assert np.isclose(one["length_deg"], df["length_deg"][0])  # same job, in or out of the pool
+    assert one["length_deg"] == df["length_deg"][0]  # the same cell, in or out of the runner
+
+
+def test_start_scan_gives_the_loop_from_each_start():
+    st = rik.paper_setup("pendulum", 1)
+    curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=15.0)
+    starts = starts_along(curve, 3)
+    assert np.array_equal(starts[0], curve[0]) and len(starts) == 3
+    assert np.array_equal(starts[1], curve[len(curve) // 3])
+    df = start_scan(st.robot, st.path, starts, levels=4, scheduler="inline")
+    assert list(df["start"]) == [0, 1, 2] and set(df["status"]) == {"ok"}
+    assert np.allclose(df[["q1_deg", "q2_deg", "q3_deg"]], np.rad2deg(starts))
+    assert df["length_deg"][1] == loop_length_from(st.robot, st.path, starts[1], levels=4)
+    lengths = manifold_lengths(st.robot, st.path, starts, levels=4, scheduler="inline")
+    assert np.array_equal(lengths, df["length_deg"].to_numpy())

@@ -13,15 +13,15 @@ import pandas as pd
 
 from ..core.newton import NewtonError
 from .optimal import OptimalError
-from .parallel import parallel_map
 from ..core.paths import make_path
 from ..core.setups import ReachError, check_reach, start_on_path
 from ..core.solve import solve
+from .sweep import run_sweep
 
 
 @dataclass(frozen=True)
 class Placement:
-    """One job of the sweep: a robot, the paper's path number, a centre and the settings."""
+    """One cell of the sweep: a robot, the paper's path number, a centre and the settings."""
 
     robot: object
     path_number: int
@@ -29,36 +29,48 @@ class Placement:
     radius: float
     levels: int
 
+    def inputs(self) -> dict:
+        x, y, z = self.center
+        return {"robot": self.robot.name, "path": self.path_number, "x": x, "y": y, "z": z,
+                "radius": self.radius, "levels": self.levels}
+
 
 def loop_at(job: Placement) -> dict:
-    """The optimal loop's length for one placement, or NaN with the reason it has none."""
+    """The optimal loop's length for one placement, or NaN with the status and reason it has none."""
     robot = job.robot
     path = make_path(job.path_number, center=job.center, radius=job.radius, dim=robot.task_dim)
-    row = {"x": job.center[0], "y": job.center[1], "length_deg": np.nan, "status": "ok"}
     try:
         check_reach(robot, path)
-    except ReachError:
-        row["status"] = "out of reach"
-        return row
+    except ReachError as exc:
+        return {"length_deg": np.nan, "status": "out of reach", "reason": str(exc)}
     try:
         q0 = start_on_path(robot, path)
-        row["length_deg"] = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
-    except (ReachError, NewtonError, OptimalError, np.linalg.LinAlgError):
-        row["status"] = "no loop found"
-    return row
+        length = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
+    except (ReachError, NewtonError, OptimalError, np.linalg.LinAlgError) as exc:
+        return {"length_deg": np.nan, "status": "no loop found",
+                "reason": f"{type(exc).__name__}: {exc}"}
+    return {"length_deg": length, "status": "ok", "reason": ""}
 
 
-def sweep(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6, workers=None,
-          progress=None) -> pd.DataFrame:
+def cells(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6) -> list[Placement]:
+    """The sweep's cells: x varies fastest, then y."""
+    return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels)
+            for y in ys for x in xs]
+
+
+def sweep(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6, out=None, scheduler=None,
+          workers=None, progress=None) -> pd.DataFrame:
     """Optimal-loop length for the path centred at every (x, y) of the grid xs × ys.
 
     Each start configuration is found by Newton from the robot's neutral posture; the loop has
-    2**levels + 1 nodes. Runs on all cores. Returns columns x, y, length_deg (NaN where there
-    is none) and status ('ok', 'out of reach', 'no loop found').
+    2**levels + 1 nodes. The cells run through :func:`rik.beyond.sweep.run_sweep` (``out``,
+    ``scheduler``, ``workers`` and ``progress`` are its options: by default a local Dask
+    cluster on all cores). Returns columns robot, path, x, y, z, radius, levels, length_deg
+    (NaN where there is none), status ('ok', 'out of reach', 'no loop found') and reason.
     """
-    jobs = [Placement(robot, path_number, (float(x), float(y), z), radius, levels)
-            for y in ys for x in xs]
-    return pd.DataFrame(parallel_map(loop_at, jobs, workers, progress))
+    return run_sweep(loop_at, cells(robot, path_number, xs, ys, radius, z, levels),
+                     ("length_deg",), out=out, scheduler=scheduler, workers=workers,
+                     progress=progress)
 
 
 def summary(df, radius) -> dict:

@@ -5,12 +5,15 @@ k(q) = x(0) is a valid start; they form the self-motion manifold of x(0), of dim
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+import pandas as pd
 from scipy.optimize import minimize
 
 from ..core.newton import NewtonOptions, newton
-from .parallel import parallel_map
 from ..core.solve import solve
+from .sweep import run_sweep
 
 
 def project(robot, x, q, tol=1e-9):
@@ -83,12 +86,57 @@ def optimise_start(robot, path, q0, method="optimal", spread_deg=5.0, max_evals=
     return start(res.x), float(res.fun), float(first)
 
 
-def _optimal_length(job):
-    robot, path, q0, levels = job
-    return loop_length_from(robot, path, q0, "optimal", levels=levels)
+def starts_along(curve, n):
+    """``n`` starts spread evenly (by index) along a closed traced curve, the first at curve[0]."""
+    if n < 1:
+        raise ValueError(f"need at least one start, got {n}")
+    idx = np.floor(np.linspace(0, len(curve), n, endpoint=False)).astype(int)
+    return np.asarray(curve)[idx]
 
 
-def manifold_lengths(robot, path, curve, levels=5, workers=None, progress=None) -> np.ndarray:
-    """Optimal-loop length (degrees; NaN on failure) from each start in ``curve``, on all cores."""
-    jobs = [(robot, path, q, levels) for q in curve]
-    return np.array(parallel_map(_optimal_length, jobs, workers, progress))
+@dataclass(frozen=True)
+class Start:
+    """One cell of a start scan: the optimal loop of ``path`` from the start ``q0`` (radians)."""
+
+    robot: object
+    path: object
+    index: int
+    q0: tuple
+    levels: int
+
+    def inputs(self) -> dict:
+        q = {f"q{j + 1}_deg": float(v) for j, v in enumerate(np.rad2deg(self.q0))}
+        return {"robot": self.robot.name, "path": self.path.name, "start": self.index, **q,
+                "levels": self.levels}
+
+
+def loop_from_start(cell: Start) -> dict:
+    """The optimal loop's length from one start, or NaN with the reason it failed."""
+    try:
+        loop = solve(cell.robot, cell.path, np.array(cell.q0), "optimal", levels=cell.levels)
+    except (RuntimeError, ValueError) as exc:  # Newton or SQP failures, a start off the path
+        return {"length_deg": np.nan, "status": "no loop found",
+                "reason": f"{type(exc).__name__}: {exc}"}
+    return {"length_deg": loop.length_deg}
+
+
+def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=None,
+               progress=None) -> pd.DataFrame:
+    """The optimal loop from each start in ``curve``, one sweep cell each (:mod:`rik.beyond.sweep`).
+
+    Returns columns robot, path, start (index along ``curve``), q1_deg …, levels, length_deg
+    (NaN on failure), status and reason.
+    """
+    cells = [Start(robot, path, k, tuple(map(float, q)), levels) for k, q in enumerate(curve)]
+    return run_sweep(loop_from_start, cells, ("length_deg",), out=out, scheduler=scheduler,
+                     workers=workers, progress=progress)
+
+
+def manifold_lengths(robot, path, curve, levels=5, out=None, scheduler=None, workers=None,
+                     progress=None) -> np.ndarray:
+    """Optimal-loop length (degrees; NaN on failure) from each start in ``curve``.
+
+    The lengths of :func:`start_scan` (by default on a local Dask cluster on all cores).
+    """
+    df = start_scan(robot, path, curve, levels, out, scheduler, workers, progress)
+    return df["length_deg"].to_numpy(dtype=float)

@@ -12,6 +12,7 @@ from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
+from ..beyond.sweep import run_sweep
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
 
@@ -185,24 +186,58 @@ READINGS = [
 ]
 
 
-def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.DataFrame:
+@dataclass(frozen=True)
+class ReadingRun:
+    """One cell of the readings screen: a reading on one of the paper's set-ups."""
+
+    reading: Reading
+    key: tuple
+
+    def inputs(self) -> dict:
+        r = self.reading
+        return {"setup": f"{self.key[0]} P{self.key[1]}", "open point": r.point, "reading": r.name,
+                "method": r.method, "variant": r.variant,
+                "changes": ", ".join(f"{k}={v!r}" for k, v in sorted(r.changes.items()))}
+
+
+def run_reading(cell: ReadingRun) -> dict:
+    """The loop length under one reading on one set-up; 'stalls' when a node's Newton run stalls."""
+    r, st = cell.reading, paper_setup(*cell.key)
+    try:
+        loop = solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes)
+    except NodeError as exc:
+        return {"length_deg": np.nan, "status": "stalls", "reason": str(exc)}
+    return {"length_deg": loop.length_deg}
+
+
+def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=None,
+                    scheduler=None, workers=None, progress=None) -> pd.DataFrame:
     """Length of the loop under each reading, per set-up (NaN where the run stalls).
 
     ``known`` maps set-up keys to :func:`run_setup` results; a reading that is just a preset
-    (no changes) takes its loop from there instead of solving again.
+    (no changes) takes its loop from there instead of solving again. The other (reading,
+    set-up) pairs are the cells of one sweep (:func:`rik.beyond.sweep.run_sweep`; ``out``,
+    ``scheduler``, ``workers``, ``progress`` are its options).
     """
+    def given(r, key):
+        return None if r.changes or known is None else known[key].get((r.variant, r.method))
+
+    todo = [(i, key) for i, r in enumerate(readings) for key in keys if given(r, key) is None]
+    cells = [ReadingRun(readings[i], key) for i, key in todo]
+    runs = run_sweep(run_reading, cells, ("length_deg",), out=out, scheduler=scheduler,
+                     workers=workers, progress=progress)
+    failed = runs[~runs["status"].isin(["ok", "stalls"])]
+    if len(failed):  # only a stall is a reading's result; anything else is a fault to see
+        row = failed.iloc[0]
+        raise RuntimeError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
+    length = dict(zip(todo, runs["length_deg"]))
     rows = []
-    for r in readings:
+    for i, r in enumerate(readings):
         row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
         for key in keys:
-            loop = None if r.changes or known is None else known[key].get((r.variant, r.method))
-            if loop is None:
-                st = paper_setup(*key)
-                try:
-                    loop = solve(st.robot, st.path, st.q0, r.method, r.variant, **r.changes)
-                except NodeError:
-                    loop = None
-            row[f"{key[0]} P{key[1]}"] = np.nan if loop is None else loop.length_deg
+            loop = given(r, key)
+            value = loop.length_deg if loop is not None else length[(i, key)]
+            row[f"{key[0]} P{key[1]}"] = value
         rows.append(row)
     return pd.DataFrame(rows)
 

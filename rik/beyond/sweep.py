@@ -1,0 +1,294 @@
+"""One runner for every sweep in rik: one task per grid cell, on Dask, resumable from its file.
+
+A *sweep* maps a module-level function ``task(cell) -> dict`` over *cells*, small frozen
+dataclasses that carry everything a cell needs (robot, path, settings) and say which of their
+values identify them (:func:`cell_inputs`). The cells run on ``dask.distributed``: by default
+a :class:`~distributed.LocalCluster` of one single-threaded worker process per core, or an
+existing cluster given by its scheduler's address. Every finished cell is appended to the
+result file (CSV: the cell's inputs, the task's outputs, ``status`` and ``reason``) at once,
+so a rerun with the same file computes only the cells that are not in it yet. A task that
+fails gives a row with its reason instead of stopping the sweep; a worker that dies has its
+cells rescheduled by Dask.
+
+Dask is an optional dependency (``pip install rik[sweep]``); ``scheduler="inline"`` runs the
+cells one by one in this process, without it.
+"""
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import logging
+import math
+import os
+import signal
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+INLINE = "inline"  # scheduler value: run the cells here, one after another, without Dask
+CONNECT_TIMEOUT = 3.0  # seconds to wait for an existing scheduler before giving up
+STATUS = ("status", "reason")
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot run or finish: no scheduler, a result file of another sweep, lost cells."""
+
+
+def cell_inputs(cell) -> dict:
+    """The values that identify ``cell`` in the result file (column name -> scalar).
+
+    A cell class may define ``inputs()``; otherwise every dataclass field must be a scalar
+    (str, int, float, bool) and all of them are used.
+    """
+    if hasattr(cell, "inputs"):
+        return dict(cell.inputs())
+    values = {f.name: getattr(cell, f.name) for f in dataclasses.fields(cell)}
+    bad = [k for k, v in values.items() if not isinstance(v, (str, int, float, bool, np.number))]
+    if bad:
+        raise TypeError(f"{type(cell).__name__}: field {bad[0]!r} is not a scalar; "
+                        "define inputs() to say which values identify the cell")
+    return values
+
+
+def _text(value) -> str:
+    """How a value is written to the result file (floats exactly, NaN as an empty field)."""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return "" if math.isnan(value) else repr(float(value))
+    return "" if value is None else str(value)
+
+
+def _value(text: str):
+    """An output read back from the file: a float where it is a number, else the text."""
+    if text == "":
+        return float("nan")
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def run_cell(task, cell) -> dict:
+    """``task(cell)`` with ``status``/``reason`` filled in; an exception becomes a failed row."""
+    try:
+        out = dict(task(cell))
+    except Exception as exc:  # a failing cell is a row with its reason, not an abort
+        return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+    out.setdefault("status", "ok")
+    out.setdefault("reason", "")
+    return out
+
+
+class _ResultFile:
+    """The append-only CSV of one sweep: header once, one flushed row per finished cell."""
+
+    def __init__(self, path, inputs, outputs):
+        self.path, self.columns = Path(path), list(inputs) + list(outputs)
+        self.n_in = len(inputs)
+        self.done = {}  # key (input texts) -> output texts
+        self._fh = None
+        if self.path.exists() and self.path.stat().st_size:
+            self._read()
+
+    def _read(self):
+        raw = self.path.read_bytes()
+        if not raw.endswith(b"\n"):  # the last row was cut off mid-write: drop it
+            raw = raw[: raw.rfind(b"\n") + 1]
+            self.path.write_bytes(raw)
+        rows = list(csv.reader(raw.decode().splitlines()))
+        if not rows:
+            return
+        if rows[0] != self.columns:
+            raise SweepError(f"{self.path} holds another sweep (columns {', '.join(rows[0])}; "
+                             f"this one writes {', '.join(self.columns)}); choose another file")
+        for n, row in enumerate(rows[1:], 2):
+            if len(row) != len(self.columns):
+                raise SweepError(f"{self.path}: line {n} has {len(row)} fields, not "
+                                 f"{len(self.columns)}; the file is damaged")
+            self.done.setdefault(tuple(row[: self.n_in]), row[self.n_in:])
+
+    def append(self, key, outputs):
+        if self._fh is None:
+            new = not self.path.exists() or self.path.stat().st_size == 0
+            self._fh = open(self.path, "a", newline="")
+            if new:
+                csv.writer(self._fh).writerow(self.columns)
+        csv.writer(self._fh).writerow(list(key) + outputs)
+        self._fh.flush()  # a row on disk is a cell that is never computed again
+        self.done[key] = outputs
+
+    def close(self):
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+def local_cluster(workers=None, quiet=True):
+    """A Dask client with its own LocalCluster: ``workers`` single-threaded processes (default:
+    one per core), listening on 127.0.0.1 only, without a dashboard.
+
+    Use it as a context manager, or pass it to several sweeps (``scheduler=client``) and call
+    ``client.close()`` at the end; closing the client stops the cluster's processes. A script
+    that starts one must guard its top level with ``if __name__ == "__main__":`` (the workers
+    are spawned, and import the main module).
+    """
+    from dask.distributed import Client
+
+    n = workers or os.cpu_count() or 1
+    # shutting down after a Ctrl-C logs harmless errors; lost cells are reported by run_sweep
+    level = logging.CRITICAL if quiet else logging.WARNING
+    # no dashboard; the scheduler's small HTTP server on a free port of 127.0.0.1
+    http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
+    return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                  dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
+                  preload=[__name__])
+
+
+def dask_setup(worker):
+    """Run by each worker of :func:`local_cluster` as it starts (Dask's preload hook).
+
+    Ctrl-C reaches the whole process group; only the client should act on it (by closing the
+    cluster), not every worker with a traceback of its own.
+    """
+    with contextlib.suppress(ValueError):  # not in the main thread: nothing to do
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def connect(address, timeout=CONNECT_TIMEOUT):
+    """A Dask client on the existing scheduler at ``address``; SweepError if none answers in time."""
+    import dask
+    from dask.distributed import Client
+
+    with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+        try:
+            client = Client(address, timeout=f"{timeout}s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"no Dask scheduler answers at {address} within {timeout:g} s "
+                             f"({type(exc).__name__})") from None
+    with client:
+        yield client
+
+
+@contextlib.contextmanager
+def _client(scheduler, workers, connect_timeout):
+    if scheduler is None:
+        try:
+            with local_cluster(workers) as client:
+                yield client
+        except ImportError:
+            raise SweepError("sweeps on Dask need dask and distributed "
+                             "(pip install rik[sweep]); or use scheduler='inline'") from None
+    elif isinstance(scheduler, str):
+        with connect(scheduler, connect_timeout) as client:
+            yield client
+    else:  # a dask.distributed.Client the caller opened and closes
+        yield scheduler
+
+
+def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, progress=None,
+              connect_timeout=CONNECT_TIMEOUT) -> pd.DataFrame:
+    """``task(cell)`` for every cell, on Dask, each row appended to ``out`` as it finishes.
+
+    Parameters
+    ----------
+    task : callable
+        A module-level function ``cell -> dict`` with the ``outputs`` (missing ones are NaN) and
+        optionally ``status`` (default 'ok') and ``reason`` (default '').
+    cells : sequence of frozen dataclasses
+        The grid, in order; :func:`cell_inputs` says which values identify each.
+    outputs : sequence of str
+        The task's output columns.
+    out : path, optional
+        The result CSV. Cells already in it (same inputs) are not computed again.
+    scheduler : None, str or Client
+        None: a LocalCluster with ``workers`` processes (default: one per core); an address
+        such as ``"tcp://127.0.0.1:8786"``: an existing cluster; a ``distributed.Client``; or
+        ``"inline"``: one by one in this process.
+    workers : int, optional
+        Worker processes of the LocalCluster.
+    progress : callable, optional
+        ``progress(done, total)``, counting cells found in ``out`` as done.
+    connect_timeout : float
+        Seconds to wait for the scheduler at an address.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per cell in grid order: inputs, outputs, status, reason. ``attrs`` holds
+        ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
+    """
+    cells = list(cells)
+    inputs = [cell_inputs(c) for c in cells]
+    names = list(inputs[0]) if inputs else []
+    for cell, row in zip(cells, inputs):
+        if list(row) != names:
+            raise ValueError(f"cells of one sweep must share their inputs; {cell!r} has {list(row)}")
+    out_cols = list(outputs) + list(STATUS)
+    keys = [tuple(_text(v) for v in row.values()) for row in inputs]
+    if len(set(keys)) != len(keys):
+        raise ValueError("two cells of the sweep have the same inputs")
+    store = _ResultFile(out, names, out_cols) if out is not None else None
+    done = dict(store.done) if store is not None else {}
+    todo = [k for k, key in enumerate(keys) if key not in done]
+    total, reused = len(cells), len(cells) - len(todo)
+    if progress:
+        progress(reused, total)
+
+    def record(k, result):
+        texts = [_text(result.get(c, float("nan"))) for c in out_cols]
+        done[keys[k]] = texts
+        if store is not None:
+            store.append(keys[k], texts)
+        if progress:
+            progress(len(done), total)
+
+    lost = []
+    try:
+        if todo and scheduler == INLINE:
+            for k in todo:
+                record(k, run_cell(task, cells[k]))
+        elif todo:
+            lost = _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
+    finally:
+        if store is not None:
+            store.close()
+    if lost:
+        k, why = lost[0]
+        raise SweepError(f"{len(lost)} of {len(todo)} cells could not run on the cluster "
+                         f"(first: {inputs[k]}: {why}); the others are "
+                         f"{'in ' + str(out) if out else 'lost'}; rerun to compute the rest")
+    rows = [{**row, **{c: (t if c in STATUS else _value(t)) for c, t in zip(out_cols, done[key])}}
+            for row, key in zip(inputs, keys)]
+    df = pd.DataFrame(rows, columns=names + out_cols)
+    df.attrs.update(computed=len(todo), reused=reused)
+    return df
+
+
+def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout):
+    """Submit the missing cells, record each as it completes; return the ones the cluster lost."""
+    from dask.distributed import as_completed
+
+    lost = []
+    tag = uuid.uuid4().hex[:8]
+    with _client(scheduler, workers, connect_timeout) as client:
+        futures = {client.submit(run_cell, task, cells[k], key=f"rik-{task.__name__}-{tag}-{k}",
+                                 pure=False): k for k in todo}
+        try:
+            for fut in as_completed(futures):
+                k = futures.pop(fut)
+                if fut.status == "finished":
+                    record(k, fut.result())
+                else:  # the task itself never raises (run_cell): the cluster failed it
+                    lost.append((k, repr(fut.exception())))
+                fut.release()
+        finally:
+            for fut in futures:  # interrupted: leave nothing queued on a shared cluster
+                fut.cancel()
+    return lost

@@ -1,0 +1,330 @@
+"""The sweep runner: resume from the result file, failed cells as rows, Dask clusters, the CLI.
+
+The fast tests run the cells in this process (scheduler 'inline', the same file and resume
+logic); the ones marked slow start Dask clusters: a LocalCluster, one whose worker is killed
+mid-sweep, and an external ``dask scheduler`` with two ``dask worker`` processes.
+"""
+import csv
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import rik
+from rik import cli
+from rik.beyond import placement
+from rik.beyond.sweep import SweepError, cell_inputs, run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Cell:
+    a: int
+    b: float
+
+
+CALLS = []
+
+
+def counting_task(cell):
+    """a·b, counting calls; the call after ``STOP_AFTER`` raises KeyboardInterrupt (a Ctrl-C)."""
+    if STOP_AFTER is not None and len(CALLS) == STOP_AFTER:
+        raise KeyboardInterrupt
+    CALLS.append(cell)
+    if cell.a == 2:
+        raise ValueError("a = 2 is refused")
+    return {"product": cell.a * cell.b, "half": cell.b / 2}
+
+
+STOP_AFTER = None
+GRID = [Cell(a, b) for a in range(4) for b in (0.1, 1 / 3, 2.5)]
+
+
+def rows_of(path):
+    with open(path, newline="") as fh:
+        return list(csv.reader(fh))
+
+
+@pytest.fixture
+def counting(monkeypatch):
+    CALLS.clear()
+    monkeypatch.setattr(sys.modules[__name__], "STOP_AFTER", None)
+
+    def run(out, stop_after=None):
+        monkeypatch.setattr(sys.modules[__name__], "STOP_AFTER", stop_after)
+        CALLS.clear()
+        return run_sweep(counting_task, GRID, ("product", "half"), out=out, scheduler="inline")
+
+    return run
+
+
+def test_an_interrupted_sweep_reruns_only_the_missing_cells(counting, tmp_path):
+    out = tmp_path / "sweep.csv"
+    with pytest.raises(KeyboardInterrupt):
+        counting(out, stop_after=5)
+    assert len(rows_of(out)) == 1 + 5  # header and the five finished cells
+    df = counting(out)
+    assert len(CALLS) == len(GRID) - 5 and CALLS == GRID[5:]
+    assert df.attrs == {"computed": len(GRID) - 5, "reused": 5}
+    # every cell exactly once in the file, and the same table as a sweep never interrupted
+    keys = [tuple(r[:2]) for r in rows_of(out)[1:]]
+    assert len(keys) == len(set(keys)) == len(GRID)
+    whole = counting(tmp_path / "whole.csv")
+    pd.testing.assert_frame_equal(df, whole)
+    assert len(counting(out)) == len(GRID) and CALLS == []  # a third run computes nothing
+
+
+def test_results_are_in_grid_order_with_exact_numbers(counting, tmp_path):
+    df = counting(tmp_path / "s.csv")
+    assert list(zip(df["a"], df["b"])) == [(c.a, c.b) for c in GRID]
+    ok = df[df["status"] == "ok"]
+    assert (ok["product"] == ok["a"] * ok["b"]).all()  # floats survive the file exactly
+    again = counting(tmp_path / "s.csv")
+    pd.testing.assert_frame_equal(df, again)
+
+
+def test_a_failing_cell_is_a_row_with_its_reason(counting, tmp_path):
+    df = counting(tmp_path / "s.csv")
+    failed = df[df["a"] == 2]
+    assert len(failed) == 3 and (failed["status"] == "failed").all()
+    assert (failed["reason"] == "ValueError: a = 2 is refused").all()
+    assert failed["product"].isna().all()
+    assert (df[df["a"] != 2]["status"] == "ok").all() and (df[df["a"] != 2]["reason"] == "").all()
+
+
+def test_placement_failures_are_rows_unreachable_and_stalled(tmp_path):
+    arm = rik.PlanarPendulum()
+    # (2.5, 1): the circle leaves the reach; (0.3, 0.3): the SQP of the optimal loop stalls
+    df = placement.sweep(arm, 1, [2.5, 0.3, 1.0], [0.3], levels=6, scheduler="inline",
+                         out=tmp_path / "p.csv")
+    assert list(df["status"]) == ["out of reach", "no loop found", "ok"]
+    assert "reach" in df["reason"][0] and df["reason"][1].startswith("OptimalError: SQP stopped")
+    assert df["length_deg"][:2].isna().all() and df["length_deg"][2] > 180
+
+
+def test_a_cut_off_last_row_is_computed_again(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    counting(out)
+    text = out.read_text()
+    out.write_text(text[: len(text) - 4])  # the machine died while writing the last row
+    df = counting(out)
+    assert CALLS == [GRID[-1]] and len(rows_of(out)) == 1 + len(GRID)
+    pd.testing.assert_frame_equal(df, counting(tmp_path / "whole.csv"))
+
+
+def test_a_file_of_another_sweep_is_refused(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    out.write_text("x,y,length_deg,status,reason\n1,2,3,ok,\n")
+    with pytest.raises(SweepError, match="holds another sweep"):
+        counting(out)
+    assert out.read_text() == "x,y,length_deg,status,reason\n1,2,3,ok,\n"
+
+
+def test_cell_inputs_need_scalars_or_an_inputs_method():
+    assert cell_inputs(Cell(1, 0.5)) == {"a": 1, "b": 0.5}
+    job = placement.Placement(rik.PlanarPendulum(), 1, (1.0, 2.0, 0.0), 0.9, 4)
+    assert cell_inputs(job) == {"robot": "pendulum", "path": 1, "x": 1.0, "y": 2.0, "z": 0.0,
+                                "radius": 0.9, "levels": 4}
+
+    @dataclass(frozen=True)
+    class Heavy:
+        robot: object
+
+    with pytest.raises(TypeError, match="not a scalar"):
+        cell_inputs(Heavy(rik.PlanarPendulum()))
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_unreachable_scheduler_is_a_clear_error_not_a_hang(tmp_path):
+    address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
+    t0 = time.perf_counter()
+    with pytest.raises(SweepError, match=f"no Dask scheduler answers at {address}"):
+        run_sweep(placement.loop_at, placement.cells(rik.PlanarPendulum(), 1, [1.0], [1.0]),
+                  ("length_deg",), out=tmp_path / "p.csv", scheduler=address, connect_timeout=1)
+    assert time.perf_counter() - t0 < 30  # gives up after its connect timeout, not never
+    assert not (tmp_path / "p.csv").exists()
+
+
+def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
+    address = f"tcp://127.0.0.1:{free_port()}"
+    out = tmp_path / "map.csv"
+    code = cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "2x2",
+                     "--scheduler", address, "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("rik: error: no Dask scheduler")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args,message", [
+    (["placement", "--robot", "pendulum", "--grid", "8"], "must be NxM"),
+    (["placement", "--robot", "pendulum", "--grid", "0x3"], "must be NxM"),
+    (["start", "--robot", "pendulum", "--grid", "4x4"], "must be N"),
+    (["placement"], "needs --robot"),
+    (["start", "--robot", "puma"], "one degree of redundancy"),
+    (["readings", "--grid", "3"], "--grid does not apply"),
+    (["placement", "--robot", "pendulum", "--workers", "0"], "--workers must be at least 1"),
+    (["placement", "--robot", "pendulum", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
+     "has its own workers"),
+    (["placement", "--robot", "pendulum", "--out", "/no/such/dir/map.csv"], "existing directory"),
+])
+def test_cli_sweep_usage_errors(args, message, capsys):
+    assert cli.main(["sweep", *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("rik: error:") and message in err[0]
+
+
+def test_cli_inline_sweep_resumes_from_its_file(tmp_path, capsys):
+    out = tmp_path / "map.csv"
+    args = ["sweep", "placement", "--robot", "pendulum", "--grid", "3x1", "--levels", "3",
+            "--scheduler", "inline", "--out", str(out)]
+    assert cli.main(args) == 0
+    first = capsys.readouterr().out
+    assert "computed now  3" in first and f"written  {out}" in first
+    assert len(rows_of(out)) == 4
+    assert cli.main(args) == 0
+    again = capsys.readouterr().out
+    assert "computed now  0" in again and "taken from file  3" in again
+
+
+# ---------------------------------------------------------------- Dask clusters (slow)
+
+def wait_for(condition, timeout=120.0, what="condition"):
+    t0 = time.monotonic()
+    while not condition():
+        if time.monotonic() - t0 > timeout:
+            raise TimeoutError(f"no {what} within {timeout} s")
+        time.sleep(0.1)
+
+
+def read_map(path):
+    """A result file as a frame in grid order (rows are written in completion order)."""
+    return pd.read_csv(path).sort_values(["y", "x"], ignore_index=True)
+
+
+@pytest.fixture(scope="module")
+def default_map(tmp_path_factory):
+    """`python -m rik sweep placement --robot pendulum --path 1 --grid 8x8 --out map.csv`."""
+    cwd = tmp_path_factory.mktemp("default")
+    run = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
+                          "pendulum", "--path", "1", "--grid", "8x8", "--out", "map.csv"],
+                         capture_output=True, text=True, cwd=cwd, timeout=600)
+    return run, cwd / "map.csv"
+
+
+@pytest.mark.slow
+def test_cli_placement_map_on_the_default_local_cluster(default_map):
+    run, out = default_map
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == ""  # Dask keeps quiet, and no progress line off a terminal
+    assert "cells  64" in run.stdout and "computed now  64" in run.stdout
+    df = read_map(out)
+    assert len(df) == 64 and not df.duplicated(["x", "y"]).any()
+    assert set(df["status"]) <= {"ok", "out of reach", "no loop found"}
+    assert (df["status"] == "ok").sum() > 20 and (df["status"] == "out of reach").sum() > 20
+    # a cell of the map is the loop computed here from the same placement
+    row = df[df["status"] == "ok"].iloc[0]
+    here = placement.loop_at(placement.Placement(rik.PlanarPendulum(), 1,
+                                                 (row["x"], row["y"], 0.0), 0.9, 6))
+    assert here["length_deg"] == row["length_deg"]
+
+
+@pytest.fixture
+def external_cluster(tmp_path):
+    """A `dask scheduler` and two `dask worker` processes on 127.0.0.1, always torn down."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = []
+    try:
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+             "--port", str(port), "--dashboard-address", f"127.0.0.1:{free_port()}",
+             "--no-show"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host",
+                 "127.0.0.1", "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        from dask.distributed import Client
+
+        wait_for(lambda: _answers(port), what="scheduler")
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=120)
+        yield address
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+def _answers(port):
+    with socket.socket() as s:
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+@pytest.mark.slow
+def test_an_external_scheduler_gives_the_same_map(default_map, external_cluster, tmp_path):
+    run = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
+                          "pendulum", "--path", "1", "--grid", "8x8", "--out", "map.csv",
+                          "--scheduler", external_cluster],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert run.returncode == 0, run.stderr
+    pd.testing.assert_frame_equal(read_map(tmp_path / "map.csv"), read_map(default_map[1]))
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
+    from rik.beyond.sweep import local_cluster
+
+    out = tmp_path / "map.csv"
+    grid = np.linspace(-1.5, 1.5, 6)
+    killed = {}
+    with local_cluster(2) as client:
+        client.wait_for_workers(2)
+        pids = client.run(os.getpid)
+
+        def kill_one():  # once some cells are in, kill a worker process (SIGKILL: no goodbye)
+            wait_for(lambda: out.exists() and len(rows_of(out)) > 3, what="first rows")
+            killed["rows"] = len(rows_of(out)) - 1
+            victim = sorted(pids.values())[0]
+            os.kill(victim, signal.SIGKILL)
+            killed["pid"] = victim
+
+        killer = threading.Thread(target=kill_one, daemon=True)
+        killer.start()
+        df = placement.sweep(rik.PlanarPendulum(), 1, grid, grid, levels=6, scheduler=client,
+                             out=out)
+        killer.join(timeout=60)
+        assert killed["pid"] not in client.run(os.getpid).values()  # the nanny started another
+    assert 0 < killed["rows"] < 36  # the kill came mid-sweep
+    rows = rows_of(out)[1:]
+    keys = [(r[2], r[3]) for r in rows]
+    assert len(rows) == 36 and len(set(keys)) == 36  # every cell exactly once
+    assert len(df) == 36 and df.attrs["computed"] == 36
+    assert set(df["status"]) <= {"ok", "out of reach", "no loop found"}  # none lost or failed
+    # the cells are those an undisturbed run computes (a sample, to keep the test short)
+    for k in (0, 14, 21, 35):
+        job = placement.cells(rik.PlanarPendulum(), 1, grid, grid, levels=6)[k]
+        assert np.array_equal(placement.loop_at(job)["length_deg"], df["length_deg"][k],
+                              equal_nan=True)
