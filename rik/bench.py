@@ -3,10 +3,16 @@
 Times are medians of ``repeat`` runs in one process after a warm-up, and each is also given
 as a ratio to the pseudo-inverse tracker's median in the same run — the only comparison with
 the paper's Mathematica timings that means anything (NOTES open point 10).
+
+``python -m rik bench --sweep`` times instead the book's 15 × 15 placement map through the
+sweep runner (a local Dask cluster) against a plain process pool (:func:`sweep_bench`).
 """
 from __future__ import annotations
 
+import os
 import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
@@ -106,6 +112,77 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
 def _paper_ratio(key, method):
     rows = paper.TABLES.get(key)
     return None if rows is None else rows[method].seconds / rows["pinv"].seconds
+
+
+SWEEP_TARGET = 1.0  # issue 13: the runner no slower than the pool it replaced
+
+
+def _pool_map(fn, items, workers):
+    """[fn(item) for item in items] on a concurrent.futures process pool, results in order.
+
+    The method of the pool the sweep runner replaced, kept here only as its comparator.
+    """
+    results = [None] * len(items)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(fn, item): k for k, item in enumerate(items)}
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+    return results
+
+
+def sweep_bench(n=15, workers=2, levels=6, progress=None) -> list[dict]:
+    """The book's n × n placement map (pendulum, Path 1) through the runner and through a pool.
+
+    One run each, the pool first, both on ``workers`` processes and including their start-up
+    and shut-down. The record: cells, workers, pool_seconds, runner_seconds (of which
+    runner_startup_seconds start the cluster), ratio (runner over pool), same_map (identical
+    lengths and statuses) and the load averages of the machine before and after.
+    """
+    import numpy as np
+
+    from .beyond import placement
+    from .beyond.sweep import local_cluster
+    from .core.robots import PlanarPendulum
+
+    grid = np.linspace(-2.1, 2.1, n)
+    cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels)
+    load = os.getloadavg()
+    t0 = time.perf_counter()
+    pool = _pool_map(placement.loop_at, cells, workers)
+    pool_seconds = time.perf_counter() - t0
+    if progress:
+        progress(1, 2)
+    t0 = time.perf_counter()
+    with local_cluster(workers) as client:
+        client.wait_for_workers(workers)
+        startup = time.perf_counter() - t0
+        df = placement.sweep(PlanarPendulum(), 1, grid, grid, radius=0.9,
+                             levels=levels, scheduler=client)
+    runner_seconds = time.perf_counter() - t0
+    if progress:
+        progress(2, 2)
+    same = (list(df["status"]) == [r["status"] for r in pool]
+            and np.array_equal(df["length_deg"], [r["length_deg"] for r in pool], equal_nan=True))
+    return [{"part": "sweep", "cells": len(cells), "workers": workers, "levels": levels,
+             "pool_seconds": pool_seconds, "runner_seconds": runner_seconds,
+             "runner_startup_seconds": startup, "ratio": runner_seconds / pool_seconds,
+             "same_map": bool(same), "load_before": list(load),
+             "load_after": list(os.getloadavg())}]
+
+
+def format_sweep(records) -> str:
+    """The sweep bench's records as text, with the target."""
+    lines = []
+    for r in records:
+        side = round(r["cells"] ** 0.5)
+        verdict = "met" if r["ratio"] <= SWEEP_TARGET else "not met"
+        lines.append(f"placement map {side}x{side}, {r['workers']} workers: pool "
+                     f"{r['pool_seconds']:.2f} s, runner {r['runner_seconds']:.2f} s (cluster "
+                     f"start {r['runner_startup_seconds']:.2f} s), same map: "
+                     f"{'yes' if r['same_map'] else 'NO'}")
+        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}; load "
+                     f"average before {r['load_before'][0]:.2f}, after {r['load_after'][0]:.2f})")
+    return "\n".join(lines)
 
 
 def target_report(records) -> list[str]:

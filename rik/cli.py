@@ -142,7 +142,8 @@ def _check_sweep_args(args):
     if args.kind == "readings":
         for name in ("grid", "levels"):
             if getattr(args, name) is not None:
-                raise UsageError(f"sweep readings runs the paper's set-ups; --{name} does not apply")
+                raise UsageError(f"sweep readings runs the paper's set-ups; --{name} does not "
+                                 "apply")
     elif args.robot is None:
         raise UsageError(f"sweep {args.kind} needs --robot")
     if args.kind == "start":
@@ -206,8 +207,8 @@ def cmd_sweep(args):
     _check_sweep_args(args)
     runner = {"placement": _run_placement, "start": _run_start, "readings": _run_readings}
     with Progress(f"sweep {args.kind}") as progress:
-        run = dict(out=args.out, scheduler=args.scheduler, workers=args.workers,
-                   progress=progress)
+        run = {"out": args.out, "scheduler": args.scheduler, "workers": args.workers,
+               "progress": progress}
         try:
             df = runner[args.kind](args, run)
         except KeyboardInterrupt:
@@ -236,8 +237,15 @@ def cmd_sweep(args):
 
 
 def cmd_bench(args):
-    from .bench import run_bench, format_table
+    from .bench import format_sweep, format_table, run_bench, sweep_bench
 
+    if args.sweep:
+        with Progress("bench --sweep") as progress:
+            records = sweep_bench(workers=args.workers or 2, progress=progress)
+        print(json.dumps(records, indent=1) if args.json else format_sweep(records))
+        return
+    if args.workers is not None:
+        raise UsageError("--workers applies to bench --sweep only")
     with Progress("bench") as progress:
         records = run_bench(repeat=args.repeat, progress=progress)
     print(json.dumps(records, indent=1) if args.json else format_table(records))
@@ -304,6 +312,9 @@ def build_parser():
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
     b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
+    b.add_argument("--sweep", action="store_true", help="instead: the 15x15 placement map "
+                   "through the sweep runner against a plain process pool")
+    b.add_argument("--workers", type=int, help="processes for --sweep (default 2)")
     b.set_defaults(func=cmd_bench)
     return p
 
@@ -325,6 +336,8 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(_join_q0(argv))
         if getattr(args, "repeat", 1) < 1:
             raise UsageError("--repeat must be at least 1")
+        if args.command == "bench" and (args.workers or 1) < 1:
+            raise UsageError("--workers must be at least 1")
         if getattr(args, "cycles", 1) < 1:
             raise UsageError("--cycles must be at least 1")
         args.func(args)

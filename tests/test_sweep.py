@@ -222,7 +222,7 @@ def default_map(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("default")
     run = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
                           "pendulum", "--path", "1", "--grid", "8x8", "--out", "map.csv"],
-                         capture_output=True, text=True, cwd=cwd, timeout=600)
+                         capture_output=True, text=True, cwd=cwd, timeout=600, check=False)
     return run, cwd / "map.csv"
 
 
@@ -288,7 +288,8 @@ def test_an_external_scheduler_gives_the_same_map(default_map, external_cluster,
     run = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
                           "pendulum", "--path", "1", "--grid", "8x8", "--out", "map.csv",
                           "--scheduler", external_cluster],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=600)
+                         capture_output=True, text=True, cwd=tmp_path, timeout=600,
+                         check=False)
     assert run.returncode == 0, run.stderr
     pd.testing.assert_frame_equal(read_map(tmp_path / "map.csv"), read_map(default_map[1]))
 
@@ -307,7 +308,7 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
         def kill_one():  # once some cells are in, kill a worker process (SIGKILL: no goodbye)
             wait_for(lambda: out.exists() and len(rows_of(out)) > 3, what="first rows")
             killed["rows"] = len(rows_of(out)) - 1
-            victim = sorted(pids.values())[0]
+            victim = min(pids.values())
             os.kill(victim, signal.SIGKILL)
             killed["pid"] = victim
 
@@ -328,3 +329,14 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
         job = placement.cells(rik.PlanarPendulum(), 1, grid, grid, levels=6)[k]
         assert np.array_equal(placement.loop_at(job)["length_deg"], df["length_deg"][k],
                               equal_nan=True)
+
+
+@pytest.mark.slow
+def test_the_sweep_bench_record_compares_the_same_map():
+    from rik.bench import format_sweep, sweep_bench
+
+    (rec,) = sweep_bench(n=3, workers=2, levels=3)
+    assert rec["cells"] == 9 and rec["same_map"] is True
+    assert rec["runner_seconds"] > rec["runner_startup_seconds"] > 0 and rec["pool_seconds"] > 0
+    assert rec["ratio"] == rec["runner_seconds"] / rec["pool_seconds"]
+    assert "runner / pool <= 1" in format_sweep([rec])

@@ -36,7 +36,7 @@ class Placement:
 
 
 def loop_at(job: Placement) -> dict:
-    """The optimal loop's length for one placement, or NaN with the status and reason it has none."""
+    """The optimal loop's length for one placement, or NaN with the status and the reason."""
     robot = job.robot
     path = make_path(job.path_number, center=job.center, radius=job.radius, dim=robot.task_dim)
     try:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import io
 import logging
 import math
 import os
@@ -34,7 +35,7 @@ STATUS = ("status", "reason")
 
 
 class SweepError(RuntimeError):
-    """A sweep that cannot run or finish: no scheduler, a result file of another sweep, lost cells."""
+    """A sweep that cannot run or finish: no scheduler, another sweep's file, lost cells."""
 
 
 def cell_inputs(cell) -> dict:
@@ -61,7 +62,8 @@ def _text(value) -> str:
         return str(int(value))
     if isinstance(value, (float, np.floating)):
         return "" if math.isnan(value) else repr(float(value))
-    return "" if value is None else str(value)
+    # one line per row: a reason's line breaks would make the file hard to read back
+    return "" if value is None else " ".join(str(value).splitlines())
 
 
 def _value(text: str):
@@ -78,7 +80,7 @@ def run_cell(task, cell) -> dict:
     """``task(cell)`` with ``status``/``reason`` filled in; an exception becomes a failed row."""
     try:
         out = dict(task(cell))
-    except Exception as exc:  # a failing cell is a row with its reason, not an abort
+    except Exception as exc:  # noqa: BLE001 - a failing cell is a row, not an abort
         return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
     out.setdefault("status", "ok")
     out.setdefault("reason", "")
@@ -101,7 +103,7 @@ class _ResultFile:
         if not raw.endswith(b"\n"):  # the last row was cut off mid-write: drop it
             raw = raw[: raw.rfind(b"\n") + 1]
             self.path.write_bytes(raw)
-        rows = list(csv.reader(raw.decode().splitlines()))
+        rows = list(csv.reader(io.StringIO(raw.decode(), newline="")))
         if not rows:
             return
         if rows[0] != self.columns:
@@ -116,10 +118,10 @@ class _ResultFile:
     def append(self, key, outputs):
         if self._fh is None:
             new = not self.path.exists() or self.path.stat().st_size == 0
-            self._fh = open(self.path, "a", newline="")
+            self._fh = open(self.path, "a", newline="")  # noqa: SIM115 -- open across appends
             if new:
-                csv.writer(self._fh).writerow(self.columns)
-        csv.writer(self._fh).writerow(list(key) + outputs)
+                csv.writer(self._fh, lineterminator="\n").writerow(self.columns)
+        csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
         self._fh.flush()  # a row on disk is a cell that is never computed again
         self.done[key] = outputs
 
@@ -162,7 +164,7 @@ def dask_setup(worker):
 
 @contextlib.contextmanager
 def connect(address, timeout=CONNECT_TIMEOUT):
-    """A Dask client on the existing scheduler at ``address``; SweepError if none answers in time."""
+    """A Dask client on the running scheduler at ``address``; SweepError if none answers soon."""
     import dask
     from dask.distributed import Client
 
@@ -225,11 +227,15 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
     """
     cells = list(cells)
+    if not cells:
+        empty = pd.DataFrame(columns=list(outputs) + list(STATUS))
+        empty.attrs.update(computed=0, reused=0)
+        return empty
     inputs = [cell_inputs(c) for c in cells]
     names = list(inputs[0]) if inputs else []
     for cell, row in zip(cells, inputs):
         if list(row) != names:
-            raise ValueError(f"cells of one sweep must share their inputs; {cell!r} has {list(row)}")
+            raise ValueError(f"cells of one sweep share their inputs; {cell!r} has {list(row)}")
     out_cols = list(outputs) + list(STATUS)
     keys = [tuple(_text(v) for v in row.values()) for row in inputs]
     if len(set(keys)) != len(keys):

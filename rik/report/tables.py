@@ -12,7 +12,7 @@ from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
-from ..beyond.sweep import run_sweep
+from ..beyond.sweep import SweepError, run_sweep
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
 
@@ -229,7 +229,7 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=No
     failed = runs[~runs["status"].isin(["ok", "stalls"])]
     if len(failed):  # only a stall is a reading's result; anything else is a fault to see
         row = failed.iloc[0]
-        raise RuntimeError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
+        raise SweepError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
     length = dict(zip(todo, runs["length_deg"]))
     rows = []
     for i, r in enumerate(readings):
