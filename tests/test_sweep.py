@@ -60,10 +60,11 @@ def counting(monkeypatch):
     CALLS.clear()
     monkeypatch.setattr(sys.modules[__name__], "STOP_AFTER", None)
 
-    def run(out, stop_after=None):
+    def run(out, stop_after=None, progress=None):
         monkeypatch.setattr(sys.modules[__name__], "STOP_AFTER", stop_after)
         CALLS.clear()
-        return run_sweep(counting_task, GRID, ("product", "half"), out=out, scheduler="inline")
+        return run_sweep(counting_task, GRID, ("product", "half"), out=out, scheduler="inline",
+                         progress=progress)
 
     return run
 
@@ -82,6 +83,15 @@ def test_an_interrupted_sweep_reruns_only_the_missing_cells(counting, tmp_path):
     whole = counting(tmp_path / "whole.csv")
     pd.testing.assert_frame_equal(df, whole)
     assert len(counting(out)) == len(GRID) and CALLS == []  # a third run computes nothing
+
+
+def test_progress_counts_the_cells_found_in_the_file_as_done(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    with pytest.raises(KeyboardInterrupt):
+        counting(out, stop_after=4)
+    seen = []
+    counting(out, progress=lambda done, total: seen.append((done, total)))
+    assert seen == [(k, len(GRID)) for k in range(4, len(GRID) + 1)]
 
 
 def test_results_are_in_grid_order_with_exact_numbers(counting, tmp_path):

@@ -140,6 +140,7 @@ def local_cluster(workers=None, quiet=True):
     that starts one must guard its top level with ``if __name__ == "__main__":`` (the workers
     are spawned, and import the main module).
     """
+    import dask
     from dask.distributed import Client
 
     n = workers or os.cpu_count() or 1
@@ -147,9 +148,12 @@ def local_cluster(workers=None, quiet=True):
     level = logging.CRITICAL if quiet else logging.WARNING
     # no dashboard; the scheduler's small HTTP server on a free port of 127.0.0.1
     http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
-    return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                  dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
-                  preload=[__name__])
+    # the workers' statistical profiler samples the task's stack 100 times a second, for a
+    # dashboard there is none of
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
+                      preload=[__name__])
 
 
 def dask_setup(worker):
@@ -247,13 +251,16 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     if progress:
         progress(reused, total)
 
+    finished = [reused]  # cells of this sweep with a row, for the progress display
+
     def record(k, result):
         texts = [_text(result.get(c, float("nan"))) for c in out_cols]
         done[keys[k]] = texts
         if store is not None:
             store.append(keys[k], texts)
+        finished[0] += 1
         if progress:
-            progress(len(done), total)
+            progress(finished[0], total)
 
     lost = []
     try:
