@@ -130,13 +130,26 @@ def _pool_map(fn, items, workers):
     return results
 
 
-def sweep_bench(n=15, workers=2, levels=6, progress=None) -> list[dict]:
+def _cpu_seconds():
+    """CPU time of this process and of its finished (joined) child processes."""
+    import resource
+
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict]:
     """The book's n × n placement map (pendulum, Path 1) through the runner and through a pool.
 
-    One run each, the pool first, both on ``workers`` processes and including their start-up
-    and shut-down. The record: cells, workers, pool_seconds, runner_seconds (of which
-    runner_startup_seconds start the cluster), ratio (runner over pool), same_map (identical
-    lengths and statuses) and the load averages of the machine before and after.
+    Both on ``workers`` processes, including their start-up and shut-down; the pool first,
+    then the runner, and with ``repeat`` > 1 in alternating order (pool, runner, runner,
+    pool, ...) so that a drift in the machine's load falls on both; times are medians. The
+    record: cells, workers, pool_seconds, runner_seconds (of which runner_startup_seconds
+    start the cluster), ratio (runner over pool), the CPU seconds each used (this process and
+    its worker processes: the cost of the machinery, less sensitive to other load than wall
+    time) and cpu_ratio, same_map (identical lengths and statuses), and the machine's load
+    averages before and after.
     """
     import numpy as np
 
@@ -146,28 +159,44 @@ def sweep_bench(n=15, workers=2, levels=6, progress=None) -> list[dict]:
 
     grid = np.linspace(-2.1, 2.1, n)
     cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels)
+
+    def pool():
+        return _pool_map(placement.loop_at, cells, workers), None
+
+    def runner():
+        t0 = time.perf_counter()
+        with local_cluster(workers) as client:
+            client.wait_for_workers(workers)
+            startup = time.perf_counter() - t0
+            df = placement.sweep(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels,
+                                 scheduler=client)
+        return df, startup
+
     load = os.getloadavg()
-    t0 = time.perf_counter()
-    pool = _pool_map(placement.loop_at, cells, workers)
-    pool_seconds = time.perf_counter() - t0
-    if progress:
-        progress(1, 2)
-    t0 = time.perf_counter()
-    with local_cluster(workers) as client:
-        client.wait_for_workers(workers)
-        startup = time.perf_counter() - t0
-        df = placement.sweep(PlanarPendulum(), 1, grid, grid, radius=0.9,
-                             levels=levels, scheduler=client)
-    runner_seconds = time.perf_counter() - t0
-    if progress:
-        progress(2, 2)
-    same = (list(df["status"]) == [r["status"] for r in pool]
-            and np.array_equal(df["length_deg"], [r["length_deg"] for r in pool], equal_nan=True))
+    runs = {"pool": [], "runner": []}
+    results = {}
+    for i in range(repeat):
+        order = ("pool", "runner") if i % 2 == 0 else ("runner", "pool")
+        for name in order:
+            c0, t0 = _cpu_seconds(), time.perf_counter()
+            results[name], startup = (pool if name == "pool" else runner)()
+            runs[name].append((time.perf_counter() - t0, _cpu_seconds() - c0, startup))
+            if progress:
+                progress(sum(map(len, runs.values())), 2 * repeat)
+    df, rows = results["runner"], results["pool"]
+    same = (list(df["status"]) == [r["status"] for r in rows]
+            and np.array_equal(df["length_deg"], [r["length_deg"] for r in rows], equal_nan=True))
+
+    def median(name, k):
+        return statistics.median(r[k] for r in runs[name])
+
+    pool_s, runner_s = median("pool", 0), median("runner", 0)
     return [{"part": "sweep", "cells": len(cells), "workers": workers, "levels": levels,
-             "pool_seconds": pool_seconds, "runner_seconds": runner_seconds,
-             "runner_startup_seconds": startup, "ratio": runner_seconds / pool_seconds,
-             "same_map": bool(same), "load_before": list(load),
-             "load_after": list(os.getloadavg())}]
+             "repeat": repeat, "pool_seconds": pool_s, "runner_seconds": runner_s,
+             "runner_startup_seconds": median("runner", 2), "ratio": runner_s / pool_s,
+             "pool_cpu_seconds": median("pool", 1), "runner_cpu_seconds": median("runner", 1),
+             "cpu_ratio": median("runner", 1) / median("pool", 1), "same_map": bool(same),
+             "load_before": list(load), "load_after": list(os.getloadavg())}]
 
 
 def format_sweep(records) -> str:
@@ -180,8 +209,11 @@ def format_sweep(records) -> str:
                      f"{r['pool_seconds']:.2f} s, runner {r['runner_seconds']:.2f} s (cluster "
                      f"start {r['runner_startup_seconds']:.2f} s), same map: "
                      f"{'yes' if r['same_map'] else 'NO'}")
-        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}; load "
-                     f"average before {r['load_before'][0]:.2f}, after {r['load_after'][0]:.2f})")
+        lines.append(f"CPU used: pool {r['pool_cpu_seconds']:.1f} s, runner "
+                     f"{r['runner_cpu_seconds']:.1f} s (ratio {r['cpu_ratio']:.3f})")
+        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}, median of "
+                     f"{r['repeat']}; load average before {r['load_before'][0]:.2f}, after "
+                     f"{r['load_after'][0]:.2f})")
     return "\n".join(lines)
 
 

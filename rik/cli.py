@@ -241,13 +241,14 @@ def cmd_bench(args):
 
     if args.sweep:
         with Progress("bench --sweep") as progress:
-            records = sweep_bench(workers=args.workers or 2, progress=progress)
+            records = sweep_bench(workers=args.workers or 2, repeat=args.repeat or 1,
+                                  progress=progress)
         print(json.dumps(records, indent=1) if args.json else format_sweep(records))
         return
     if args.workers is not None:
         raise UsageError("--workers applies to bench --sweep only")
     with Progress("bench") as progress:
-        records = run_bench(repeat=args.repeat, progress=progress)
+        records = run_bench(repeat=args.repeat or 3, progress=progress)
     print(json.dumps(records, indent=1) if args.json else format_table(records))
 
 
@@ -310,7 +311,8 @@ def build_parser():
     w.set_defaults(func=cmd_sweep)
 
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
-    b.add_argument("--repeat", type=int, default=3, help="runs per cell (the median counts)")
+    b.add_argument("--repeat", type=int, help="runs per cell (default 3, the median counts); "
+                   "with --sweep: runs of each, in alternating order (default 1)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
     b.add_argument("--sweep", action="store_true", help="instead: the 15x15 placement map "
                    "through the sweep runner against a plain process pool")
@@ -334,7 +336,7 @@ def _join_q0(argv):
 def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(_join_q0(argv))
-        if getattr(args, "repeat", 1) < 1:
+        if getattr(args, "repeat", None) is not None and args.repeat < 1:
             raise UsageError("--repeat must be at least 1")
         if args.command == "bench" and (args.workers or 1) < 1:
             raise UsageError("--workers must be at least 1")

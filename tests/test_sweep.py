@@ -345,8 +345,10 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
 def test_the_sweep_bench_record_compares_the_same_map():
     from rik.bench import format_sweep, sweep_bench
 
-    (rec,) = sweep_bench(n=3, workers=2, levels=3)
-    assert rec["cells"] == 9 and rec["same_map"] is True
+    (rec,) = sweep_bench(n=3, workers=2, levels=3, repeat=2)
+    assert rec["cells"] == 9 and rec["repeat"] == 2 and rec["same_map"] is True
+    assert rec["runner_cpu_seconds"] > 0 and rec["pool_cpu_seconds"] > 0
     assert rec["runner_seconds"] > rec["runner_startup_seconds"] > 0 and rec["pool_seconds"] > 0
     assert rec["ratio"] == rec["runner_seconds"] / rec["pool_seconds"]
+    assert rec["cpu_ratio"] == rec["runner_cpu_seconds"] / rec["pool_cpu_seconds"]
     assert "runner / pool <= 1" in format_sweep([rec])
