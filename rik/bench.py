@@ -3,10 +3,16 @@
 Times are medians of ``repeat`` runs in one process after a warm-up, and each is also given
 as a ratio to the pseudo-inverse tracker's median in the same run — the only comparison with
 the paper's Mathematica timings that means anything (open point 10 of the book).
+
+``python -m rik bench --sweep`` times instead the book's 15 × 15 placement map through the
+sweep runner (a local Dask cluster) against a plain process pool (:func:`sweep_bench`).
 """
 from __future__ import annotations
 
+import os
 import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
@@ -249,6 +255,109 @@ def optimum_target_lines(records) -> list[str]:
 def _paper_ratio(key, method):
     rows = paper.TABLES.get(key)
     return None if rows is None else rows[method].seconds / rows["pinv"].seconds
+
+
+SWEEP_TARGET = 1.0  # issue 13: the runner no slower than the pool it replaced
+
+
+def _pool_map(fn, items, workers):
+    """[fn(item) for item in items] on a concurrent.futures process pool, results in order.
+
+    The method of the pool the sweep runner replaced, kept here only as its comparator.
+    """
+    results = [None] * len(items)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(fn, item): k for k, item in enumerate(items)}
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+    return results
+
+
+def _cpu_seconds():
+    """CPU time of this process and of its finished (joined) child processes."""
+    import resource
+
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict]:
+    """The book's n × n placement map (pendulum, Path 1) through the runner and through a pool.
+
+    Both on ``workers`` processes, including their start-up and shut-down; the pool first,
+    then the runner, and with ``repeat`` > 1 in alternating order (pool, runner, runner,
+    pool, ...) so that a drift in the machine's load falls on both; times are medians. The
+    record: cells, workers, pool_seconds, runner_seconds (of which runner_startup_seconds
+    start the cluster), ratio (runner over pool), the CPU seconds each used (this process and
+    its worker processes: the cost of the machinery, less sensitive to other load than wall
+    time) and cpu_ratio, same_map (identical lengths and statuses), and the machine's load
+    averages before and after.
+    """
+    import numpy as np
+
+    from .beyond import placement
+    from .beyond.sweep import local_cluster
+    from .core.robots import PlanarPendulum
+
+    grid = np.linspace(-2.1, 2.1, n)
+    cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels)
+
+    def pool():
+        return _pool_map(placement.loop_at, cells, workers), None
+
+    def runner():
+        t0 = time.perf_counter()
+        with local_cluster(workers) as client:
+            client.wait_for_workers(workers)
+            startup = time.perf_counter() - t0
+            df = placement.sweep(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels,
+                                 scheduler=client)
+        return df, startup
+
+    load = os.getloadavg()
+    runs = {"pool": [], "runner": []}
+    results = {}
+    for i in range(repeat):
+        order = ("pool", "runner") if i % 2 == 0 else ("runner", "pool")
+        for name in order:
+            c0, t0 = _cpu_seconds(), time.perf_counter()
+            results[name], startup = (pool if name == "pool" else runner)()
+            runs[name].append((time.perf_counter() - t0, _cpu_seconds() - c0, startup))
+            if progress:
+                progress(sum(map(len, runs.values())), 2 * repeat)
+    df, rows = results["runner"], results["pool"]
+    same = (list(df["status"]) == [r["status"] for r in rows]
+            and np.array_equal(df["length_deg"], [r["length_deg"] for r in rows], equal_nan=True))
+
+    def median(name, k):
+        return statistics.median(r[k] for r in runs[name])
+
+    pool_s, runner_s = median("pool", 0), median("runner", 0)
+    return [{"part": "sweep", "cells": len(cells), "workers": workers, "levels": levels,
+             "repeat": repeat, "pool_seconds": pool_s, "runner_seconds": runner_s,
+             "runner_startup_seconds": median("runner", 2), "ratio": runner_s / pool_s,
+             "pool_cpu_seconds": median("pool", 1), "runner_cpu_seconds": median("runner", 1),
+             "cpu_ratio": median("runner", 1) / median("pool", 1), "same_map": bool(same),
+             "load_before": list(load), "load_after": list(os.getloadavg())}]
+
+
+def format_sweep(records) -> str:
+    """The sweep bench's records as text, with the target."""
+    lines = []
+    for r in records:
+        side = round(r["cells"] ** 0.5)
+        verdict = "met" if r["ratio"] <= SWEEP_TARGET else "not met"
+        lines.append(f"placement map {side}x{side}, {r['workers']} workers: pool "
+                     f"{r['pool_seconds']:.2f} s, runner {r['runner_seconds']:.2f} s (cluster "
+                     f"start {r['runner_startup_seconds']:.2f} s), same map: "
+                     f"{'yes' if r['same_map'] else 'NO'}")
+        lines.append(f"CPU used: pool {r['pool_cpu_seconds']:.1f} s, runner "
+                     f"{r['runner_cpu_seconds']:.1f} s (ratio {r['cpu_ratio']:.3f})")
+        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}, median of "
+                     f"{r['repeat']}; load average before {r['load_before'][0]:.2f}, after "
+                     f"{r['load_after'][0]:.2f})")
+    return "\n".join(lines)
 
 
 def target_report(records) -> list[str]:

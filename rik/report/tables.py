@@ -13,6 +13,7 @@ from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
 from .cache import memo
+from ..beyond.sweep import SweepError, run_sweep
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
 # how the book names the two presets of rik (ids 'described' and 'table') in tables and text
@@ -263,42 +264,109 @@ READINGS = [
 ]
 MAX_ITER_C0 = 1000
 
-_RUNS: dict = {}
+_RUNS: dict = {}      # (key, method, variant, changes) -> Loop or None (a stall)
+_LENGTHS: dict = {}   # the same tags -> length in degrees (NaN: a stall), from the sweep too
+
+
+def _reading_changes(key, changes):
+    """Changes that differ from the set-up's own settings (the pendulum's tolerance is 0.001 in
+    both readings of open point 11, so that change is dropped)."""
+    st = paper_setup(*key)
+    return {k: v for k, v in (changes or {}).items() if not (k == "tol" and v == st.tol)}
+
+
+def _tag(key, method, variant, changes):
+    return (tuple(key), method, variant, tuple(sorted(changes.items())))
 
 
 def reading_loop(key, method, variant, changes=None, known=None):
     """The loop of one reading on one set-up (None if a node's run stalls), each run once.
 
-    Changes that equal the set-up's own settings (the pendulum's tolerance is 0.001 in both
-    readings of open point 11) are dropped, and a reading that is then just a preset takes its
-    loop from ``known`` (a :func:`run_setup` result) when given.
+    A reading that is just a preset takes its loop from ``known`` (a :func:`run_setup`
+    result) when given.
     """
-    st = paper_setup(*key)
-    changes = {k: v for k, v in (changes or {}).items() if not (k == "tol" and v == st.tol)}
+    changes = _reading_changes(key, changes)
     if not changes and known is not None and (variant, method) in known:
         return known[(variant, method)]
-    tag = (tuple(key), method, variant, tuple(sorted(changes.items())))
+    tag = _tag(key, method, variant, changes)
     if tag not in _RUNS:
         try:
-            _RUNS[tag] = solve_paper(st, method, variant, **changes)
+            _RUNS[tag] = solve_paper(paper_setup(*key), method, variant, **changes)
         except NodeError:
             _RUNS[tag] = None
     return _RUNS[tag]
 
 
-def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None) -> pd.DataFrame:
+def reading_length(key, method, variant, changes=None, known=None) -> float:
+    """The length of :func:`reading_loop` (NaN for a stall), from the readings sweep if it ran."""
+    tag = _tag(key, method, variant, _reading_changes(key, changes))
+    if tag in _LENGTHS:
+        return _LENGTHS[tag]
+    loop = reading_loop(key, method, variant, changes, known)
+    return np.nan if loop is None else loop.length_deg
+
+
+@dataclass(frozen=True)
+class ReadingRun:
+    """One cell of the readings screen: a reading on one of the paper's set-ups."""
+
+    reading: Reading
+    key: tuple
+
+    def inputs(self) -> dict:
+        r = self.reading
+        return {"setup": f"{self.key[0]} P{self.key[1]}", "open point": r.point, "reading": r.name,
+                "method": r.method, "variant": r.variant,
+                "changes": ", ".join(f"{k}={v!r}" for k, v in sorted(r.changes.items()))}
+
+
+def run_reading(cell: ReadingRun) -> dict:
+    """The loop length under one reading on one set-up; 'stalls' when a node's Newton run stalls.
+
+    With the set-up's own tolerance (``Setup.tol``) unless the reading changes it.
+    """
+    r = cell.reading
+    try:
+        loop = solve_paper(paper_setup(*cell.key), r.method, r.variant,
+                           **_reading_changes(cell.key, r.changes))
+    except NodeError as exc:
+        return {"length_deg": np.nan, "status": "stalls", "reason": str(exc)}
+    return {"length_deg": loop.length_deg}
+
+
+def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=None,
+                    scheduler=None, workers=None, progress=None) -> pd.DataFrame:
     """Length of the loop under each reading, per set-up (NaN where the run stalls).
 
     ``known`` maps set-up keys to :func:`run_setup` results; a reading that is just a preset
-    (no changes) takes its loop from there instead of solving again.
+    (no changes) takes its loop from there instead of solving again. The other (reading,
+    set-up) pairs are the cells of one sweep (:func:`rik.beyond.sweep.run_sweep`; ``out``,
+    ``scheduler``, ``workers``, ``progress`` are its options).
     """
+    def given(r, key):
+        if _reading_changes(key, r.changes) or known is None:
+            return None
+        return known[key].get((r.variant, r.method))
+
+    todo = [(i, key) for i, r in enumerate(readings) for key in keys if given(r, key) is None]
+    cells = [ReadingRun(readings[i], key) for i, key in todo]
+    runs = run_sweep(run_reading, cells, ("length_deg",), out=out, scheduler=scheduler,
+                     workers=workers, progress=progress)
+    failed = runs[~runs["status"].isin(["ok", "stalls"])]
+    if len(failed):  # only a stall is a reading's result; anything else is a fault to see
+        row = failed.iloc[0]
+        raise SweepError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
+    length = dict(zip(todo, runs["length_deg"]))
+    for (i, key), value in length.items():  # shared with reading_length (the PUMA screen)
+        r = readings[i]
+        _LENGTHS[_tag(key, r.method, r.variant, _reading_changes(key, r.changes))] = float(value)
     rows = []
-    for r in readings:
+    for i, r in enumerate(readings):
         row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
         for key in keys:
-            loop = reading_loop(key, r.method, r.variant, r.changes,
-                                None if known is None else known.get(key))
-            row[f"{key[0]} P{key[1]}"] = np.nan if loop is None else loop.length_deg
+            loop = given(r, key)
+            value = loop.length_deg if loop is not None else length[(i, key)]
+            row[f"{key[0]} P{key[1]}"] = value
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -345,10 +413,10 @@ def puma_screen(known, within=0.001) -> pd.DataFrame:
                 variant, extra = "table", dict(changes)
                 if extra.get("start") == "trajectory":
                     variant, extra = "described", {}
-                loop = reading_loop(key, method, variant if method == "scheme2" else "table",
-                                    extra if moves else {}, known.get(key))
+                length = reading_length(key, method, variant if method == "scheme2" else "table",
+                                        extra if moves else {}, known.get(key))
                 printed = paper.TABLES[key][method].length_deg
-                rel = np.nan if loop is None else loop.length_deg / printed - 1
+                rel = length / printed - 1  # NaN for a stall
                 cells += bool(abs(rel) <= within)
                 if key[0] == "puma" and method == "scheme2":
                     row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
