@@ -1,0 +1,163 @@
+"""Robots from URDF files: agreement with Pinocchio, with eqs. (18)-(19), with the Panda's DH table."""
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+from rik import PlanarPendulum, Puma  # noqa: E402
+from rik.beyond.urdf import UrdfError, UrdfRobot, panda, paper_urdf, so3_log  # noqa: E402
+
+HERE = os.path.dirname(__file__)
+ARM7 = os.path.join(HERE, "data", "arm7.urdf")
+RAIL = os.path.join(HERE, "data", "rail.urdf")
+
+# The Panda's modified DH parameters as Franka publishes them: a_{i-1}, d_i, alpha_{i-1}, limits
+PANDA_DH = [(0, 0.333, 0, -2.8973, 2.8973), (0, 0, -np.pi / 2, -1.7628, 1.7628),
+            (0, 0.316, np.pi / 2, -2.8973, 2.8973), (0.0825, 0, np.pi / 2, -3.0718, -0.0698),
+            (-0.0825, 0.384, -np.pi / 2, -2.8973, 2.8973), (0, 0, np.pi / 2, -0.0175, 3.7525),
+            (0.088, 0, np.pi / 2, -2.8973, 2.8973)]
+FLANGE_D, TCP_D, HAND_TURN = 0.107, 0.1034, -np.pi / 4
+
+
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def _trans(x, y, z):
+    T = np.eye(4)
+    T[:3, 3] = x, y, z
+    return T
+
+
+def panda_tcp_by_dh(q):
+    """Rot_x(α) Trans_x(a) Rot_z(q) Trans_z(d) per joint, then the flange, the hand, the TCP."""
+    T = np.eye(4)
+    for (a, d, alpha, _, _), qi in zip(PANDA_DH, q):
+        T = T @ _rx(alpha) @ _trans(a, 0, 0) @ _rz(qi) @ _trans(0, 0, d)
+    return T @ _trans(0, 0, FLANGE_D) @ _rz(HAND_TURN) @ _trans(0, 0, TCP_D)
+
+
+def _random_q(robot, rng, k):
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    up = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    return rng.uniform(lo, up, (k, robot.n_joints))
+
+
+MODELS = [("panda", None), (ARM7, "tool"), (RAIL, "end")]
+
+
+def _model(file, tip, task):
+    return panda(task) if file == "panda" else UrdfRobot.from_urdf(file, tip, task)
+
+
+@pytest.mark.parametrize("file, tip", MODELS)
+@pytest.mark.parametrize("task", ["position", "pose"])
+def test_numpy_kinematics_agree_with_pinocchio(file, tip, task):
+    robot = _model(file, tip, task)
+    rng = np.random.default_rng(12)
+    Q = _random_q(robot, rng, 40)
+    X, J = robot.fk(Q), robot.jacobian(Q)       # batched
+    worst = 0.0
+    for q, x, j in zip(Q, X, J):
+        R, p, Jp = robot.pinocchio_tip(q)
+        worst = max(worst, np.abs(x[:3] - p).max(), np.abs(j[:3] - Jp[:3]).max())
+        if task == "pose":
+            worst = max(worst, np.abs(x[3:] - R.ravel()).max(),
+                        np.abs(j[3:] - robot.length_scale * Jp[3:]).max())
+    assert worst < 1e-10
+
+
+def test_batches_beyond_one_chunk_match_row_by_row():
+    robot = panda("pose")
+    Q = _random_q(robot, np.random.default_rng(3), 2500)
+    X, J = robot.fk(Q), robot.jacobian(Q)
+    for i in (0, 1023, 1024, 2499):
+        assert np.array_equal(X[i], robot.fk(Q[i]))
+        assert np.array_equal(J[i], robot.jacobian(Q[i]))
+
+
+def test_chain_joints_and_locked_branches():
+    arm = UrdfRobot.from_urdf(ARM7, "tool", "position")
+    assert arm.joint_names == ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
+    assert arm.lower[6] == -np.inf and arm.upper[6] == np.inf   # the continuous joint
+    assert arm.model.nq == 8                                      # Pinocchio: cos, sin for a7
+    q = np.array([0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 2.5])
+    assert np.allclose(arm.from_pinocchio_q(arm.pinocchio_q(q)), q, atol=1e-15)
+    rail = UrdfRobot.from_urdf(RAIL, "end", "position")
+    assert rail.joint_kinds[0] == "prismatic"
+    robot = panda()
+    assert robot.n_joints == 7 and "panda_finger_joint1" not in robot.joint_names
+
+
+def test_panda_urdf_against_the_dh_table():
+    robot = panda("pose")
+    assert np.allclose(robot.lower, [r[3] for r in PANDA_DH]) and np.allclose(
+        robot.upper, [r[4] for r in PANDA_DH])
+    Q = _random_q(robot, np.random.default_rng(7), 50)
+    R, p = robot.tip_pose(Q)
+    for q, Ri, pi in zip(Q, R, p):
+        T = panda_tcp_by_dh(q)
+        assert np.abs(Ri - T[:3, :3]).max() < 1e-12 and np.abs(pi - T[:3, 3]).max() < 1e-12
+
+
+def test_paper_urdf_files_agree_with_eqs_18_and_19():
+    rng = np.random.default_rng(18)
+    for name, model in (("pendulum", PlanarPendulum()), ("puma", Puma())):
+        robot = paper_urdf(name)
+        Q = rng.uniform(-np.pi, np.pi, (200, model.n_joints))
+        assert np.abs(robot.fk(Q) - model.fk(Q)).max() < 1e-12
+        assert np.abs(robot.jacobian(Q) - model.jacobian(Q)).max() < 1e-12
+
+
+def test_pose_error_is_the_log_map_and_the_jacobian_linearises_it():
+    robot = panda("pose")
+    rng = np.random.default_rng(5)
+    q = _random_q(robot, rng, 1)[0]
+    x = robot.fk(q)
+    assert np.abs(robot.task_error(x, x)).max() < 1e-15
+    dq = 1e-6 * rng.standard_normal(7)
+    # e(goal, k(q + dq)) with goal = k(q): −J dq to first order
+    e = robot.task_error(x, robot.fk(q + dq))
+    assert np.abs(e + robot.jacobian(q) @ dq).max() < 1e-10
+    pos, ang = robot.position_angle_errors(x, robot.fk(q + dq))
+    assert pos > 0 and ang > 0
+    # the rotation vector of a known rotation
+    c, s = np.cos(0.3), np.sin(0.3)
+    assert np.allclose(so3_log(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])), [0, 0, 0.3])
+
+
+def test_limit_violation_in_degrees_and_metres():
+    robot = panda()
+    q = np.array(robot.neutral)
+    assert robot.limit_violation(q) == {"deg": 0.0, "m": None}
+    q[3] = 0.1  # upper limit of joint 4 is −0.0698
+    assert np.isclose(robot.limit_violation(q)["deg"], np.rad2deg(0.1698))
+    rail = UrdfRobot.from_urdf(RAIL, "end", "position")
+    assert np.isclose(rail.limit_violation([0.7, 0, 0, 0, 0, 0, 0])["m"], 0.2)
+
+
+@pytest.mark.parametrize("args, words", [
+    (("/no/such.urdf", "tool"), "no such URDF file"),
+    ((os.path.join(HERE, "data", "rail.urdf"), "nope"), "no frame 'nope'"),
+    ((os.path.join(HERE, "data", "rail.urdf"), "b2", "position"), "has 3 joints"),
+    ((os.path.join(HERE, "data", "rail.urdf"), "b4", "pose"), "has 5 joints"),
+    ((os.path.join(HERE, "data", "rail.urdf"), "end", "orbit"), "unknown task"),
+])
+def test_bad_urdf_input_is_refused(args, words):
+    with pytest.raises(UrdfError, match=words):
+        UrdfRobot.from_urdf(*args)
+
+
+def test_unparsable_urdf_is_refused(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot")
+    with pytest.raises(UrdfError, match="not a readable URDF"):
+        UrdfRobot.from_urdf(str(bad), "a")
