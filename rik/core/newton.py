@@ -180,9 +180,10 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     goals = np.atleast_2d(np.asarray(goals, dtype=float))
     if goals.shape[0] == 1 and q.shape[0] > 1:
         goals = np.repeat(goals, q.shape[0], axis=0)
-    if q.shape[1] != robot.n_joints or goals.shape != (q.shape[0], robot.task_dim):
+    point_dim = getattr(robot, "point_dim", robot.task_dim)  # a pose point has more numbers than m
+    if q.shape[1] != robot.n_joints or goals.shape != (q.shape[0], point_dim):
         raise ValueError(f"newton: q_start {q.shape} and goals {goals.shape} do not fit "
-                         f"{robot.name} (n={robot.n_joints}, m={robot.task_dim})")
+                         f"{robot.name} (n={robot.n_joints}, point size {point_dim})")
     B = q.shape[0]
     x = robot.fk(q)
     err = task_distance(robot, goals, x)

@@ -117,7 +117,8 @@ class Loop:
         n, m = self.q.shape[1], self.x.shape[1]
         cols = {"s": self.s}
         cols.update({f"q{j + 1}_deg": self.q_deg[:, j] for j in range(n)})
-        cols.update({"xyz"[j]: self.x[:, j] for j in range(m)})
+        # x, y, z; beyond three numbers (a pose point: xyz and R row by row) x4, x5, ...
+        cols.update({("xyz"[j] if j < 3 else f"x{j + 1}"): self.x[:, j] for j in range(m)})
         cols["phase"] = self.phase
         return pd.DataFrame(cols)
 

@@ -93,9 +93,10 @@ def user_setup(robot, path, q0=None) -> tuple[Setup, bool]:
 
     Returns (setup, found) where found says whether q0 was computed here.
     """
-    if path.dim != robot.task_dim:
-        raise ValueError(f"the path is {path.dim}-D but the {robot.name}'s task space is "
-                         f"{robot.task_dim}-D")
+    point_dim = getattr(robot, "point_dim", robot.task_dim)  # a pose point has more numbers than m
+    if path.dim != point_dim:
+        raise ValueError(f"the path is {path.dim}-D but the {robot.name}'s task points have "
+                         f"{point_dim} numbers")
     check_reach(robot, path)
     found = q0 is None
     if found:
