@@ -44,11 +44,57 @@ def _parse_q0(text, n):
     return np.deg2rad(values)
 
 
+ARM_ROBOTS = ("panda",)  # shipped URDF models (rik/data)
+
+
+def _arm_robot(args):
+    """The URDF robot that --urdf/--tip or --robot panda asks for, or None for the paper's."""
+    from .beyond.urdf import UrdfError, UrdfRobot, panda
+
+    if args.urdf is None and args.robot not in ARM_ROBOTS:
+        if args.robot is None:
+            raise UsageError("give --robot or --urdf FILE --tip FRAME")
+        if args.tip or args.task:
+            raise UsageError("--tip and --task apply to robots from URDF (--urdf, --robot panda)")
+        return None
+    if args.urdf is not None and args.robot is not None:
+        raise UsageError("give either --robot or --urdf, not both")
+    if args.urdf is not None and not args.tip:
+        raise UsageError("--urdf needs --tip FRAME (the tool frame at the end of the chain)")
+    if args.path_file is None:
+        raise UsageError("a robot from URDF needs its path: --path-file FILE.csv")
+    task = args.task or "position"
+    try:
+        if args.urdf is None:
+            if args.tip:
+                raise UsageError("--robot panda has its tip (panda_hand_tcp); use --urdf for another")
+            return panda(task)
+        return UrdfRobot.from_urdf(args.urdf, args.tip, task)
+    except UrdfError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _setup(args):
     """The robot, path and q0 the arguments ask for, and a note when q0 was computed."""
-    robot = make_robot(args.robot)
+    arm = _arm_robot(args)
+    robot = arm if arm is not None else make_robot(args.robot)
     if args.path_file:
-        path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
+        if arm is not None:
+            from .beyond.posepath import read_arm_path_csv
+            from .beyond.urdf import check_arm_reach
+
+            path = read_arm_path_csv(args.path_file, arm.task, close=args.close,
+                                     length_scale=arm.length_scale)
+            check_arm_reach(arm, path)
+            if not args.q0:
+                from .beyond.urdf import arm_start
+
+                setup, _ = user_setup(robot, path, arm_start(arm, path))
+                deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
+                return setup, (f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from "
+                               f"the {robot.name}'s neutral posture, kept off the joint limits")
+        else:
+            path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
         q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 else None
         setup, found = user_setup(robot, path, q0)
         note = None
@@ -69,6 +115,10 @@ def cmd_solve(args):
         changes = {} if args.gain is None else {"gain": args.gain}
         loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
                      progress=progress, **changes)
+    if hasattr(setup.robot, "joint_kinds"):  # a robot from URDF: task, tip, limits, errors
+        from .beyond.urdf import arm_report
+
+        loop.info.update(arm_report(setup.robot, setup.path, loop))
     if note:  # after the solve, so that a failing run still prints one line only
         print(note, file=sys.stderr)
     if args.out:
@@ -87,6 +137,15 @@ def cmd_solve(args):
                 ("d, eq. (12)", f"{loop.max_mid_error:.3g}"),
                 ("Newton iterations", loop.iterations), ("FK evaluations", loop.fk_evals),
                 ("seconds", f"{loop.seconds:.3f}")]
+        arm = loop.info
+        if "task" in arm:
+            rows[1:1] = [("task", arm["task"]), ("tip", arm["tip"])]
+            rows += [("limit excess [deg]", f"{arm['limit_violation_deg']:.3g}"),
+                     ("max position error", f"{arm['max_position_error']:.3g}")]
+            if arm.get("limit_violation_m") is not None:
+                rows.append(("limit excess [m]", f"{arm['limit_violation_m']:.3g}"))
+            if "max_angle_error_deg" in arm:
+                rows.append(("max angle err [deg]", f"{arm['max_angle_error_deg']:.3g}"))
         for k, v in rows:
             print(f"{k:>18}  {v}")
         if args.out:
@@ -126,13 +185,22 @@ def cmd_bench(args):
     print(json.dumps(records, indent=1) if args.json else format_table(records))
 
 
+def _robot_arguments(p):
+    p.add_argument("--robot", choices=sorted(ROBOTS) + list(ARM_ROBOTS),
+                   help="the paper's pendulum or PUMA, or the shipped Panda (rik/data/panda.urdf)")
+    p.add_argument("--urdf", metavar="FILE.urdf", help="a robot from its URDF file (needs --tip)")
+    p.add_argument("--tip", metavar="FRAME", help="the URDF frame the task is about")
+    p.add_argument("--task", choices=("position", "pose"),
+                   help="URDF robots: the tip's position (x,y,z) or pose (x,y,z,qx,qy,qz,qw)")
+
+
 def build_parser():
     p = _Parser(prog="python -m rik", description="Repeatable inverse kinematics by the "
                 "elastic band method (Duleba & Opałka, 2013).")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("solve", help="compute a loop for one robot and path")
-    s.add_argument("--robot", required=True, choices=sorted(ROBOTS))
+    _robot_arguments(s)
     where = s.add_mutually_exclusive_group()
     where.add_argument("--path", type=int, choices=(1, 2), default=1,
                        help="the paper's Path 1 (circle) or Path 2 (Lissajous-like)")
@@ -149,7 +217,7 @@ def build_parser():
     s.set_defaults(func=cmd_solve)
 
     d = sub.add_parser("drift", help="repeat the path and watch the configuration drift")
-    d.add_argument("--robot", required=True, choices=sorted(ROBOTS))
+    _robot_arguments(d)
     where = d.add_mutually_exclusive_group()
     where.add_argument("--path", type=int, choices=(1, 2), default=1)
     where.add_argument("--path-file", metavar="FILE.csv")

@@ -402,14 +402,43 @@ def limit_excess(q, lower, upper) -> np.ndarray:
 
 def _read_model(pin, path):
     import os
+    import xml.etree.ElementTree as ET
 
     if not os.path.isfile(path):
         raise UrdfError(f"{path}: no such URDF file")
     try:
-        return pin.buildModelFromUrdf(str(path))
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, UnicodeDecodeError) as exc:
+        raise UrdfError(f"{path}: not a readable URDF file ({exc})") from None
+    if root.tag != "robot":
+        raise UrdfError(f"{path}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
+    try:
+        with _quiet_stderr():  # urdfdom prints its own diagnostics on file descriptor 2
+            return pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
+
+
+class _quiet_stderr:
+    """Silence file descriptor 2 (C++ libraries' messages) inside a with block."""
+
+    def __enter__(self):
+        import os
+        import sys
+
+        sys.stderr.flush()
+        self.saved = os.dup(2)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+
+    def __exit__(self, *exc):
+        import os
+
+        os.dup2(self.saved, 2)
+        os.close(self.saved)
+        return False
 
 
 PANDA_READY = (0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4)
@@ -432,3 +461,56 @@ def paper_urdf(robot: str) -> UrdfRobot:
         return UrdfRobot.from_urdf(data_file("puma.urdf"), "tool", "position", name="puma-urdf",
                                    neutral=Puma().neutral)
     raise ValueError(f"no URDF file for {robot!r}; the paper's robots are pendulum and puma")
+
+
+def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
+    """Refuse a path whose position leaves the arm's reach (:attr:`UrdfRobot.reach_bound` from the
+    first joint's origin) at s = j/n, naming s and the nearest waypoint row."""
+    from ..core.setups import ReachError
+
+    s = np.arange(n + 1) / n
+    pts = path(s)[:, : min(3, robot.task_dim)]
+    dist = np.linalg.norm(pts - robot.base_point()[: pts.shape[1]], axis=1)
+    out = np.flatnonzero(dist > robot.reach_bound)
+    if out.size:
+        j = out[0]
+        knots = getattr(path, "knots", None)
+        near = "" if knots is None else (
+            f", near row {int(np.argmin(np.abs(knots - s[j]))) % (len(knots) - 1) + 1}")
+        point = ", ".join(f"{v:.4g}" for v in pts[j])
+        raise ReachError(f"the path leaves the {robot.name}'s reach at s = {s[j]:.4g}{near}: "
+                         f"({point}) is {dist[j]:.4g} m from the first joint, the arm reaches at "
+                         f"most {robot.reach_bound:.4g} m")
+
+
+def arm_report(robot: UrdfRobot, path, loop) -> dict:
+    """What a real arm's result adds to a Loop: task, tip, the largest joint-limit violation
+    (degrees; metres for prismatic joints) and the largest position and angle errors over the
+    nodes and the segment midpoints (the points of eq. 12)."""
+    s_mid = 0.5 * (loop.s[:-1] + loop.s[1:])
+    q_mid = 0.5 * (loop.q[:-1] + loop.q[1:])
+    pos, ang = robot.position_angle_errors(np.vstack([loop.target, path(s_mid)]),
+                                           robot.fk(np.vstack([loop.q, q_mid])))
+    limits = robot.limit_violation(loop.q)
+    report = {"task": robot.task, "tip": robot.tip, "limit_violation_deg": limits["deg"],
+              "limit_violation_m": limits["m"], "max_position_error": float(pos.max())}
+    if robot.task == "pose":
+        report["max_angle_error_deg"] = float(np.rad2deg(ang.max()))
+        report["length_scale"] = robot.length_scale
+    return report
+
+
+def arm_start(robot: UrdfRobot, path, guess=None, margin=np.deg2rad(10.0)) -> np.ndarray:
+    """A configuration on x(0) (to 1e-6) by Newton from ``guess`` (the robot's neutral posture by
+    default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
+    the start keeps off the joint limits where it can."""
+    from ..core.newton import NewtonError, NewtonOptions, newton
+    from ..core.setups import ReachError
+    from .limits import JointLimitTerm, TermQuality
+
+    guess = np.asarray(robot.neutral if guess is None else guess, dtype=float)
+    quality = TermQuality([JointLimitTerm(robot, margin=margin)])
+    try:
+        return newton(robot, guess, path(0.0), quality, NewtonOptions(tol=1e-6)).q
+    except NewtonError as err:
+        raise ReachError(f"no start configuration found on x(0): {err}") from None

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- A 7-joint test arm the library has never been tuned on (loosely after a KUKA LBR iiwa):
-     a fixed mount, axes given as -y and +y with rpy offsets (Pinocchio's unaligned joints), a
-     continuous last joint, a fixed flange and tool, a camera branch and two prismatic fingers. -->
+     a fixed, turned mount, one axis given as -z (Pinocchio's unaligned joint), a continuous
+     last joint, a fixed flange and tool, a camera branch and two prismatic fingers. -->
 <robot name="arm7">
   <link name="world"/>
   <joint name="mount" type="fixed">
@@ -30,7 +30,7 @@
   <link name="l3"/>
   <joint name="a4" type="revolute">
     <parent link="l3"/><child link="l4"/>
-    <origin xyz="0 0 0.2155" rpy="0 0 0"/><axis xyz="0 -1 0"/>
+    <origin xyz="0 0 0.2155" rpy="1.5708 0 0"/><axis xyz="0 0 1"/>
     <limit lower="-2.09" upper="2.09" effort="1" velocity="1"/>
   </joint>
   <link name="l4"/>
@@ -47,7 +47,7 @@
   <link name="l5"/>
   <joint name="a6" type="revolute">
     <parent link="l5"/><child link="l6"/>
-    <origin xyz="0 0 0.2155" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <origin xyz="0 0 0.2155" rpy="1.5708 0 0"/><axis xyz="0 0 -1"/>
     <limit lower="-2.09" upper="2.09" effort="1" velocity="1"/>
   </joint>
   <link name="l6"/>

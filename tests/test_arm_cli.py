@@ -1,0 +1,103 @@
+"""python -m rik solve with robots from URDF: closed loops for position and pose tasks, and
+one-line refusals (status 2, nothing written) for bad URDF, frame and path input."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+ROOT = os.path.dirname(os.path.dirname(__file__))
+POSITION = os.path.join(ROOT, "book", "data", "panda_loop.csv")
+POSE = os.path.join(ROOT, "book", "data", "panda_loop_pose.csv")
+ARM7 = os.path.join(ROOT, "tests", "data", "arm7.urdf")
+RAIL = os.path.join(ROOT, "tests", "data", "rail.urdf")
+TOL = 1e-3  # the Newton tolerance (task units; for a pose sqrt(dp^2 + (rho dtheta)^2))
+
+
+def _solve(run_cli, *args):
+    res = run_cli("solve", *args, "--json")
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+@pytest.mark.parametrize("task, path", [("position", POSITION), ("pose", POSE)])
+@pytest.mark.parametrize("method", ["scheme2", "optimal", "scheme1"])
+def test_panda_closed_loops(run_cli, task, path, method):
+    d = _solve(run_cli, "--robot", "panda", "--task", task, "--path-file", path,
+               "--method", method)
+    assert d["closure_deg"] == 0.0 and d["q0_deg"] == d["q_end_deg"]
+    assert d["max_node_error"] < TOL
+    info = d["info"]
+    assert info["task"] == task and info["tip"] == "panda_hand_tcp"
+    assert info["limit_violation_deg"] == 0.0 and info["limit_violation_m"] is None
+    assert info["max_position_error"] < 1.1 * TOL
+    if task == "pose":
+        # rho * angle <= the task distance on the nodes; the midpoints stay close to it
+        assert info["max_angle_error_deg"] < np.rad2deg(1.1 * TOL / info["length_scale"])
+
+
+@pytest.mark.parametrize("task, path", [("position", POSITION), ("pose", POSE)])
+def test_an_unseen_urdf_arm(run_cli, task, path):
+    d = _solve(run_cli, "--urdf", ARM7, "--tip", "tool", "--task", task, "--path-file", path,
+               "--method", "optimal")
+    assert d["closure_deg"] == 0.0 and d["max_node_error"] < TOL
+    assert d["robot"] == "arm7" and len(d["q0_deg"]) == 7
+
+
+def test_text_summary_names_task_tip_and_limits(run_cli):
+    res = run_cli("solve", "--robot", "panda", "--path-file", POSITION, "--method", "pinv")
+    assert res.returncode == 0, res.stderr
+    for words in ("task  position", "tip  panda_hand_tcp", "limit excess [deg]"):
+        assert words in res.stdout
+    assert "kept off the joint limits" in res.stderr
+
+
+def _write(tmp_path, name, text):
+    (tmp_path / name).write_text(text)
+    return name
+
+
+BAD_POSE_ROWS = {
+    "zero quaternion": ("0.4,0,0.4,0,0,0,0", "row 2: the quaternion is zero"),
+    "non-unit quaternion": ("0.4,0,0.4,0,0,0.5,0.5", "row 2: the quaternion has norm 0.707107"),
+    "missing column": ("0.4,0,0.4,0,0,1", "row 2: expected 7 values, got 6"),
+    "NaN": ("0.4,nan,0.4,1,0,0,0", "row 2: y is nan"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_POSE_ROWS))
+def test_bad_pose_rows_are_refused_with_the_row(run_cli, tmp_path, case):
+    row, words = BAD_POSE_ROWS[case]
+    good = open(POSE).read().splitlines()
+    text = "\n".join(good[:2] + [row] + good[3:]) + "\n"
+    name = _write(tmp_path, "p.csv", text)
+    res = run_cli("solve", "--robot", "panda", "--task", "pose", "--path-file", name,
+                  "--out", "loop.csv")
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr.count("\n") == 1 and res.stderr.startswith("rik: error: ")
+    assert words in res.stderr
+    assert not (tmp_path / "loop.csv").exists()
+
+
+def test_bad_input_is_one_line_status_2(run_cli, tmp_path):
+    far = _write(tmp_path, "far.csv", "x,y,z\n2,0,0.4\n0,2,0.4\n-2,0,0.4\n2,0,0.4\n")
+    junk = _write(tmp_path, "junk.urdf", "<robot name='x'><link name='a'></robot")
+    cases = [
+        (["--urdf", "missing.urdf", "--tip", "tool", "--path-file", POSITION], "no such URDF file"),
+        (["--urdf", junk, "--tip", "a", "--path-file", POSITION], "not a readable URDF"),
+        (["--urdf", ARM7, "--tip", "nope", "--path-file", POSITION], "no frame 'nope'"),
+        (["--urdf", RAIL, "--tip", "b2", "--path-file", POSITION], "has 3 joints"),
+        (["--urdf", ARM7, "--path-file", POSITION], "--urdf needs --tip"),
+        (["--robot", "panda", "--path-file", far], "leaves the panda's reach at s = 0"),
+        (["--robot", "panda", "--task", "pose", "--path-file", POSITION], "a pose task needs"),
+        (["--robot", "panda"], "needs its path"),
+        (["--robot", "pendulum", "--task", "pose"], "apply to robots from URDF"),
+    ]
+    for args, words in cases:
+        res = run_cli("solve", *args, "--method", "pinv", "--out", "loop.csv")
+        assert res.returncode == 2, (args, res.stderr)
+        assert res.stdout == "" and res.stderr.count("\n") == 1, (args, res.stderr)
+        assert words in res.stderr, (args, res.stderr)
+        assert not (tmp_path / "loop.csv").exists()

@@ -1,0 +1,34 @@
+"""The joint-limit term: zero inside the margins, its gradient the derivative of its value."""
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+from rik.beyond.limits import JointLimitTerm  # noqa: E402
+from rik.beyond.urdf import UrdfRobot, panda  # noqa: E402
+from test_urdf import RAIL  # noqa: E402
+
+
+def test_zero_inside_and_weight_at_the_limit():
+    robot = panda()
+    term = JointLimitTerm(robot, margin=np.deg2rad(10), weight=3.0)
+    assert term.value(robot.neutral) == 0.0
+    q = robot.neutral.copy()
+    q[3] = robot.upper[3]
+    assert np.isclose(term.value(q), 3.0)
+
+
+@pytest.mark.parametrize("robot", [panda(), UrdfRobot.from_urdf(RAIL, "end")])
+def test_gradient_is_the_central_difference_of_the_value(robot):
+    term = JointLimitTerm(robot, margin=0.3, weight=2.0, prismatic_margin=0.1)
+    rng = np.random.default_rng(4)
+    lo, up = robot.lower - 0.2, robot.upper + 0.2
+    Q = rng.uniform(lo, up, (50, robot.n_joints))
+    G = term.gradient(Q)
+    h = 1e-6
+    for j in range(robot.n_joints):
+        e = np.zeros(robot.n_joints)
+        e[j] = h
+        fd = (term.value(Q + e) - term.value(Q - e)) / (2 * h)
+        assert np.abs(fd - G[:, j]).max() < 1e-6
+    assert (G != 0).any()

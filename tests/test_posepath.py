@@ -1,0 +1,58 @@
+"""Pose paths: closed, smooth and periodic in orientation; rows checked."""
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from rik import PathError
+from rik.beyond.posepath import pose_path_from_rows
+
+
+def _rows(n=8):
+    t = 2 * np.pi * np.arange(n + 1) / n
+    p = np.stack([0.4 + 0.1 * np.cos(t), 0.1 * np.sin(t), 0.4 + 0 * t], 1)
+    q = Rotation.from_rotvec(np.stack([0.3 * np.cos(t), 0.2 * np.sin(t), 0.1 + 0 * t], 1)).as_quat()
+    return np.hstack([p, q])
+
+
+def test_pose_path_passes_through_the_waypoints_and_closes():
+    rows = _rows()
+    path = pose_path_from_rows(rows)
+    for k, row in zip(path.knots[:-1], rows[:-1]):
+        R = path.rotation(k)
+        assert np.allclose(path.position(k), row[:3], atol=1e-12)
+        assert np.allclose(R, Rotation.from_quat(row[3:]).as_matrix(), atol=1e-12)
+    x = path(np.array([0.0, 1.0]))
+    assert x.shape == (2, 12) and np.allclose(x[0], x[1], atol=1e-12)
+    # R(s) is a rotation everywhere and periodic with a continuous derivative at s = 0
+    s = np.linspace(0, 1, 101)
+    R = path.rotation(s)
+    assert np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max() < 1e-12
+    h = 1e-6
+    d_before = (path.rotation(1.0) - path.rotation(1.0 - h)) / h
+    d_after = (path.rotation(h) - path.rotation(0.0)) / h
+    assert np.abs(d_before - d_after).max() < 1e-4
+
+
+def test_quaternion_sign_does_not_matter():
+    rows = _rows()
+    flipped = rows.copy()
+    flipped[3:5, 3:] *= -1
+    a, b = pose_path_from_rows(rows), pose_path_from_rows(flipped)
+    s = np.linspace(0, 1, 33)
+    assert np.abs(a(s) - b(s)).max() < 1e-12
+
+
+def test_open_and_bad_pose_paths_are_refused():
+    rows = _rows()
+    with pytest.raises(PathError, match="the path is open"):
+        pose_path_from_rows(rows[:-1])
+    assert pose_path_from_rows(rows[:-1], close=True).knots.size == rows.shape[0]
+    bad = rows.copy()
+    bad[2, 3:] = 0
+    with pytest.raises(PathError, match="row 3: the quaternion is zero"):
+        pose_path_from_rows(bad)
+    far = rows.copy()
+    far[3, 3:] = Rotation.from_rotvec([0, np.pi * 0.99, 0]).as_quat()
+    far[4, 3:] = Rotation.from_rotvec([0, -np.pi * 0.99, 0]).as_quat()
+    with pytest.raises(PathError, match="from the mean orientation"):
+        pose_path_from_rows(far)
