@@ -158,23 +158,45 @@ def cmd_drift(args):
     setup, note = _setup(args)
     records = []
     methods = args.methods.split(",") if args.methods else list(OPEN_METHODS + CLOSED_METHODS)
-    unknown = [m for m in methods if m not in METHODS]
+    unknown = [m for m in methods if m not in METHODS and m != "pink"]
     if unknown:
         raise UsageError(f"--methods: unknown method {unknown[0]!r}; choose from "
-                         f"{', '.join(METHODS)}")
+                         f"{', '.join(METHODS)}, pink")
+    if args.posture_cost is not None and "pink" not in methods:
+        raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
+    # one run per posture cost for pink ('0' is pink without a posture task)
+    runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
+                                               else [None])]
     with Progress(f"drift on {setup.label}") as progress:
-        for k, method in enumerate(methods):
+        for k, (method, cost) in enumerate(runs):
+            changes = {"posture_cost": cost} if method == "pink" else {"gain": args.gain}
             records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
-                                   args.variant, gain=args.gain,
-                                   progress=lambda d, t, k=k: progress(k * t + d, len(methods) * t))
+                                   args.variant,
+                                   progress=lambda d, t, k=k: progress(k * t + d, len(runs) * t),
+                                   **changes)
     if note:
         print(note, file=sys.stderr)
     if args.json:
         print(json.dumps(records))
     else:
-        print(f"{'method':8} {'cycle':>5} {'gap [deg]':>10} {'length [deg]':>13}")
+        print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} {'length [deg]':>13} "
+              f"{'max error':>10} {'seconds':>8}")
         for r in records:
-            print(f"{r['method']:8} {r['cycle']:5d} {r['gap_deg']:10.3f} {r['length_deg']:13.2f}")
+            cost = f"{r['posture_cost']:g}" if "posture_cost" in r else ""
+            print(f"{r['method']:8} {cost:>7} {r['cycle']:5d} {r['gap_deg']:10.3f} "
+                  f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
+
+
+def _posture_costs(text):
+    if text is None:
+        return [0.0]
+    try:
+        costs = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UsageError(f"--posture-cost must be comma-separated numbers, got {text!r}") from None
+    if not costs or not all(np.isfinite(c) and c >= 0 for c in costs):
+        raise UsageError(f"--posture-cost must be numbers >= 0, got {text!r}")
+    return costs
 
 
 def cmd_bench(args):
@@ -224,7 +246,10 @@ def build_parser():
     d.add_argument("--close", action="store_true")
     d.add_argument("--q0", metavar="DEG,DEG,...")
     d.add_argument("--cycles", type=int, default=10, help="how many times to run the path")
-    d.add_argument("--methods", metavar="M,M,...", help="default: pinv,rmp,scheme1,scheme2,optimal")
+    d.add_argument("--methods", metavar="M,M,...",
+                   help="default: pinv,rmp,scheme1,scheme2,optimal; also pink (needs rik[urdf])")
+    d.add_argument("--posture-cost", metavar="C,C,...",
+                   help="pink: cost of its posture task towards q(0), per radian; 0 = none")
     d.add_argument("--variant", choices=VARIANTS, default="described")
     d.add_argument("--gain", type=float, default=BandOptions().gain,
                    help="gain c of the repetitive-motion tracker (rmp)")

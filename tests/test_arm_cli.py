@@ -70,7 +70,8 @@ BAD_POSE_ROWS = {
 @pytest.mark.parametrize("case", sorted(BAD_POSE_ROWS))
 def test_bad_pose_rows_are_refused_with_the_row(run_cli, tmp_path, case):
     row, words = BAD_POSE_ROWS[case]
-    good = open(POSE).read().splitlines()
+    with open(POSE) as fh:
+        good = fh.read().splitlines()
     text = "\n".join(good[:2] + [row] + good[3:]) + "\n"
     name = _write(tmp_path, "p.csv", text)
     res = run_cli("solve", "--robot", "panda", "--task", "pose", "--path-file", name,

@@ -4,9 +4,10 @@ import pytest
 
 pytest.importorskip("pinocchio")
 
-from rik.beyond.limits import JointLimitTerm  # noqa: E402
-from rik.beyond.urdf import UrdfRobot, panda  # noqa: E402
-from test_urdf import RAIL  # noqa: E402
+from test_urdf import RAIL
+
+from rik.beyond.limits import JointLimitTerm
+from rik.beyond.urdf import UrdfRobot, panda
 
 
 def test_zero_inside_and_weight_at_the_limit():

@@ -6,8 +6,8 @@ import pytest
 
 pytest.importorskip("pinocchio")
 
-from rik import PlanarPendulum, Puma  # noqa: E402
-from rik.beyond.urdf import UrdfError, UrdfRobot, panda, paper_urdf, so3_log  # noqa: E402
+from rik import PlanarPendulum, Puma
+from rik.beyond.urdf import UrdfError, UrdfRobot, panda, paper_urdf, so3_log
 
 HERE = os.path.dirname(__file__)
 ARM7 = os.path.join(HERE, "data", "arm7.urdf")

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+DEFAULT_MARGIN = np.deg2rad(10.0)  # radians from a revolute joint's limit
+
 
 class JointLimitTerm:
     """w Σ_j [max(0, l_j + μ_j − q_j)² + max(0, q_j − u_j + μ_j)²] / μ_j².
@@ -25,7 +27,7 @@ class JointLimitTerm:
     2.0
     """
 
-    def __init__(self, robot, margin=np.deg2rad(10.0), weight=1.0, prismatic_margin=0.01):
+    def __init__(self, robot, margin=DEFAULT_MARGIN, weight=1.0, prismatic_margin=0.01):
         if not (margin > 0 and prismatic_margin > 0):
             raise ValueError("the margins must be positive")
         if not weight >= 0:

@@ -91,7 +91,7 @@ class UrdfRobot:
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_urdf(cls, path, tip, task="position", *, length_scale=0.1, neutral=None,
-                  name=None) -> "UrdfRobot":
+                  name=None) -> UrdfRobot:
         """Build the robot of the chain root → ``tip`` (a link or frame name) of a URDF file.
 
         Joints on the chain become the configuration (revolute, continuous, prismatic); every
@@ -415,7 +415,7 @@ def _read_model(pin, path):
     try:
         with _quiet_stderr():  # urdfdom prints its own diagnostics on file descriptor 2
             return pin.buildModelFromUrdf(str(path))
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
+    except (ValueError, RuntimeError) as exc:  # Pinocchio's C++ errors
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
 
@@ -500,7 +500,7 @@ def arm_report(robot: UrdfRobot, path, loop) -> dict:
     return report
 
 
-def arm_start(robot: UrdfRobot, path, guess=None, margin=np.deg2rad(10.0)) -> np.ndarray:
+def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     """A configuration on x(0) (to 1e-6) by Newton from ``guess`` (the robot's neutral posture by
     default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
     the start keeps off the joint limits where it can."""
@@ -509,7 +509,7 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=np.deg2rad(10.0)) -> np
     from .limits import JointLimitTerm, TermQuality
 
     guess = np.asarray(robot.neutral if guess is None else guess, dtype=float)
-    quality = TermQuality([JointLimitTerm(robot, margin=margin)])
+    quality = TermQuality([JointLimitTerm(robot, **({} if margin is None else {"margin": margin}))])
     try:
         return newton(robot, guess, path(0.0), quality, NewtonOptions(tol=1e-6)).q
     except NewtonError as err:

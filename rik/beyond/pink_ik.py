@@ -1,0 +1,91 @@
+"""pink's differential inverse kinematics on rik's paths, for a side-by-side comparison.
+
+pink (on Pinocchio) solves, at each step, the quadratic programme
+min_v Σ_tasks ‖W (J v dt + α e)‖² + damping ‖v‖² subject to the joint limits, and integrates
+q ← q ⊕ v dt. Here it follows rik's goals x(s_i), s_i = i/``grid``: at each goal it takes
+steps (dt = 1, gain α = 1: a full Gauss-Newton step each) until rik's task distance falls below
+``tol`` or the step stalls (with a posture task the QP settles on a compromise between the tip
+and the posture, which may miss the goal), at most ``max_steps`` steps. The tasks are a
+FrameTask on the tip (position cost 1 per metre; for a pose task, orientation cost ρ per
+radian, the weighting of rik's pose distance) and, optionally, a PostureTask towards q(0) with
+cost ``posture_cost`` per radian. The QP solver is daqp.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core.result import make_loop
+from ..core.robots import task_distance
+
+
+def as_urdf_robot(robot):
+    """``robot`` itself if it comes from a URDF file, else the paper's robot from its URDF file."""
+    if hasattr(robot, "model") and hasattr(robot, "tip"):
+        return robot
+    from .urdf import paper_urdf
+
+    return paper_urdf(robot.name)
+
+
+def _target(pin, robot, x):
+    p = np.zeros(3)
+    p[: min(3, len(x))] = x[:3]
+    R = x[3:].reshape(3, 3) if robot.task == "pose" else np.eye(3)
+    return pin.SE3(R, p)
+
+
+def pink_loop(robot, path, q0, posture_cost=None, grid=200, tol=1e-3, max_steps=50,
+              q_ref=None, progress=None):
+    """Track the path with pink from q0; returns a :class:`rik.core.result.Loop` (method 'pink').
+
+    ``posture_cost`` None (or 0) runs the FrameTask alone; a positive cost adds a PostureTask
+    towards ``q_ref`` (q0 by default). The Loop's ``info`` records the posture cost, the QP
+    steps taken and the goals left above ``tol``.
+    """
+    import pinocchio as pin
+    from pink import Configuration, solve_ik
+    from pink.tasks import FrameTask, PostureTask
+
+    t0 = time.perf_counter()
+    robot = as_urdf_robot(robot)
+    model = robot.model
+    data = model.createData()
+    q0 = np.asarray(q0, dtype=float)
+    conf = Configuration(model, data, robot.pinocchio_q(q0))
+    frame = FrameTask(robot.tip, position_cost=1.0,
+                      orientation_cost=robot.length_scale if robot.task == "pose" else 0.0)
+    tasks = [frame]
+    if posture_cost:
+        posture = PostureTask(cost=float(posture_cost))
+        posture.set_target(robot.pinocchio_q(q0 if q_ref is None else q_ref))
+        tasks.append(posture)
+    s = np.arange(grid + 1) / grid
+    goals = path(s)
+    q = np.empty((grid + 1, robot.n_joints))
+    q[0] = q0
+    steps, missed = 0, 0
+    for i in range(1, grid + 1):
+        frame.set_target(_target(pin, robot, goals[i]))
+        for _ in range(max_steps):
+            v = solve_ik(conf, tasks, 1.0, solver="daqp", safety_break=False)
+            conf.integrate_inplace(v, 1.0)
+            steps += 1
+            qi = robot.from_pinocchio_q(conf.q)
+            if task_distance(robot, goals[i], robot.fk(qi)) < tol or np.linalg.norm(v) < 1e-9:
+                break
+        q[i] = robot.from_pinocchio_q(conf.q)
+        missed += bool(task_distance(robot, goals[i], robot.fk(q[i])) >= tol)
+        if progress and (i % 10 == 0 or i == grid):
+            progress(i, grid)
+    # the angle of a continuous joint is read back in (−π, π]: unwrap to a continuous trajectory
+    cont = ~np.isfinite(robot.lower)
+    q[:, cont] = np.unwrap(q[:, cont], axis=0)
+    loop = make_loop(robot, path, s, q, method="pink", seconds=time.perf_counter() - t0,
+                     iterations=steps, fk_evals=0,
+                     options={"grid": grid, "tol": tol, "max_steps": max_steps,
+                              "posture_cost": posture_cost or 0.0, "solver": "daqp"})
+    loop.info = {"posture_cost": float(posture_cost or 0.0), "qp_steps": steps,
+                 "goals_missed": missed}
+    return loop
