@@ -9,4 +9,5 @@ chapters:
   - file: book/06-puma
   - file: book/07-optimal
   - file: book/08-extensions
+  - file: book/09-real-arm
   - file: book/10-report

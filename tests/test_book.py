@@ -164,3 +164,23 @@ def test_the_extensions_of_section_4():
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
+
+
+def test_a_real_arm():
+    pytest.importorskip("pink")
+    g = executed("09-real-arm")[0]
+    assert g["arm_pin_gap"] < 1e-10 and g["arm_paper_gap"] < 1e-12
+    assert g["arm_pos_closed"] is True and g["arm_pose_closed"] is True
+    assert g["arm_pos_scheme2_err"] < 1e-3
+    assert g["arm_pos_optimal_len"] <= g["arm_pos_scheme2_len"]
+    assert g["arm_pose_optimal_len"] <= g["arm_pose_scheme2_len"]
+    assert g["arm_pos_limit"] == 0.0 and g["arm_pose_limit"] == 0.0 and g["arm_limit_margin"] > 0
+    # the angle error obeys the weighted tolerance (nodes exactly, midpoints nearly)
+    assert g["arm_pose_scheme2_ang"] < 1.1 * g["arm_tol_angle"]
+    assert g["arm_pose_optimal_pos"] < 1e-3
+    # pink: drifts without a posture task; nearly, not exactly, closed with one; rik closes
+    assert g["pink_free_first_min"] > 1.0 and g["pink_free_last_max"] > g["pink_free_first_min"]
+    assert 0 < g["pink_held_gap_min"] <= g["pink_held_gap_max"] < 0.1
+    assert g["pink_held_err_max"] < 1e-3 and g["pink_held_over_min"] > 0
+    assert g["pink_1e2_err"] > g["pink_1e3_err"]  # a larger posture cost, a larger task error
+    assert g["rik_closed_gap_max"] == 0.0

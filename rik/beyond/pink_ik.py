@@ -4,7 +4,7 @@ pink (on Pinocchio) solves, at each step, the quadratic programme
 min_v Σ_tasks ‖W (J v dt + α e)‖² + damping ‖v‖² subject to the joint limits, and integrates
 q ← q ⊕ v dt. Here it follows rik's goals x(s_i), s_i = i/``grid``: at each goal it takes
 steps (dt = 1, gain α = 1: a full Gauss-Newton step each) until rik's task distance falls below
-``tol`` or the step stalls (with a posture task the QP settles on a compromise between the tip
+``tol`` or the step is shorter than 1e-6 rad (with a posture task the QP settles on a compromise between the tip
 and the posture, which may miss the goal), at most ``max_steps`` steps. The tasks are a
 FrameTask on the tip (position cost 1 per metre; for a pose task, orientation cost ρ per
 radian, the weighting of rik's pose distance) and, optionally, a PostureTask towards q(0) with
@@ -18,6 +18,8 @@ import numpy as np
 
 from ..core.result import make_loop
 from ..core.robots import task_distance
+
+STALL = 1e-6  # rad: a QP step this short means pink has settled (on the goal or a compromise)
 
 
 def as_urdf_robot(robot):
@@ -36,7 +38,7 @@ def _target(pin, robot, x):
     return pin.SE3(R, p)
 
 
-def pink_loop(robot, path, q0, posture_cost=None, grid=200, tol=1e-3, max_steps=50,
+def pink_loop(robot, path, q0, posture_cost=None, grid=200, tol=1e-3, max_steps=20,
               q_ref=None, progress=None):
     """Track the path with pink from q0; returns a :class:`rik.core.result.Loop` (method 'pink').
 
@@ -73,7 +75,7 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=200, tol=1e-3, max_steps=
             conf.integrate_inplace(v, 1.0)
             steps += 1
             qi = robot.from_pinocchio_q(conf.q)
-            if task_distance(robot, goals[i], robot.fk(qi)) < tol or np.linalg.norm(v) < 1e-9:
+            if task_distance(robot, goals[i], robot.fk(qi)) < tol or np.linalg.norm(v) < STALL:
                 break
         q[i] = robot.from_pinocchio_q(conf.q)
         missed += bool(task_distance(robot, goals[i], robot.fk(q[i])) >= tol)

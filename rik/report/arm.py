@@ -1,0 +1,161 @@
+"""Tables and figures for the chapter "A real arm": the Panda's loops, its joint limits and the
+side-by-side of rik with pink's differential IK."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from ..beyond.drift import repeat_path
+from .figures import METHOD_LABELS, PANEL, _equal_3d
+
+SIDE_METHODS = ("pinv", "rmp", "scheme2", "optimal")
+
+
+def side_by_side(robot, path, q0, cycles=10, posture_costs=(0.0, 1e-3, 1e-2, 1e-1),
+                 methods=SIDE_METHODS, label=None) -> list[dict]:
+    """Drift records (:func:`rik.beyond.drift.repeat_path`) of pink at each posture cost (0: no
+    posture task) and of rik's ``methods``, all from the same q0 on the same path."""
+    records = []
+    for cost in posture_costs:
+        records += repeat_path(robot, path, q0, "pink", cycles, posture_cost=cost)
+    for m in methods:
+        records += repeat_path(robot, path, q0, m, cycles)
+    for r in records:
+        r["setup"] = label or getattr(robot, "name", "")
+    return records
+
+
+def arm_setup(name, path_file=None, task="position"):
+    """(robot, path, q0, label) of a side-by-side set-up: 'panda' on ``path_file`` (q0 found on
+    x(0) from the ready posture, kept off the limits) or a paper set-up 'pendulum 1' ... 'puma 2'
+    through its URDF file, with the paper's path and q(0)."""
+    from ..beyond.posepath import read_arm_path_csv
+    from ..beyond.urdf import arm_start, panda, paper_urdf
+    from ..core.setups import paper_setup
+
+    if name == "panda":
+        robot = panda(task)
+        path = read_arm_path_csv(path_file, task)
+        return robot, path, arm_start(robot, path), name
+    robot_name, number = name.split()
+    st = paper_setup(robot_name, int(number))
+    return paper_urdf(robot_name), st.path, st.q0, name
+
+
+def _job(job):
+    name, path_file, method, cost, cycles = job
+    robot, path, q0, label = arm_setup(name, path_file)
+    extra = {"posture_cost": cost} if method == "pink" else {}
+    records = repeat_path(robot, path, q0, method, cycles, **extra)
+    for r in records:
+        r["setup"] = label
+    return records
+
+
+def side_by_side_parallel(plan, cycles=10, workers=None) -> list[dict]:
+    """The side-by-side for several set-ups on all cores. ``plan`` lists (name, path_file,
+    [(method, posture_cost or None), ...]); returns the records in plan order."""
+    from ..beyond.parallel import parallel_map
+
+    jobs = [(name, path_file, m, c, cycles) for name, path_file, runs in plan for m, c in runs]
+    # the slowest jobs first, so the two cores finish together
+    order = sorted(range(len(jobs)), key=lambda k: -_weight(jobs[k]))
+    done = parallel_map(_job, [jobs[k] for k in order], workers=workers)
+    out = [None] * len(jobs)
+    for k, recs in zip(order, done):
+        out[k] = recs
+    return [r for recs in out for r in recs]
+
+
+def _weight(job):
+    name, _, method, cost, _ = job
+    base = {"pinv": 3.0, "rmp": 2.0, "pink": 2.0}.get(method, 0.5)
+    return base * (1 + 5 * (cost or 0)) * (2 if name == "panda" else 1)
+
+
+def run_label(r) -> str:
+    if r["method"] == "pink":
+        c = r["posture_cost"]
+        return "pink, no posture task" if c == 0 else f"pink, posture cost {c:g}"
+    return METHOD_LABELS.get(r["method"], r["method"])
+
+
+def side_by_side_table(records) -> pd.DataFrame:
+    """One row per run: gap after the first and the last cycle, largest task error, mean length
+    and seconds per cycle (a replayed closed loop costs nothing after its first cycle)."""
+    rows = []
+    frame = pd.DataFrame(records)
+    frame["run"] = [run_label(r) for r in records]
+    for (setup, run), g in frame.groupby(["setup", "run"], sort=False):
+        rows.append({"set-up": setup, "method": run, "cycles": len(g),
+                     "gap after cycle 1 [°]": g["gap_deg"].iloc[0],
+                     "gap after the last [°]": g["gap_deg"].iloc[-1],
+                     "largest task error": g["max_error"].max(),
+                     "length per cycle [°]": g["length_deg"].mean(),
+                     "seconds per cycle": g["seconds"].sum() / len(g)})
+    return pd.DataFrame(rows)
+
+
+def stroboscopic_3d(robot, loops, path, frames=12, titles=None):
+    """The arm's links (base, joint origins, tip) at ``frames`` instants of each loop, in 3-D,
+    over the path (dashed); q(0) red, the end of the loop black."""
+    fig = plt.figure(figsize=(3.6 * len(loops), 3.6))
+    xs = path(np.linspace(0, 1, 300))[:, :3]
+    for k, loop in enumerate(loops):
+        ax = fig.add_subplot(1, len(loops), k + 1, projection="3d")
+        pick = np.unique(np.searchsorted(loop.s, np.linspace(0, 1, frames + 1)).clip(0, len(loop.s) - 1))
+        pts = robot.link_points(loop.q)
+        for i, c in zip(pick, plt.cm.viridis(np.linspace(0, 0.9, len(pick)))):
+            ax.plot(*pts[i].T, color=c, lw=1.0, alpha=0.8)
+        ax.plot(*pts[0].T, "o-", color="C3", lw=1.8, ms=2.5)
+        ax.plot(*pts[-1].T, color="k", lw=0.8)
+        ax.plot(*xs.T, "k--", lw=0.8)
+        _equal_3d(ax, np.vstack([pts.reshape(-1, 3), xs]))
+        ax.set_title(f"{PANEL[k]}) {titles[k] if titles else METHOD_LABELS.get(loop.method, loop.method)}")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    return fig
+
+
+def joint_limits_figure(robot, loops, titles=None):
+    """Each joint's angle along the loops, scaled to its range: 0 at the lower and 1 at the
+    upper limit (shaded outside)."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.0))
+    span = robot.upper - robot.lower
+    for k, loop in enumerate(loops):
+        u = (loop.q - robot.lower) / span
+        for j in range(robot.n_joints):
+            ax.plot(loop.s, u[:, j], color=f"C{j}", lw=1.4, ls=("-", "--", ":")[k % 3],
+                    label=f"q{j + 1}" if k == 0 else None)
+    ax.axhspan(-0.2, 0, color="C3", alpha=0.12)
+    ax.axhspan(1, 1.2, color="C3", alpha=0.12)
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel("s")
+    ax.set_ylabel("(q − lower) / (upper − lower)")
+    if titles:
+        ax.set_title("; ".join(f"{('solid', 'dashed', 'dotted')[k % 3]}: {t}" for k, t in enumerate(titles)))
+    ax.legend(ncol=robot.n_joints, fontsize=7, loc="upper center")
+    return fig
+
+
+def side_by_side_figure(records):
+    """Per set-up: the gap to q(0) after each cycle (top) for pink at each posture cost and
+    rik's methods, on a log scale (a closed loop's zero gap drawn at the bottom)."""
+    setups = list(dict.fromkeys(r["setup"] for r in records))
+    fig, axes = plt.subplots(1, len(setups), figsize=(3.0 * len(setups), 3.2), sharey=True,
+                             squeeze=False)
+    runs = list(dict.fromkeys(run_label(r) for r in records))
+    floor = 1e-4
+    for ax, tag, setup in zip(axes[0], PANEL, setups):
+        for k, run in enumerate(runs):
+            rows = [r for r in records if r["setup"] == setup and run_label(r) == run]
+            ax.plot([r["cycle"] for r in rows], [max(r["gap_deg"], floor) for r in rows], "o-",
+                    ms=2.5, lw=1.2, color=f"C{k}", label=run)
+        ax.set_yscale("log")
+        ax.set_title(f"{tag}) {setup}")
+        ax.set_xlabel("cycle")
+    axes[0, 0].set_ylabel(f"gap to q(0) [°] (closed: {floor:g})")
+    axes[0, -1].legend(fontsize=6, loc="center right")
+    return fig
