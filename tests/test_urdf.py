@@ -161,3 +161,15 @@ def test_unparsable_urdf_is_refused(tmp_path):
     bad.write_text("<robot name='x'><link name='a'></robot")
     with pytest.raises(UrdfError, match="not a readable URDF"):
         UrdfRobot.from_urdf(str(bad), "a")
+
+
+def test_so3_log_matches_scipy_over_the_whole_range():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(11)
+    rv = rng.standard_normal((5000, 3))
+    rv *= (rng.uniform(0, np.pi - 1e-6, 5000) / np.linalg.norm(rv, axis=1))[:, None]
+    rv[:3] *= 1e-10          # tiny angles
+    rv[3:6] *= (np.pi - 0.05) / np.linalg.norm(rv[3:6], axis=1)[:, None]  # near pi
+    got = so3_log(Rotation.from_rotvec(rv).as_matrix())
+    assert np.abs(got - rv).max() < 1e-9

@@ -52,10 +52,24 @@ def _pinocchio():
 
 
 def so3_log(R) -> np.ndarray:
-    """The rotation vector of R (..., 3, 3): the log map on SO(3), angle in [0, π]."""
+    """The rotation vector of R (..., 3, 3): the log map on SO(3), angle in [0, π].
+
+    θ = atan2(‖v‖, (tr R − 1)/2) with v the axial vector of (R − Rᵀ)/2 = sin θ · axis, and the
+    rotation vector θ v/‖v‖ (v itself as θ → 0). Within 0.1 rad of θ = π, where v vanishes,
+    scipy's quaternion route takes over.
+    """
     R = np.asarray(R, dtype=float)
-    flat = R.reshape(-1, 3, 3)
-    return Rotation.from_matrix(flat).as_rotvec().reshape(R.shape[:-2] + (3,))
+    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
+                        R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    c = 0.5 * (R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0)
+    sn = np.sqrt((v * v).sum(-1))
+    theta = np.arctan2(sn, c)
+    scale = np.where(sn > 1e-300, theta / np.where(sn > 1e-300, sn, 1.0), 1.0)
+    out = scale[..., None] * v
+    near_pi = theta > np.pi - 0.1
+    if np.any(near_pi):
+        out[near_pi] = Rotation.from_matrix(R[near_pi]).as_rotvec()
+    return out
 
 
 @dataclass(eq=False)
