@@ -29,7 +29,7 @@ def _run(st, method, variant, batch):
     return solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 
-def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[dict]:
+def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None) -> list[dict]:
     """Time every (preset, method) on each set-up; returns one record per cell.
 
     Record fields: robot, path, method, variant, batch, seconds (median), ratio_to_pinv,
@@ -37,6 +37,8 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
     fk_evals, length_deg, n_points; batched Scheme 2 also has speedup_vs_node_by_node, and the
     node-by-node record max_q_difference (radians) to the batched loop.
     """
+    if arms is None:  # the full bench (no set-ups chosen) also times the Panda from URDF
+        arms = setups is None
     setups = setups if setups is not None else paper_setups()
     cells = [(v, m, b) for v in variants for m, b in CELLS]
     for v, m, b in cells:  # warm-up: imports, caches, first-call costs
@@ -70,6 +72,10 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None) -> list[d
             records.append(rec)
         records += _optimum_records(st, loops[("described", "scheme2", True)][0],
                                     loops[("described", "pinv", True)][1], repeat)
+    if arms:
+        from .beyond.arm_bench import panda_records
+
+        records += panda_records(repeat)
     return records
 
 
@@ -112,7 +118,8 @@ def target_report(records) -> list[str]:
     """One line per speed target: how many cells meet it."""
     lines = []
     for (variant, method), limit in TARGETS.items():
-        cells = [r for r in records if r["variant"] == variant and r["method"] == method and r["batch"]]
+        cells = [r for r in records if r["variant"] == variant and r["method"] == method
+                 and r["batch"] and r["robot"] != "panda"]  # the Panda has its own targets
         if cells:
             met = sum(r["ratio_to_pinv"] <= limit for r in cells)
             worst = max(r["ratio_to_pinv"] for r in cells)
@@ -127,7 +134,11 @@ def target_report(records) -> list[str]:
                      f"{min(r['speedup_vs_ipopt_solve'] for r in opt):.2f}x)")
         agree = [abs(r["length_diff_to_optimal_deg"]) for r in records if r["method"] == "ipopt"]
         lines.append(f"optimal vs IPOPT length: largest difference {max(agree):.2e} deg")
-    for variant in sorted({r["variant"] for r in records}):
+    if any(r["robot"] == "panda" for r in records):
+        from .beyond.arm_bench import panda_target_report
+
+        lines += panda_target_report(records)
+    for variant in sorted({r["variant"] for r in records if r["variant"]}):
         cells = [r for r in records if r["variant"] == variant and "speedup_vs_node_by_node" in r]
         if cells:
             met = sum(r["speedup_vs_node_by_node"] >= BATCH_SPEEDUP_TARGET for r in cells)
@@ -143,6 +154,8 @@ def format_table(records) -> str:
             f"{'x pinv':>7} {'paper':>6} {'iters':>7} {'FK evals':>9} {'length':>8}")
     lines = [head, "-" * len(head)]
     for r in records:
+        if "configs_per_second" in r:  # a throughput record: reported below the table
+            continue
         paper_ratio = "" if r.get("paper_ratio") is None else f"{r['paper_ratio']:.1f}"
         lines.append(f"{r['robot']:9} {r['path']:6} {r['variant']:10} {r['method']:8} "
                      f"{'yes' if r['batch'] else 'no':5} {r['seconds']:8.3f} "

@@ -23,3 +23,21 @@ def test_records_have_the_documented_fields():
     json.dumps(records)
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text
+
+
+def test_panda_records():
+    import pytest
+
+    pytest.importorskip("pinocchio")
+    from rik.beyond.arm_bench import panda_records
+
+    records = panda_records(repeat=1, batch=2000)
+    assert {(r["task"], r["method"]) for r in records} == {
+        (t, m) for t in ("position", "pose") for m in ("pinv", "scheme2", "optimal")} | {
+        ("position", "fk+jacobian")}
+    assert all(r["robot"] == "panda" for r in records)
+    fk = records[-1]
+    assert fk["configs_per_second"] == fk["batch_size"] / fk["seconds"]
+    text = format_table(records)
+    assert "panda described scheme2 / pinv <= 2" in text and "configurations/s" in text
+    json.dumps(records)
