@@ -33,3 +33,21 @@ def test_gradient_is_the_central_difference_of_the_value(robot):
         fd = (term.value(Q + e) - term.value(Q - e)) / (2 * h)
         assert np.abs(fd - G[:, j]).max() < 1e-6
     assert (G != 0).any()
+
+
+def test_the_start_keeps_off_the_limits_where_plain_newton_does_not():
+    import os
+
+    from rik.beyond.posepath import read_arm_path_csv
+    from rik.beyond.urdf import arm_start
+    from rik.core.setups import start_on_path
+    from test_urdf import ARM7
+
+    robot = UrdfRobot.from_urdf(ARM7, "tool", "pose")
+    path = read_arm_path_csv(os.path.join(os.path.dirname(ARM7), "..", "..", "book", "data",
+                                          "panda_loop_pose.csv"), "pose")
+    plain = start_on_path(robot, path)
+    kept = arm_start(robot, path)
+    assert robot.limit_violation(plain)["deg"] > 10.0
+    assert robot.limit_violation(kept)["deg"] == 0.0
+    assert np.abs(robot.task_error(path(0.0), robot.fk(kept))).max() < 1e-6
