@@ -38,10 +38,11 @@ def test_gradient_is_the_central_difference_of_the_value(robot):
 def test_the_start_keeps_off_the_limits_where_plain_newton_does_not():
     import os
 
+    from test_urdf import ARM7
+
     from rik.beyond.posepath import read_arm_path_csv
     from rik.beyond.urdf import arm_start
     from rik.core.setups import start_on_path
-    from test_urdf import ARM7
 
     robot = UrdfRobot.from_urdf(ARM7, "tool", "pose")
     path = read_arm_path_csv(os.path.join(os.path.dirname(ARM7), "..", "..", "book", "data",
