@@ -144,8 +144,8 @@ def side_by_side_figure(records):
     """Per set-up: the gap to q(0) after each cycle (top) for pink at each posture cost and
     rik's methods, on a log scale (a closed loop's zero gap drawn at the bottom)."""
     setups = list(dict.fromkeys(r["setup"] for r in records))
-    fig, axes = plt.subplots(1, len(setups), figsize=(3.0 * len(setups), 3.2), sharey=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(1, len(setups), figsize=(3.0 * len(setups), 3.6), sharey=True,
+                             squeeze=False, layout="constrained")
     runs = list(dict.fromkeys(run_label(r) for r in records))
     floor = 1e-4
     for ax, tag, setup in zip(axes[0], PANEL, setups):
@@ -157,5 +157,6 @@ def side_by_side_figure(records):
         ax.set_title(f"{tag}) {setup}")
         ax.set_xlabel("cycle")
     axes[0, 0].set_ylabel(f"gap to q(0) [°] (closed: {floor:g})")
-    axes[0, -1].legend(fontsize=6, loc="center right")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7)
     return fig
