@@ -174,6 +174,8 @@ def test_a_real_arm():
     assert g["arm_pos_scheme2_err"] < 1e-3
     assert g["arm_pos_optimal_len"] <= g["arm_pos_scheme2_len"]
     assert g["arm_pose_optimal_len"] <= g["arm_pose_scheme2_len"]
+    assert g["arm_pos_scheme2_len"] < 1.01 * g["arm_pos_optimal_len"]   # "hard to tell apart"
+    assert g["arm_pose_optimal_len"] > g["arm_pos_optimal_len"]         # one redundant DOF left
     assert g["arm_pos_limit"] == 0.0 and g["arm_pose_limit"] == 0.0 and g["arm_limit_margin"] > 0
     # the angle error obeys the weighted tolerance (nodes exactly, midpoints nearly)
     assert g["arm_pose_scheme2_ang"] < 1.1 * g["arm_tol_angle"]
