@@ -11,3 +11,4 @@ chapters:
   - file: book/08-extensions
   - file: book/09-real-arm
   - file: book/10-report
+  - file: book/api
