@@ -4,8 +4,9 @@ pink (on Pinocchio) solves, at each step, the quadratic programme
 min_v Σ_tasks ‖W (J v dt + α e)‖² + damping ‖v‖² subject to the joint limits, and integrates
 q ← q ⊕ v dt. Here it follows rik's goals x(s_i), s_i = i/``grid``: at each goal it takes
 steps (dt = 1, gain α = 1: a full Gauss-Newton step each) until rik's task distance falls below
-``tol`` or the step is shorter than 1e-6 rad (with a posture task the QP settles on a compromise between the tip
-and the posture, which may miss the goal), at most ``max_steps`` steps. The tasks are a
+``tol`` or the step is shorter than 1e-6 rad (with a posture task the QP settles on a
+compromise between the tip and the posture, which may miss the goal), at most ``max_steps``
+steps. The tasks are a
 FrameTask on the tip (position cost 1 per metre; for a pose task, orientation cost ρ per
 radian, the weighting of rik's pose distance) and, optionally, a PostureTask towards q(0) with
 cost ``posture_cost`` per radian. The QP solver is daqp.
