@@ -1,6 +1,7 @@
 """The benchmark's records (speed itself is measured by `python -m rik bench`, not asserted)."""
 import json
 
+import numpy as np
 import pytest
 
 import rik
@@ -34,9 +35,42 @@ def test_records_have_the_documented_fields():
     assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01
     assert opt["speedup_vs_ipopt"] == pytest.approx(ipopt["seconds"] / opt["seconds"])
     assert ipopt["seconds"] == pytest.approx(ipopt["solve_seconds"] + ipopt["build_seconds"])
+    # end to end with its own warm start: the same optimum as from the full Scheme 2 loop
+    assert abs(opt["end_to_end_length_diff_deg"]) < 0.01
+    assert opt["end_to_end_seconds"] >= opt["warm_seconds"] > 0
     json.dumps(records)
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text
+    assert "optimal end to end / pinv <= 1" in text and "IPOPT's solve call >= 2x" in text
+
+
+def test_scaling_records_and_their_growth_exponent():
+    from rik.bench import growth_exponents, run_scaling, scaling_report
+
+    records = run_scaling(levels=(4, 5), keys=(("pendulum", 1),), repeat=1)
+    assert [(r["method"], r["n_points"]) for r in records] == [
+        ("scheme2", 17), ("optimal", 17), ("ipopt", 17),
+        ("scheme2", 33), ("optimal", 33), ("ipopt", 33)]
+    # the optimal loop and IPOPT agree at every size
+    for n in (17, 33):
+        ours, theirs = (r["length_deg"] for r in records if r["n_points"] == n and r["method"] != "scheme2")
+        assert abs(ours - theirs) < 0.01
+    k = growth_exponents(records)
+    by_hand = np.log(records[4]["seconds"] / records[1]["seconds"]) / np.log(33 / 17)
+    assert abs(k[("pendulum", "path1", "optimal")] - by_hand) < 1e-9
+    assert len(scaling_report(records)) == 3
+
+
+def test_median_seconds_repeats_the_quick_runs_only():
+    from rik.bench import median_seconds
+    from rik.report.tables import run_setup
+
+    loops = {("pendulum", 1): run_setup(("pendulum", 1), methods=("pinv", "scheme2"))}
+    slow = loops[("pendulum", 1)][("table", "scheme2")]
+    t = median_seconds(loops, repeat=3, single_above=slow.seconds - 1e-9)
+    assert t[("pendulum", 1)][("table", "scheme2")] == slow.seconds  # timed once
+    assert set(t[("pendulum", 1)]) == set(loops[("pendulum", 1)]) and all(
+        v > 0 for v in t[("pendulum", 1)].values())
 
 
 def test_panda_records():

@@ -1,15 +1,15 @@
 """The pseudo-inverse tracker of Section 3 against the paper's printed numbers."""
 import numpy as np
 import pytest
+from conftest import paper_loop
 
-import rik
 from rik import paper
 from rik.tolerances import TOLERANCES
 
 
 @pytest.fixture(scope="module")
 def pinv_loops():
-    return {st.key: rik.solve(st.robot, st.path, st.q0, "pinv") for st in rik.paper_setups()}
+    return {key: paper_loop(key, "pinv") for key in paper.SETUP_KEYS}
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
