@@ -22,8 +22,8 @@ def _path_file(name):
 
 
 def panda_records(repeat=3, batch=10_000) -> list[dict]:
-    """Median seconds of the tracker, described Scheme 2 and the optimal loop (its Scheme 2 warm
-    start included) on the shipped Panda path, for the position and the pose task; then the
+    """Median seconds of the tracker, described Scheme 2 and the optimal loop (its warm start
+    included) on the shipped Panda path, for the position and the pose task; then the
     fk + Jacobian throughput on ``batch`` random configurations. Empty without Pinocchio or
     outside a source checkout (the path lives in book/data)."""
     try:
@@ -42,7 +42,8 @@ def panda_records(repeat=3, batch=10_000) -> list[dict]:
         times, loops = {}, {}
         for method in ("pinv", "scheme2", "optimal"):
             runs = [solve(robot, path, q0, method) for _ in range(repeat)]
-            times[method] = statistics.median(r.seconds + r.info.get("warm_seconds", 0.0) for r in runs)
+            times[method] = statistics.median(r.seconds for r in runs)  # the optimal loop's
+            # seconds include its warm start
             loops[method] = runs[0]
         for method, loop in loops.items():
             records.append({

@@ -26,7 +26,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
     the methods its preset covers; the others run as described. Records: method, cycle, gap_deg
     (to the first q(0), angles wrapped), length_deg, variant, max_error (the largest task
     distance at the nodes and the segment midpoints, eq. 12), seconds (of that cycle; the
-    optimal loop's includes its Scheme 2 warm start), and posture_cost for pink.
+    optimal loop's includes its warm start), and posture_cost for pink.
     """
     if int(cycles) != cycles or cycles < 1:
         raise ValueError(f"cycles must be a whole number >= 1, got {cycles}")
@@ -46,7 +46,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
         rec = {"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
                "length_deg": loop.length_deg, "variant": used,
                "max_error": max(loop.max_node_error, loop.max_mid_error),
-               "seconds": loop.seconds + loop.info.get("warm_seconds", 0.0)}
+               "seconds": loop.seconds}
         if method == "pink":
             rec["posture_cost"] = float(posture_cost or 0.0)
         records.append(rec)
