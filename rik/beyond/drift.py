@@ -22,7 +22,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
 
     Every cycle is solved again from where the previous one ended; the repetitive-motion
     tracker and pink's posture task (``posture_cost``; method 'pink' is pink's differential IK,
-    see :mod:`rik.beyond.pink_ik`) keep pulling towards the first q(0). ``variant`` applies to
+    see ``rik.beyond.pink_ik``) keep pulling towards the first q(0). ``variant`` applies to
     the methods its preset covers; the others run as described. Records: method, cycle, gap_deg
     (to the first q(0), angles wrapped), length_deg, variant, max_error (the largest task
     distance at the nodes and the segment midpoints, eq. 12), seconds (of that cycle; the

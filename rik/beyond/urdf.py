@@ -76,15 +76,14 @@ def so3_log(R) -> np.ndarray:
 class UrdfRobot:
     """A serial chain read from a URDF file, with a position, planar or pose task.
 
-    Attributes
-    ----------
-    name, n_joints, task_dim : the robot interface of :mod:`rik.core.robots`.
-    point_dim : numbers in one task point (12 for a pose: xyz and R row by row).
-    joint_names, joint_kinds : the configuration's joints, root to tip ('revolute' covers
-        continuous joints, one angle each; 'prismatic' is in metres).
-    lower, upper : joint limits (radians or metres; ±inf for a continuous joint).
-    neutral : the start posture used when none is given (the model's neutral, or ``neutral=``).
-    tip : the tip frame's name; ``length_scale`` ρ of a pose task (metres per radian).
+    Besides the robot interface of ``rik.core.robots`` (``name``, ``n_joints``, ``task_dim``,
+    ``fk``, ``jacobian``, ``link_points``) it has ``point_dim``, the numbers in one task point
+    (12 for a pose: xyz and R row by row); ``joint_names`` and ``joint_kinds``, the
+    configuration's joints from root to tip ('revolute' covers continuous joints, one angle
+    each; 'prismatic' is in metres); ``lower`` and ``upper``, the joint limits (radians or
+    metres; ±inf for a continuous joint); ``neutral``, the start posture used when none is
+    given; ``tip``, the tip frame's name; and ``length_scale``, ρ of a pose task (metres per
+    radian). Build it with :meth:`from_urdf`.
     """
 
     name: str
@@ -109,7 +108,7 @@ class UrdfRobot:
         """Build the robot of the chain root → ``tip`` (a link or frame name) of a URDF file.
 
         Joints on the chain become the configuration (revolute, continuous, prismatic); every
-        other joint is locked at Pinocchio's neutral value. Raises :class:`UrdfError` for a
+        other joint is locked at Pinocchio's neutral value. Raises ``UrdfError`` for a
         missing or unparsable file, an unknown frame, an unsupported joint on the chain, or a
         chain with fewer joints than the task has dimensions (or no redundancy).
         """
