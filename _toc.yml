@@ -9,6 +9,7 @@ chapters:
   - file: book/06-puma
   - file: book/07-optimal
   - file: book/08-extensions
+  - file: book/09-real-arm
   - file: book/open-points
   - file: book/10-report
   - file: book/references

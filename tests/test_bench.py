@@ -71,3 +71,21 @@ def test_median_seconds_repeats_the_quick_runs_only():
     assert t[("pendulum", 1)][("table", "scheme2")] == slow.seconds  # timed once
     assert set(t[("pendulum", 1)]) == set(loops[("pendulum", 1)]) and all(
         v > 0 for v in t[("pendulum", 1)].values())
+
+
+def test_panda_records():
+    import pytest
+
+    pytest.importorskip("pinocchio")
+    from rik.beyond.arm_bench import panda_records
+
+    records = panda_records(repeat=1, batch=2000)
+    assert {(r["task"], r["method"]) for r in records} == {
+        (t, m) for t in ("position", "pose") for m in ("pinv", "scheme2", "optimal")} | {
+        ("position", "fk+jacobian")}
+    assert all(r["robot"] == "panda" for r in records)
+    fk = records[-1]
+    assert fk["configs_per_second"] == fk["batch_size"] / fk["seconds"]
+    text = format_table(records)
+    assert "panda described scheme2 / pinv <= 2" in text and "configurations/s" in text
+    json.dumps(records)

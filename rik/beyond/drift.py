@@ -19,24 +19,39 @@ def wrapped_gap_deg(q, q0) -> float:
 
 
 def repeat_path(robot, path, q0, method, cycles=10, variant="described", progress=None,
-                **changes) -> list[dict]:
+                posture_cost=None, **changes) -> list[dict]:
     """Run the path ``cycles`` times with ``method``; one record per cycle.
 
     Every cycle is solved again from where the previous one ended; the repetitive-motion
-    tracker keeps pulling towards the first q(0). ``variant`` applies to the methods its preset
-    covers; the others run as described. Records: method, cycle, gap_deg (to the first q(0),
-    angles wrapped), length_deg, variant.
+    tracker and pink's posture task (``posture_cost``; method 'pink' is pink's differential IK,
+    see ``rik.beyond.pink_ik``) keep pulling towards the first q(0). ``variant`` applies to
+    the methods its preset covers; the others run as described. Records: method, cycle, gap_deg
+    (to the first q(0), angles wrapped), length_deg, variant, max_error (the largest task
+    distance at the nodes and the segment midpoints, eq. 12), seconds (of that cycle; the
+    optimal loop's includes its warm start), and posture_cost for pink.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
+    if posture_cost is not None and method != "pink":
+        raise ValueError("posture_cost is an option of method 'pink' only")
     q0 = np.asarray(q0, dtype=float)
     used = variant if method in PRESETS[variant] else "described"
     extra = {"q_ref": tuple(q0)} if method == "rmp" else {}
     start, records = q0, []
     for k in range(1, int(cycles) + 1):
-        loop = solve(robot, path, start, method, used, **changes, **extra)
-        records.append({"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
-                        "length_deg": loop.length_deg, "variant": used})
+        if method == "pink":
+            from .pink_ik import pink_loop
+
+            loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
+        else:
+            loop = solve(robot, path, start, method, used, **changes, **extra)
+        rec = {"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
+               "length_deg": loop.length_deg, "variant": used,
+               "max_error": max(loop.max_node_error, loop.max_mid_error),
+               "seconds": loop.seconds}
+        if method == "pink":
+            rec["posture_cost"] = float(posture_cost or 0.0)
+        records.append(rec)
         start = loop.q[-1]
         if progress:
             progress(k, cycles)
