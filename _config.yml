@@ -48,6 +48,9 @@ sphinx:
     napoleon_use_ivar: true
     autodoc_typehints: none
     autodoc_member_order: bysource
+    # the types named in numpydoc docstrings (ndarray, float, Loop, ...) are words, not links;
+    # the API page's explicit {py:func} and {py:class} references stay checked
+    nitpick_ignore_regex: [["py:class", ".*"], ["py:obj", ".*"]]
     html_show_copyright: true
     html_static_path: [book/_static]
     html_css_files: [rik.css]

@@ -105,7 +105,9 @@ def test_the_documented_rerun_command_executes_a_chapter(tmp_path):
     env_words, words = [], shlex.split(command)
     while "=" in words[0]:
         env_words.append(words.pop(0))
-    if not (ROOT / ".venv").exists():
+    if (ROOT / ".venv").exists():  # the command runs from the repository's root
+        words[0] = str(ROOT / words[0])
+    else:
         words[0] = words[0].replace(".venv/bin", str(Path(sys.executable).parent))
     source = Path(words[-1])
     (tmp_path / source.parent).mkdir(parents=True)

@@ -713,12 +713,13 @@ def midpoint_error_slope(loop, robot, path, min_points=8) -> float:
     ``min_points`` nodes; a least-squares line through (log count, log d) gives the slope
     (−2 for an error that falls as the square of the node spacing).
     """
-    from ..core.result import midpoint_distance
+    from ..core.band import midpoint_distance
 
     counts, ds = [], []
     for p in range(1, int(loop.phase.max()) + 1):
         keep = loop.phase <= p
         if keep.sum() >= min_points:
+            s, q = loop.s[keep], loop.q[keep]
             counts.append(keep.sum())
-            ds.append(midpoint_distance(robot, path, loop.s[keep], loop.q[keep]).max())
+            ds.append(midpoint_distance(robot, path, s[:-1], s[1:], q[:-1], q[1:]).max())
     return float(np.polyfit(np.log(counts), np.log(ds), 1)[0])
