@@ -50,7 +50,9 @@ sphinx:
     autodoc_member_order: bysource
     # the types named in numpydoc docstrings (ndarray, float, Loop, ...) are words, not links;
     # the API page's explicit {py:func} and {py:class} references stay checked
-    nitpick_ignore_regex: [["py:class", ".*"], ["py:obj", ".*"]]
+    # and modules, data and attributes named in docstrings are not all on the API page
+    nitpick_ignore_regex: [["py:class", ".*"], ["py:obj", ".*"], ["py:mod", ".*"],
+                           ["py:data", ".*"], ["py:attr", ".*"]]
     html_show_copyright: true
     html_static_path: [book/_static]
     html_css_files: [rik.css]

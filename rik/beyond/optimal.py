@@ -12,7 +12,7 @@ n − m — a banded Cholesky factorisation. Where that system is not positive d
 loses rank) the step falls back to the full KKT matrix [[H, Aᵀ], [A, 0]], unknowns ordered
 [q_1, λ_1, q_2, λ_2, ...], factorised by banded LU.
 
-The default warm start is cheap (:func:`cascade_warm_start`): a coarse Scheme 2 loop with large
+The default warm start is cheap (:func:`rik.beyond.optimal.cascade_warm_start`): a coarse Scheme 2 loop with large
 Newton steps, whose optimum is refined by doubling the grid (interpolated) and re-solving.
 On a path round the base the loop ends at q(0) + 2πk, the same posture (:mod:`rik.core.winding`).
 """
@@ -395,7 +395,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``options.n_intervals``. ``warm`` is a :class:`rik.core.result.Loop` to start from
-    (interpolated onto the grid); by default the cheap start of :func:`cascade_warm_start`
+    (interpolated onto the grid); by default the cheap start of :func:`rik.beyond.optimal.cascade_warm_start`
     is computed first; should it not lead to an optimum, a full Scheme 2 loop on the same grid
     starts the SQP. The loop's ``seconds`` are end to end (the warm start included when
     computed here); ``info`` holds the warm start's share, the KKT residual (it must fall below

@@ -156,7 +156,7 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     """Read waypoints from a CSV file with a header row naming columns x, y and optionally z.
 
     Rows are the waypoints in order along the path; the first and last row must coincide
-    (within ``tol``, see :func:`path_from_points`) unless ``close=True``. ``dim=2`` drops a z
+    (within ``tol``, see :func:`rik.core.paths.path_from_points`) unless ``close=True``. ``dim=2`` drops a z
     column (as the paper does for the planar pendulum); ``dim=3`` requires one. Errors name
     the file and the data row (row 1 is the first row below the header). The file is UTF-8,
     with or without a byte-order mark (Excel's "CSV UTF-8"), and at most ``MAX_FILE_BYTES``.
