@@ -12,8 +12,9 @@ n − m — a banded Cholesky factorisation. Where that system is not positive d
 loses rank) the step falls back to the full KKT matrix [[H, Aᵀ], [A, 0]], unknowns ordered
 [q_1, λ_1, q_2, λ_2, ...], factorised by banded LU.
 
-The default warm start is cheap (:func:`rik.beyond.optimal.cascade_warm_start`): a coarse Scheme 2 loop with large
-Newton steps, whose optimum is refined by doubling the grid (interpolated) and re-solving.
+The default warm start is cheap (:func:`rik.beyond.optimal.cascade_warm_start`): a coarse
+Scheme 2 loop with large Newton steps, whose optimum is refined by doubling the grid
+(interpolated) and re-solving.
 On a path round the base the loop ends at q(0) + 2πk, the same posture (:mod:`rik.core.winding`).
 """
 from __future__ import annotations
