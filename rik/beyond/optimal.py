@@ -366,8 +366,9 @@ def cascade_warm_start(robot, path, q0, intervals, options=None, q_end=None):
 
     A coarse Scheme 2 loop (``coarse_levels`` levels, Newton steps up to ``coarse_step``
     instead of the paper's 0.5°; both from :class:`OptimalOptions`) starts the SQP on the
-    coarsest grid of :func:`rik.beyond.optimal.doubling_grids`; each optimum, interpolated, starts the next grid,
-    up to (not including) the final one. Returns ((s, q), label): nodes to interpolate from.
+    coarsest grid of :func:`rik.beyond.optimal.doubling_grids`; each optimum, interpolated,
+    starts the next grid, up to (not including) the final one. Returns ((s, q), label): nodes
+    to interpolate from.
     """
     from ..core.newton import NewtonError
     from ..core.result import LoopError
