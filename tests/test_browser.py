@@ -87,7 +87,7 @@ def render(url):
 
 
 # chapter pages are executed notebooks; the others (front page, references) are plain pages
-NOT_NOTEBOOKS = {"book/index.html", "book/references.html"}
+NOT_NOTEBOOKS = {"book/index.html", "book/references.html", "book/api.html"}
 
 
 @pytest.mark.parametrize("page", PAGES)
