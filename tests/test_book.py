@@ -262,7 +262,8 @@ def test_glue_only_cells_are_hidden():
 def test_open_points_are_linked_not_cited_from_outside():
     for chapter in CHAPTERS:
         text = chapter.read_text()
-        assert "NOTES" not in text and "reproduction notes" not in text  # outside the repo
+        # no pointer to a document outside the repository (a notes file, the shared folder)
+        assert not re.search(r"\b[N]OTES\b|reproduction notes|\.\./shared", text)
         # every "open point N" in prose is the text of a link to its entry
         unlinked = re.sub(r"\{ref\}`[^`]*`", "", text)
         bare = re.findall(r"[Oo]pen points? \d+", unlinked)
