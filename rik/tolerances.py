@@ -11,6 +11,9 @@ TOLERANCES = {
     "final_q_deg": 0.05,
     # the 1-D search of eqs. (16)-(17) is unspecified: reasonable settings move Scheme 2 by ~0.3 %
     "scheme_length_rel": 0.005,
+    # snapping the printed q(0) onto x(0) (by up to 0.01°) moves the tracker's length by
+    # hundredths of a degree: the claim the reproduction report makes
+    "snap_length_deg": 0.05,
     # 0.01° of rounding in q(0) moves the tool by up to ~3e-4 on these arms
     "q0_miss": 5e-4,
     # --- what a loop on a user's path must satisfy (tests/test_robust.py, issue 9) ---

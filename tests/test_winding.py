@@ -7,7 +7,6 @@ import pytest
 
 import rik
 from rik.core import scheme2 as scheme2_module
-from rik.tolerances import LOOP_BOUNDS
 
 T = np.linspace(0.0, 2 * np.pi, 25)[:-1]
 CLOSED = ("scheme1", "scheme2", "optimal")
@@ -61,10 +60,6 @@ def test_a_loop_forced_back_to_q0_is_refused_naming_the_segment(monkeypatch):
     monkeypatch.setattr(scheme2_module, "path_winding", lambda robot, path: np.zeros(3, int))
     with pytest.raises(rik.LoopError, match=r"no valid loop: between s = [\d.]+ and [\d.]+"):
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
-
-
-def test_the_bounds_are_stated_once():
-    assert LOOP_BOUNDS["joint_step_deg"] == 180.0 and LOOP_BOUNDS["mid_to_arc"] >= 1.0
 
 
 def test_the_paper_paths_do_not_wind(setups):

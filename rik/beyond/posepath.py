@@ -11,7 +11,6 @@ pose task.
 """
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 
@@ -19,7 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from ..core.paths import PathError, read_path_csv
+from ..core.paths import PathError, numeric_rows, read_csv_rows, read_path_csv
 
 POSE_HEADER = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 UNIT_TOL = 1e-4      # a quaternion whose norm differs from 1 by more is refused (then normalised)
@@ -159,17 +158,7 @@ def read_arm_path_csv(filename, task="position", *, close=False, tol=1e-6, lengt
 
 
 def _read(name):
-    try:
-        with open(name, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise PathError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise PathError(f"{name}: not a text CSV file") from None
-    rows = [r for r in rows if any(cell.strip() for cell in r)]
-    if not rows:
-        raise PathError(f"{name}: the file is empty")
-    return rows
+    return read_csv_rows(name)  # bounded, BOM-tolerant, CSV errors named (rik.core.paths)
 
 
 def _header(name):
@@ -177,14 +166,4 @@ def _header(name):
 
 
 def _rows(name, width):
-    data = []
-    for i, row in enumerate(_read(name)[1:], start=1):
-        if len(row) != width:
-            raise PathError(f"{name}: row {i}: expected {width} values, got {len(row)}")
-        try:
-            data.append([float(v) for v in row])
-        except ValueError:
-            raise PathError(f"{name}: row {i}: not a number in {','.join(row)!r}") from None
-    if not data:
-        raise PathError(f"{name}: no waypoints below the header")
-    return data
+    return numeric_rows(name, _read(name), width)

@@ -152,14 +152,9 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     return SplinePath(pts, name=name, source=source)
 
 
-def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
-    """Read waypoints from a CSV file with a header row naming columns x, y and optionally z.
-
-    Rows are the waypoints in order along the path; the first and last row must coincide
-    (within ``tol``, see :func:`rik.core.paths.path_from_points`) unless ``close=True``. ``dim=2`` drops a z
-    column (as the paper does for the planar pendulum); ``dim=3`` requires one. Errors name
-    the file and the data row (row 1 is the first row below the header). The file is UTF-8,
-    with or without a byte-order mark (Excel's "CSV UTF-8"), and at most ``MAX_FILE_BYTES``.
+def read_csv_rows(filename) -> list[list[str]]:
+    """The non-blank rows of a path file, read safely: UTF-8 with or without a byte-order mark
+    (Excel's "CSV UTF-8"), at most ``MAX_FILE_BYTES``, no NUL bytes, CSV errors named by line.
     """
     name = str(filename)
     try:
@@ -184,10 +179,11 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     rows = [r for r in rows if any(cell.strip() for cell in r)]
     if not rows:
         raise PathError(f"{name}: the file is empty")
-    header = [h.strip().lower() for h in rows[0]]
-    if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
-        raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")
-    width = len(header)
+    return rows
+
+
+def numeric_rows(name, rows, width) -> list[list[float]]:
+    """The data rows below the header as numbers, each of ``width`` values; errors name the row."""
     data = []
     for i, row in enumerate(rows[1:], start=1):
         if len(row) != width:
@@ -198,7 +194,25 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
             raise PathError(f"{name}: row {i}: not a number in {','.join(row)!r}") from None
     if not data:
         raise PathError(f"{name}: no waypoints below the header")
-    points = np.array(data)
+    return data
+
+
+def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
+    """Read waypoints from a CSV file with a header row naming columns x, y and optionally z.
+
+    Rows are the waypoints in order along the path; the first and last row must coincide
+    (within ``tol``, see :func:`rik.core.paths.path_from_points`) unless ``close=True``. ``dim=2`` drops a z
+    column (as the paper does for the planar pendulum); ``dim=3`` requires one. Errors name
+    the file and the data row (row 1 is the first row below the header). The file is UTF-8,
+    with or without a byte-order mark (Excel's "CSV UTF-8"), and at most ``MAX_FILE_BYTES``.
+    """
+    name = str(filename)
+    rows = read_csv_rows(filename)
+    header = [h.strip().lower() for h in rows[0]]
+    if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
+        raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")
+    width = len(header)
+    points = np.array(numeric_rows(name, rows, width))
     if dim is not None:
         if dim > width:
             raise PathError(f"{name}: a {dim}-D task needs columns x, y, z; the file has "
