@@ -6,6 +6,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
+# test processes (pytest-xdist): one per core (two on the CI machine); TEST_WORKERS=0 runs
+# the tests in this process (easier to debug)
+TEST_WORKERS ?= auto
 export JUPYTER_PREFER_ENV_PATH := 1
 
 .PHONY: venv test test-slow book book-strict bench clean
@@ -21,10 +24,10 @@ $(STAMP): requirements.txt pyproject.toml
 
 test: venv
 	$(BIN)/python -m ruff check rik tests
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" -n $(TEST_WORKERS)
 
 test-slow: venv
-	$(BIN)/python -m pytest -m slow
+	$(BIN)/python -m pytest -m slow -n $(TEST_WORKERS)
 
 book: venv
 	rm -rf _build

@@ -90,14 +90,13 @@ ARM_ROBOTS = ("panda",)  # shipped URDF models (rik/data)
 
 def _arm_robot(args):
     """The URDF robot that --urdf/--tip or --robot panda asks for, or None for the paper's."""
-    from .beyond.urdf import UrdfError, UrdfRobot, panda
-
     if args.urdf is None and args.robot not in ARM_ROBOTS:
         if args.robot is None:
             raise UsageError("give --robot or --urdf FILE --tip FRAME")
         if args.tip or args.task:
             raise UsageError("--tip and --task apply to robots from URDF (--urdf, --robot panda)")
         return None
+    from .beyond.urdf import UrdfError, UrdfRobot, panda  # Pinocchio only for arms from URDF
     if args.urdf is not None and args.robot is not None:
         raise UsageError("give either --robot or --urdf, not both")
     if args.urdf is not None and not args.tip:

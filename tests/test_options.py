@@ -94,6 +94,22 @@ def test_import_rik_loads_neither_matplotlib_nor_casadi():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_a_paper_solve_on_the_command_line_loads_no_scipy_pandas_or_pinocchio():
+    # each of them costs a command-line call tenths of a second; the paper's paths need none
+    code = "\n".join([
+        "import runpy, sys",
+        "sys.argv = ['rik', 'solve', '--robot', 'puma', '--path', '2', '--method', 'scheme2']",
+        "try:",
+        "    runpy.run_module('rik', run_name='__main__')",
+        "except SystemExit as exc:",
+        "    assert exc.code in (0, None), exc.code",
+        "heavy = {'scipy', 'pandas', 'pinocchio', 'matplotlib', 'dask'}",
+        "bad = sorted({m.split('.')[0] for m in sys.modules} & heavy)",
+        "assert not bad, bad",
+    ])
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+
+
 def imported_modules(path):
     tree = ast.parse(path.read_text())
     for node in ast.walk(tree):

@@ -24,8 +24,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.linalg import LinAlgError, solve_banded, solveh_banded
+from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
 from ..core.options import MethodOptions, Scheme2Options, check_number
@@ -39,6 +38,10 @@ from ..core.winding import path_winding, winding_offset
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
 COARSE_STEP = np.deg2rad(10.0)
+# the SQP's line search: the l1 penalty weight over ‖λ‖∞ (any factor above 1 makes the penalty
+# exact), and how many second-order corrections a rejected full step gets
+MERIT_PENALTY = 1.5
+SOC_STEPS = 3
 
 
 class OptimalError(RuntimeError):
@@ -109,6 +112,8 @@ def kkt_matrix(Hq, J):
     H is block-tridiagonal (4I + Σ_j λ_j ∇²k_j on the diagonal, −2I beside it) and A is
     block-diagonal (J_i), so with this ordering every entry lies within n + m of the diagonal.
     """
+    import scipy.sparse as sp
+
     b, m, n = J.shape
     B = n + m
     off = np.arange(b) * B
@@ -139,6 +144,8 @@ def kkt_matrix(Hq, J):
 
 def solve_banded_kkt(A, rhs, bandwidth):
     """Solve the KKT system by banded LU (LAPACK gbsv): O(N · bandwidth²) for N nodes."""
+    from scipy.linalg import solve_banded
+
     ab = np.zeros((2 * bandwidth + 1, A.shape[0]))
     ab[bandwidth + A.row - A.col, A.col] = A.data
     return solve_banded((bandwidth, bandwidth), ab, rhs, check_finite=False)
@@ -226,6 +233,8 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     first KKT row, λ_i = −J_i⁺ᵀ (∇E + H dq)_i. Raises LinAlgError when Zᵀ H Z is not
     positive definite.
     """
+    from scipy.linalg import solveh_banded
+
     pinv, Z = basis
     b, _, d = Z.shape
     Yp = -(pinv @ c[:, :, None])[:, :, 0]
@@ -303,10 +312,11 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
         except LinAlgError:
             dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
             fallbacks += 1
-        # backtracking on the l1 merit function E + μ‖c‖₁; a rejected full step first gets a
-        # second-order correction −J⁺c(trial) (the remedy for the Maratos effect: far from the
-        # optimum the curvature of k(q) makes c grow although the step is right)
-        mu = 2.0 * np.abs(lam_new).max() + 1.0
+        # backtracking on the l1 merit function E + μ‖c‖₁ (μ above ‖λ‖∞, the exact-penalty
+        # bound); a rejected full step first gets up to SOC_STEPS second-order corrections
+        # −J⁺c(trial), J⁺ at Q (the remedy for the Maratos effect: the curvature of k(q) makes
+        # c grow along a step that is right, and the merit function would cut it short)
+        mu = MERIT_PENALTY * np.abs(lam_new).max()
         phi0 = merit(Q, mu, c)
         slope = (g * dQ).sum() - mu * np.abs(c).sum()
         alpha = 1.0
@@ -317,10 +327,16 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
             if merit(trial, mu, c_trial) <= phi0 + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-8:
                 break
             if alpha == 1.0 and basis is not None:
-                corrected = trial - (basis[0] @ c_trial[:, :, None])[:, :, 0]
-                c_corrected = constraint(corrected)
-                fk_evals += b
-                if merit(corrected, mu, c_corrected) <= phi0 + 1e-4 * min(slope, 0.0):
+                accepted = False
+                corrected, c_corrected = trial, c_trial
+                for _ in range(SOC_STEPS):  # chord steps: J⁺ of the step's start
+                    corrected = corrected - (basis[0] @ c_corrected[:, :, None])[:, :, 0]
+                    c_corrected = constraint(corrected)
+                    fk_evals += b
+                    accepted = merit(corrected, mu, c_corrected) <= phi0 + 1e-4 * min(slope, 0.0)
+                    if accepted:
+                        break
+                if accepted:
                     trial, c_trial = corrected, c_corrected
                     break
             alpha *= 0.5

@@ -25,9 +25,12 @@ import os
 import signal
 import uuid
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # pandas is imported where a sweep runs: a command that never sweeps
+    import pandas as pd  # need not load it
 
 INLINE = "inline"  # scheduler value: run the cells here, one after another, without Dask
 CONNECT_TIMEOUT = 3.0  # seconds to wait for an existing scheduler before giving up
@@ -131,26 +134,50 @@ class _ResultFile:
             self._fh = None
 
 
-def local_cluster(workers=None, quiet=True):
+def default_start_method() -> str:
+    """How :func:`local_cluster` starts its workers: 'fork' where the platform has it (before
+    Python 3.12), else 'spawn'.
+
+    A forked worker starts as a copy of this process, with numpy, scipy and rik already
+    imported: a cluster starts in about 0.1 s instead of about 1 s of imports in every
+    worker, which on a sweep of cheap cells is most of the difference between the runner and
+    a plain process pool (``python -m rik bench --sweep``). Forking a process that has threads
+    is only safe while none of them holds a lock the child needs; here the other threads are
+    the Dask client's event loop (which forks) and, in a notebook, the kernel's, none inside
+    the code a worker runs. Python 3.12 warns about it, and there the workers are spawned.
+    """
+    import multiprocessing
+    import sys
+
+    if "fork" in multiprocessing.get_all_start_methods() and sys.version_info < (3, 12):
+        return "fork"
+    return "spawn"
+
+
+def local_cluster(workers=None, quiet=True, start_method=None):
     """A Dask client with its own LocalCluster: ``workers`` single-threaded processes (default:
     one per core), listening on 127.0.0.1 only, without a dashboard.
 
-    Use it as a context manager, or pass it to several sweeps (``scheduler=client``) and call
-    ``client.close()`` at the end; closing the client stops the cluster's processes. A script
-    that starts one must guard its top level with ``if __name__ == "__main__":`` (the workers
-    are spawned, and import the main module).
+    ``start_method`` ('fork', 'spawn' or 'forkserver') says how the worker processes start;
+    by default :func:`default_start_method`. Use it as a context manager, or pass it to
+    several sweeps (``scheduler=client``) and call ``client.close()`` at the end; closing the
+    client stops the cluster's processes. A script whose workers are spawned must guard its
+    top level with ``if __name__ == "__main__":`` (they import the main module).
     """
     import dask
     from dask.distributed import Client
 
     n = workers or os.cpu_count() or 1
+    method = start_method or default_start_method()
     # shutting down after a Ctrl-C logs harmless errors; lost cells are reported by run_sweep
     level = logging.CRITICAL if quiet else logging.WARNING
     # no dashboard; the scheduler's small HTTP server on a free port of 127.0.0.1
     http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
     # the workers' statistical profiler samples the task's stack 100 times a second, for a
     # dashboard there is none of
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    settings = {"distributed.worker.profile.enabled": False,
+                "distributed.worker.multiprocessing-method": method}
+    with dask.config.set(settings):
         return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
                       preload=[__name__])
@@ -230,6 +257,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         One row per cell in grid order: inputs, outputs, status, reason. ``attrs`` holds
         ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
     """
+    import pandas as pd
+
     cells = list(cells)
     if not cells:
         empty = pd.DataFrame(columns=list(outputs) + list(STATUS))
@@ -291,16 +320,20 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
     lost = []
     tag = uuid.uuid4().hex[:8]
     with _client(scheduler, workers, connect_timeout) as client:
-        futures = {client.submit(run_cell, task, cells[k], key=f"rik-{task.__name__}-{tag}-{k}",
-                                 pure=False): k for k in todo}
+        # one map call (one message to the scheduler), and the results sent with the
+        # completion notices, in batches: the client shares the cores with the workers
+        keys = [f"rik-{task.__name__}-{tag}-{k}" for k in todo]
+        futures = dict(zip(client.map(run_cell, [task] * len(todo), [cells[k] for k in todo],
+                                      key=keys, pure=False), todo))
         try:
-            for fut in as_completed(futures):
-                k = futures.pop(fut)
-                if fut.status == "finished":
-                    record(k, fut.result())
-                else:  # the task itself never raises (run_cell): the cluster failed it
-                    lost.append((k, repr(fut.exception())))
-                fut.release()
+            for batch in as_completed(futures, with_results=True, raise_errors=False).batches():
+                for fut, result in batch:
+                    k = futures.pop(fut)
+                    if fut.status == "finished":
+                        record(k, result)
+                    else:  # the task itself never raises (run_cell): the cluster failed it
+                        lost.append((k, repr(result)))
+                    fut.release()
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster
                 fut.cancel()

@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from importlib import resources
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..core.robots import PlanarPendulum, Puma
 
@@ -68,6 +67,8 @@ def so3_log(R) -> np.ndarray:
     out = scale[..., None] * v
     near_pi = theta > np.pi - 0.1
     if np.any(near_pi):
+        from scipy.spatial.transform import Rotation
+
         out[near_pi] = Rotation.from_matrix(R[near_pi]).as_rotvec()
     return out
 
@@ -404,6 +405,8 @@ def _rotation_onto_z(a) -> np.ndarray:
     if a @ z < -1 + 1e-15:
         return np.diag([1.0, -1.0, -1.0])
     v = np.cross(z, a)
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_rotvec(v / np.linalg.norm(v) * np.arccos(np.clip(a @ z, -1, 1))).as_matrix()
 
 

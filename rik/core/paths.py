@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 
 class PathError(ValueError):
@@ -91,7 +90,7 @@ class SplinePath:
     name: str = "user path"
     source: str = ""
     knots: np.ndarray = field(init=False, repr=False)
-    _spline: CubicSpline = field(init=False, repr=False)
+    _spline: object = field(init=False, repr=False)  # scipy's CubicSpline
 
     def __post_init__(self):
         pts = np.asarray(self.points, dtype=float)
@@ -100,6 +99,8 @@ class SplinePath:
         knots = np.concatenate([[0.0], np.cumsum(chords)]) / chords.sum()
         object.__setattr__(self, "points", pts)
         object.__setattr__(self, "knots", knots)
+        from scipy.interpolate import CubicSpline  # here: the paper's paths need no scipy
+
         object.__setattr__(self, "_spline", CubicSpline(knots, closed, bc_type="periodic"))
 
     @property

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import paper
-from scipy.interpolate import PPoly
 
 from .paths import check_path, make_path
 from .robots import PlanarPendulum, Puma
@@ -91,6 +90,8 @@ def _critical_points(path):
     for i in range(4):  # the coefficients of x·x′, degree 5
         for j in range(3):
             prod[5 - (3 - i) - (2 - j)] += (c[i] * dc[j]).sum(-1)
+    from scipy.interpolate import PPoly
+
     roots = PPoly(prod, spline.x).roots(extrapolate=False)
     return roots[np.isfinite(roots)]
 
