@@ -23,7 +23,7 @@ $(STAMP): requirements.txt pyproject.toml
 	touch $(STAMP)
 
 test: venv
-	$(BIN)/python -m ruff check rik tests
+	$(BIN)/python -m ruff check rik tests book/_ext
 	$(BIN)/python -m pytest -m "not slow" -n $(TEST_WORKERS)
 
 test-slow: venv

@@ -42,7 +42,11 @@ sphinx:
     - sphinx-mathjax-offline
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
+  # the chapters are read (executed) in parallel processes, one per core (book/_ext)
+  local_extensions:
+    parallel_read: book/_ext
   config:
+    book_read_processes: 0
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
     napoleon_use_ivar: true

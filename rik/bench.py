@@ -96,17 +96,23 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None
     return records
 
 
+# the optimal loop's and IPOPT's runs take milliseconds, where this machine's timing noise is
+# tens of per cent from one run to the next: their medians are taken over at least this many
+OPTIMUM_MIN_REPEAT = 9
+
+
 def _optimum_records(st, warm, pinv_seconds, repeat):
     """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start."""
     from .beyond.ipopt import ipopt_loop
     from .beyond.optimal import optimal_loop
     from .core.result import trajectory_length
 
+    repeat = max(repeat, OPTIMUM_MIN_REPEAT)
     runs = [optimal_loop(st.robot, st.path, st.q0, warm=warm) for _ in range(repeat)]
     ours = statistics.median(r.seconds for r in runs)
     opt = runs[0]
     base = {"robot": st.robot.name, "path": st.path.name, "variant": "described", "batch": True,
-            "paper_ratio": None, "n_points": opt.n_points}
+            "paper_ratio": None, "n_points": opt.n_points, "repeat": repeat}
     rec = {**base, "method": "optimal", "seconds": ours, "ratio_to_pinv": ours / pinv_seconds,
            "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
            "kkt_residual": opt.info["kkt_residual"],
@@ -119,7 +125,12 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
     solve_only = statistics.median(i["seconds"] for _, i in ipopt_runs)
     q, info = ipopt_runs[0]
     length = trajectory_length(q)
-    rec.update(speedup_vs_ipopt=total / ours, speedup_vs_ipopt_solve=solve_only / ours)
+    # the SQP call against IPOPT's solve call (both from the same start, on a built problem);
+    # the whole optimal_loop (grid set-up and the loop's checks included) against build + solve
+    sqp_only = statistics.median(r.info["sqp_seconds"] for r in runs)
+    rec.update(speedup_vs_ipopt=total / ours, sqp_seconds=sqp_only,
+               speedup_vs_ipopt_solve=solve_only / sqp_only,
+               loop_speedup_vs_ipopt_solve=solve_only / ours)
     ipopt = {**base, "method": "ipopt", "seconds": total, "ratio_to_pinv": total / pinv_seconds,
              "solve_seconds": solve_only, "build_seconds": total - solve_only,
              "iterations": info["iterations"], "fk_evals": 0, "length_deg": length,
@@ -252,9 +263,11 @@ def optimum_target_lines(records) -> list[str]:
     solve_only = [r for r in records if "speedup_vs_ipopt_solve" in r]
     if solve_only:
         met = sum(r["speedup_vs_ipopt_solve"] >= OPTIMUM_SOLVE_SPEEDUP_TARGET for r in solve_only)
-        lines.append(f"optimal vs IPOPT's solve call >= {OPTIMUM_SOLVE_SPEEDUP_TARGET:g}x: "
+        lines.append(f"SQP vs IPOPT's solve call >= {OPTIMUM_SOLVE_SPEEDUP_TARGET:g}x: "
                      f"{met}/{len(solve_only)} set-ups (lowest "
-                     f"{min(r['speedup_vs_ipopt_solve'] for r in solve_only):.2f}x)")
+                     f"{min(r['speedup_vs_ipopt_solve'] for r in solve_only):.2f}x; the whole "
+                     f"optimal loop: lowest "
+                     f"{min(r['loop_speedup_vs_ipopt_solve'] for r in solve_only):.2f}x)")
     return lines
 
 
@@ -383,9 +396,7 @@ def target_report(records) -> list[str]:
     if opt:
         met = sum(r["speedup_vs_ipopt"] >= OPTIMUM_SPEEDUP_TARGET for r in opt)
         lines.append(f"optimal vs IPOPT (build + solve) >= {OPTIMUM_SPEEDUP_TARGET:g}x: "
-                     f"{met}/{len(opt)} set-ups (lowest {min(r['speedup_vs_ipopt'] for r in opt):.1f}x;"
-                     f" against IPOPT's solve call alone: lowest "
-                     f"{min(r['speedup_vs_ipopt_solve'] for r in opt):.2f}x)")
+                     f"{met}/{len(opt)} set-ups (lowest {min(r['speedup_vs_ipopt'] for r in opt):.1f}x)")
         lines += optimum_target_lines(records)
         agree = [abs(r["length_diff_to_optimal_deg"]) for r in records
                  if r["method"] == "ipopt" and "length_diff_to_optimal_deg" in r]

@@ -417,7 +417,8 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     is computed first; should it not lead to an optimum, a full Scheme 2 loop on the same grid
     starts the SQP. The loop's ``seconds`` are end to end (the warm start included when
     computed here); ``info`` holds the warm start's share, the KKT residual (it must fall below
-    ``options.kkt_tol``), the SQP iteration count on the final grid and the energy.
+    ``options.kkt_tol``), the SQP iteration count and the time of the SQP call on the final
+    grid (``sqp_seconds``, what IPOPT's solve call compares with) and the energy.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -433,9 +434,15 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     k = path_winding(robot, path)
     q_end = q0 + winding_offset(k)
 
+    sqp_seconds = []
+
     def run(ws, wq):
-        return sqp(robot, path, q0, s, interpolate(ws, wq, s)[1:-1], tol, max_iter, progress,
-                   q_end=q_end)
+        Q0 = interpolate(ws, wq, s)[1:-1]
+        t = time.perf_counter()
+        try:
+            return sqp(robot, path, q0, s, Q0, tol, max_iter, progress, q_end=q_end)
+        finally:
+            sqp_seconds.append(time.perf_counter() - t)
 
     if warm is None:
         try:
@@ -460,7 +467,8 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
                      winding=k)
     loop.info = {"kkt_residual": kkt, "sqp_iterations": iterations, "energy": loop.energy,
                  "warm_start": label, "warm_length_deg": trajectory_length(wq),
-                 "warm_seconds": warm_seconds, "full_kkt_steps": fallbacks}
+                 "warm_seconds": warm_seconds, "sqp_seconds": sqp_seconds[-1],
+                 "full_kkt_steps": fallbacks}
     return loop
 
 

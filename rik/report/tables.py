@@ -334,6 +334,21 @@ def run_reading(cell: ReadingRun) -> dict:
     return {"length_deg": loop.length_deg}
 
 
+def _sweep_lengths(cells, **sweep_options) -> list[float]:
+    """The loop lengths of ReadingRun cells through the sweep runner, in order (NaN: a stall);
+    kept for :func:`reading_length` (the PUMA screen and the chapters reuse them)."""
+    runs = run_sweep(run_reading, cells, ("length_deg",), **sweep_options)
+    failed = runs[~runs["status"].isin(["ok", "stalls"])]
+    if len(failed):  # only a stall is a reading's result; anything else is a fault to see
+        row = failed.iloc[0]
+        raise SweepError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
+    lengths = [float(v) for v in runs["length_deg"]]
+    for cell, value in zip(cells, lengths):
+        r = cell.reading
+        _LENGTHS[_tag(cell.key, r.method, r.variant, _reading_changes(cell.key, r.changes))] = value
+    return lengths
+
+
 def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=None,
                     scheduler=None, workers=None, progress=None) -> pd.DataFrame:
     """Length of the loop under each reading, per set-up (NaN where the run stalls).
@@ -350,16 +365,8 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=No
 
     todo = [(i, key) for i, r in enumerate(readings) for key in keys if given(r, key) is None]
     cells = [ReadingRun(readings[i], key) for i, key in todo]
-    runs = run_sweep(run_reading, cells, ("length_deg",), out=out, scheduler=scheduler,
-                     workers=workers, progress=progress)
-    failed = runs[~runs["status"].isin(["ok", "stalls"])]
-    if len(failed):  # only a stall is a reading's result; anything else is a fault to see
-        row = failed.iloc[0]
-        raise SweepError(f"reading {row['reading']!r} on {row['setup']}: {row['reason']}")
-    length = dict(zip(todo, runs["length_deg"]))
-    for (i, key), value in length.items():  # shared with reading_length (the PUMA screen)
-        r = readings[i]
-        _LENGTHS[_tag(key, r.method, r.variant, _reading_changes(key, r.changes))] = float(value)
+    length = dict(zip(todo, _sweep_lengths(cells, out=out, scheduler=scheduler,
+                                           workers=workers, progress=progress)))
     rows = []
     for i, r in enumerate(readings):
         row = {"open point": r.point, "reading": r.name, "method": METHOD_NAMES[r.method]}
@@ -395,31 +402,49 @@ SCREEN = [
 SCREEN_ALL_CELLS = ("tol",)  # factors that also move the tracker's and Scheme 1's cells
 
 
-def puma_screen(known, within=0.001) -> pd.DataFrame:
+def _screen_cells(changes):
+    """(key, method, variant, changes, moves) of the 12 printed cells under one factor of
+    :data:`SCREEN`; ``moves``: the factor acts on the cell (else it keeps the tables' run)."""
+    for key in paper.SETUP_KEYS:
+        for method in ("pinv", "scheme1", "scheme2"):
+            moves = method == "scheme2" or any(k in changes for k in SCREEN_ALL_CELLS)
+            variant, extra = "table", dict(changes)
+            if extra.get("start") == "trajectory":
+                variant, extra = "described", {}
+            yield (key, method, variant if method == "scheme2" else "table",
+                   extra if moves else {}, moves)
+
+
+def puma_screen(known, within=0.001, scheduler=None, workers=None) -> pd.DataFrame:
     """Each factor of :data:`SCREEN` against the PUMA's Scheme 2 cells (difference in %), and
     how many of all 12 printed lengths fall within ``within`` (relative) under it.
 
-    ``known`` maps every set-up key to its :func:`run_setup` result.
+    ``known`` maps every set-up key to its :func:`run_setup` result. The runs that neither it
+    nor the readings screen (:func:`reading_effects`) holds are the cells of one sweep
+    (``scheduler`` and ``workers`` are :func:`rik.beyond.sweep.run_sweep`'s options).
     """
+    todo = {}
+    for _, _, changes in SCREEN:
+        for key, method, variant, extra, _ in _screen_cells(changes):
+            own = _reading_changes(key, extra)
+            tag = _tag(key, method, variant, own)
+            if tag not in _LENGTHS and (own or (variant, method) not in known.get(key, {})):
+                todo[tag] = ReadingRun(Reading("screen", "one factor", method, variant, extra), key)
+    if todo:
+        _sweep_lengths(list(todo.values()), scheduler=scheduler, workers=workers)
     rows = []
     for factor, setting, changes in SCREEN:
         row = {"factor": factor, "setting": setting}
         cells, counted = 0, True
-        for key in paper.SETUP_KEYS:
-            for method in ("pinv", "scheme1", "scheme2"):
-                moves = method == "scheme2" or any(k in changes for k in SCREEN_ALL_CELLS)
-                if method != "scheme2" and not moves and changes and "step" in changes:
-                    counted = False  # Δ would move these too; not run
-                variant, extra = "table", dict(changes)
-                if extra.get("start") == "trajectory":
-                    variant, extra = "described", {}
-                length = reading_length(key, method, variant if method == "scheme2" else "table",
-                                        extra if moves else {}, known.get(key))
-                printed = paper.TABLES[key][method].length_deg
-                rel = length / printed - 1  # NaN for a stall
-                cells += bool(abs(rel) <= within)
-                if key[0] == "puma" and method == "scheme2":
-                    row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
+        for key, method, variant, extra, moves in _screen_cells(changes):
+            if method != "scheme2" and not moves and changes and "step" in changes:
+                counted = False  # Δ would move these too; not run
+            length = reading_length(key, method, variant, extra, known.get(key))
+            printed = paper.TABLES[key][method].length_deg
+            rel = length / printed - 1  # NaN for a stall
+            cells += bool(abs(rel) <= within)
+            if key[0] == "puma" and method == "scheme2":
+                row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
         row[f"of 12 lengths within {100 * within:g} %"] = cells if counted else np.nan
         rows.append(row)
     return pd.DataFrame(rows)
