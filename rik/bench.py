@@ -45,8 +45,12 @@ def _run(st, method, variant, batch):
     return solve(st.robot, st.path, st.q0, method, variant, **changes)
 
 
-def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None) -> list[dict]:
+def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None,
+              optimum_repeat=None) -> list[dict]:
     """Time every (preset, method) on each set-up; returns one record per cell.
+
+    The optimal loop and IPOPT, whose runs take milliseconds, are timed ``optimum_repeat``
+    times (default: ``repeat``, at least :data:`OPTIMUM_MIN_REPEAT`).
 
     Record fields: robot, path, method, variant, batch, seconds (median), ratio_to_pinv,
     paper_ratio (the paper's time over its pseudo-inverse time, Tables 1-2), iterations,
@@ -88,7 +92,8 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None
                     rec["max_q_difference"] = float(np.abs(loop.q - other[0].q).max())
             records.append(rec)
         records += _optimum_records(st, loops[("described", "scheme2", True)][0],
-                                    loops[("described", "pinv", True)][1], repeat)
+                                    loops[("described", "pinv", True)][1],
+                                    optimum_repeat or max(repeat, OPTIMUM_MIN_REPEAT))
     if arms:
         from .beyond.arm_bench import panda_records
 
@@ -107,7 +112,6 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
     from .beyond.optimal import optimal_loop
     from .core.result import trajectory_length
 
-    repeat = max(repeat, OPTIMUM_MIN_REPEAT)
     runs = [optimal_loop(st.robot, st.path, st.q0, warm=warm) for _ in range(repeat)]
     ours = statistics.median(r.seconds for r in runs)
     opt = runs[0]
@@ -395,8 +399,9 @@ def target_report(records) -> list[str]:
     opt = [r for r in records if "speedup_vs_ipopt" in r]
     if opt:
         met = sum(r["speedup_vs_ipopt"] >= OPTIMUM_SPEEDUP_TARGET for r in opt)
+        lowest = min(r["speedup_vs_ipopt"] for r in opt)
         lines.append(f"optimal vs IPOPT (build + solve) >= {OPTIMUM_SPEEDUP_TARGET:g}x: "
-                     f"{met}/{len(opt)} set-ups (lowest {min(r['speedup_vs_ipopt'] for r in opt):.1f}x)")
+                     f"{met}/{len(opt)} set-ups (lowest {lowest:.1f}x)")
         lines += optimum_target_lines(records)
         agree = [abs(r["length_diff_to_optimal_deg"]) for r in records
                  if r["method"] == "ipopt" and "length_diff_to_optimal_deg" in r]

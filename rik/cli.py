@@ -459,8 +459,9 @@ def build_parser():
     w.set_defaults(func=cmd_sweep)
 
     b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
-    b.add_argument("--repeat", type=int, help="runs per cell (default 3, the median counts); "
-                   "with --sweep: runs of each, in alternating order (default 1)")
+    b.add_argument("--repeat", type=int, help="runs per cell (default 3, the median counts; "
+                   "the optimal loop and IPOPT at least 9); with --sweep: runs of each, in "
+                   "alternating order (default 1)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
     b.add_argument("--scaling", action="store_true",
                    help="also time Scheme 2, the optimal loop and IPOPT from 65 to 8,193 node "

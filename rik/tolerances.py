@@ -26,6 +26,10 @@ TOLERANCES = {
     "loop_mid_error_rel": 0.05,
     # the largest joint change between neighbouring nodes, degrees
     "loop_joint_step_deg": 90.0,
+    # SQP iterations of the optimal loop from the paper's Scheme 2 loops (257 points): 3 on the
+    # pendulum, 4 on the PUMA since its line search corrects rejected full steps; the PUMA's
+    # Path 2 took 12 when the merit function cut them short
+    "sqp_iterations_from_scheme2": 5,
 }
 
 # What a loop must satisfy between its nodes to count as a result (rik.core.result.check_loop).

@@ -9,7 +9,8 @@ from rik.bench import format_table, run_bench
 
 
 def test_records_have_the_documented_fields():
-    records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",))
+    records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",),
+                        optimum_repeat=1)
     assert [(r["method"], r["batch"]) for r in records] == [
         ("pinv", False), ("scheme1", False), ("scheme2", True), ("scheme2", False),
         ("optimal", True), ("ipopt", True)]
@@ -34,10 +35,10 @@ def test_records_have_the_documented_fields():
     opt, ipopt = records[4], records[5]
     assert abs(ipopt["length_diff_to_optimal_deg"]) < 0.01
     assert opt["speedup_vs_ipopt"] == pytest.approx(ipopt["seconds"] / opt["seconds"])
-    # the SQP call alone against IPOPT's solve call alone; the whole loop beside it
-    assert 0 < opt["sqp_seconds"] < opt["seconds"]
-    assert opt["speedup_vs_ipopt_solve"] == pytest.approx(ipopt["solve_seconds"] / opt["sqp_seconds"])
-    assert opt["loop_speedup_vs_ipopt_solve"] == pytest.approx(ipopt["solve_seconds"] / opt["seconds"])
+    # the SQP call alone (a part of the loop's time) against IPOPT's solve call alone
+    assert 0 < opt["sqp_seconds"] < opt["seconds"] and opt["repeat"] == 1
+    assert opt["speedup_vs_ipopt_solve"] == pytest.approx(
+        ipopt["solve_seconds"] / opt["sqp_seconds"])
     assert ipopt["seconds"] == pytest.approx(ipopt["solve_seconds"] + ipopt["build_seconds"])
     # end to end with its own warm start: the same optimum as from the full Scheme 2 loop
     assert abs(opt["end_to_end_length_diff_deg"]) < 0.01

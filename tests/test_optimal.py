@@ -18,6 +18,7 @@ from rik.beyond.optimal import (
     reduced_step,
 )
 from rik.core.result import trajectory_length
+from rik.tolerances import TOLERANCES
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +38,14 @@ def test_kkt_conditions_hold(solved, key):
     x = st.robot.fk(best.q[1:-1])
     assert np.abs(x - st.path(best.s[1:-1])).max() < 1e-9  # on the path, not just within tol
     assert best.energy <= warm.energy  # least energy: never above the loop it started from
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_full_steps_are_kept_near_the_optimum(solved, key):
+    # Newton's quadratic convergence survives the line search (second-order corrections)
+    _, _, best = solved[key]
+    assert best.info["sqp_iterations"] <= TOLERANCES["sqp_iterations_from_scheme2"]
+    assert best.info["full_kkt_steps"] == 0
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)

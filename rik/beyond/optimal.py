@@ -38,8 +38,9 @@ from ..core.winding import path_winding, winding_offset
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
 COARSE_STEP = np.deg2rad(10.0)
-# the SQP's line search: the l1 penalty weight over ‖λ‖∞ (any factor above 1 makes the penalty
-# exact), and how many second-order corrections a rejected full step gets
+# the SQP's line search: the l1 penalty weight over ‖λ‖∞ (above 1: the penalty is exact near a
+# KKT point, whose multipliers the iterates' λ approach), and how many second-order
+# corrections a rejected full step gets
 MERIT_PENALTY = 1.5
 SOC_STEPS = 3
 
@@ -297,7 +298,7 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     # least-squares multipliers to start: λ_i = −J_i⁺ᵀ ∇_i E
     lam = (-(np.swapaxes(basis[0], 1, 2) @ g[:, :, None])[:, :, 0] if basis is not None else
            -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0])
-    fk_evals, kkt, fallbacks = b, np.inf, 0
+    fk_evals, kkt, fallbacks, mu = b, np.inf, 0, 0.0
     for it in range(1, max_iter + 1):
         r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
         kkt = max(np.abs(r_q).max(), np.abs(c).max())
@@ -313,10 +314,10 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
             dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
             fallbacks += 1
         # backtracking on the l1 merit function E + μ‖c‖₁ (μ above ‖λ‖∞, the exact-penalty
-        # bound); a rejected full step first gets up to SOC_STEPS second-order corrections
+        # bound, and never lowered); a rejected full step first gets up to SOC_STEPS second-order corrections
         # −J⁺c(trial), J⁺ at Q (the remedy for the Maratos effect: the curvature of k(q) makes
         # c grow along a step that is right, and the merit function would cut it short)
-        mu = MERIT_PENALTY * np.abs(lam_new).max()
+        mu = max(mu, MERIT_PENALTY * np.abs(lam_new).max())  # never lowered: the merit stays one
         phi0 = merit(Q, mu, c)
         slope = (g * dQ).sum() - mu * np.abs(c).sum()
         alpha = 1.0

@@ -135,23 +135,23 @@ class _ResultFile:
 
 
 def default_start_method() -> str:
-    """How :func:`local_cluster` starts its workers: 'fork' where the platform has it (before
-    Python 3.12), else 'spawn'.
+    """How :func:`local_cluster` starts its workers: 'fork' on Linux before Python 3.12, else
+    'spawn' (Dask's default).
 
     A forked worker starts as a copy of this process, with numpy, scipy and rik already
     imported: a cluster starts in about 0.1 s instead of about 1 s of imports in every
-    worker, which on a sweep of cheap cells is most of the difference between the runner and
-    a plain process pool (``python -m rik bench --sweep``). Forking a process that has threads
-    is only safe while none of them holds a lock the child needs; here the other threads are
-    the Dask client's event loop (which forks) and, in a notebook, the kernel's, none inside
-    the code a worker runs. Python 3.12 warns about it, and there the workers are spawned.
+    worker, which on a sweep of cheap cells is a large part of the difference between the
+    runner and a plain process pool (``python -m rik bench --sweep``). Forking a process that
+    has threads is safe only while none of them holds a lock the child needs. At the fork
+    Dask's own threads (its event loop, the thread that starts the process, queue feeders)
+    and, in a notebook, the kernel's (IOPub, heartbeat, control, history) are running; the
+    child uses none of their locks: it starts an event loop of its own and runs the cells.
+    On macOS forking such a process is unsafe, and Python 3.12 warns about it: there the
+    workers are spawned. A worker that Dask restarts later (after a crash) is spawned too.
     """
-    import multiprocessing
     import sys
 
-    if "fork" in multiprocessing.get_all_start_methods() and sys.version_info < (3, 12):
-        return "fork"
-    return "spawn"
+    return "fork" if sys.platform == "linux" and sys.version_info < (3, 12) else "spawn"
 
 
 def local_cluster(workers=None, quiet=True, start_method=None):
@@ -320,8 +320,9 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
     lost = []
     tag = uuid.uuid4().hex[:8]
     with _client(scheduler, workers, connect_timeout) as client:
-        # one map call (one message to the scheduler), and the results sent with the
-        # completion notices, in batches: the client shares the cores with the workers
+        # one map call (one message to the scheduler), and each result fetched as its cell
+        # finishes, the finished ones taken in batches: the client shares the cores with the
+        # workers
         keys = [f"rik-{task.__name__}-{tag}-{k}" for k in todo]
         futures = dict(zip(client.map(run_cell, [task] * len(todo), [cells[k] for k in todo],
                                       key=keys, pure=False), todo))
@@ -332,7 +333,9 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
                     if fut.status == "finished":
                         record(k, result)
                     else:  # the task itself never raises (run_cell): the cluster failed it
-                        lost.append((k, repr(result)))
+                        # (result: the exception's type, value and traceback, or a cancel)
+                        why = result[1] if isinstance(result, tuple) else result
+                        lost.append((k, repr(why)))
                     fut.release()
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster

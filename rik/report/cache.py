@@ -26,18 +26,27 @@ def _source_hash() -> str:
 
 
 def memo(name: str, args: tuple, compute):
-    """``compute()``, or its stored result for (name, args) from earlier in the same build."""
+    """``compute()``, or its stored result for (name, args) from earlier in the same build.
+
+    The book's chapters may execute in parallel processes (book/_ext/parallel_read.py): a
+    chapter that asks for a result another one is computing waits for it (a lock file per
+    result) instead of computing it a second time.
+    """
     if not BUILD.is_dir():
         return compute()
+    import fcntl
+
     key = hashlib.sha256(repr((_source_hash(), name, args)).encode()).hexdigest()[:24]
     store = BUILD / ".rik-cache" / f"{name}-{key}.pickle"
-    if store.exists():
-        with store.open("rb") as fh:
-            return pickle.load(fh)
-    result = compute()
     store.parent.mkdir(parents=True, exist_ok=True)
-    tmp = store.with_suffix(f".{os.getpid()}.tmp")
-    with tmp.open("wb") as fh:
-        pickle.dump(result, fh)
-    tmp.replace(store)  # atomic: a concurrent reader sees the whole file or none
-    return result
+    with open(store.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if store.exists():
+            with store.open("rb") as fh:
+                return pickle.load(fh)
+        result = compute()
+        tmp = store.with_suffix(f".{os.getpid()}.tmp")
+        with tmp.open("wb") as fh:
+            pickle.dump(result, fh)
+        tmp.replace(store)  # atomic: a reader without the lock sees the whole file or none
+        return result

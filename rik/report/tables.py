@@ -424,12 +424,14 @@ def puma_screen(known, within=0.001, scheduler=None, workers=None) -> pd.DataFra
     (``scheduler`` and ``workers`` are :func:`rik.beyond.sweep.run_sweep`'s options).
     """
     todo = {}
-    for _, _, changes in SCREEN:
+    for factor, setting, changes in SCREEN:
         for key, method, variant, extra, _ in _screen_cells(changes):
             own = _reading_changes(key, extra)
             tag = _tag(key, method, variant, own)
             if tag not in _LENGTHS and (own or (variant, method) not in known.get(key, {})):
-                todo[tag] = ReadingRun(Reading("screen", "one factor", method, variant, extra), key)
+                name = f"screen: {factor}, {setting}"  # what an error names
+                todo.setdefault(tag, ReadingRun(Reading("screen", name, method, variant, extra),
+                                                key))
     if todo:
         _sweep_lengths(list(todo.values()), scheduler=scheduler, workers=workers)
     rows = []
