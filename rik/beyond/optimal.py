@@ -314,10 +314,11 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
             dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
             fallbacks += 1
         # backtracking on the l1 merit function E + μ‖c‖₁ (μ above ‖λ‖∞, the exact-penalty
-        # bound, and never lowered); a rejected full step first gets up to SOC_STEPS second-order corrections
+        # bound; never lowered, so that every step is judged by the same function or a stricter
+        # one); a rejected full step first gets up to SOC_STEPS second-order corrections
         # −J⁺c(trial), J⁺ at Q (the remedy for the Maratos effect: the curvature of k(q) makes
         # c grow along a step that is right, and the merit function would cut it short)
-        mu = max(mu, MERIT_PENALTY * np.abs(lam_new).max())  # never lowered: the merit stays one
+        mu = max(mu, MERIT_PENALTY * np.abs(lam_new).max())
         phi0 = merit(Q, mu, c)
         slope = (g * dQ).sum() - mu * np.abs(c).sum()
         alpha = 1.0
