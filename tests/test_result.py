@@ -37,3 +37,15 @@ def test_json_has_the_documented_fields(loop):
                 "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
         assert key in d
     assert d["n_points"] == len(d["s"]) == len(d["q_deg"])
+
+
+def test_a_fine_grid_is_not_refused_for_node_errors_within_the_tolerance():
+    # on 4,097 points a segment of the PUMA's path (about 0.17 mm) is shorter than the Newton
+    # tolerance (1 mm): the midpoint bound of check_loop adds the segment's node errors
+    st = rik.paper_setup("puma", 1)
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=12)
+    chords = np.linalg.norm(np.diff(st.path(loop.s), axis=0), axis=1)
+    assert loop.closed and loop.n_points == 4097
+    assert loop.max_mid_error > chords.max()  # the bound without node errors would refuse it
+    assert loop.max_node_error < rik.paper.NEWTON_TOL
+    assert loop.max_mid_error < 2 * rik.paper.NEWTON_TOL

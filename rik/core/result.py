@@ -45,10 +45,12 @@ class LoopError(RuntimeError):
     infinite values."""
 
 
-def check_loop(robot, path, s, q, d_terms):
+def check_loop(robot, path, s, q, d_terms, node_errors=None):
     """Refuse a loop whose segments jump (a joint step over the stated bound) or whose
-    midpoint distance (eq. 12) exceeds the path's own length over the segment: the error names
-    the segment (its s range).
+    midpoint distance (eq. 12) exceeds the path's own length over the segment, plus the
+    distances of the segment's two nodes from the path (``node_errors``, up to the Newton
+    tolerance: on a fine grid a segment is shorter than that): the error names the segment
+    (its s range).
 
     Bounds: :data:`rik.tolerances.LOOP_BOUNDS`.
     """
@@ -57,6 +59,8 @@ def check_loop(robot, path, s, q, d_terms):
     steps = np.rad2deg(np.abs(np.diff(q, axis=0))).max(axis=1)
     arcs = path_arcs(robot, path, s)
     limit = LOOP_BOUNDS["mid_to_arc"] * arcs + LOOP_BOUNDS["mid_floor"] * arcs.sum()
+    if node_errors is not None:
+        limit = limit + node_errors[:-1] + node_errors[1:]
     bad_step = np.flatnonzero(steps > LOOP_BOUNDS["joint_step_deg"])
     bad_mid = np.flatnonzero(~(d_terms <= limit))
     if bad_step.size:
@@ -68,7 +72,8 @@ def check_loop(robot, path, s, q, d_terms):
         i = bad_mid[0]
         raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} the "
                         f"interpolated arm is {d_terms[i]:.3g} off the path (eq. 12), more than "
-                        f"the path's own length there ({arcs[i]:.3g})")
+                        f"the path's own length there ({arcs[i]:.3g}) allows (bound "
+                        f"{limit[i]:.3g})")
 
 
 @dataclass
@@ -255,7 +260,7 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
     if not (np.isfinite(q).all() and np.isfinite(x).all()):
         raise LoopError(f"{method}: the loop has a NaN or infinite configuration")
     if check:
-        check_loop(robot, path, s, q, d_terms)
+        check_loop(robot, path, s, q, d_terms, task_distance(robot, target, x))
     return Loop(
         method=method, robot=robot.name, path=getattr(path, "name", "path"), s=s, q=q, x=x,
         target=target, phase=np.zeros(len(s), int) if phase is None else np.asarray(phase),
