@@ -20,10 +20,35 @@ def test_pseudo_inverse_gap_grows(records):
 
 @pytest.mark.parametrize("method", ["scheme2", "optimal"])
 def test_closed_loops_do_not_drift(records, method):
-    # every cycle is solved again from where the last ended: a loop that did not close, or
-    # whose solve depended on more than its start, would show a gap here
+    # a loop that did not close would start its next cycle elsewhere and show a gap here
     assert all(r["gap_deg"] == 0.0 for r in records[method])
     assert len({r["length_deg"] for r in records[method]}) == 1
+
+
+@pytest.mark.parametrize("method", ["scheme1", "scheme2", "optimal"])
+def test_a_cycle_from_the_same_start_repeats_the_record_without_solving(monkeypatch, method):
+    import rik.beyond.drift as drift
+
+    st = rik.paper_setup("pendulum", 1)
+    calls, solve = [], drift.solve
+    monkeypatch.setattr(drift, "solve", lambda *a, **k: calls.append(a[3]) or solve(*a, **k))
+    recs = repeat_path(st.robot, st.path, st.q0, method, cycles=4)
+    assert calls == [method]  # the loop ends on q(0) exactly: cycles 2-4 start where 1 did
+    assert [r["cycle"] for r in recs] == [1, 2, 3, 4]
+    assert all({**r, "cycle": 1} == recs[0] for r in recs[1:])
+    # what the reuse relies on: a second solve from the same start gives the same loop
+    a, b = (solve(st.robot, st.path, st.q0, method) for _ in range(2))
+    assert np.array_equal(a.q, b.q) and a.length_deg == b.length_deg
+
+
+def test_an_open_tracker_solves_every_cycle(monkeypatch):
+    import rik.beyond.drift as drift
+
+    st = rik.paper_setup("pendulum", 1)
+    calls, solve = [], drift.solve
+    monkeypatch.setattr(drift, "solve", lambda *a, **k: calls.append(a[3]) or solve(*a, **k))
+    repeat_path(st.robot, st.path, st.q0, "pinv", cycles=3)
+    assert calls == ["pinv"] * 3
 
 
 def test_repetitive_motion_tracker_settles_near_q0(records):

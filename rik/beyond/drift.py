@@ -24,7 +24,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
 
     Every cycle is solved again from where the previous one ended; the repetitive-motion
     tracker and pink's posture task (``posture_cost``; method 'pink' is pink's differential IK,
-    see ``rik.beyond.pink_ik``) keep pulling towards the first q(0). ``variant`` applies to
+    see ``rik.beyond.pink_ik``) keep pulling towards the first q(0). A cycle that starts
+    exactly where the previous one started (after a closed loop) would repeat the same
+    computation, since every method is deterministic: it repeats the previous cycle's record
+    instead, with its own cycle number. ``variant`` applies to
     the methods its preset covers; the others run as described. Records: method, cycle, gap_deg
     (to the first q(0), angles wrapped), length_deg, variant, max_error (the largest task
     distance at the nodes and the segment midpoints, eq. 12), seconds (of that cycle; the
@@ -38,7 +41,13 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
     used = variant if method in PRESETS[variant] else "described"
     extra = {"q_ref": tuple(q0)} if method == "rmp" else {}
     start, records = q0, []
+    solved_from = None  # the start of the last cycle that was solved
     for k in range(1, int(cycles) + 1):
+        if solved_from is not None and np.array_equal(start, solved_from):
+            records.append({**records[-1], "cycle": k})
+            if progress:
+                progress(k, cycles)
+            continue
         if method == "pink":
             from .pink_ik import pink_loop
 
@@ -52,7 +61,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
         if method == "pink":
             rec["posture_cost"] = float(posture_cost or 0.0)
         records.append(rec)
-        start = loop.q[-1]
+        solved_from, start = start, loop.q[-1]
         if progress:
             progress(k, cycles)
     return records

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from ..beyond.drift import CLOSED_METHODS, repeat_path
+from ..beyond.drift import repeat_path
 from .figures import METHOD_LABELS, PANEL, _equal_3d
 
 SIDE_METHODS = ("pinv", "rmp", "scheme2", "optimal")
@@ -51,15 +51,7 @@ def _job(job):
     name, path_file, method, cost, cycles = job
     robot, path, q0, label = arm_setup(name, path_file)
     extra = {"posture_cost": cost} if method == "pink" else {}
-    if method in CLOSED_METHODS:
-        # a closed loop ends on q(0) exactly, so every later cycle repeats the same computation
-        first = repeat_path(robot, path, q0, method, 1, **extra)[0]
-        if first["gap_deg"] == 0.0:
-            records = [{**first, "cycle": k} for k in range(1, cycles + 1)]
-        else:
-            records = [first] + repeat_path(robot, path, q0, method, cycles, **extra)[1:]
-    else:
-        records = repeat_path(robot, path, q0, method, cycles, **extra)
+    records = repeat_path(robot, path, q0, method, cycles, **extra)
     for r in records:
         r["setup"] = label
     return records

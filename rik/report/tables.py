@@ -323,12 +323,15 @@ class ReadingRun:
 def run_reading(cell: ReadingRun) -> dict:
     """The loop length under one reading on one set-up; 'stalls' when a node's Newton run stalls.
 
-    With the set-up's own tolerance (``Setup.tol``) unless the reading changes it.
+    With the set-up's own tolerance (``Setup.tol``) unless the reading changes it. Scheme 1
+    solves the nodes of each phase as one batch: the same loop as node by node (only its
+    length is kept here), an order of magnitude sooner under the tables' reading.
     """
     r = cell.reading
+    batch = {"batch": True} if r.method == "scheme1" else {}
     try:
         loop = solve_paper(paper_setup(*cell.key), r.method, r.variant,
-                           **_reading_changes(cell.key, r.changes))
+                           **_reading_changes(cell.key, r.changes), **batch)
     except NodeError as exc:
         return {"length_deg": np.nan, "status": "stalls", "reason": str(exc)}
     return {"length_deg": loop.length_deg}
