@@ -162,7 +162,8 @@ def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     scale = np.sqrt(np.einsum("bnk,bnk->bk", D, D))          # (b, k)
     unit = D / np.where(scale > 0, scale, 1.0)[:, None, :]
     Jd = robot.jacobian(Q[None] + h * np.moveaxis(unit, 2, 0))  # (k, b, m, n)
-    dJTlam = np.einsum("kbmn,bm->bnk", Jd - J[None], lam) / h
+    # (Jd − J)ᵀλ as a stacked matrix product: numpy's einsum over four axes is twice as slow
+    dJTlam = np.moveaxis((np.swapaxes(Jd - J[None], 2, 3) @ lam[:, :, None])[..., 0], 0, 2) / h
     return dJTlam * scale[:, None, :]
 
 
@@ -225,6 +226,32 @@ def _band_index(b, d):
     return u, (u + rd - cd, cd), (u + ro - co, co), (a, c)
 
 
+@functools.lru_cache(maxsize=None)
+def _lapack(name):
+    from scipy.linalg import lapack
+
+    return getattr(lapack, name)
+
+
+def banded_cholesky_solve(ab, rhs):
+    """x with A x = rhs, A symmetric positive definite in LAPACK's upper band storage ``ab``.
+
+    What ``scipy.linalg.solveh_banded(ab, rhs, check_finite=False)`` computes, by the same
+    LAPACK routines (ptsv for a tridiagonal A, else pbsv), called directly: scipy's checks
+    and look-ups cost about as much as the factorisation of these small bands. Raises
+    LinAlgError when A is not positive definite.
+    """
+    if ab.shape[0] == 2:
+        *_, x, info = _lapack("dptsv")(ab[1], ab[0, 1:], rhs)
+    else:
+        _, x, info = _lapack("dpbsv")(ab, rhs, lower=0)
+    if info > 0:
+        raise LinAlgError(f"{info}th leading minor not positive definite")
+    if info < 0:
+        raise ValueError(f"illegal value in argument {-info} of LAPACK's band solver")
+    return x
+
+
 def reduced_step(robot, Q, J, lam, g, c, basis):
     """The SQP step (dQ, λ_new) in the null space of the linearised constraints.
 
@@ -234,8 +261,6 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     first KKT row, λ_i = −J_i⁺ᵀ (∇E + H dq)_i. Raises LinAlgError when Zᵀ H Z is not
     positive definite.
     """
-    from scipy.linalg import solveh_banded
-
     pinv, Z = basis
     b, _, d = Z.shape
     Yp = -(pinv @ c[:, :, None])[:, :, 0]
@@ -251,7 +276,7 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     ab = np.zeros((u + 1, b * d))
     ab[rd, cd] = diag[:, a, cc].ravel()
     ab[ro, co] = off.ravel()
-    z = solveh_banded(ab, rhs.ravel(), check_finite=False).reshape(b, d)
+    z = banded_cholesky_solve(ab, rhs.ravel()).reshape(b, d)
     dQ = Yp + (Z @ z[:, :, None])[:, :, 0]
     Hdq = WY + (WZ @ z[:, :, None])[:, :, 0] - 2.0 * _neighbours(dQ)
     lam_new = -(np.swapaxes(pinv, 1, 2) @ (g + Hdq)[:, :, None])[:, :, 0]
