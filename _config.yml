@@ -48,13 +48,13 @@ sphinx:
   config:
     book_read_processes: 0
     # with two processes, the first seven documents are one process's share and the last seven
-    # the other's (about 70 and 85-93 s of execution on this machine): the chapters that sweep
-    # on a local Dask cluster (08, 09, open-points) in one share, so that their workers do not
+    # the other's (about 64 and 63 s of execution on this machine): the chapters that sweep on
+    # a local Dask cluster (08, 09, open-points) in one share, so that their workers do not
     # compete; 10-report after 05 and 06, whose loops it reuses (and waits for)
     book_read_order: [book/05-pendulum, book/06-puma, book/07-optimal, book/10-report,
-                      book/01-introduction, book/api, book/index,
+                      book/01-introduction, book/03-elastic-band, book/04-models-paths,
+                      book/api, book/index, book/references,
                       book/08-extensions, book/09-real-arm, book/02-newton,
-                      book/03-elastic-band, book/04-models-paths, book/references,
                       book/open-points]
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
