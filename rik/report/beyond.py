@@ -7,7 +7,7 @@ import pandas as pd
 from .. import paper
 from ..beyond.drift import repeat_path
 from ..beyond.optimal import OptimalOptions, optimal_loop
-from .tables import METHOD_NAMES, PRESET_LABELS, solve_paper
+from .tables import METHOD_NAMES, PRESET_LABELS, setup_runs_if_computed, solve_paper
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
 
@@ -17,16 +17,18 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
 
     Scheme 2 is compared with the optimum on s = i/256, Scheme 1 with the optimum on
     s = j/200. Returns (table, optima) where optima maps (key, grid) to the optimal Loop.
-    Scheme 1 runs phase by phase in batches here (the same loop as node by node, faster).
-    A dict passed as ``schemes`` receives the scheme loops, keyed (key, method, preset), for
-    the chapter's later cells to reuse.
+    The scheme loops are those of :func:`rik.report.tables.run_setup` when a page of the
+    same book build has computed them; else Scheme 1 runs phase by phase in batches here (the
+    same loop as node by node, faster). A dict passed as ``schemes`` receives the scheme loops,
+    keyed (key, method, preset), for the chapter's later cells to reuse.
     """
     rows, optima = [], {}
     schemes = {} if schemes is None else schemes
     for key in keys:
         st = paper_setup(*key)
+        known = setup_runs_if_computed(key) or {}
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
-            loops = {v: solve_paper(st, method, v, batch=True)
+            loops = {v: known.get((v, method)) or solve_paper(st, method, v, batch=True)
                      for v in ("table", "described")}
             schemes.update({(key, method, v): loop for v, loop in loops.items()})
             best = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(intervals=grid),

@@ -25,6 +25,32 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+def _store(name: str, args: tuple) -> Path:
+    key = hashlib.sha256(repr((_source_hash(), name, args)).encode()).hexdigest()[:24]
+    store = BUILD / ".rik-cache" / f"{name}-{key}.pickle"
+    store.parent.mkdir(parents=True, exist_ok=True)
+    return store
+
+
+def stored(name: str, args: tuple):
+    """What :func:`memo` keeps for (name, args) in this build, or None if nothing is kept.
+
+    Waits while another process computes it. For a page that can use a result when another
+    page has computed it, and otherwise computes something cheaper of its own.
+    """
+    if not BUILD.is_dir():
+        return None
+    import fcntl
+
+    store = _store(name, args)
+    with open(store.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not store.exists():
+            return None
+        with store.open("rb") as fh:
+            return pickle.load(fh)
+
+
 def memo(name: str, args: tuple, compute):
     """``compute()``, or its stored result for (name, args) from earlier in the same build.
 
@@ -36,9 +62,7 @@ def memo(name: str, args: tuple, compute):
         return compute()
     import fcntl
 
-    key = hashlib.sha256(repr((_source_hash(), name, args)).encode()).hexdigest()[:24]
-    store = BUILD / ".rik-cache" / f"{name}-{key}.pickle"
-    store.parent.mkdir(parents=True, exist_ok=True)
+    store = _store(name, args)
     with open(store.with_suffix(".lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
         if store.exists():

@@ -12,7 +12,7 @@ from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
 from ..core.solve import solve
-from .cache import memo
+from .cache import memo, stored
 from ..beyond.sweep import SweepError, run_sweep
 
 METHOD_NAMES = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2"}
@@ -25,7 +25,10 @@ def solve_paper(st, method, variant="described", **changes):
     return st.solve(method, variant, **changes)
 
 
-def run_setup(key, variants=("table", "described"), methods=("pinv", "scheme1", "scheme2")):
+SETUP_RUNS = (("table", "described"), ("pinv", "scheme1", "scheme2"))  # run_setup's defaults
+
+
+def run_setup(key, variants=SETUP_RUNS[0], methods=SETUP_RUNS[1]):
     """Every (variant, method) loop of one of the paper's set-ups; pinv runs once.
 
     Within one book build the pages share these runs (:mod:`rik.report.cache`).
@@ -39,6 +42,12 @@ def run_setup(key, variants=("table", "described"), methods=("pinv", "scheme1", 
         return loops
 
     return memo("run_setup", (tuple(key), tuple(variants), tuple(methods)), compute)
+
+
+def setup_runs_if_computed(key):
+    """:func:`run_setup` (default runs) of ``key`` if a page of this book build has computed
+    it, else None: for a page that needs some of those loops but not their times."""
+    return stored("run_setup", (tuple(key), *SETUP_RUNS))
 
 
 def row_label(method, variant=None) -> str:
