@@ -48,9 +48,9 @@ sphinx:
   config:
     book_read_processes: 0
     # with two processes, the first seven documents are one process's share and the last seven
-    # the other's (about 64 and 63 s of execution on this machine): the chapters that sweep on
+    # the other's (about 65 and 67 s of execution on this machine): the chapters that sweep on
     # a local Dask cluster (08, 09, open-points) in one share, so that their workers do not
-    # compete; 10-report after 05 and 06, whose loops it reuses (and waits for)
+    # compete; 07-optimal and 10-report after 05 and 06, whose loops they reuse (and wait for)
     book_read_order: [book/05-pendulum, book/06-puma, book/07-optimal, book/10-report,
                       book/01-introduction, book/03-elastic-band, book/04-models-paths,
                       book/api, book/index, book/references,

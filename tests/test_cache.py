@@ -2,6 +2,8 @@
 import multiprocessing
 import time
 
+import pytest
+
 from rik.report import cache
 
 
@@ -68,6 +70,7 @@ def test_stored_waits_for_a_result_being_computed(tmp_path):
     assert log.read_text().splitlines() == ["computed"]
 
 
+@pytest.mark.slow  # the paper's runs of one set-up, Scheme 1 node by node among them
 def test_the_optimum_table_takes_the_builds_setup_runs_and_the_loops_are_the_same(
         tmp_path, monkeypatch):
     import numpy as np

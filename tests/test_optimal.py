@@ -138,3 +138,23 @@ def test_iteration_cap_is_reported():
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(OptimalError, match="KKT residual"):
         optimal_loop(st.robot, st.path, st.q0, OptimalOptions(levels=5, sqp_max_iter=1))
+
+
+@pytest.mark.parametrize("width", [1, 3])  # the pendulum's blocks (tridiagonal) and the PUMA's
+def test_banded_cholesky_solve_is_solveh_banded(width):
+    from scipy.linalg import solveh_banded
+
+    from rik.beyond.optimal import banded_cholesky_solve
+
+    rng = np.random.default_rng(width)
+    size, u = 60, 2 * width - 1
+    ab = rng.normal(size=(u + 1, size))
+    ab[u] = 4.0 * (u + 1) + np.abs(ab[u])  # diagonally dominant: positive definite
+    rhs = rng.normal(size=size)
+    kept = ab.copy(), rhs.copy()
+    x = banded_cholesky_solve(ab, rhs)
+    assert np.array_equal(x, solveh_banded(ab, rhs, check_finite=False))
+    assert np.array_equal(ab, kept[0]) and np.array_equal(rhs, kept[1])  # inputs untouched
+    ab[u, 5] = -1.0  # not positive definite: the SQP falls back to the full KKT step
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        banded_cholesky_solve(ab, rhs)

@@ -50,6 +50,18 @@ def test_scheme2_node_by_node_gives_the_same_loop(key, variant):
     assert batched.iterations == single.iterations
 
 
+@pytest.mark.parametrize("variant", ["described", "table"])
+@pytest.mark.parametrize("key", KEYS)
+def test_scheme1_in_batches_gives_the_node_by_node_loop_exactly(key, variant):
+    # what the readings screen relies on when it solves Scheme 1 in batches (a coarser grid
+    # of candidates than the paper's, so that the node-by-node run stays quick)
+    st = rik.paper_setup(*key)
+    single = st.solve("scheme1", variant, grid=40)
+    batched = st.solve("scheme1", variant, grid=40, batch=True)
+    assert np.array_equal(single.q, batched.q) and np.array_equal(single.s, batched.s)
+    assert single.n_points == batched.n_points > 10
+
+
 def test_scheme1_adds_the_furthest_point_first():
     got = loop(("pendulum", 2), "scheme1", "described")
     first = got.s[got.phase == 1]

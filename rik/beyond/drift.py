@@ -8,7 +8,7 @@ from ..core.solve import solve
 
 OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
-# records are kept in memory and every cycle solves once: a bound, not a hang
+# records are kept in memory and every cycle solves at most once: a bound, not a hang
 MAX_CYCLES = 10_000
 
 
@@ -25,13 +25,15 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
     Every cycle is solved again from where the previous one ended; the repetitive-motion
     tracker and pink's posture task (``posture_cost``; method 'pink' is pink's differential IK,
     see ``rik.beyond.pink_ik``) keep pulling towards the first q(0). A cycle that starts
-    exactly where the previous one started (after a closed loop) would repeat the same
-    computation, since every method is deterministic: it repeats the previous cycle's record
-    instead, with its own cycle number. ``variant`` applies to
-    the methods its preset covers; the others run as described. Records: method, cycle, gap_deg
-    (to the first q(0), angles wrapped), length_deg, variant, max_error (the largest task
-    distance at the nodes and the segment midpoints, eq. 12), seconds (of that cycle; the
-    optimal loop's includes its warm start), and posture_cost for pink.
+    exactly where the previous one started (after a closed loop, unless it winds round the
+    base and ends at q(0) + 2πk) would repeat the same computation, since every method is
+    deterministic: it repeats the previous cycle's record instead, with its own cycle number.
+    ``variant`` applies to the methods its preset covers; the others run as described.
+    Records: method, cycle, gap_deg (to the first q(0), angles wrapped), length_deg, variant,
+    max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),
+    seconds (the time that cycle's loop took to compute, the optimal loop's with its warm
+    start; a repeated record carries the time of the cycle it repeats), and posture_cost for
+    pink.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")

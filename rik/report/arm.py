@@ -115,7 +115,8 @@ def run_label(r) -> str:
 
 def side_by_side_table(records) -> pd.DataFrame:
     """One row per run: gap after the first and the last cycle, largest task error, mean length
-    and seconds per cycle (a replayed closed loop costs nothing after its first cycle)."""
+    and seconds per cycle (the mean time to compute a cycle's loop: for a closed loop, the
+    time of its first cycle, which the later ones repeat)."""
     rows = []
     frame = pd.DataFrame(records)
     frame["run"] = [run_label(r) for r in records]

@@ -28,8 +28,9 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
         st = paper_setup(*key)
         known = setup_runs_if_computed(key) or {}
         for method, grid in (("scheme1", 200), ("scheme2", 256)):
-            loops = {v: known.get((v, method)) or solve_paper(st, method, v, batch=True)
-                     for v in ("table", "described")}
+            loops = {v: known.get((v, method)) for v in ("table", "described")}
+            loops = {v: solve_paper(st, method, v, batch=True) if loop is None else loop
+                     for v, loop in loops.items()}
             schemes.update({(key, method, v): loop for v, loop in loops.items()})
             best = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(intervals=grid),
                                 warm=loops["described"])

@@ -35,8 +35,9 @@ def _store(name: str, args: tuple) -> Path:
 def stored(name: str, args: tuple):
     """What :func:`memo` keeps for (name, args) in this build, or None if nothing is kept.
 
-    Waits while another process computes it. For a page that can use a result when another
-    page has computed it, and otherwise computes something cheaper of its own.
+    If another process is computing it (holds its lock), waits for it. For a page that can use
+    a result when another page has computed it, and otherwise computes something cheaper of
+    its own.
     """
     if not BUILD.is_dir():
         return None

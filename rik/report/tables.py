@@ -337,10 +337,11 @@ def run_reading(cell: ReadingRun) -> dict:
     length is kept here), an order of magnitude sooner under the tables' reading.
     """
     r = cell.reading
-    batch = {"batch": True} if r.method == "scheme1" else {}
+    changes = _reading_changes(cell.key, r.changes)
+    if r.method == "scheme1":
+        changes = {**changes, "batch": True}
     try:
-        loop = solve_paper(paper_setup(*cell.key), r.method, r.variant,
-                           **_reading_changes(cell.key, r.changes), **batch)
+        loop = solve_paper(paper_setup(*cell.key), r.method, r.variant, **changes)
     except NodeError as exc:
         return {"length_deg": np.nan, "status": "stalls", "reason": str(exc)}
     return {"length_deg": loop.length_deg}
