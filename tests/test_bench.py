@@ -47,6 +47,8 @@ def test_records_have_the_documented_fields():
     text = format_table(records)
     assert "described scheme2 / pinv <= 4" in text
     assert "optimal end to end / pinv <= 1" in text and "IPOPT's solve call >= 2x" in text
+    # issue 3's batched-versus-node-by-node target is dropped: the speed-up without a verdict
+    assert "scheme2 batched vs node by node: " in text and "node by node >=" not in text
 
 
 def test_scaling_records_and_their_growth_exponent():
