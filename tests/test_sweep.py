@@ -362,3 +362,37 @@ def test_the_sweep_bench_record_compares_the_same_map():
     assert rec["ratio"] == rec["runner_seconds"] / rec["pool_seconds"]
     assert rec["cpu_ratio"] == rec["runner_cpu_seconds"] / rec["pool_cpu_seconds"]
     assert "runner / pool <= 1" in format_sweep([rec])
+
+
+def _group_sizes(n_cells, slots, seconds_per_cell):
+    """The groups _Groups cuts n_cells into, each coming back before the next is cut."""
+    from rik.beyond.sweep import _Groups
+
+    groups, cut = _Groups(range(n_cells)), []
+    while group := groups.next(slots):
+        cut.append(group)
+        groups.finished([seconds_per_cell(k) for k in group])
+    return cut
+
+
+def test_groups_cover_every_cell_once_in_order_and_start_one_by_one():
+    cut = _group_sizes(225, 2, lambda k: 0.026)
+    assert [k for g in cut for k in g] == list(range(225))
+    sizes = [len(g) for g in cut]
+    assert sizes[0] == 1 and sizes[-1] == 1  # nothing measured yet; the end balanced
+    assert max(sizes) <= 0.5 / 0.026  # about GROUP_SECONDS of work at most
+    assert len(cut) < 225 / 4  # far fewer Dask tasks than cells
+
+
+def test_groups_grow_by_at_most_the_ramp_and_leave_work_for_every_worker():
+    from rik.beyond.sweep import RAMP
+
+    # the first cells cost nothing (out of reach), the rest 50 ms: no giant group at the start
+    cut = _group_sizes(400, 2, lambda k: 1e-4 if k < 20 else 0.05)
+    largest, start = 0, 0
+    for g in cut:
+        assert len(g) <= max(1, RAMP * largest)
+        assert len(g) <= max(1, (400 - start) // 4)  # at most a quarter of what is left
+        largest, start = max(largest, len(g)), start + len(g)
+    # expensive cells (seconds each) go one by one
+    assert {len(g) for g in _group_sizes(30, 2, lambda k: 2.0)} == {1}

@@ -1,14 +1,16 @@
-"""One runner for every sweep in rik: one task per grid cell, on Dask, resumable from its file.
+"""One runner for every sweep in rik: one task call per grid cell, on Dask, resumable from its file.
 
 A *sweep* maps a module-level function ``task(cell) -> dict`` over *cells*, small frozen
 dataclasses that carry everything a cell needs (robot, path, settings) and say which of their
 values identify them (:func:`cell_inputs`). The cells run on ``dask.distributed``: by default
 a :class:`~distributed.LocalCluster` of one single-threaded worker process per core, or an
-existing cluster given by its scheduler's address. Every finished cell is appended to the
-result file (CSV: the cell's inputs, the task's outputs, ``status`` and ``reason``) at once,
-so a rerun with the same file computes only the cells that are not in it yet. A task that
-fails gives a row with its reason instead of stopping the sweep; a worker that dies has its
-cells rescheduled by Dask.
+existing cluster given by its scheduler's address. Dask pays a few milliseconds per task, so
+cheap cells travel in groups: one Dask task runs about ``GROUP_SECONDS`` of cells (their cost
+measured on the cells finished so far; the first cells go one by one). Every finished cell is
+appended to the result file (CSV: the cell's inputs, the task's outputs, ``status`` and
+``reason``) as its group comes back, so a rerun with the same file computes only the cells
+that are not in it yet. A task that fails gives a row with its reason instead of stopping the
+sweep; a worker that dies has its groups rescheduled by Dask.
 
 Dask is an optional dependency (``pip install rik[sweep]``); ``scheduler="inline"`` runs the
 cells one by one in this process, without it.
@@ -173,14 +175,21 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     level = logging.CRITICAL if quiet else logging.WARNING
     # no dashboard; the scheduler's small HTTP server on a free port of 127.0.0.1
     http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
-    # the workers' statistical profiler samples the task's stack 100 times a second, for a
-    # dashboard there is none of
+    # Each process of the cluster wakes up for its own monitors, on the cores the cells run
+    # on (``python -m rik bench --sweep`` measures the difference): the workers' statistical
+    # profiler samples the task's stack 100 times a second, for a dashboard there is none of;
+    # the event loops' responsiveness check runs every 20 ms, the system monitor (CPU and
+    # memory figures for the dashboard) every 0.5 s: once a second and every 5 s here. No
+    # memory limit (memory_limit=0), as in a plain process pool: the memory manager polls
+    # each worker's size ten times a second, in the worker and in its nanny.
     settings = {"distributed.worker.profile.enabled": False,
+                "distributed.admin.tick.interval": "1s",
+                "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.multiprocessing-method": method}
     with dask.config.set(settings):
         return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
-                      preload=[__name__])
+                      memory_limit=0, preload=[__name__])
 
 
 def dask_setup(worker):
@@ -313,30 +322,103 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     return df
 
 
+# Dask pays a few milliseconds of scheduling and messaging per task, on the cores the cells
+# run on: cheap cells go to the cluster in groups of about this many seconds of work (the
+# cost per cell measured on the cells finished so far), and the first cells one by one. A
+# cell's row reaches the file when its group comes back; a Ctrl-C loses at most the groups
+# in flight (two per worker). ``python -m rik bench --sweep`` measured 0.25, 0.5 and 1 s.
+GROUP_SECONDS = 0.5
+# a group holds at most RAMP times the cells of the largest group that has come back: cheap
+# first cells (out of reach) must not send most of a grid in one group
+RAMP = 4
+
+
+def run_group(task, cells) -> list:
+    """[(run_cell(task, cell), seconds)] for the cells of one Dask task, in order."""
+    import time
+
+    rows = []
+    for cell in cells:
+        t0 = time.perf_counter()
+        rows.append((run_cell(task, cell), time.perf_counter() - t0))
+    return rows
+
+
+class _Groups:
+    """The cells still to submit, cut into groups of about GROUP_SECONDS of work each.
+
+    A group holds at most 1/(2 · slots) of the cells not yet submitted, so that the last
+    groups of a sweep are small and the workers finish together (guided self-scheduling).
+    """
+
+    def __init__(self, todo):
+        self.todo, self.start = list(todo), 0
+        self.cells, self.seconds = 0, 0.0
+        self.largest = 0  # the largest group finished so far
+
+    def finished(self, seconds):
+        """A group came back: the seconds each of its cells took."""
+        self.cells += len(seconds)
+        self.seconds += sum(seconds)
+        self.largest = max(self.largest, len(seconds))
+
+    def next(self, slots):
+        left = len(self.todo) - self.start
+        if not left:
+            return []
+        size = 1  # nothing measured yet: one cell, whatever it costs
+        if self.cells:
+            per_cell = max(self.seconds / self.cells, 1e-6)
+            size = min(int(GROUP_SECONDS / per_cell), RAMP * self.largest, left // (2 * slots))
+        size = max(1, size)
+        group = self.todo[self.start:self.start + size]
+        self.start += size
+        return group
+
+
 def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout):
-    """Submit the missing cells, record each as it completes; return the ones the cluster lost."""
+    """Submit the missing cells in groups, record each cell as its group completes; return
+    the cells the cluster lost."""
     from dask.distributed import as_completed
 
     lost = []
     tag = uuid.uuid4().hex[:8]
+    groups = _Groups(todo)
     with _client(scheduler, workers, connect_timeout) as client:
-        # one map call (one message to the scheduler), and each result fetched as its cell
-        # finishes, the finished ones taken in batches: the client shares the cores with the
-        # workers
-        keys = [f"rik-{task.__name__}-{tag}-{k}" for k in todo]
-        futures = dict(zip(client.map(run_cell, [task] * len(todo), [cells[k] for k in todo],
-                                      key=keys, pure=False), todo))
+        def slots():  # worker threads of the cluster (an external one may still be starting)
+            info = client.scheduler_info().get("workers", {})
+            return max(1, sum(w.get("nthreads", 1) for w in info.values()))
+
+        futures = {}  # future -> the cells of its group
+
+        def submit():  # two groups per worker thread in flight: none waits for the client
+            n = slots()
+            while len(futures) < 2 * n:
+                group = groups.next(n)
+                if not group:
+                    return
+                key = f"rik-{task.__name__}-{tag}-{group[0]}-{len(group)}"
+                fut = client.submit(run_group, task, [cells[k] for k in group], key=key,
+                                    pure=False)
+                futures[fut] = group
+                pending.add(fut)
+
+        pending = as_completed([], with_results=True, raise_errors=False)
         try:
-            for batch in as_completed(futures, with_results=True, raise_errors=False).batches():
+            submit()
+            for batch in pending.batches():
                 for fut, result in batch:
-                    k = futures.pop(fut)
+                    group = futures.pop(fut)
                     if fut.status == "finished":
-                        record(k, result)
+                        groups.finished([seconds for _, seconds in result])
+                        for k, (row, _) in zip(group, result):
+                            record(k, row)
                     else:  # the task itself never raises (run_cell): the cluster failed it
                         # (result: the exception's type, value and traceback, or a cancel)
                         why = result[1] if isinstance(result, tuple) else result
-                        lost.append((k, repr(why)))
+                        lost += [(k, repr(why)) for k in group]
                     fut.release()
+                submit()
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster
                 fut.cancel()
