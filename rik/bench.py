@@ -109,12 +109,25 @@ OPTIMUM_MIN_REPEAT = 9
 
 
 def _optimum_records(st, warm, pinv_seconds, repeat):
-    """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start."""
+    """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start.
+
+    The two run in turns (rik, IPOPT, rik, ...): this machine's speed drifts by tens of per
+    cent within minutes, and a drift then falls on both sides of their ratio.
+    """
     from .beyond.ipopt import ipopt_loop
     from .beyond.optimal import optimal_loop
     from .core.result import trajectory_length
 
-    runs = [optimal_loop(st.robot, st.path, st.q0, warm=warm) for _ in range(repeat)]
+    try:
+        ipopt_loop(st.robot, st.path, st.q0, warm)  # warm-up: CasADi's first-call costs
+        ipopt = lambda: ipopt_loop(st.robot, st.path, st.q0, warm)  # noqa: E731
+    except ImportError:  # casadi is pinned in requirements.txt; without it there is no check
+        ipopt = None
+    runs, ipopt_runs = [], []
+    for _ in range(repeat):
+        runs.append(optimal_loop(st.robot, st.path, st.q0, warm=warm))
+        if ipopt is not None:
+            ipopt_runs.append(ipopt())
     ours = statistics.median(r.seconds for r in runs)
     opt = runs[0]
     base = {"robot": st.robot.name, "path": st.path.name, "variant": "described", "batch": True,
@@ -123,9 +136,7 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
            "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
            "kkt_residual": opt.info["kkt_residual"],
            **_end_to_end_fields(st, opt, pinv_seconds, repeat)}
-    try:
-        ipopt_runs = [ipopt_loop(st.robot, st.path, st.q0, warm) for _ in range(repeat)]
-    except ImportError:  # casadi is pinned in requirements.txt; without it there is no check
+    if ipopt is None:
         return [rec]
     total = statistics.median(i["seconds"] + i["build_seconds"] for _, i in ipopt_runs)
     solve_only = statistics.median(i["seconds"] for _, i in ipopt_runs)

@@ -83,6 +83,22 @@ def test_null_space_basis_is_orthonormal_and_annihilated():
     assert np.abs(J @ pinv - np.eye(3)).max() < 1e-12
 
 
+def test_a_projected_null_space_basis_spans_the_new_null_space():
+    r = rik.Puma()
+    rng = np.random.default_rng(2)
+    Q = rng.uniform(-1, 1, (5, 6))
+    _, Z0 = null_space(r.jacobian(Q))
+    J = r.jacobian(Q + 0.01 * rng.normal(size=Q.shape))  # the next iterate, nearby
+    pinv, Z = null_space(J, previous=Z0)
+    assert np.abs(J @ Z).max() < 1e-12  # in the new null space
+    gram = np.swapaxes(Z, 1, 2) @ Z
+    assert not np.allclose(gram, np.eye(3), atol=1e-6)  # projected, not recomputed ...
+    assert np.linalg.eigvalsh(gram).min() > 0.5  # ... and far from losing rank
+    # a basis that no longer fits (here: one of the range space) gives the reflections' basis
+    far = np.swapaxes(J, 1, 2)
+    assert np.array_equal(null_space(J, previous=far)[1], null_space(J)[1])
+
+
 def test_lagrangian_curvature_matches_the_kinematic_hessian():
     r = rik.Puma()
     rng = np.random.default_rng(3)

@@ -167,13 +167,19 @@ def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     return dJTlam * scale[:, None, :]
 
 
-def null_space(J, rank_tol=1e-10):
-    """Per node, J_i⁺ (b, n, m) and an orthonormal basis Z_i (b, n, n − m) of J_i's null space.
+def null_space(J, rank_tol=1e-10, previous=None):
+    """Per node, J_i⁺ (b, n, m) and a basis Z_i (b, n, n − m) of J_i's null space.
 
     J⁺ = Jᵀ(JJᵀ)⁻¹ by the closed-form small inverses; Z from Householder reflections of Jᵀ,
-    vectorised over the nodes (numpy's batched QR pays a LAPACK call per node); for n = 3,
-    m = 2 the cross product of J's rows. None when some J_i has (nearly) lost rank: its
-    smallest singular value below ``rank_tol`` times its scale.
+    vectorised over the nodes (numpy's batched QR pays a LAPACK call per node), orthonormal;
+    for n = 3, m = 2 the (normalised) cross product of J's rows. None when some J_i has (nearly) lost
+    rank: its smallest singular value below ``rank_tol`` times its scale.
+
+    Otherwise ``previous``, the basis at the SQP's previous iterate, is projected onto the new
+    null space instead, Z = (I − J⁺J) Z_prev: two small products instead of the reflections. The
+    SQP step does not depend on the basis, only on the space it spans, and the projected one
+    stays close to orthonormal while the iterates move little; where it is not (the
+    Gershgorin bound of ZᵀZ's smallest eigenvalue below ½), the reflections are used.
     """
     b, m, n = J.shape
     JT = np.swapaxes(J, 1, 2)
@@ -187,6 +193,12 @@ def null_space(J, rank_tol=1e-10):
     if (n, m) == (3, 2):  # one redundant degree in the plane or space: the cross product
         z = np.cross(J[:, 0], J[:, 1])
         return pinv, (z / np.sqrt(np.einsum("bi,bi->b", z, z))[:, None])[:, :, None]
+    if previous is not None and previous.shape == (b, n, n - m):
+        Z = previous - pinv @ (J @ previous)
+        gram = np.swapaxes(Z, 1, 2) @ Z
+        diag = np.einsum("bii->bi", gram)
+        if (2.0 * diag - np.abs(gram).sum(2)).min() > 0.5:  # Gershgorin: λ_min(ZᵀZ) > ½
+            return pinv, Z
     # Householder vectors v_k of Jᵀ (only the columns still to reduce are updated), then
     # Z = H_1 ⋯ H_m [0; I]: the last n − m columns of the orthogonal factor
     A, vs = JT.copy(), []
@@ -315,22 +327,24 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     def constraint(Q):
         return -task_error(robot, X, robot.fk(Q))
 
-    def merit(Q, mu, c):  # eq. (5) times Δs = 1/N, Σ‖q_{i+1} − q_i‖², plus the l1 penalty
-        return loop_energy(s, np.vstack([q0, Q, q_end])) / N + mu * np.abs(c).sum()
+    def energy(Q):  # eq. (5) times Δs = 1/N: Σ‖q_{i+1} − q_i‖²
+        return loop_energy(s, np.vstack([q0, Q, q_end])) / N
 
     J, g, c = robot.jacobian(Q), grad_energy(Q), constraint(Q)
+    E = energy(Q)
     basis = null_space(J)
     # least-squares multipliers to start: λ_i = −J_i⁺ᵀ ∇_i E
     lam = (-(np.swapaxes(basis[0], 1, 2) @ g[:, :, None])[:, :, 0] if basis is not None else
            -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0])
     fk_evals, kkt, fallbacks, mu = b, np.inf, 0, 0.0
+    previous = None  # the basis of the previous iterate
     for it in range(1, max_iter + 1):
         r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
         kkt = max(np.abs(r_q).max(), np.abs(c).max())
         if kkt < tol:
             return Q, float(kkt), it - 1, fk_evals, fallbacks
         if basis is False:
-            basis = null_space(J)
+            basis = null_space(J, previous=previous)
         try:
             if basis is None:
                 raise LinAlgError("a constraint Jacobian lost rank")
@@ -344,14 +358,16 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
         # −J⁺c(trial), J⁺ at Q (the remedy for the Maratos effect: the curvature of k(q) makes
         # c grow along a step that is right, and the merit function would cut it short)
         mu = max(mu, MERIT_PENALTY * np.abs(lam_new).max())
-        phi0 = merit(Q, mu, c)
+        phi0 = E + mu * np.abs(c).sum()
         slope = (g * dQ).sum() - mu * np.abs(c).sum()
         alpha = 1.0
         while True:
             trial = Q + alpha * dQ
             c_trial = constraint(trial)
+            E_trial = energy(trial)
             fk_evals += b
-            if merit(trial, mu, c_trial) <= phi0 + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-8:
+            if (E_trial + mu * np.abs(c_trial).sum() <= phi0 + 1e-4 * alpha * min(slope, 0.0)
+                    or alpha < 1e-8):
                 break
             if alpha == 1.0 and basis is not None:
                 accepted = False
@@ -359,18 +375,22 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
                 for _ in range(SOC_STEPS):  # chord steps: J⁺ of the step's start
                     corrected = corrected - (basis[0] @ c_corrected[:, :, None])[:, :, 0]
                     c_corrected = constraint(corrected)
+                    E_corrected = energy(corrected)
                     fk_evals += b
-                    accepted = merit(corrected, mu, c_corrected) <= phi0 + 1e-4 * min(slope, 0.0)
+                    accepted = (E_corrected + mu * np.abs(c_corrected).sum()
+                                <= phi0 + 1e-4 * min(slope, 0.0))
                     if accepted:
                         break
                 if accepted:
-                    trial, c_trial = corrected, c_corrected
+                    trial, c_trial, E_trial = corrected, c_corrected, E_corrected
                     break
             alpha *= 0.5
-        Q, c = trial, c_trial
+        Q, c, E = trial, c_trial, E_trial
         lam = lam + alpha * (lam_new - lam)
         J, g = robot.jacobian(Q), grad_energy(Q)
-        basis = False  # computed when a further step is needed
+        # the next basis, when a further step is needed, from this one (None after a fallback)
+        previous = basis[1] if basis else None
+        basis = False
         if progress:
             progress(it, max_iter)
     raise OptimalError(f"SQP stopped after {max_iter} iterations with KKT residual {kkt:.2e} "
