@@ -28,7 +28,6 @@ from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
 from ..core.options import MethodOptions, Scheme2Options, check_number
-from ..core.result import energy as loop_energy
 from ..core.result import make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
@@ -306,7 +305,8 @@ def full_kkt_step(robot, Q, J, lam, g, c):
 
 
 def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None):
-    """Newton's method on the KKT conditions of eq. (5) on the grid s, from interior nodes Q.
+    """Newton's method on the KKT conditions of eq. (5) on the uniform grid s (s_i = i/N), from
+    interior nodes Q.
 
     The loop runs from q0 to ``q_end`` (q0 + 2πk on a winding path; q0 by default).
 
@@ -319,7 +319,6 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     b = len(Q)
     q_end = q0 if q_end is None else q_end
     ends = _ends(q0, q_end, b)
-    N = len(s) - 1
 
     def grad_energy(Q):
         return 2.0 * (2.0 * Q - _neighbours(Q) - ends)
@@ -327,8 +326,9 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     def constraint(Q):
         return -task_error(robot, X, robot.fk(Q))
 
-    def energy(Q):  # eq. (5) times Δs = 1/N: Σ‖q_{i+1} − q_i‖²
-        return loop_energy(s, np.vstack([q0, Q, q_end])) / N
+    def energy(Q):  # eq. (5) times Δs = 1/N on the uniform grid: Σ‖q_{i+1} − q_i‖²
+        d, first, last = np.diff(Q, axis=0), Q[0] - q0, q_end - Q[-1]
+        return float(np.einsum("ij,ij->", d, d) + first @ first + last @ last)
 
     J, g, c = robot.jacobian(Q), grad_energy(Q), constraint(Q)
     E = energy(Q)
