@@ -120,14 +120,14 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
 
     try:
         ipopt_loop(st.robot, st.path, st.q0, warm)  # warm-up: CasADi's first-call costs
-        ipopt = lambda: ipopt_loop(st.robot, st.path, st.q0, warm)  # noqa: E731
+        run_ipopt = lambda: ipopt_loop(st.robot, st.path, st.q0, warm)
     except ImportError:  # casadi is pinned in requirements.txt; without it there is no check
-        ipopt = None
+        run_ipopt = None
     runs, ipopt_runs = [], []
     for _ in range(repeat):
         runs.append(optimal_loop(st.robot, st.path, st.q0, warm=warm))
-        if ipopt is not None:
-            ipopt_runs.append(ipopt())
+        if run_ipopt is not None:
+            ipopt_runs.append(run_ipopt())
     ours = statistics.median(r.seconds for r in runs)
     opt = runs[0]
     base = {"robot": st.robot.name, "path": st.path.name, "variant": "described", "batch": True,
@@ -136,7 +136,7 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
            "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
            "kkt_residual": opt.info["kkt_residual"],
            **_end_to_end_fields(st, opt, pinv_seconds, repeat)}
-    if ipopt is None:
+    if run_ipopt is None:
         return [rec]
     total = statistics.median(i["seconds"] + i["build_seconds"] for _, i in ipopt_runs)
     solve_only = statistics.median(i["seconds"] for _, i in ipopt_runs)

@@ -94,9 +94,32 @@ def test_a_projected_null_space_basis_spans_the_new_null_space():
     gram = np.swapaxes(Z, 1, 2) @ Z
     assert not np.allclose(gram, np.eye(3), atol=1e-6)  # projected, not recomputed ...
     assert np.linalg.eigvalsh(gram).min() > 0.5  # ... and far from losing rank
-    # a basis that no longer fits (here: one of the range space) gives the reflections' basis
+    # a basis that no longer fits (here: the range space's Jᵀ, of the same shape as the null
+    # space's since m = n − m = 3 for the PUMA) gives the reflections' basis
     far = np.swapaxes(J, 1, 2)
     assert np.array_equal(null_space(J, previous=far)[1], null_space(J)[1])
+
+
+@pytest.mark.parametrize("key", [("puma", 1), ("puma", 2)])
+def test_the_projected_bases_give_the_optimum_of_the_reflections(solved, key, monkeypatch):
+    from rik.beyond import optimal
+
+    st, warm, best = solved[key]
+    used = []
+    project = optimal.null_space
+
+    def counting(J, rank_tol=1e-10, previous=None):
+        used.append(previous is not None)
+        return project(J, rank_tol, previous)
+
+    monkeypatch.setattr(optimal, "null_space", counting)
+    with_projection = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(), warm=warm)
+    assert sum(used) >= 2  # the projection served the later iterates
+    monkeypatch.setattr(optimal, "null_space", lambda J, rank_tol=1e-10, previous=None:
+                        project(J, rank_tol))
+    reflections = optimal_loop(st.robot, st.path, st.q0, OptimalOptions(), warm=warm)
+    assert with_projection.iterations == reflections.iterations
+    assert np.abs(with_projection.q - reflections.q).max() < 1e-9
 
 
 def test_lagrangian_curvature_matches_the_kinematic_hessian():

@@ -376,12 +376,43 @@ def _group_sizes(n_cells, slots, seconds_per_cell):
 
 
 def test_groups_cover_every_cell_once_in_order_and_start_one_by_one():
+    from rik.beyond.sweep import GROUP_SECONDS
+
     cut = _group_sizes(225, 2, lambda k: 0.026)
     assert [k for g in cut for k in g] == list(range(225))
     sizes = [len(g) for g in cut]
     assert sizes[0] == 1 and sizes[-1] == 1  # nothing measured yet; the end balanced
-    assert max(sizes) <= 0.5 / 0.026  # about GROUP_SECONDS of work at most
+    assert max(sizes) <= GROUP_SECONDS / 0.026  # about GROUP_SECONDS of work at most
     assert len(cut) < 225 / 4  # far fewer Dask tasks than cells
+
+
+def test_groups_stay_short_when_cells_get_dearer_after_a_cheap_start():
+    from rik.beyond.sweep import GROUP_SECONDS, MAX_GROUP
+
+    # 600 cells out of reach (0.3 ms), then 3,000 at 60 ms: a 60 x 60 map on 16 threads
+    cost = lambda k: 3e-4 if k < 600 else 0.06  # noqa: E731
+    cut = _group_sizes(3600, 16, cost)
+    seconds = [sum(map(cost, g)) for g in cut]
+    assert max(len(g) for g in cut) == MAX_GROUP
+    assert max(seconds) <= MAX_GROUP * 0.06
+    # once a dear group has come back, the groups hold about GROUP_SECONDS of work
+    first_dear = next(i for i, g in enumerate(cut) if g[-1] >= 600)
+    assert max(seconds[first_dear + 1:]) <= 1.2 * GROUP_SECONDS
+
+
+def test_a_failed_group_comes_back_one_cell_at_a_time_before_the_rest():
+    from rik.beyond.sweep import _Groups
+
+    groups = _Groups(range(100))
+    first = groups.next(2)
+    groups.finished([0.001])
+    group = groups.next(2)
+    assert len(group) > 1
+    groups.retry(group)
+    assert [groups.next(2) for _ in group] == [[k] for k in group]
+    assert groups.next(2)[0] == group[-1] + 1  # then the cells not handed out yet
+    rest = groups.rest()
+    assert groups.next(2) == [] and rest[-1] == 99 and first == [0]
 
 
 def test_groups_grow_by_at_most_the_ramp_and_leave_work_for_every_worker():
@@ -396,3 +427,75 @@ def test_groups_grow_by_at_most_the_ramp_and_leave_work_for_every_worker():
         largest, start = max(largest, len(g)), start + len(g)
     # expensive cells (seconds each) go one by one
     assert {len(g) for g in _group_sizes(30, 2, lambda k: 2.0)} == {1}
+
+
+def dying_task(cell):
+    """a·b after a short wait; the cell a = 13 kills its worker process (no exception, no row)."""
+    if cell.a == 13:
+        os._exit(3)
+    time.sleep(0.005)
+    return {"product": cell.a * cell.b, "half": cell.b / 2}
+
+
+@pytest.mark.slow
+def test_a_cell_that_kills_its_worker_is_lost_alone_and_named(tmp_path):
+    from rik.beyond.sweep import local_cluster
+
+    grid = [Cell(a, 1.0) for a in range(60)]
+    out = tmp_path / "s.csv"
+    # Dask gives up on a task after it killed 4 workers (allowed-failures 3), and on a
+    # task that happened to share a dying worker with it only after 4 such deaths
+    with local_cluster(2) as client:
+        client.wait_for_workers(2)
+        with pytest.raises(SweepError, match=r"1 of 60 cells .*\(first: \{'a': 13, 'b': 1.0\}"):
+            run_sweep(dying_task, grid, ("product", "half"), out=out, scheduler=client)
+    keys = [int(r[0]) for r in rows_of(out)[1:]]
+    assert sorted(keys) == [a for a in range(60) if a != 13]  # every other cell, once
+
+
+def _slow_task(cell):
+    time.sleep(0.01)
+    return {"product": cell.a * cell.b, "half": cell.b / 2}
+
+
+@pytest.mark.slow
+def test_a_scheduler_that_goes_away_ends_the_sweep_with_an_error_not_a_hang(tmp_path):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT / "tests"), str(ROOT)]
+        + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", str(port), "--dashboard-address", f"127.0.0.1:{free_port()}", "--no-show"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host", "127.0.0.1",
+         "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out = tmp_path / "s.csv"
+    grid = [Cell(a, 1.0) for a in range(1000)]
+    outcome = {}
+
+    def sweep():
+        try:
+            run_sweep(_slow_task, grid, ("product", "half"), out=out, scheduler=address,
+                      connect_timeout=30)
+        except SweepError as exc:
+            outcome["error"] = str(exc)
+
+    try:
+        wait_for(lambda: _answers(port), what="scheduler")
+        runner = threading.Thread(target=sweep, daemon=True)
+        runner.start()
+        wait_for(lambda: out.exists() and len(rows_of(out)) > 30, what="first rows")
+        scheduler.kill()
+        runner.join(timeout=90)
+        assert not runner.is_alive(), "the sweep hangs after its scheduler went away"
+    finally:
+        for p in (scheduler, worker):
+            p.kill()
+            p.wait()
+    assert "cells could not run on the cluster" in outcome["error"]
+    done = len(rows_of(out)) - 1
+    assert 30 <= done < 1000 and f"{1000 - done} of 1000 cells" in outcome["error"]

@@ -171,14 +171,15 @@ def null_space(J, rank_tol=1e-10, previous=None):
 
     J⁺ = Jᵀ(JJᵀ)⁻¹ by the closed-form small inverses; Z from Householder reflections of Jᵀ,
     vectorised over the nodes (numpy's batched QR pays a LAPACK call per node), orthonormal;
-    for n = 3, m = 2 the (normalised) cross product of J's rows. None when some J_i has (nearly) lost
-    rank: its smallest singular value below ``rank_tol`` times its scale.
+    for n = 3, m = 2 the normalised cross product of J's rows. None when some J_i has (nearly)
+    lost rank: its smallest singular value below ``rank_tol`` times its scale.
 
-    Otherwise ``previous``, the basis at the SQP's previous iterate, is projected onto the new
-    null space instead, Z = (I − J⁺J) Z_prev: two small products instead of the reflections. The
-    SQP step does not depend on the basis, only on the space it spans, and the projected one
-    stays close to orthonormal while the iterates move little; where it is not (the
-    Gershgorin bound of ZᵀZ's smallest eigenvalue below ½), the reflections are used.
+    For other sizes, ``previous``, the basis at the SQP's previous iterate, is projected onto
+    the new null space instead, Z = (I − J⁺J) Z_prev: two small products instead of the
+    reflections (for n = 3, m = 2 it is not used). The SQP step does not depend on the basis,
+    only on the space it spans, and the projected one stays close to orthonormal while the
+    iterates move little; where it is not (the Gershgorin bound of ZᵀZ's smallest eigenvalue
+    below ½), the reflections are used.
     """
     b, m, n = J.shape
     JT = np.swapaxes(J, 1, 2)
@@ -388,7 +389,7 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
         Q, c, E = trial, c_trial, E_trial
         lam = lam + alpha * (lam_new - lam)
         J, g = robot.jacobian(Q), grad_energy(Q)
-        # the next basis, when a further step is needed, from this one (None after a fallback)
+        # the next basis, when a further step is needed, from this one (None where J lost rank)
         previous = basis[1] if basis else None
         basis = False
         if progress:

@@ -1,22 +1,25 @@
-"""One runner for every sweep in rik: one task call per grid cell, on Dask, resumable from its file.
+"""One runner for every sweep in rik: one call of ``task`` per grid cell, on Dask, resumable.
 
 A *sweep* maps a module-level function ``task(cell) -> dict`` over *cells*, small frozen
 dataclasses that carry everything a cell needs (robot, path, settings) and say which of their
 values identify them (:func:`cell_inputs`). The cells run on ``dask.distributed``: by default
 a :class:`~distributed.LocalCluster` of one single-threaded worker process per core, or an
 existing cluster given by its scheduler's address. Dask pays a few milliseconds per task, so
-cheap cells travel in groups: one Dask task runs about ``GROUP_SECONDS`` of cells (their cost
-measured on the cells finished so far; the first cells go one by one). Every finished cell is
-appended to the result file (CSV: the cell's inputs, the task's outputs, ``status`` and
-``reason``) as its group comes back, so a rerun with the same file computes only the cells
-that are not in it yet. A task that fails gives a row with its reason instead of stopping the
-sweep; a worker that dies has its groups rescheduled by Dask.
+cheap cells travel in groups: one Dask task runs about ``GROUP_SECONDS`` of cells, at most
+``MAX_GROUP`` (their cost measured on the cells that came back; the first cells go one by
+one). Every finished cell is appended to the result file (CSV: the cell's inputs, the task's
+outputs, ``status`` and ``reason``) as its group comes back, so a rerun with the same file
+computes only the cells that are not in it yet. A task that fails gives a row with its reason
+instead of stopping the sweep; a worker that dies has its groups rescheduled by Dask, and a
+group the cluster gives up on runs again cell by cell, so that only a cell that kills its
+worker every time is lost (and named).
 
 Dask is an optional dependency (``pip install rik[sweep]``); ``scheduler="inline"`` runs the
 cells one by one in this process, without it.
 """
 from __future__ import annotations
 
+import collections
 import contextlib
 import csv
 import dataclasses
@@ -236,7 +239,7 @@ def _client(scheduler, workers, connect_timeout):
 
 def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, progress=None,
               connect_timeout=CONNECT_TIMEOUT) -> pd.DataFrame:
-    """``task(cell)`` for every cell, on Dask, each row appended to ``out`` as it finishes.
+    """``task(cell)`` for every cell, on Dask, each row appended to ``out`` as it comes back.
 
     Parameters
     ----------
@@ -324,13 +327,17 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
 
 # Dask pays a few milliseconds of scheduling and messaging per task, on the cores the cells
 # run on: cheap cells go to the cluster in groups of about this many seconds of work (the
-# cost per cell measured on the cells finished so far), and the first cells one by one. A
-# cell's row reaches the file when its group comes back; a Ctrl-C loses at most the groups
-# in flight (two per worker). ``python -m rik bench --sweep`` measured 0.25, 0.5 and 1 s.
+# cost per cell measured on the cells that came back), and the first cells one by one. A
+# cell's row reaches the file when its group comes back; a Ctrl-C loses the rows of the
+# groups in flight (two per worker thread). ``python -m rik bench --sweep`` measured 0.25,
+# 0.5 and 1 s.
 GROUP_SECONDS = 0.5
-# a group holds at most RAMP times the cells of the largest group that has come back: cheap
-# first cells (out of reach) must not send most of a grid in one group
+# a group holds at most RAMP times the cells of the largest group that came back, and at most
+# MAX_GROUP cells: the cost is estimated from cells already run, and a cheap start (cells out
+# of reach) must not send much of a grid in one group
 RAMP = 4
+MAX_GROUP = 32
+SLOTS_SECONDS = 1.0  # how often the runner asks the scheduler how many worker threads it has
 
 
 def run_group(task, cells) -> list:
@@ -347,29 +354,50 @@ def run_group(task, cells) -> list:
 class _Groups:
     """The cells still to submit, cut into groups of about GROUP_SECONDS of work each.
 
-    A group holds at most 1/(2 · slots) of the cells not yet submitted, so that the last
-    groups of a sweep are small and the workers finish together (guided self-scheduling).
+    A cell's cost is the larger of the mean over all cells that came back and the mean over
+    the last group (a sweep whose cells get dearer is not judged by its cheap start). A group
+    holds at most 1/(2 · slots) of the cells not yet submitted, so that the last groups of a
+    sweep are small and the workers finish together (guided self-scheduling). The cells of a
+    group the cluster failed come back (:meth:`retry`) and go out one by one, before the
+    rest: a cell that kills its worker is then lost alone, not with its group.
     """
 
     def __init__(self, todo):
         self.todo, self.start = list(todo), 0
-        self.cells, self.seconds = 0, 0.0
-        self.largest = 0  # the largest group finished so far
+        self.singles = collections.deque()
+        self.cells, self.seconds, self.last = 0, 0.0, 0.0
+        self.largest = 0  # the largest group that came back
 
     def finished(self, seconds):
         """A group came back: the seconds each of its cells took."""
         self.cells += len(seconds)
         self.seconds += sum(seconds)
+        self.last = sum(seconds) / len(seconds)
         self.largest = max(self.largest, len(seconds))
 
-    def next(self, slots):
+    def retry(self, group):
+        """The cells of a failed group, to run again one by one."""
+        self.singles.extend(group)
+
+    def rest(self) -> list:
+        """Every cell not handed out yet; none is handed out after this."""
+        rest = list(self.singles) + self.todo[self.start:]
+        self.singles.clear()
+        self.start = len(self.todo)
+        return rest
+
+    def next(self, slots) -> list:
+        """The next group (a list of cell indices; empty when none is left)."""
+        if self.singles:
+            return [self.singles.popleft()]
         left = len(self.todo) - self.start
         if not left:
             return []
         size = 1  # nothing measured yet: one cell, whatever it costs
         if self.cells:
-            per_cell = max(self.seconds / self.cells, 1e-6)
-            size = min(int(GROUP_SECONDS / per_cell), RAMP * self.largest, left // (2 * slots))
+            per_cell = max(self.seconds / self.cells, self.last, 1e-6)
+            size = min(int(GROUP_SECONDS / per_cell), RAMP * self.largest, MAX_GROUP,
+                       left // (2 * slots))
         size = max(1, size)
         group = self.todo[self.start:self.start + size]
         self.start += size
@@ -377,21 +405,31 @@ class _Groups:
 
 
 def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout):
-    """Submit the missing cells in groups, record each cell as its group completes; return
-    the cells the cluster lost."""
+    """Submit the missing cells in groups, record each cell as its group comes back; return
+    the cells the cluster lost, with the reasons."""
+    import time
+
     from dask.distributed import as_completed
 
     lost = []
     tag = uuid.uuid4().hex[:8]
     groups = _Groups(todo)
     with _client(scheduler, workers, connect_timeout) as client:
+        known = {"slots": 1, "at": -math.inf}
+
         def slots():  # worker threads of the cluster (an external one may still be starting)
-            info = client.scheduler_info().get("workers", {})
-            return max(1, sum(w.get("nthreads", 1) for w in info.values()))
+            if time.monotonic() - known["at"] > SLOTS_SECONDS:
+                info = client.scheduler_info(n_workers=0)
+                known.update(slots=max(1, int(info.get("total_threads", 1))),
+                             at=time.monotonic())
+            return known["slots"]
 
         futures = {}  # future -> the cells of its group
+        gone = []  # set when the cluster cancelled a group: the scheduler went away
 
         def submit():  # two groups per worker thread in flight: none waits for the client
+            if gone or client.status != "running":
+                return
             n = slots()
             while len(futures) < 2 * n:
                 group = groups.next(n)
@@ -403,7 +441,7 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
                 futures[fut] = group
                 pending.add(fut)
 
-        pending = as_completed([], with_results=True, raise_errors=False)
+        pending = as_completed([], with_results=True, raise_errors=False, loop=client.loop)
         try:
             submit()
             for batch in pending.batches():
@@ -411,14 +449,21 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
                     group = futures.pop(fut)
                     if fut.status == "finished":
                         groups.finished([seconds for _, seconds in result])
-                        for k, (row, _) in zip(group, result):
+                        for k, (row, _) in zip(group, result, strict=True):
                             record(k, row)
-                    else:  # the task itself never raises (run_cell): the cluster failed it
-                        # (result: the exception's type, value and traceback, or a cancel)
+                    elif fut.status == "error" and len(group) > 1:
+                        # run_cell turns a cell's exception into a row, so the cluster failed
+                        # the group itself (a cell killed its worker, a row could not be sent
+                        # back): its cells again, one by one, so that only the culprit is lost
+                        groups.retry(group)
+                    else:  # the error of a single cell, or a cancel (the scheduler is gone)
                         why = result[1] if isinstance(result, tuple) else result
                         lost += [(k, repr(why)) for k in group]
+                        if fut.status != "error":
+                            gone.append(fut.status)
                     fut.release()
                 submit()
+            lost += [(k, "not run: the cluster cancelled the sweep") for k in groups.rest()]
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster
                 fut.cancel()
