@@ -441,14 +441,18 @@ def dying_task(cell):
 def test_a_cell_that_kills_its_worker_is_lost_alone_and_named(tmp_path):
     from rik.beyond.sweep import local_cluster
 
+    import dask
+
     grid = [Cell(a, 1.0) for a in range(60)]
     out = tmp_path / "s.csv"
-    # Dask gives up on a task after it killed 4 workers (allowed-failures 3), and on a
-    # task that happened to share a dying worker with it only after 4 such deaths
-    with local_cluster(2) as client:
-        client.wait_for_workers(2)
-        with pytest.raises(SweepError, match=r"1 of 60 cells .*\(first: \{'a': 13, 'b': 1.0\}"):
-            run_sweep(dying_task, grid, ("product", "half"), out=out, scheduler=client)
+    # Dask gives up on a task after it killed 2 workers here (default: 4), so that the test
+    # restarts (spawns) fewer; the runner retries a failed cell alone once more
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        with local_cluster(2) as client:
+            client.wait_for_workers(2)
+            with pytest.raises(SweepError,
+                               match=r"1 of 60 cells .*\(first: \{'a': 13, 'b': 1.0\}"):
+                run_sweep(dying_task, grid, ("product", "half"), out=out, scheduler=client)
     keys = [int(r[0]) for r in rows_of(out)[1:]]
     assert sorted(keys) == [a for a in range(60) if a != 13]  # every other cell, once
 
@@ -499,3 +503,34 @@ def test_a_scheduler_that_goes_away_ends_the_sweep_with_an_error_not_a_hang(tmp_
     assert "cells could not run on the cluster" in outcome["error"]
     done = len(rows_of(out)) - 1
     assert 30 <= done < 1000 and f"{1000 - done} of 1000 cells" in outcome["error"]
+
+
+def awkward_task(cell):
+    """a·b; for a = 3 a result that pickle refuses, for a = 5 a task that calls sys.exit."""
+    if cell.a == 3:
+        return {"product": threading.Lock(), "half": cell.b / 2}
+    if cell.a == 5:
+        sys.exit(5)
+    return {"product": cell.a * cell.b, "half": cell.b / 2}
+
+
+@pytest.mark.slow
+def test_an_unpicklable_result_and_sys_exit_are_rows_not_hangs_or_dead_workers(tmp_path):
+    from rik.beyond.sweep import local_cluster
+
+    grid = [Cell(a, 1.0) for a in range(8)]
+    with local_cluster(2) as client:
+        client.wait_for_workers(2)
+        pids = set(client.run(os.getpid).values())
+        done = {}
+        runner = threading.Thread(target=lambda: done.update(df=run_sweep(
+            awkward_task, grid, ("product", "half"), out=tmp_path / "s.csv", scheduler=client)),
+            daemon=True)
+        runner.start()
+        runner.join(timeout=60)
+        assert not runner.is_alive(), "the sweep hangs on a result it cannot send back"
+        assert set(client.run(os.getpid).values()) == pids  # no worker died
+    df = done["df"]
+    assert df.loc[5, "status"] == "failed" and df.loc[5, "reason"] == "SystemExit: 5"
+    assert df.loc[3, "status"] == "ok" and "lock" in df.loc[3, "product"]  # written as text
+    assert list(df.loc[[0, 1, 2, 4, 6, 7], "product"]) == [0.0, 1.0, 2.0, 4.0, 6.0, 7.0]

@@ -10,9 +10,9 @@ cheap cells travel in groups: one Dask task runs about ``GROUP_SECONDS`` of cell
 one). Every finished cell is appended to the result file (CSV: the cell's inputs, the task's
 outputs, ``status`` and ``reason``) as its group comes back, so a rerun with the same file
 computes only the cells that are not in it yet. A task that fails gives a row with its reason
-instead of stopping the sweep; a worker that dies has its groups rescheduled by Dask, and a
-group the cluster gives up on runs again cell by cell, so that only a cell that kills its
-worker every time is lost (and named).
+instead of stopping the sweep; a worker that dies has its groups rescheduled by Dask, and the
+cells of a group the cluster gives up on run again one at a time, each alone on the cluster,
+so that only a cell that kills its worker every time is lost (and named).
 
 Dask is an optional dependency (``pip install rik[sweep]``); ``scheduler="inline"`` runs the
 cells one by one in this process, without it.
@@ -89,10 +89,22 @@ def run_cell(task, cell) -> dict:
     try:
         out = dict(task(cell))
     except Exception as exc:  # noqa: BLE001 - a failing cell is a row, not an abort
-        return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+        return _failed(exc)
     out.setdefault("status", "ok")
     out.setdefault("reason", "")
     return out
+
+
+def _failed(exc) -> dict:
+    return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+
+
+def row_texts(result, columns) -> list:
+    """A task's result as the texts of its row in the result file, in ``columns`` order."""
+    try:
+        return [_text(result.get(c, float("nan"))) for c in columns]
+    except Exception as exc:  # noqa: BLE001 - an output that cannot be written fails its cell
+        return row_texts(_failed(exc), columns)
 
 
 class _ResultFile:
@@ -166,8 +178,10 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     ``start_method`` ('fork', 'spawn' or 'forkserver') says how the worker processes start;
     by default :func:`default_start_method`. Use it as a context manager, or pass it to
     several sweeps (``scheduler=client``) and call ``client.close()`` at the end; closing the
-    client stops the cluster's processes. A script whose workers are spawned must guard its
-    top level with ``if __name__ == "__main__":`` (they import the main module).
+    client stops the cluster's processes. A script that starts a local cluster must guard its
+    top level with ``if __name__ == "__main__":``: spawned workers import the main module, and
+    a worker that Dask restarts after a crash is always spawned (forking this process at an
+    arbitrary moment, with its threads holding locks, is not safe).
     """
     import dask
     from dask.distributed import Client
@@ -294,8 +308,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
 
     finished = [reused]  # cells of this sweep with a row, for the progress display
 
-    def record(k, result):
-        texts = [_text(result.get(c, float("nan"))) for c in out_cols]
+    def record(k, texts):
         done[keys[k]] = texts
         if store is not None:
             store.append(keys[k], texts)
@@ -307,14 +320,15 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     try:
         if todo and scheduler == INLINE:
             for k in todo:
-                record(k, run_cell(task, cells[k]))
+                record(k, row_texts(run_cell(task, cells[k]), out_cols))
         elif todo:
-            lost = _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
+            lost = _run_on_dask(task, cells, todo, out_cols, record, scheduler, workers,
+                                connect_timeout)
     finally:
         if store is not None:
             store.close()
     if lost:
-        k, why = lost[0]
+        k, why = min(lost)  # the first lost cell in grid order
         raise SweepError(f"{len(lost)} of {len(todo)} cells could not run on the cluster "
                          f"(first: {inputs[k]}: {why}); the others are "
                          f"{'in ' + str(out) if out else 'lost'}; rerun to compute the rest")
@@ -340,14 +354,25 @@ MAX_GROUP = 32
 SLOTS_SECONDS = 1.0  # how often the runner asks the scheduler how many worker threads it has
 
 
-def run_group(task, cells) -> list:
-    """[(run_cell(task, cell), seconds)] for the cells of one Dask task, in order."""
+def run_group(task, cells, columns) -> list:
+    """[(texts, seconds)] for the cells of one Dask task, in order: each cell's row as the
+    texts the result file holds (:func:`row_texts`), so that any result can be sent back.
+
+    A task that raises SystemExit or KeyboardInterrupt fails its cell here, as any other
+    exception does: on a worker neither can come from outside (a signal reaches the main
+    thread, and the cells run in the executor's), and letting them through would kill the
+    worker, again at every retry.
+    """
     import time
 
     rows = []
     for cell in cells:
         t0 = time.perf_counter()
-        rows.append((run_cell(task, cell), time.perf_counter() - t0))
+        try:
+            result = run_cell(task, cell)
+        except (SystemExit, KeyboardInterrupt) as exc:
+            result = _failed(exc)
+        rows.append((row_texts(result, columns), time.perf_counter() - t0))
     return rows
 
 
@@ -376,7 +401,7 @@ class _Groups:
         self.largest = max(self.largest, len(seconds))
 
     def retry(self, group):
-        """The cells of a failed group, to run again one by one."""
+        """The cells of a failed group, to run again one at a time."""
         self.singles.extend(group)
 
     def rest(self) -> list:
@@ -404,7 +429,7 @@ class _Groups:
         return group
 
 
-def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout):
+def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect_timeout):
     """Submit the missing cells in groups, record each cell as its group comes back; return
     the cells the cluster lost, with the reasons."""
     import time
@@ -425,21 +450,26 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
             return known["slots"]
 
         futures = {}  # future -> the cells of its group
-        gone = []  # set when the cluster cancelled a group: the scheduler went away
+        alone = set()  # futures of retried cells, each the only task of this sweep running
 
         def submit():  # two groups per worker thread in flight: none waits for the client
-            if gone or client.status != "running":
+            if client.status != "running":  # the scheduler went away: nothing more can run
                 return
             n = slots()
-            while len(futures) < 2 * n:
+            while len(futures) < 2 * n and not alone:
+                if groups.singles and futures:  # a retried cell runs alone: once the groups
+                    return  # in flight are back, no other cell shares a worker with it
+                retried = bool(groups.singles)
                 group = groups.next(n)
                 if not group:
                     return
                 key = f"rik-{task.__name__}-{tag}-{group[0]}-{len(group)}"
-                fut = client.submit(run_group, task, [cells[k] for k in group], key=key,
-                                    pure=False)
+                fut = client.submit(run_group, task, [cells[k] for k in group], columns,
+                                    key=key, pure=False)
                 futures[fut] = group
                 pending.add(fut)
+                if retried:
+                    alone.add(fut)
 
         pending = as_completed([], with_results=True, raise_errors=False, loop=client.loop)
         try:
@@ -451,19 +481,20 @@ def _run_on_dask(task, cells, todo, record, scheduler, workers, connect_timeout)
                         groups.finished([seconds for _, seconds in result])
                         for k, (row, _) in zip(group, result, strict=True):
                             record(k, row)
-                    elif fut.status == "error" and len(group) > 1:
-                        # run_cell turns a cell's exception into a row, so the cluster failed
-                        # the group itself (a cell killed its worker, a row could not be sent
-                        # back): its cells again, one by one, so that only the culprit is lost
+                    elif client.status == "running" and fut not in alone:
+                        # run_group turns a cell's exception into a row, so the cluster failed
+                        # or dropped the task itself (after Dask's own retries): a cell killed
+                        # its worker, or the task shared a worker with one that did. Its cells
+                        # run again one at a time, alone, so that only the culprit is lost
                         groups.retry(group)
-                    else:  # the error of a single cell, or a cancel (the scheduler is gone)
+                    else:  # a cell that the cluster failed while it ran alone, or no scheduler
                         why = result[1] if isinstance(result, tuple) else result
                         lost += [(k, repr(why)) for k in group]
-                        if fut.status != "error":
-                            gone.append(fut.status)
+                    alone.discard(fut)
                     fut.release()
                 submit()
-            lost += [(k, "not run: the cluster cancelled the sweep") for k in groups.rest()]
+            lost += [(k, "not run: the connection to the scheduler was lost")
+                     for k in groups.rest()]
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster
                 fut.cancel()
