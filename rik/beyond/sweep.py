@@ -383,8 +383,9 @@ class _Groups:
     the last group (a sweep whose cells get dearer is not judged by its cheap start). A group
     holds at most 1/(2 · slots) of the cells not yet submitted, so that the last groups of a
     sweep are small and the workers finish together (guided self-scheduling). The cells of a
-    group the cluster failed come back (:meth:`retry`) and go out one by one, before the
-    rest: a cell that kills its worker is then lost alone, not with its group.
+    group the cluster failed come back (:meth:`retry`) and go out one at a time, before the
+    rest; the runner runs each alone on the cluster, so that a cell that kills its worker is
+    lost alone, not with its group or a cell that shared its worker.
     """
 
     def __init__(self, todo):
