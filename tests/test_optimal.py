@@ -122,12 +122,35 @@ def test_the_projected_bases_give_the_optimum_of_the_reflections(solved, key, mo
     assert np.abs(with_projection.q - reflections.q).max() < 1e-9
 
 
-def test_lagrangian_curvature_matches_the_kinematic_hessian():
-    r = rik.Puma()
+class WithoutHessian:
+    """A robot that hides its ``weighted_hessian``: the SQP must fall back on differences."""
+
+    def __init__(self, robot):
+        self._robot = robot
+
+    def __getattr__(self, name):
+        if name == "weighted_hessian":
+            raise AttributeError(name)
+        return getattr(self._robot, name)
+
+
+@pytest.mark.parametrize("robot", [rik.Puma(), WithoutHessian(rik.Puma()),
+                                   WithoutHessian(rik.PlanarPendulum())],
+                         ids=["analytic", "differences", "pendulum-differences"])
+def test_lagrangian_curvature_matches_the_kinematic_hessian(robot):
     rng = np.random.default_rng(3)
-    Q, lam, D = rng.uniform(-1, 1, (4, 6)), rng.normal(size=(4, 3)), rng.normal(size=(4, 6, 2))
-    H = np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(r, Q))
-    assert np.allclose(lagrangian_curvature(r, Q, r.jacobian(Q), lam, D), H @ D, atol=1e-6)
+    n, m = robot.n_joints, robot.task_dim
+    Q, lam, D = rng.uniform(-1, 1, (4, n)), rng.normal(size=(4, m)), rng.normal(size=(4, n, 2))
+    H = np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
+    assert np.allclose(lagrangian_curvature(robot, Q, robot.jacobian(Q), lam, D), H @ D, atol=1e-6)
+
+
+@pytest.mark.parametrize("key", paper.SETUP_KEYS)
+def test_analytic_hessians_give_the_optimum_of_differences(solved, key):
+    st, warm, best = solved[key]
+    differences = optimal_loop(WithoutHessian(st.robot), st.path, st.q0, warm=warm)
+    assert differences.iterations == best.iterations
+    assert np.abs(differences.q - best.q).max() < 1e-9
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)

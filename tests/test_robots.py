@@ -25,6 +25,29 @@ def test_jacobian_matches_central_differences(robot, data):
     assert np.allclose(robot.jacobian(q), numeric_jacobian(robot, q), atol=1e-7)
 
 
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: f"{r.name}")
+@settings(max_examples=50, deadline=None)
+@given(data=st.data())
+def test_weighted_hessian_is_the_jacobian_of_the_weighted_jacobian(robot, data):
+    q = data.draw(arrays(float, (robot.n_joints,), elements=st.floats(-np.pi, np.pi)))
+    w = data.draw(arrays(float, (robot.task_dim,), elements=st.floats(-10, 10)))
+    h = 1e-6  # central differences of the analytic Jᵀw, column by column: O(h²) exact
+    cols = [(robot.jacobian(q + h * e) - robot.jacobian(q - h * e)).T @ w / (2 * h)
+            for e in np.eye(robot.n_joints)]
+    H = robot.weighted_hessian(q, w)
+    assert np.allclose(H, np.stack(cols, axis=-1), atol=1e-6)
+    assert np.array_equal(H, H.T)
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
+def test_weighted_hessian_is_batched(robot):
+    rng = np.random.default_rng(2)
+    q, w = rng.uniform(-3, 3, (4, 5, robot.n_joints)), rng.normal(size=(4, 5, robot.task_dim))
+    H = robot.weighted_hessian(q, w)
+    assert H.shape == (4, 5, robot.n_joints, robot.n_joints)
+    assert np.allclose(H[2, 3], robot.weighted_hessian(q[2, 3], w[2, 3]))
+
+
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
 def test_batched_evaluation_equals_one_by_one(robot):
     q = np.random.default_rng(1).uniform(-3, 3, (4, 5, robot.n_joints))

@@ -4,7 +4,9 @@
     subject to k(q_i) = x(s_i),  i = 1..N-1,
 
 the discrete form of eq. (5) (times Δs). Solved by Newton's method on the KKT conditions
-(SQP with the exact Lagrangian Hessian). Each node couples only to its neighbours, so a Newton
+(SQP with the Lagrangian Hessian: the robot's analytic second derivatives, its
+``weighted_hessian``, where it has them, as the paper's two robots do; else differences of its
+analytic Jacobian). Each node couples only to its neighbours, so a Newton
 step costs O(N). It is taken in the null space of the constraints (:func:`reduced_step`): the
 linearised constraint J_i dq_i = −c_i fixes dq_i up to a move z_i in the null space of J_i,
 and the z_i solve a block-tridiagonal, symmetric positive definite system with blocks of size
@@ -106,6 +108,15 @@ def kinematic_hessian(robot, q, h=1e-5):
     return 0.5 * (H + np.swapaxes(H, -1, -2))
 
 
+def lagrangian_hessian(robot, Q, lam):
+    """Σ_j λ_j ∇²k_j at each node (b, n, n): the robot's ``weighted_hessian`` where it has one,
+    else from :func:`kinematic_hessian`."""
+    own = getattr(robot, "weighted_hessian", None)
+    if own is not None:
+        return own(Q, lam)
+    return np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
+
+
 def kkt_matrix(Hq, J):
     """The sparse (COO) KKT matrix [[H, Aᵀ], [A, 0]], unknowns ordered [q_1, λ_1, q_2, λ_2, ...].
 
@@ -154,10 +165,15 @@ def solve_banded_kkt(A, rhs, bandwidth):
 def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     """(Σ_j λ_j ∇²k_j) d at each node, for the k directions D (b, n, k) -> (b, n, k).
 
-    The constraint part of the Lagrangian Hessian applied to a direction is the directional
-    derivative of Jᵀλ; forward differences of the analytic J along the unit directions cost k
-    Jacobian evaluations per node instead of the 2n of :func:`kinematic_hessian`.
+    With the robot's analytic ``weighted_hessian`` (the paper's two robots have one), that
+    matrix applied to D. Otherwise the constraint part of the Lagrangian Hessian applied to a
+    direction is the directional derivative of Jᵀλ; forward differences of the analytic J
+    along the unit directions cost k Jacobian evaluations per node instead of the 2n of
+    :func:`kinematic_hessian`.
     """
+    own = getattr(robot, "weighted_hessian", None)
+    if own is not None:
+        return own(Q, lam) @ D
     scale = np.sqrt(np.einsum("bnk,bnk->bk", D, D))          # (b, k)
     unit = D / np.where(scale > 0, scale, 1.0)[:, None, :]
     Jd = robot.jacobian(Q[None] + h * np.moveaxis(unit, 2, 0))  # (k, b, m, n)
@@ -299,7 +315,7 @@ def full_kkt_step(robot, Q, J, lam, g, c):
     """The SQP step from the full KKT matrix (banded LU): the fallback of :func:`reduced_step`."""
     b, m, n = J.shape
     r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
-    Hq = 4.0 * np.eye(n) + np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
+    Hq = 4.0 * np.eye(n) + lagrangian_hessian(robot, Q, lam)
     rhs = -np.concatenate([r_q, c], axis=1).ravel()
     step = solve_banded_kkt(kkt_matrix(Hq, J), rhs, n + m).reshape(b, n + m)
     return step[:, :n], lam + step[:, n:]

@@ -9,6 +9,10 @@ A *robot* in rik is any object with this small interface (see :class:`Robot`):
 ``jacobian(q)``    J(q) = dk/dq: q of shape (..., n) -> J of shape (..., m, n),
 ``link_points(q)`` the points of the links for drawing: (..., p, 3).
 
+Optional: ``weighted_hessian(q, w)``, Σ_j w_j ∇²k_j(q) of shape (..., n, n) for weights w of
+shape (..., m), the second derivatives the optimal loop's SQP needs (the Hessian of its
+Lagrangian); a robot without it gets them from finite differences of its Jacobian.
+
 Angles are in radians everywhere inside rik; degrees appear only at the edges (CLI, tables).
 """
 from __future__ import annotations
@@ -32,6 +36,10 @@ class Robot(Protocol):
     def jacobian(self, q: np.ndarray) -> np.ndarray: ...
 
     def link_points(self, q: np.ndarray) -> np.ndarray: ...
+
+
+# entry (k, l) of the pendulum's Hessians is indexed by the later joint, max(k, l)
+_LATER = np.maximum.outer(np.arange(3), np.arange(3))
 
 
 def _as_config(q, n: int) -> np.ndarray:
@@ -90,6 +98,25 @@ class PlanarPendulum:
         J[..., 0, :] = -np.cumsum((a * np.sin(phi))[..., ::-1], -1)[..., ::-1]
         J[..., 1, :] = np.cumsum((a * np.cos(phi))[..., ::-1], -1)[..., ::-1]
         return J
+
+    def weighted_hessian(self, q, w):
+        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (18): (..., 3, 3).
+
+        ∂²(a_i cos φ_i)/∂q_k∂q_l = −a_i cos φ_i for k, l ≤ i (and sin likewise), so entry
+        (k, l) sums the links from max(k, l) onwards.
+
+        >>> import numpy as np
+        >>> PlanarPendulum().weighted_hessian(np.zeros(3), np.array([1.0, 0.0]))
+        array([[-3., -2., -1.],
+               [-2., -2., -1.],
+               [-1., -1., -1.]])
+        """
+        phi = self._angles(q)
+        w = np.asarray(w, dtype=float)
+        a = np.asarray(self.a)
+        link = -a * (w[..., :1] * np.cos(phi) + w[..., 1:] * np.sin(phi))
+        tail = np.cumsum(link[..., ::-1], -1)[..., ::-1]
+        return tail[..., _LATER]
 
     def link_points(self, q):
         """Base, the two intermediate joints and the end-effector, in 3-D (z = 0)."""
@@ -178,6 +205,56 @@ class Puma:
         J[..., 2, 4] = -d6 * (s5 * c23 + c4 * c5 * s23)
         return J
 
+    def weighted_hessian(self, q, w):
+        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (19): (..., 6, 6).
+
+        w·k = α A + β B + w_z z with α = w_x c1 + w_y s1, β = w_y c1 − w_x s1, and
+        ∂α/∂q1 = β, ∂β/∂q1 = −α; A, B and z do not depend on q1, and nothing on q6 (its row
+        and column are zero).
+
+        >>> import numpy as np
+        >>> H = Puma().weighted_hessian(np.zeros(6), np.array([0.0, 0.0, 1.0]))
+        >>> bool(np.allclose(H, H.T)), float(H[5].max() - H[5].min())
+        (True, 0.0)
+        """
+        c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
+        a2, d2, d4, d6 = self.a2, self.d2, self.d4, self.d6
+        w = np.asarray(w, dtype=float)
+        wz = w[..., 2]
+        alpha = w[..., 0] * c1 + w[..., 1] * s1
+        beta = w[..., 1] * c1 - w[..., 0] * s1
+        c4s5, s4s5, c4c5, s4c5 = c4 * s5, s4 * s5, c4 * c5, s4 * c5
+        R = d4 * s23 + d6 * (c4s5 * c23 + c5 * s23)    # A − a2 c2 = −∂²A/∂q3² = −∂z/∂q3
+        A = a2 * c2 + R
+        B = d2 + d6 * s4s5
+        A_3 = d4 * c23 + d6 * (c5 * c23 - c4s5 * s23)  # = z + a2 s2 = −∂²z/∂q3²
+        A_2 = A_3 - a2 * s2
+        p = alpha * s23 + wz * c23
+        r = wz * s23 - alpha * c23
+        wrist = d6 * (c4s5 * r - beta * s4s5)
+        entries = (                                     # the upper triangle of rows q1..q5
+            -alpha * A - beta * B,                                     # (1, 1)
+            beta * A_2,                                                # (1, 2)
+            beta * A_3,                                                # (1, 3)
+            -d6 * (beta * s4s5 * c23 + alpha * c4s5),                  # (1, 4): β A_4 − α B_4
+            d6 * (beta * (c4c5 * c23 - s5 * s23) - alpha * s4c5),     # (1, 5): β A_5 − α B_5
+            -alpha * A - wz * A_2,                                     # (2, 2)
+            -alpha * R - wz * A_3,                                     # (2, 3)
+            d6 * s4s5 * p,                                             # (2, 4)
+            d6 * (s5 * r - c4c5 * p),                                  # (2, 5)
+            -alpha * R - wz * A_3,                                     # (3, 3)
+            d6 * s4s5 * p,                                             # (3, 4)
+            d6 * (s5 * r - c4c5 * p),                                  # (3, 5)
+            wrist,                                                     # (4, 4)
+            d6 * (s4c5 * r + beta * c4c5),                             # (4, 5)
+            wrist - d6 * c5 * p,                                       # (5, 5)
+        )
+        H = np.zeros(np.shape(c1) + (6, 6))
+        upper = np.stack(entries, -1)
+        H[..., _PUMA_ROWS, _PUMA_COLS] = upper
+        H[..., _PUMA_COLS, _PUMA_ROWS] = upper
+        return H
+
     def link_points(self, q):
         """Base, shoulder offset, elbow, wrist centre and tool point (consistent with eq. 19)."""
         c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
@@ -191,6 +268,9 @@ class Puma:
                              c5 * c23 - c4 * s5 * s23], -1)
         tool = wrist + self.d6 * approach
         return np.stack([base, shoulder, elbow, wrist, tool], axis=-2)
+
+
+_PUMA_ROWS, _PUMA_COLS = np.triu_indices(5)
 
 
 def task_error(robot, goal, x):
