@@ -1,4 +1,6 @@
 """The optimal loop of least energy (eq. 5) by SQP, checked against IPOPT."""
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import paper_loop
@@ -13,6 +15,7 @@ from rik.beyond.optimal import (
     kinematic_hessian,
     kkt_matrix,
     lagrangian_curvature,
+    lagrangian_hessian,
     null_space,
     optimal_loop,
     reduced_step,
@@ -134,15 +137,45 @@ class WithoutHessian:
         return getattr(self._robot, name)
 
 
-@pytest.mark.parametrize("robot", [rik.Puma(), WithoutHessian(rik.Puma()),
+@pytest.mark.parametrize("robot", [rik.Puma(), WithoutHessian(rik.Puma()), rik.PlanarPendulum(),
                                    WithoutHessian(rik.PlanarPendulum())],
-                         ids=["analytic", "differences", "pendulum-differences"])
+                         ids=["puma", "puma-differences", "pendulum", "pendulum-differences"])
 def test_lagrangian_curvature_matches_the_kinematic_hessian(robot):
     rng = np.random.default_rng(3)
     n, m = robot.n_joints, robot.task_dim
     Q, lam, D = rng.uniform(-1, 1, (4, n)), rng.normal(size=(4, m)), rng.normal(size=(4, n, 2))
     H = np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
     assert np.allclose(lagrangian_curvature(robot, Q, robot.jacobian(Q), lam, D), H @ D, atol=1e-6)
+
+
+@dataclasses.dataclass(frozen=True)
+class Geared(rik.PlanarPendulum):
+    """The pendulum behind a 2:1 gear, k(q) = pendulum(2q): it inherits a weighted_hessian
+    that belongs to other kinematics."""
+
+    def fk(self, q):
+        return super().fk(2 * np.asarray(q, dtype=float))
+
+    def jacobian(self, q):
+        return 2 * super().jacobian(2 * np.asarray(q, dtype=float))
+
+
+def test_a_subclass_that_redefines_the_jacobian_gets_differences():
+    robot, rng = Geared(), np.random.default_rng(5)
+    Q, lam = rng.uniform(-1, 1, (4, 3)), rng.normal(size=(4, 2))
+    differences = np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
+    assert np.allclose(lagrangian_hessian(robot, Q, lam), differences, atol=1e-6)
+    assert not np.allclose(robot.weighted_hessian(Q, lam), differences, atol=1e-2)  # the inherited one
+
+
+def test_a_weighted_hessian_of_the_wrong_shape_is_an_error():
+    class Stacked(WithoutHessian):  # returns the m Hessians, not their weighted sum
+        def weighted_hessian(self, q, w):
+            return kinematic_hessian(self._robot, q)
+
+    Q, lam = np.zeros((4, 6)), np.ones((4, 3))
+    with pytest.raises(ValueError, match=r"weighted_hessian gave shape \(4, 3, 6, 6\)"):
+        lagrangian_hessian(Stacked(rik.Puma()), Q, lam)
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)

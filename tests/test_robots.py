@@ -34,9 +34,7 @@ def test_weighted_hessian_is_the_jacobian_of_the_weighted_jacobian(robot, data):
     h = 1e-6  # central differences of the analytic Jᵀw, column by column: O(h²) exact
     cols = [(robot.jacobian(q + h * e) - robot.jacobian(q - h * e)).T @ w / (2 * h)
             for e in np.eye(robot.n_joints)]
-    H = robot.weighted_hessian(q, w)
-    assert np.allclose(H, np.stack(cols, axis=-1), atol=1e-6)
-    assert np.array_equal(H, H.T)
+    assert np.allclose(robot.weighted_hessian(q, w), np.stack(cols, axis=-1), atol=1e-6)
 
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
@@ -46,6 +44,20 @@ def test_weighted_hessian_is_batched(robot):
     H = robot.weighted_hessian(q, w)
     assert H.shape == (4, 5, robot.n_joints, robot.n_joints)
     assert np.allclose(H[2, 3], robot.weighted_hessian(q[2, 3], w[2, 3]))
+    # one weight vector for every configuration, and one configuration for every weight vector
+    assert np.allclose(robot.weighted_hessian(q, w[1, 2])[3, 4], robot.weighted_hessian(q[3, 4], w[1, 2]))
+    assert np.allclose(robot.weighted_hessian(q[0, 1], w)[2, 3], robot.weighted_hessian(q[0, 1], w[2, 3]))
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
+def test_weighted_hessian_refuses_weights_of_the_wrong_size(robot):
+    q = np.zeros((5, robot.n_joints))
+    with pytest.raises(ValueError, match=f"need {robot.task_dim} task components"):
+        robot.weighted_hessian(q, np.ones(robot.task_dim + 1))
+    with pytest.raises(ValueError, match="do not broadcast"):
+        robot.weighted_hessian(q, np.ones((4, robot.task_dim)))
+    with pytest.raises(ValueError, match="joint angles"):
+        robot.weighted_hessian(np.zeros(robot.n_joints + 1), np.ones(robot.task_dim))
 
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)

@@ -108,12 +108,36 @@ def kinematic_hessian(robot, q, h=1e-5):
     return 0.5 * (H + np.swapaxes(H, -1, -2))
 
 
+def _weighted_hessian(robot):
+    """The robot's ``weighted_hessian``, or None where it has none or where a subclass
+    redefines ``jacobian`` below the class that defines it (the hook would then belong to
+    other kinematics: differences of the robot's own Jacobian are right)."""
+    own = getattr(robot, "weighted_hessian", None)
+    if own is None:
+        return None
+    mro = type(robot).__mro__
+    hook = next((c for c in mro if "weighted_hessian" in vars(c)), None)
+    jac = next((c for c in mro if "jacobian" in vars(c)), None)
+    if hook is not None and jac is not None and not issubclass(hook, jac):
+        return None
+    return own
+
+
+def _checked_hessian(robot, own, Q, lam):
+    b, n = Q.shape
+    H = own(Q, lam)
+    if np.shape(H) != (b, n, n):
+        raise ValueError(f"{robot.name}: weighted_hessian gave shape {np.shape(H)} for {b} "
+                         f"configurations; it must return Σ_j w_j ∇²k_j, of shape {(b, n, n)}")
+    return H
+
+
 def lagrangian_hessian(robot, Q, lam):
     """Σ_j λ_j ∇²k_j at each node (b, n, n): the robot's ``weighted_hessian`` where it has one,
     else from :func:`kinematic_hessian`."""
-    own = getattr(robot, "weighted_hessian", None)
+    own = _weighted_hessian(robot)
     if own is not None:
-        return own(Q, lam)
+        return _checked_hessian(robot, own, Q, lam)
     return np.einsum("bj,bjkl->bkl", lam, kinematic_hessian(robot, Q))
 
 
@@ -168,12 +192,12 @@ def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     With the robot's analytic ``weighted_hessian`` (the paper's two robots have one), that
     matrix applied to D. Otherwise the constraint part of the Lagrangian Hessian applied to a
     direction is the directional derivative of Jᵀλ; forward differences of the analytic J
-    along the unit directions cost k Jacobian evaluations per node instead of the 2n of
-    :func:`kinematic_hessian`.
+    (given at Q, step ``h``) along the unit directions cost k Jacobian evaluations per node
+    instead of the 2n of :func:`kinematic_hessian`.
     """
-    own = getattr(robot, "weighted_hessian", None)
+    own = _weighted_hessian(robot)
     if own is not None:
-        return own(Q, lam) @ D
+        return _checked_hessian(robot, own, Q, lam) @ D
     scale = np.sqrt(np.einsum("bnk,bnk->bk", D, D))          # (b, k)
     unit = D / np.where(scale > 0, scale, 1.0)[:, None, :]
     Jd = robot.jacobian(Q[None] + h * np.moveaxis(unit, 2, 0))  # (k, b, m, n)

@@ -10,8 +10,10 @@ A *robot* in rik is any object with this small interface (see :class:`Robot`):
 ``link_points(q)`` the points of the links for drawing: (..., p, 3).
 
 Optional: ``weighted_hessian(q, w)``, Σ_j w_j ∇²k_j(q) of shape (..., n, n) for weights w of
-shape (..., m), the second derivatives the optimal loop's SQP needs (the Hessian of its
-Lagrangian); a robot without it gets them from finite differences of its Jacobian.
+shape (..., m): the derivative of J(q)ᵀw, the second derivatives the optimal loop's SQP needs
+(the Hessian of its Lagrangian). It must be the derivative of the robot's own ``jacobian``;
+a robot without it gets it from finite differences of its Jacobian, and so does a subclass
+that redefines ``jacobian`` below the class that defines ``weighted_hessian``.
 
 Angles are in radians everywhere inside rik; degrees appear only at the edges (CLI, tables).
 """
@@ -47,6 +49,19 @@ def _as_config(q, n: int) -> np.ndarray:
     if q.shape[-1:] != (n,):
         raise ValueError(f"a configuration needs {n} joint angles, got shape {q.shape}")
     return q
+
+
+def _as_weights(w, m: int, q) -> tuple[np.ndarray, tuple]:
+    """w as floats, checked to have the task's m components, and the batch shape of (q, w)."""
+    w = np.asarray(w, dtype=float)
+    if w.shape[-1:] != (m,):
+        raise ValueError(f"the weights of a Hessian need {m} task components, got shape {w.shape}")
+    try:
+        batch = np.broadcast_shapes(q.shape[:-1], w.shape[:-1])
+    except ValueError:
+        raise ValueError(f"configurations of shape {q.shape} and weights of shape {w.shape} "
+                         "do not broadcast") from None
+    return w, batch
 
 
 @dataclass(frozen=True)
@@ -100,7 +115,8 @@ class PlanarPendulum:
         return J
 
     def weighted_hessian(self, q, w):
-        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (18): (..., 3, 3).
+        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (18): q (..., 3) and w (..., 2),
+        broadcast against each other, -> (..., 3, 3).
 
         ∂²(a_i cos φ_i)/∂q_k∂q_l = −a_i cos φ_i for k, l ≤ i (and sin likewise), so entry
         (k, l) sums the links from max(k, l) onwards.
@@ -112,7 +128,7 @@ class PlanarPendulum:
                [-1., -1., -1.]])
         """
         phi = self._angles(q)
-        w = np.asarray(w, dtype=float)
+        w, _ = _as_weights(w, 2, phi)
         a = np.asarray(self.a)
         link = -a * (w[..., :1] * np.cos(phi) + w[..., 1:] * np.sin(phi))
         tail = np.cumsum(link[..., ::-1], -1)[..., ::-1]
@@ -206,7 +222,8 @@ class Puma:
         return J
 
     def weighted_hessian(self, q, w):
-        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (19): (..., 6, 6).
+        """Σ_j w_j ∇²k_j(q), the Hessian of w·k(q) with k of eq. (19): q (..., 6) and w (..., 3),
+        broadcast against each other, -> (..., 6, 6).
 
         w·k = α A + β B + w_z z with α = w_x c1 + w_y s1, β = w_y c1 − w_x s1, and
         ∂α/∂q1 = β, ∂β/∂q1 = −α; A, B and z do not depend on q1, and nothing on q6 (its row
@@ -214,12 +231,13 @@ class Puma:
 
         >>> import numpy as np
         >>> H = Puma().weighted_hessian(np.zeros(6), np.array([0.0, 0.0, 1.0]))
-        >>> bool(np.allclose(H, H.T)), float(H[5].max() - H[5].min())
+        >>> bool(np.allclose(H, H.T)), float(np.abs(H[5]).max())
         (True, 0.0)
         """
+        q = _as_config(q, 6)
+        w, batch = _as_weights(w, 3, q)
         c1, s1, c2, s2, c23, s23, c4, s4, c5, s5 = self._trig(q)
         a2, d2, d4, d6 = self.a2, self.d2, self.d4, self.d6
-        w = np.asarray(w, dtype=float)
         wz = w[..., 2]
         alpha = w[..., 0] * c1 + w[..., 1] * s1
         beta = w[..., 1] * c1 - w[..., 0] * s1
@@ -249,8 +267,8 @@ class Puma:
             d6 * (s4c5 * r + beta * c4c5),                             # (4, 5)
             wrist - d6 * c5 * p,                                       # (5, 5)
         )
-        H = np.zeros(np.shape(c1) + (6, 6))
-        upper = np.stack(entries, -1)
+        H = np.zeros(batch + (6, 6))
+        upper = np.stack(np.broadcast_arrays(*entries), -1)
         H[..., _PUMA_ROWS, _PUMA_COLS] = upper
         H[..., _PUMA_COLS, _PUMA_ROWS] = upper
         return H
