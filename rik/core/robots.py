@@ -42,6 +42,8 @@ class Robot(Protocol):
 
 # entry (k, l) of the pendulum's Hessians is indexed by the later joint, max(k, l)
 _LATER = np.maximum.outer(np.arange(3), np.arange(3))
+# the PUMA's Hessians are filled from the upper triangle of their rows and columns q1..q5
+_PUMA_ROWS, _PUMA_COLS = np.triu_indices(5)
 
 
 def _as_config(q, n: int) -> np.ndarray:
@@ -250,6 +252,9 @@ class Puma:
         p = alpha * s23 + wz * c23
         r = wz * s23 - alpha * c23
         wrist = d6 * (c4s5 * r - beta * s4s5)
+        # q2 acts as q3 does, through q2 + q3, except in the a2 terms of A and z, which
+        # ∂/∂q3 removes: from column q3 on, row q2 equals row q3
+        h33, h34, h35 = -alpha * R - wz * A_3, d6 * s4s5 * p, d6 * (s5 * r - c4c5 * p)
         entries = (                                     # the upper triangle of rows q1..q5
             -alpha * A - beta * B,                                     # (1, 1)
             beta * A_2,                                                # (1, 2)
@@ -257,12 +262,8 @@ class Puma:
             -d6 * (beta * s4s5 * c23 + alpha * c4s5),                  # (1, 4): β A_4 − α B_4
             d6 * (beta * (c4c5 * c23 - s5 * s23) - alpha * s4c5),     # (1, 5): β A_5 − α B_5
             -alpha * A - wz * A_2,                                     # (2, 2)
-            -alpha * R - wz * A_3,                                     # (2, 3)
-            d6 * s4s5 * p,                                             # (2, 4)
-            d6 * (s5 * r - c4c5 * p),                                  # (2, 5)
-            -alpha * R - wz * A_3,                                     # (3, 3)
-            d6 * s4s5 * p,                                             # (3, 4)
-            d6 * (s5 * r - c4c5 * p),                                  # (3, 5)
+            h33, h34, h35,                                             # (2, 3..5)
+            h33, h34, h35,                                             # (3, 3..5)
             wrist,                                                     # (4, 4)
             d6 * (s4c5 * r + beta * c4c5),                             # (4, 5)
             wrist - d6 * c5 * p,                                       # (5, 5)
@@ -286,9 +287,6 @@ class Puma:
                              c5 * c23 - c4 * s5 * s23], -1)
         tool = wrist + self.d6 * approach
         return np.stack([base, shoulder, elbow, wrist, tool], axis=-2)
-
-
-_PUMA_ROWS, _PUMA_COLS = np.triu_indices(5)
 
 
 def task_error(robot, goal, x):
