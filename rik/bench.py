@@ -318,38 +318,65 @@ def _cpu_seconds():
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
+def timed_loop_at(job) -> dict:
+    """:func:`rik.beyond.placement.loop_at` and the CPU seconds its own thread spent on it.
+
+    The sweep bench's task, for the pool and the runner alike: the sum over the cells is the
+    work itself, so that wall time minus that sum over the workers is what each method adds.
+    """
+    from .beyond.placement import loop_at
+
+    t0 = time.thread_time()
+    out = loop_at(job)
+    return {**out, "cell_cpu_seconds": time.thread_time() - t0}
+
+
 def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict]:
     """The book's n × n placement map (pendulum, Path 1) through the runner and through a pool.
 
     Both on ``workers`` processes, including their start-up and shut-down; the pool first,
     then the runner, and with ``repeat`` > 1 in alternating order (pool, runner, runner,
-    pool, ...) so that a drift in the machine's load falls on both; times are medians. The
-    record: cells, workers, pool_seconds, runner_seconds (of which runner_startup_seconds
-    start the cluster), ratio (runner over pool), the CPU seconds each used (this process and
-    its worker processes: the cost of the machinery, less sensitive to other load than wall
-    time) and cpu_ratio, same_map (identical lengths and statuses), and the machine's load
-    averages before and after.
+    pool, ...) so that a drift in the machine's load falls on both; times are medians. Dask
+    and pandas are imported before the timing starts, as the pool's ``concurrent.futures``
+    is: a process imports them once, however many sweeps it runs (the import is reported,
+    ``dask_import_seconds``).
+
+    The record: cells, workers, pool_seconds, runner_seconds (of which runner_startup_seconds
+    start the cluster), ratio (runner over pool) and paired_ratios (each run of the runner
+    over the pool's run next to it), the CPU seconds each used (this process and its worker
+    processes) and cpu_ratio; the cells' own CPU time (``*_cell_cpu_seconds``, summed over
+    the cells, each timed in its own thread) and ``*_overhead_seconds``: wall time minus the
+    cells' CPU time shared out over the workers, what each method adds to the work (start,
+    messages, idle cores at the end). The machine's speed moves the cells' time from run to
+    run, by more than the two methods differ; the overheads are measured against each run's
+    own cells. Then same_map (identical lengths and statuses) and the load averages before
+    and after.
     """
     import numpy as np
 
     from .beyond import placement
-    from .beyond.sweep import local_cluster
+    from .beyond.sweep import local_cluster, run_sweep
     from .core.robots import PlanarPendulum
 
+    t0 = time.perf_counter()
+    import dask.distributed  # noqa: F401  (loaded before timing: see the docstring)
+    import pandas  # noqa: F401
+    dask_import = time.perf_counter() - t0
     grid = np.linspace(-2.1, 2.1, n)
     cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels)
+    outputs = ("length_deg", "cell_cpu_seconds")
 
     def pool():
-        return _pool_map(placement.loop_at, cells, workers), None
+        rows = _pool_map(timed_loop_at, cells, workers)
+        return rows, None, sum(r["cell_cpu_seconds"] for r in rows)
 
     def runner():
         t0 = time.perf_counter()
         with local_cluster(workers) as client:
             client.wait_for_workers(workers)
             startup = time.perf_counter() - t0
-            df = placement.sweep(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels,
-                                 scheduler=client)
-        return df, startup
+            df = run_sweep(timed_loop_at, cells, outputs, scheduler=client)
+        return df, startup, float(df["cell_cpu_seconds"].sum())
 
     load = os.getloadavg()
     runs = {"pool": [], "runner": []}
@@ -358,8 +385,10 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
         order = ("pool", "runner") if i % 2 == 0 else ("runner", "pool")
         for name in order:
             c0, t0 = _cpu_seconds(), time.perf_counter()
-            results[name], startup = (pool if name == "pool" else runner)()
-            runs[name].append((time.perf_counter() - t0, _cpu_seconds() - c0, startup))
+            results[name], startup, cell_cpu = (pool if name == "pool" else runner)()
+            wall = time.perf_counter() - t0
+            runs[name].append((wall, _cpu_seconds() - c0, startup, cell_cpu,
+                               wall - cell_cpu / workers))
             if progress:
                 progress(sum(map(len, runs.values())), 2 * repeat)
     df, rows = results["runner"], results["pool"]
@@ -373,8 +402,14 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
     return [{"part": "sweep", "cells": len(cells), "workers": workers, "levels": levels,
              "repeat": repeat, "pool_seconds": pool_s, "runner_seconds": runner_s,
              "runner_startup_seconds": median("runner", 2), "ratio": runner_s / pool_s,
+             "paired_ratios": [r[0] / p[0] for p, r in zip(runs["pool"], runs["runner"])],
              "pool_cpu_seconds": median("pool", 1), "runner_cpu_seconds": median("runner", 1),
-             "cpu_ratio": median("runner", 1) / median("pool", 1), "same_map": bool(same),
+             "cpu_ratio": median("runner", 1) / median("pool", 1),
+             "pool_cell_cpu_seconds": median("pool", 3),
+             "runner_cell_cpu_seconds": median("runner", 3),
+             "pool_overhead_seconds": median("pool", 4),
+             "runner_overhead_seconds": median("runner", 4),
+             "dask_import_seconds": dask_import, "same_map": bool(same),
              "load_before": list(load), "load_after": list(os.getloadavg())}]
 
 
@@ -389,7 +424,15 @@ def format_sweep(records) -> str:
                      f"start {r['runner_startup_seconds']:.2f} s), same map: "
                      f"{'yes' if r['same_map'] else 'NO'}")
         lines.append(f"CPU used: pool {r['pool_cpu_seconds']:.1f} s, runner "
-                     f"{r['runner_cpu_seconds']:.1f} s (ratio {r['cpu_ratio']:.3f})")
+                     f"{r['runner_cpu_seconds']:.1f} s (ratio {r['cpu_ratio']:.3f}); by the "
+                     f"cells themselves: pool {r['pool_cell_cpu_seconds']:.1f} s, runner "
+                     f"{r['runner_cell_cpu_seconds']:.1f} s")
+        lines.append(f"added to the cells' CPU time over the workers: pool "
+                     f"{r['pool_overhead_seconds']:.2f} s, runner "
+                     f"{r['runner_overhead_seconds']:.2f} s (Dask imported before timing, in "
+                     f"{r['dask_import_seconds']:.2f} s)")
+        lines.append("runner / pool, run by run: "
+                     + " ".join(f"{x:.3f}" for x in r["paired_ratios"]))
         lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}, median of "
                      f"{r['repeat']}; load average before {r['load_before'][0]:.2f}, after "
                      f"{r['load_after'][0]:.2f})")

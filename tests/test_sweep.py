@@ -361,7 +361,15 @@ def test_the_sweep_bench_record_compares_the_same_map():
     assert rec["runner_seconds"] > rec["runner_startup_seconds"] > 0 and rec["pool_seconds"] > 0
     assert rec["ratio"] == rec["runner_seconds"] / rec["pool_seconds"]
     assert rec["cpu_ratio"] == rec["runner_cpu_seconds"] / rec["pool_cpu_seconds"]
-    assert "runner / pool <= 1" in format_sweep([rec])
+    assert len(rec["paired_ratios"]) == 2 and all(x > 0 for x in rec["paired_ratios"])
+    assert rec["dask_import_seconds"] >= 0
+    for name in ("pool", "runner"):
+        # the cells' own CPU time is part of what the processes used, and the overhead is
+        # what the wall time holds beyond it, shared over the workers
+        assert 0 < rec[f"{name}_cell_cpu_seconds"] < rec[f"{name}_cpu_seconds"]
+        assert 0 < rec[f"{name}_overhead_seconds"] < rec[f"{name}_seconds"]
+    text = format_sweep([rec])
+    assert "runner / pool <= 1" in text and "added to the cells' CPU time" in text
 
 
 def _group_sizes(n_cells, slots, seconds_per_cell):
