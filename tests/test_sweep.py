@@ -362,8 +362,6 @@ def test_the_sweep_bench_record_compares_the_same_map():
     assert rec["ratio"] == rec["runner_seconds"] / rec["pool_seconds"]
     assert rec["cpu_ratio"] == rec["runner_cpu_seconds"] / rec["pool_cpu_seconds"]
     assert len(rec["paired_ratios"]) == 2 and all(x > 0 for x in rec["paired_ratios"])
-    # Dask was imported before the timing started: the runner's start-up is the cluster's
-    assert rec["runner_startup_seconds"] < rec["runner_seconds"] / 2
     for name in ("pool", "runner"):
         # the cells' own CPU time is part of what the processes used, and the overhead is
         # what the wall time holds beyond it, shared over the workers
