@@ -363,7 +363,8 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
     import pandas  # noqa: F401
     dask_import = time.perf_counter() - t0
     grid = np.linspace(-2.1, 2.1, n)
-    cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=0.9, levels=levels)
+    cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=paper.PATH_RADIUS,
+                            levels=levels)
     outputs = ("length_deg", "cell_cpu_seconds")
 
     def pool():

@@ -19,6 +19,7 @@ PENDULUM_LINKS = (1.0, 1.0, 1.0)
 PUMA_PARAMETERS = dict(a2=0.432, d2=0.0745, d4=0.432, d6=0.056)   # metres, eq. (19)
 PATH_CENTER = (1.0, 1.0, 0.0)   # printed for both robots (the PUMA runs use 0.1 of it)
 PATH_RADIUS = 0.9
+COMPUTER = "2×3.3 GHz"   # what Tables 1-2 were timed on, in Mathematica (Section 3)
 
 # Section 3: initial configurations q(0), as printed (rounded to 0.01°)
 Q0_DEG = {

@@ -222,6 +222,7 @@ def test_reproduction_report_verdicts():
 def test_open_points_page():
     g = executed("open-points")[0]
     assert g["c0_stalls"] >= 1  # condition (17) as printed stalls (open point 1)
+    assert g["search_stalls"] == 0  # "between c = 0.25 and 0.75 every run converges"
     # open point 8: all nodes at once overshoots the table by far more than the tolerance on
     # every set-up, while level by level from q(0) matches it. (The bound was 10 times the
     # tolerance with the PUMA's tolerance in metres; in decimetres PUMA Path 2 overshoots by

@@ -30,7 +30,7 @@ from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
 from ..core.options import MethodOptions, Scheme2Options, check_number
-from ..core.result import make_loop, trajectory_length
+from ..core.result import energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
@@ -367,9 +367,10 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     def constraint(Q):
         return -task_error(robot, X, robot.fk(Q))
 
-    def energy(Q):  # eq. (5) times Δs = 1/N on the uniform grid: Σ‖q_{i+1} − q_i‖²
-        d, first, last = np.diff(Q, axis=0), Q[0] - q0, q_end - Q[-1]
-        return float(np.einsum("ij,ij->", d, d) + first @ first + last @ last)
+    step = s[1] - s[0]  # Δs = 1/N of the uniform grid
+
+    def energy(Q):  # eq. (5) times Δs, Σ‖q_{i+1} − q_i‖²: the scale of grad_energy
+        return step * loop_energy(s, np.vstack([q0, Q, q_end]))
 
     J, g, c = robot.jacobian(Q), grad_energy(Q), constraint(Q)
     E = energy(Q)

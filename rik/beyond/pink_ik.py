@@ -17,6 +17,8 @@ import time
 
 import numpy as np
 
+from .. import paper
+from ..core.options import PINV_GRID
 from ..core.result import make_loop
 from ..core.robots import task_distance
 
@@ -39,8 +41,8 @@ def _target(pin, robot, x):
     return pin.SE3(R, p)
 
 
-def pink_loop(robot, path, q0, posture_cost=None, grid=200, tol=1e-3, max_steps=20,
-              q_ref=None, progress=None):
+def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWTON_TOL,
+              max_steps=20, q_ref=None, progress=None):
     """Track the path with pink from q0; returns a :class:`rik.core.result.Loop` (method 'pink').
 
     ``posture_cost`` None (or 0) runs the FrameTask alone; a positive cost adds a PostureTask

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .. import paper
+
 from ..core.newton import NewtonError
 from .optimal import OptimalError
 from ..core.paths import make_path
@@ -53,13 +55,13 @@ def loop_at(job: Placement) -> dict:
     return {"length_deg": length, "status": "ok", "reason": ""}
 
 
-def cells(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6) -> list[Placement]:
+def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6) -> list[Placement]:
     """The sweep's cells: x varies fastest, then y."""
     return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels)
             for y in ys for x in xs]
 
 
-def sweep(robot, path_number, xs, ys, radius=0.9, z=0.0, levels=6, out=None, scheduler=None,
+def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6, out=None, scheduler=None,
           workers=None, progress=None) -> pd.DataFrame:
     """Optimal-loop length for the path centred at every (x, y) of the grid xs × ys.
 

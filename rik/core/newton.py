@@ -90,11 +90,13 @@ class NewtonResult:
     path: list | None = None
 
 
-def pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4):
+def pseudo_inverse(J, singular_threshold=NewtonOptions.singular_threshold,
+                   damping=NewtonOptions.damping):
     """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γI)⁻¹ near singular configurations.
 
     Batched over leading axes. A matrix counts as near-singular when its smallest singular
-    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``.
+    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``. The defaults are
+    those of :class:`NewtonOptions`.
 
     Returns
     -------

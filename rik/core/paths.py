@@ -15,6 +15,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from .. import paper
+
 
 class PathError(ValueError):
     """A path that cannot be used: bad file, bad numbers, open path. The message says where."""
@@ -36,8 +38,8 @@ def path_size(points) -> float:
 
 @dataclass(frozen=True)
 class _PaperPath:
-    center: tuple[float, ...] = (1.0, 1.0, 0.0)
-    radius: float = 0.9
+    center: tuple[float, ...] = paper.PATH_CENTER
+    radius: float = paper.PATH_RADIUS
     dim: int = 3
 
     def __post_init__(self):
@@ -223,7 +225,7 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     return path_from_points(points, name=label, close=close, tol=tol, source=name)
 
 
-def make_path(number: int, *, center=(1.0, 1.0, 0.0), radius=0.9, dim=3):
+def make_path(number: int, *, center=paper.PATH_CENTER, radius=paper.PATH_RADIUS, dim=3):
     """The paper's Path 1 (eq. 20) or Path 2 (eq. 21)."""
     try:
         cls = PATHS[int(number)]

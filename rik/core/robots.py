@@ -24,6 +24,8 @@ from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
+from .. import paper
+
 
 @runtime_checkable
 class Robot(Protocol):
@@ -77,7 +79,7 @@ class PlanarPendulum:
     array([3., 0.])
     """
 
-    a: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    a: tuple[float, float, float] = paper.PENDULUM_LINKS
     name: ClassVar[str] = "pendulum"
     n_joints: ClassVar[int] = 3
     task_dim: ClassVar[int] = 2
@@ -160,10 +162,10 @@ class Puma:
     array([0.432 , 0.0745, 0.488 ])
     """
 
-    a2: float = 0.432
-    d2: float = 0.0745
-    d4: float = 0.432
-    d6: float = 0.056
+    a2: float = paper.PUMA_PARAMETERS["a2"]   # metres, as Section 3 prints them
+    d2: float = paper.PUMA_PARAMETERS["d2"]
+    d4: float = paper.PUMA_PARAMETERS["d4"]
+    d6: float = paper.PUMA_PARAMETERS["d6"]
     name: ClassVar[str] = "puma"
     n_joints: ClassVar[int] = 6
     task_dim: ClassVar[int] = 3

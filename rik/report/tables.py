@@ -264,9 +264,12 @@ READINGS = [
     Reading("9", "Scheme 2 with squared distances in f", "scheme2", "table", {"squared": True}),
     Reading("9", "Scheme 1 (as described) with squared distances in f", "scheme1", "described",
             {"squared": True}),
-    Reading("11", "tracker, tolerance 0.001 in metres", "pinv", "table", {"tol": 1e-3}),
-    Reading("11", "Scheme 1, tolerance 0.001 in metres", "scheme1", "table", {"tol": 1e-3}),
-    Reading("11", "Scheme 2, tolerance 0.001 in metres", "scheme2", "table", {"tol": 1e-3}),
+    Reading("11", f"tracker, tolerance {paper.NEWTON_TOL:g} in metres", "pinv", "table",
+            {"tol": paper.NEWTON_TOL}),
+    Reading("11", f"Scheme 1, tolerance {paper.NEWTON_TOL:g} in metres", "scheme1", "table",
+            {"tol": paper.NEWTON_TOL}),
+    Reading("11", f"Scheme 2, tolerance {paper.NEWTON_TOL:g} in metres", "scheme2", "table",
+            {"tol": paper.NEWTON_TOL}),
     Reading("12", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
     Reading("12", "1-D search over 16 splits (both presets)", "scheme2", "table"),
     Reading("12", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
@@ -402,7 +405,8 @@ def effects_of(effects, point) -> pd.DataFrame:
 # sensitivity of Scheme 2 only.
 SCREEN = [
     ("tables' reading", "tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°", {}),
-    ("tolerance", "0.001 m (the printed number in metres)", {"tol": 1e-3}),
+    ("tolerance", f"{paper.NEWTON_TOL:g} m (the printed number in metres)",
+     {"tol": paper.NEWTON_TOL}),
     ("sufficient decrease", "c = 0.25", {"decrease": 0.25}),
     ("sufficient decrease", "c = 0.75", {"decrease": 0.75}),
     ("1-D search splits", "8", {"n_search": 8}),
@@ -428,7 +432,10 @@ def _screen_cells(changes):
                    extra if moves else {}, moves)
 
 
-def puma_screen(known, within=0.001, scheduler=None, workers=None) -> pd.DataFrame:
+SCREEN_WITHIN = 0.001  # a printed length counts as matched within this relative difference
+
+
+def puma_screen(known, within=SCREEN_WITHIN, scheduler=None, workers=None) -> pd.DataFrame:
     """Each factor of :data:`SCREEN` against the PUMA's Scheme 2 cells (difference in %), and
     how many of all 12 printed lengths fall within ``within`` (relative) under it.
 
@@ -605,6 +612,8 @@ def reading_summary(effects) -> dict:
     return {
         "search_spread_pct": float(100 * (search.max() / search.min() - 1).max()),
         "c0_stalls": int(by.loc["c = 0, (17) as printed"].isna().sum()),
+        # runs of the other search settings that stalled (a NaN length; the spread skips them)
+        "search_stalls": int(search.isna().to_numpy().sum()),
         "all_excess_min": float(min(all_at_once)), "all_excess_max": float(max(all_at_once)),
         "levels_dev_max": float(max(levels)),
         "s1_table_dev_max": float(max(abs(e) for e in excess(
@@ -631,7 +640,7 @@ def screen_summary(screen) -> dict:
     count = [c for c in screen.columns if c.startswith("of 12")][0]
     by = screen.set_index("setting")
     preset = by.loc["tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°"]
-    metres = by.loc["0.001 m (the printed number in metres)"]
+    metres = by.loc[f"{paper.NEWTON_TOL:g} m (the printed number in metres)"]
     others = screen[screen["factor"] != "tolerance"]
     return {
         "screen_metres_p1": float(metres[cells[0]]), "screen_metres_p2": float(metres[cells[1]]),
@@ -641,6 +650,7 @@ def screen_summary(screen) -> dict:
         "screen_best_setting": str(screen.loc[screen[count].idxmax(), "setting"]),
         "screen_best_factor": str(screen.loc[screen[count].idxmax(), "factor"]),
         "screen_rows": int(len(screen)),
+        "screen_within_pct": float(count.split("within ")[1].split(" %")[0]),
         # with the tolerance in metres, does any other factor bring a PUMA Scheme 2 cell below
         # the printed value? (the metres row itself is the tables' reading of before)
         "screen_metres_same_side": bool((metres[cells] > 0).all()),

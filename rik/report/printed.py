@@ -1,0 +1,60 @@
+"""The paper's printed settings as texts the book's prose quotes, read from :mod:`rik.paper`.
+
+A chapter calls :func:`glue_printed` once; its prose then writes ``{glue:text}`paper_radius```
+instead of typing 0.9, so that every printed value the book states has one source.
+"""
+from __future__ import annotations
+
+from .. import paper
+from ..core.setups import PATH_SCALE, TOL_SCALE
+
+
+def _num(x) -> str:
+    return f"{x:g}"
+
+
+def _point(p) -> str:
+    return "(" + ", ".join(_num(v) for v in p) + ")"
+
+
+def printed_values() -> dict[str, str]:
+    """Glue name -> text of each printed value the prose quotes (numbers as printed), and of
+    the PUMA's scaled values (``puma_*``), which follow from them under our reading."""
+    c, r = paper.PATH_CENTER, paper.PATH_RADIUS
+    s = PATH_SCALE["puma"]
+    links = set(paper.PENDULUM_LINKS)
+    values = {
+        "paper_step_deg": _num(paper.NEWTON_STEP_DEG),          # Δ of the Newton runs
+        "paper_tol": _num(paper.NEWTON_TOL),                     # their admissible error
+        "paper_radius": _num(r),
+        "paper_center": _point(c),
+        "paper_center_xy": _point(c[:2]),
+        # x(0) of Path 1 (eq. 20 at s = 0): the centre moved by R along x
+        "paper_path1_x0_xy": _point((c[0] + r, c[1])),
+        # our reading, not printed: the PUMA's numbers in decimetres, so its runs use the
+        # paths and the tolerance scaled into metres (rik.core.setups)
+        "puma_scale": _num(s),
+        "puma_center_m": _point(tuple(s * v for v in c)),
+        "puma_radius_m": _num(s * r),
+        "puma_tol_m": _num(TOL_SCALE["puma"] * paper.NEWTON_TOL),
+        "paper_q6_deg": _num(paper.Q0_DEG[("puma", 1)][5]),     # the same in every run
+        "paper_computer": paper.COMPUTER,
+    }
+    if len(links) == 1:  # "all link lengths a_i = 1"
+        values["paper_pendulum_link"] = _num(links.pop())
+    values.update({f"paper_puma_{k}": _num(v) for k, v in paper.PUMA_PARAMETERS.items()})
+    for method in ("pinv", "scheme1", "scheme2"):  # the same in all four experiments
+        counts = {rows[method].n_points for rows in paper.TABLES.values()}
+        if len(counts) == 1:
+            values[f"paper_points_{method}"] = _num(counts.pop())
+    return values
+
+
+def glue_printed() -> dict[str, str]:
+    """Glue every :func:`printed_values` entry into the running notebook (myst-nb), unshown."""
+    from myst_nb import glue
+
+    values = printed_values()
+    for name, text in values.items():
+        glue(name, text, display=False)
+    return values
