@@ -6,7 +6,9 @@ line on stderr; results go to stdout (``--json`` keeps stdout to one JSON docume
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import logging
 import math
 import os
 import sys
@@ -19,7 +21,7 @@ from .core.band import StartError
 from .core.newton import NewtonError, NewtonOptions
 from .beyond.optimal import OptimalError
 from .beyond.sweep import SweepError
-from .core.options import RmpOptions
+from .core.options import MAX_LEVELS, RmpOptions
 from .core.options import VARIANTS
 from .core.paths import PathError, read_path_csv
 from .core.result import LoopError
@@ -34,6 +36,10 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        # no abbreviations: '--q -20,...' would slip past the negative-angle handling of --q0
+        super().__init__(*args, **{"allow_abbrev": False, **kwargs})
+
     def error(self, message):  # one line instead of argparse's usage block
         raise UsageError(message)
 
@@ -74,6 +80,8 @@ def _check_args(args):
     for name in ("q0", "out", "path_file", "methods"):
         if getattr(args, name, None) == "":
             raise UsageError(f"--{name.replace('_', '-')} needs a value, got an empty string")
+    if args.command in ("solve", "drift") and args.path is None:
+        args.path = 1  # not argparse's default: '--path 1 --path-file F' must be refused
     if getattr(args, "close", False) and not args.path_file:
         raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
     if getattr(args, "repeat", None) is not None and args.repeat < 1:
@@ -211,6 +219,8 @@ def cmd_drift(args):
                          f"{', '.join(METHODS)}, pink")
     if args.posture_cost is not None and "pink" not in methods:
         raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
+    if args.gain is not None and "rmp" not in methods:
+        raise UsageError("--gain is an option of the method rmp (--methods rmp)")
     # one run per posture cost for pink ('0' is pink without a posture task)
     runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
                                                else [None])]
@@ -219,7 +229,7 @@ def cmd_drift(args):
             if method == "pink":
                 changes = {"posture_cost": cost}
             else:
-                changes = {"gain": args.gain} if method == "rmp" else {}
+                changes = {"gain": args.gain} if method == "rmp" and args.gain is not None else {}
             records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
                                    args.variant, **changes,
                                    progress=lambda d, t, k=k: progress(k * t + d, len(runs) * t))
@@ -252,6 +262,9 @@ SWEEPS = {  # kind -> (default --grid, default --levels)
     "placement": ("15x15", 6), "start": ("36", 5), "readings": (None, None)}
 
 
+MAX_SWEEP_CELLS = 1_000_000  # a cell list beyond this would take gigabytes before any cell runs
+
+
 def _sweep_grid(kind, text):
     """--grid as (columns, rows) for placement, (starts,) for start."""
     import re
@@ -281,12 +294,15 @@ def _check_sweep_args(args):
             raise UsageError(f"sweep start follows the self-motion manifold of x(0), a curve only "
                              f"for one degree of redundancy; the {robot.name} has "
                              f"{robot.n_joints - robot.task_dim}")
-    if args.levels is not None and args.levels < 1:
-        raise UsageError("--levels must be at least 1")
+    if args.levels is not None and not 1 <= args.levels <= MAX_LEVELS:
+        raise UsageError(f"--levels must be between 1 and {MAX_LEVELS}, got {args.levels}")
     if args.workers is not None:
         if args.workers < 1:
             raise UsageError("--workers must be at least 1")
-        if args.scheduler not in (None, "inline"):
+        if args.scheduler == "inline":
+            raise UsageError("--workers sizes the local cluster; --scheduler inline runs the "
+                             "cells here, one after another")
+        if args.scheduler is not None:
             raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
                              "its own workers")
     if args.out:
@@ -295,6 +311,10 @@ def _check_sweep_args(args):
             raise UsageError(f"--out {args.out}: not a file in an existing directory")
     args.grid = _sweep_grid(args.kind, args.grid or grid) if grid else None
     args.levels = args.levels or levels
+    if args.grid and math.prod(args.grid) > MAX_SWEEP_CELLS:
+        raise UsageError(f"--grid {'x'.join(map(str, args.grid))} makes "
+                         f"{math.prod(args.grid):,} cells, more than one sweep takes "
+                         f"({MAX_SWEEP_CELLS:,}); split the grid into several sweeps")
 
 
 def _run_placement(args, run):
@@ -307,7 +327,8 @@ def _run_placement(args, run):
     radius = scale * paper.PATH_RADIUS
     span = robot.reach - radius  # centres whose circle can stay within reach
     nx, ny = args.grid
-    xs, ys = np.linspace(-span, span, nx), np.linspace(-span, span, ny)
+    # a single point along an axis is the middle of the span, not its edge
+    xs, ys = (np.linspace(-span, span, n) if n > 1 else np.zeros(1) for n in (nx, ny))
     return placement.sweep(robot, args.path or 1, xs, ys, radius=radius,
                            z=scale * paper.PATH_CENTER[2], levels=args.levels, **run)
 
@@ -318,6 +339,9 @@ def _run_start(args, run):
 
     st = setup_of(args.robot, args.path or 1)
     curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=2.0)
+    if args.grid[0] > len(curve):  # more would repeat starts, each computed again
+        raise UsageError(f"--grid {args.grid[0]}: the self-motion curve of x(0), traced in "
+                         f"steps of 2°, has {len(curve)} points; ask for at most that many")
     return start_scan(st.robot, st.path, starts_along(curve, args.grid[0]), args.levels, **run)
 
 
@@ -332,16 +356,36 @@ def _run_readings(args, run):
     return reading_effects(keys=keys, **run)
 
 
+@contextlib.contextmanager
+def _quiet_dask():
+    """Dask's client logs tracebacks while it retries a scheduler lost mid-sweep; the sweep's
+    own error says in one line what was lost and what is in the file."""
+    # importing distributed configures its loggers, some (distributed.client) with levels
+    # of their own: import it first, then quieten them all
+    with contextlib.suppress(ImportError):  # without Dask a sweep runs inline or says why
+        import distributed  # noqa: F401
+    names = ["distributed"] + [n for n in logging.root.manager.loggerDict
+                               if n.startswith("distributed.")]
+    levels = {n: logging.getLogger(n).level for n in names}
+    for n in names:
+        logging.getLogger(n).setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for n, level in levels.items():
+            logging.getLogger(n).setLevel(level)
+
+
 def cmd_sweep(args):
     _check_sweep_args(args)
     runner = {"placement": _run_placement, "start": _run_start, "readings": _run_readings}
-    with Progress(f"sweep {args.kind}") as progress:
+    with _quiet_dask(), Progress(f"sweep {args.kind}") as progress:
         run = {"out": args.out, "scheduler": args.scheduler, "workers": args.workers,
                "progress": progress}
         try:
             df = runner[args.kind](args, run)
         except KeyboardInterrupt:
-            if args.out:
+            if args.out and os.path.exists(args.out):
                 print(f"rik: the finished cells are in {args.out}; run the same command again "
                       "to compute the rest", file=sys.stderr)
             raise
@@ -369,6 +413,9 @@ def cmd_bench(args):
     from .bench import format_sweep, format_table, run_bench, sweep_bench
 
     if args.sweep:
+        if args.scaling:
+            raise UsageError("--scaling times the methods; bench --sweep times the sweep runner "
+                             "alone: run them one at a time")
         with Progress("bench --sweep") as progress:
             records = sweep_bench(workers=args.workers or 2, repeat=args.repeat or 1,
                                   progress=progress)
@@ -403,8 +450,8 @@ def build_parser():
     s = sub.add_parser("solve", help="compute a loop for one robot and path")
     _robot_arguments(s)
     where = s.add_mutually_exclusive_group()
-    where.add_argument("--path", type=int, choices=(1, 2), default=1,
-                       help="the paper's Path 1 (circle) or Path 2 (Lissajous-like)")
+    where.add_argument("--path", type=int, choices=(1, 2),
+                       help="the paper's Path 1 (circle, the default) or Path 2 (Lissajous-like)")
     where.add_argument("--path-file", metavar="FILE.csv",
                        help="your closed path: CSV with header x,y[,z], rows in order")
     s.add_argument("--close", action="store_true",
@@ -421,7 +468,7 @@ def build_parser():
     d = sub.add_parser("drift", help="repeat the path and watch the configuration drift")
     _robot_arguments(d)
     where = d.add_mutually_exclusive_group()
-    where.add_argument("--path", type=int, choices=(1, 2), default=1)
+    where.add_argument("--path", type=int, choices=(1, 2), help="the paper's path (default 1)")
     where.add_argument("--path-file", metavar="FILE.csv")
     d.add_argument("--close", action="store_true")
     d.add_argument("--q0", metavar="DEG,DEG,...")
@@ -432,8 +479,9 @@ def build_parser():
     d.add_argument("--posture-cost", metavar="C,C,...",
                    help="pink: cost of its posture task towards q(0), per radian; 0 = none")
     d.add_argument("--variant", choices=VARIANTS, default="described")
-    d.add_argument("--gain", type=_finite("gain", 0.0), default=RmpOptions().gain,
-                   help="gain c of the repetitive-motion tracker (rmp)")
+    d.add_argument("--gain", type=_finite("gain", 0.0),
+                   help=f"gain c of the repetitive-motion tracker (rmp; default "
+                        f"{RmpOptions().gain:g})")
     d.add_argument("--json", action="store_true", help="print a list of JSON records")
     d.set_defaults(func=cmd_drift)
 

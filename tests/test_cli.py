@@ -65,6 +65,9 @@ BAD = {
     "q0 not numbers": (["--path", "1", "--q0", "a,b,c"], "comma-separated"),
     "q0 off x(0)": (["--path", "1", "--q0", "0,0,0"], r"misses x\(0\)"),
     "unknown method": (["--path", "1", "--method", "magic"], "invalid choice: 'magic'"),
+    # '--path 1' is the default's value: refused all the same
+    "path and path file": (["--path", "1", "--path-file", "nan.csv"], "not allowed with"),
+    "abbreviated option": (["--path", "1", "--q", "1,2,3"], "unrecognized arguments: --q"),
 }
 FILES = {
     "words.csv": "x,y\n1.5,1\n1,abc\n0.5,1\n1.5,1\n",
@@ -108,3 +111,25 @@ def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
     assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
     assert re.match(r"rik: error: node point s = 0\.3\d*: Newton did not reach goal", res.stderr)
     assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["drift", "--robot", "pendulum", "--methods", "pinv", "--gain", "2"],
+     "--gain is an option of the method rmp"),
+    (["bench", "--sweep", "--scaling"], "run them one at a time"),
+])
+def test_options_a_command_would_ignore_are_refused(args, message, capsys):
+    from rik import cli
+
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_a_placement_grid_of_one_point_per_axis_is_the_middle(capsys):
+    from rik import cli
+
+    assert cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "1x1",
+                     "--levels", "3", "--scheduler", "inline"]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()
+    assert len(rows) == 2 and rows[1].startswith("pendulum,1,0.0,0.0,")

@@ -201,6 +201,11 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
     (["placement", "--robot", "pendulum", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
      "has its own workers"),
     (["placement", "--robot", "pendulum", "--out", "/no/such/dir/map.csv"], "existing directory"),
+    (["placement", "--robot", "pendulum", "--levels", "17"], "between 1 and 16"),
+    (["placement", "--robot", "pendulum", "--grid", "1001x1000"], "split the grid"),
+    (["placement", "--robot", "pendulum", "--workers", "2", "--scheduler", "inline"],
+     "runs the cells here"),
+    (["start", "--robot", "pendulum", "--grid", "100000"], "ask for at most"),
 ])
 def test_cli_sweep_usage_errors(args, message, capsys):
     assert cli.main(["sweep", *args]) == 2
@@ -541,3 +546,83 @@ def test_an_unpicklable_result_and_sys_exit_are_rows_not_hangs_or_dead_workers(t
     assert df.loc[5, "status"] == "failed" and df.loc[5, "reason"] == "SystemExit: 5"
     assert df.loc[3, "status"] == "ok" and "lock" in df.loc[3, "product"]  # written as text
     assert list(df.loc[[0, 1, 2, 4, 6, 7], "product"]) == [0.0, 1.0, 2.0, 4.0, 6.0, 7.0]
+
+
+def test_a_file_of_another_kind_is_refused_and_left_as_it_was(counting, tmp_path):
+    for text in ("my,precious\n1,2\n3,4", "important text without a line break"):
+        other = tmp_path / "other.csv"
+        other.write_text(text)
+        with pytest.raises(SweepError, match="another sweep|not a result file"):
+            counting(other)
+        assert other.read_text() == text and CALLS == []
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x81")
+    with pytest.raises(SweepError, match="not UTF-8"):
+        counting(binary)
+    assert binary.read_bytes() == b"\xff\xfe\x00\x81"
+
+
+def test_a_header_cut_mid_write_a_bom_and_a_blank_line_are_read(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    out.write_text("a,b,pro")  # the sweep was killed while it wrote its header
+    counting(out)
+    assert len(CALLS) == len(GRID) and rows_of(out)[0] == ["a", "b", "product", "half",
+                                                           "status", "reason"]
+    out.write_bytes(b"\xef\xbb\xbf" + out.read_bytes() + b"\n")  # as a spreadsheet saves it
+    df = counting(out)
+    assert CALLS == [] and df.attrs["reused"] == len(GRID)
+
+
+def test_a_result_file_that_cannot_be_written_is_refused_before_any_cell(counting, tmp_path):
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(SweepError, match="cannot write the result file"):
+        counting(tmp_path / "a_file" / "s.csv")
+    assert CALLS == []
+
+
+def _serve(reply):
+    """A TCP server on a free port of 127.0.0.1 that sends ``reply`` (or nothing) and stays."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+
+    def accept():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            if reply:
+                conn.sendall(reply)
+
+    threading.Thread(target=accept, daemon=True).start()
+    return server, f"tcp://127.0.0.1:{server.getsockname()[1]}"
+
+
+@pytest.mark.parametrize("reply, message", [
+    (b"SSH-2.0-OpenSSH_9.6\r\n", "answers, but not as a Dask scheduler"),
+    (b"", "no Dask scheduler answers at .* within 1 s"),  # a server that never speaks
+])
+def test_a_server_that_is_not_a_dask_scheduler_is_an_error_not_a_hang(reply, message):
+    server, address = _serve(reply)
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(SweepError, match=message):
+            run_sweep(counting_task, GRID, ("product", "half"), scheduler=address,
+                      connect_timeout=1)
+    finally:
+        server.close()
+    assert time.perf_counter() - t0 < 10  # the deadline is the connect timeout, plus a second
+
+
+def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    counting(out)
+    rows = rows_of(out)
+    rows[3][2] = "abc"  # a product edited by hand
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    with pytest.raises(SweepError, match="line 4: product is 'abc', not a number"):
+        counting(out)
+    with pytest.raises(ValueError, match="not one of the outputs"):
+        run_sweep(counting_task, GRID, ("product",), scheduler="inline", text=("records",))

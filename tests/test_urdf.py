@@ -163,6 +163,54 @@ def test_unparsable_urdf_is_refused(tmp_path):
         UrdfRobot.from_urdf(str(bad), "a")
 
 
+def _chain_urdf(n=5, joint_extra=None, axis="0 0 1", limits=(-3, 3), extra=""):
+    """A serial arm of n revolute joints j0..j{n-1} to a tip; joint_extra[k] goes into joint k."""
+    rows, prev = ['<robot name="arm">', '<link name="base"/>'], "base"
+    for k in range(n):
+        more = (joint_extra or {}).get(k, "")
+        rows += [f'<link name="l{k}"/>',
+                 f'<joint name="j{k}" type="revolute"><parent link="{prev}"/>'
+                 f'<child link="l{k}"/><origin xyz="0 0 0.3"/>'
+                 f'<axis xyz="{axis if k == 0 else "0 1 0"}"/>'
+                 f'<limit lower="{limits[0]}" upper="{limits[1]}" effort="1" velocity="1"/>'
+                 f'{more}</joint>']
+        prev = f"l{k}"
+    rows += ['<link name="tip"/>', f'<joint name="jt" type="fixed"><parent link="{prev}"/>'
+             '<child link="tip"/><origin xyz="0 0 0.2"/></joint>', extra, "</robot>"]
+    return "\n".join(rows)
+
+
+@pytest.mark.parametrize("text, words", [
+    # a link with two parents: Pinocchio would crash on the reduced model (a segfault)
+    (_chain_urdf(extra='<joint name="jloop" type="revolute"><parent link="l0"/>'
+                       '<child link="l3"/><axis xyz="0 0 1"/></joint>'),
+     "link 'l3' has two parent joints \\('j3' and 'jloop'\\), a closed chain"),
+    (_chain_urdf(joint_extra={2: '<mimic joint="j1"/>'}), "joint 'j2' on the chain .* mimics"),
+    (_chain_urdf(axis="0 0 0"), "joint 'j0' on the chain .* has a zero axis"),
+    (_chain_urdf(limits=(3, -3)), "lower limit 3 above its upper limit -3"),
+])
+def test_urdf_a_serial_chain_cannot_hold_is_refused_by_name(tmp_path, text, words):
+    file = tmp_path / "arm.urdf"
+    file.write_text(text)
+    with pytest.raises(UrdfError, match=words):
+        UrdfRobot.from_urdf(str(file), "tip", "position")
+
+
+def test_a_mimic_joint_off_the_chain_is_locked_not_refused(tmp_path):
+    finger = ('<link name="f"/><joint name="jf" type="revolute"><parent link="l4"/>'
+              '<child link="f"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" '
+              'velocity="1"/><mimic joint="j4"/></joint>')
+    file = tmp_path / "arm.urdf"
+    file.write_text(_chain_urdf(extra=finger))
+    robot = UrdfRobot.from_urdf(str(file), "tip", "position")
+    assert robot.joint_names == tuple(f"j{k}" for k in range(5))
+
+
+def test_a_folder_is_not_a_urdf_file(tmp_path):
+    with pytest.raises(UrdfError, match="a folder, not a URDF file"):
+        UrdfRobot.from_urdf(str(tmp_path), "tip")
+
+
 def test_so3_log_matches_scipy_over_the_whole_range():
     from scipy.spatial.transform import Rotation
 

@@ -110,9 +110,10 @@ def row_texts(result, columns) -> list:
 class _ResultFile:
     """The append-only CSV of one sweep: header once, one flushed row per finished cell."""
 
-    def __init__(self, path, inputs, outputs):
+    def __init__(self, path, inputs, outputs, numbers=()):
         self.path, self.columns = Path(path), list(inputs) + list(outputs)
         self.n_in = len(inputs)
+        self.numbers = [self.columns.index(c) for c in numbers]  # a number or empty in each row
         self.done = {}  # key (input texts) -> output texts
         self._fh = None
         if self.path.exists() and self.path.stat().st_size:
@@ -120,27 +121,66 @@ class _ResultFile:
 
     def _read(self):
         raw = self.path.read_bytes()
-        if not raw.endswith(b"\n"):  # the last row was cut off mid-write: drop it
-            raw = raw[: raw.rfind(b"\n") + 1]
-            self.path.write_bytes(raw)
-        rows = list(csv.reader(io.StringIO(raw.decode(), newline="")))
-        if not rows:
+        try:
+            text = raw.decode("utf-8-sig")  # a BOM from a spreadsheet is not part of a name
+        except UnicodeDecodeError:
+            raise SweepError(f"{self.path} is not a text file (not UTF-8), so not a result "
+                             "file of rik's; choose another file") from None
+        header = self._header()
+        if "\n" not in text:  # no whole line: this sweep's header cut off mid-write, or not ours
+            if not header.startswith(text):
+                raise SweepError(f"{self.path} is not a result file of this sweep (it does not "
+                                 f"start with the header {header.strip()}); choose another file")
+            self.path.write_bytes(b"")
             return
-        if rows[0] != self.columns:
-            raise SweepError(f"{self.path} holds another sweep (columns {', '.join(rows[0])}; "
+        first = next(csv.reader([text[: text.index("\n")]]), [])
+        if first != self.columns:  # checked before anything is changed in the file
+            raise SweepError(f"{self.path} holds another sweep (columns {', '.join(first)}; "
                              f"this one writes {', '.join(self.columns)}); choose another file")
+        if not text.endswith("\n"):  # the last row was cut off mid-write: drop it
+            keep = raw[: raw.rfind(b"\n") + 1]
+            self.path.write_bytes(keep)
+            text = text[: text.rfind("\n") + 1]
+        rows = list(csv.reader(io.StringIO(text, newline="")))
         for n, row in enumerate(rows[1:], 2):
+            if not row:  # a blank line, as an editor may leave at the end
+                continue
             if len(row) != len(self.columns):
                 raise SweepError(f"{self.path}: line {n} has {len(row)} fields, not "
                                  f"{len(self.columns)}; the file is damaged")
+            for j in self.numbers:
+                if not isinstance(_value(row[j]), float):
+                    raise SweepError(f"{self.path}: line {n}: {self.columns[j]} is {row[j]!r}, "
+                                     "not a number; the file is damaged")
             self.done.setdefault(tuple(row[: self.n_in]), row[self.n_in:])
 
-    def append(self, key, outputs):
+    def _header(self) -> str:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(self.columns)
+        return buf.getvalue()
+
+    def check_writable(self):
+        """Refuse, before any cell runs, a file that cannot be written; leave nothing behind."""
+        try:
+            if self.path.exists():
+                open(self.path, "a").close()  # noqa: SIM115 -- appending nothing changes nothing
+            else:
+                open(self.path, "x").close()  # noqa: SIM115
+                self.path.unlink()
+        except OSError as exc:
+            raise SweepError(f"cannot write the result file {self.path}: "
+                             f"{exc.strerror or exc}") from None
+
+    def open(self):
+        """Open the file for appending, with the header first if it is new."""
         if self._fh is None:
             new = not self.path.exists() or self.path.stat().st_size == 0
             self._fh = open(self.path, "a", newline="")  # noqa: SIM115 -- open across appends
             if new:
-                csv.writer(self._fh, lineterminator="\n").writerow(self.columns)
+                self._fh.write(self._header())
+
+    def append(self, key, outputs):
+        self.open()
         csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
         self._fh.flush()  # a row on disk is a cell that is never computed again
         self.done[key] = outputs
@@ -219,12 +259,61 @@ def dask_setup(worker):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _ask_scheduler(address, timeout):
+    """SweepError unless a Dask scheduler answers at ``address`` within ``timeout`` seconds.
+
+    Dask's client bounds the connection, not the talk after it: a server of another kind (a
+    dashboard's HTTP port, say) would keep it waiting. This asks for the identity over a
+    connection of its own, in a thread with its own event loop (a notebook runs one already),
+    and gives up at the deadline.
+    """
+    import asyncio
+    import threading
+
+    from distributed.comm import connect as open_comm
+
+    async def identity():
+        comm = await open_comm(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    outcome = {}
+
+    def ask():
+        try:
+            outcome["reply"] = asyncio.run(asyncio.wait_for(identity(), timeout))
+        except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
+            outcome["error"] = exc
+
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)  # the failed talk is reported once, below
+    try:
+        thread = threading.Thread(target=ask, name="rik-ask-scheduler", daemon=True)
+        thread.start()
+        thread.join(timeout + 1.0)
+    finally:
+        logger.setLevel(level)
+    error, reply = outcome.get("error"), outcome.get("reply")
+    if "reply" not in outcome and (error is None or isinstance(error, (OSError, TimeoutError,
+                                                                        ValueError))):
+        why = f" ({type(error).__name__})" if error is not None else ""
+        raise SweepError(f"no Dask scheduler answers at {address} within {timeout:g} s{why}")
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        why = type(error).__name__ if error is not None else "another reply"
+        raise SweepError(f"{address} answers, but not as a Dask scheduler ({why})")
+
+
 @contextlib.contextmanager
 def connect(address, timeout=CONNECT_TIMEOUT):
     """A Dask client on the running scheduler at ``address``; SweepError if none answers soon."""
     import dask
     from dask.distributed import Client
 
+    _ask_scheduler(address, timeout)
     with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
         try:
             client = Client(address, timeout=f"{timeout}s")
@@ -252,7 +341,7 @@ def _client(scheduler, workers, connect_timeout):
 
 
 def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, progress=None,
-              connect_timeout=CONNECT_TIMEOUT) -> pd.DataFrame:
+              connect_timeout=CONNECT_TIMEOUT, text=()) -> pd.DataFrame:
     """``task(cell)`` for every cell, on Dask, each row appended to ``out`` as it comes back.
 
     Parameters
@@ -276,6 +365,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         ``progress(done, total)``, counting cells found in ``out`` as done.
     connect_timeout : float
         Seconds to wait for the scheduler at an address.
+    text : sequence of str
+        The outputs that hold text; every other output is a number (or empty) in each row of
+        ``out``, and a row that has text there makes the file damaged (edited by hand).
 
     Returns
     -------
@@ -299,9 +391,15 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     keys = [tuple(_text(v) for v in row.values()) for row in inputs]
     if len(set(keys)) != len(keys):
         raise ValueError("two cells of the sweep have the same inputs")
-    store = _ResultFile(out, names, out_cols) if out is not None else None
+    unknown = [c for c in text if c not in outputs]
+    if unknown:
+        raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
+    numbers = [c for c in outputs if c not in text]
+    store = _ResultFile(out, names, out_cols, numbers) if out is not None else None
     done = dict(store.done) if store is not None else {}
     todo = [k for k, key in enumerate(keys) if key not in done]
+    if store is not None and todo:
+        store.check_writable()
     total, reused = len(cells), len(cells) - len(todo)
     if progress:
         progress(reused, total)

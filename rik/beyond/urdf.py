@@ -118,7 +118,7 @@ class UrdfRobot:
             raise UrdfError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
         if not (length_scale > 0 and np.isfinite(length_scale)):
             raise UrdfError(f"the length scale must be positive, got {length_scale}")
-        full = _read_model(pin, path)
+        full, problems = _read_model(pin, path)
         if not full.existFrame(tip):
             names = sorted({f.name for f in full.frames if f.name != "universe"})
             raise UrdfError(f"{path}: no frame {tip!r}; frames: {', '.join(names[:40])}")
@@ -127,6 +127,10 @@ class UrdfRobot:
         while j > 0:
             chain.append(j)
             j = full.parents[j]
+        bad = [full.names[j] for j in chain if full.names[j] in problems]
+        if bad:
+            raise UrdfError(f"{path}: joint {bad[-1]!r} on the chain to {tip!r} "
+                            f"{problems[bad[-1]]}")
         lock = [j for j in range(1, full.njoints) if j not in chain]
         model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
         robot = cls._from_model(pin, model, tip, task, length_scale, str(path),
@@ -420,6 +424,8 @@ def _read_model(pin, path):
     import os
     import xml.etree.ElementTree as ET
 
+    if os.path.isdir(path):
+        raise UrdfError(f"{path}: a folder, not a URDF file")
     if not os.path.isfile(path):
         raise UrdfError(f"{path}: no such URDF file")
     try:
@@ -428,12 +434,56 @@ def _read_model(pin, path):
         raise UrdfError(f"{path}: not a readable URDF file ({exc})") from None
     if root.tag != "robot":
         raise UrdfError(f"{path}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
+    problems = _check_joints(path, root)
     try:
         with _quiet_stderr():  # urdfdom prints its own diagnostics on file descriptor 2
-            return pin.buildModelFromUrdf(str(path))
+            return pin.buildModelFromUrdf(str(path)), problems
     except (ValueError, RuntimeError) as exc:  # Pinocchio's C++ errors
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
+
+
+MOVING = ("revolute", "continuous", "prismatic")
+
+
+def _check_joints(path, root) -> dict:
+    """What Pinocchio would crash on or misread, before it reads the file.
+
+    A link with two parent joints (a closed chain) is an error here. The joints rik cannot
+    plan — a mimic joint, a zero axis, a lower limit above the upper one — are returned
+    (joint name -> why), an error only if they are on the planned chain.
+    """
+    parents, problems = {}, {}
+    for joint in root.iter("joint"):
+        name, kind = joint.get("name", "?"), joint.get("type", "")
+        child = joint.find("child")
+        link = child.get("link") if child is not None else None
+        if link is not None and link in parents:
+            raise UrdfError(f"{path}: link {link!r} has two parent joints ({parents[link]!r} and "
+                            f"{name!r}), a closed chain; rik plans serial chains")
+        parents[link] = name
+        if kind not in MOVING:
+            continue
+        axis, limit = joint.find("axis"), joint.find("limit")
+        xyz = _floats(axis.get("xyz", "1 0 0")) if axis is not None else [1.0, 0.0, 0.0]
+        low, up = ((_floats(limit.get("lower", "0")), _floats(limit.get("upper", "0")))
+                   if limit is not None and kind != "continuous" else ([0.0], [0.0]))
+        if joint.find("mimic") is not None:
+            problems[name] = "mimics another joint; rik plans independent joints"
+        elif xyz is None or len(xyz) != 3 or not np.all(np.isfinite(xyz)):
+            problems[name] = f"has no readable axis ({axis.get('xyz')!r})"
+        elif np.linalg.norm(xyz) == 0:
+            problems[name] = "has a zero axis"
+        elif low and up and low[0] > up[0]:
+            problems[name] = f"has its lower limit {low[0]:g} above its upper limit {up[0]:g}"
+    return problems
+
+
+def _floats(text):
+    try:
+        return [float(v) for v in text.split()]
+    except ValueError:
+        return None
 
 
 class _quiet_stderr:

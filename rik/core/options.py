@@ -223,6 +223,7 @@ class RmpOptions(TrackerOptions):
 STARTS = ("trajectory", "q0")
 WEIGHTS = ("corrected", "printed")
 SCHEDULES = ("levels", "all")
+MAX_LEVELS = 16  # 2**16 + 1 = 65,537 node points: the finest dyadic grid a loop may ask for
 COUPLINGS = ("neighbours", "printed")
 
 
@@ -333,7 +334,7 @@ class Scheme2Options(BandOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        check_number(self.method, "levels", self.levels, low=1, high=MAX_LEVELS, integer=True)
         check_choice(self.method, "schedule", self.schedule, SCHEDULES)
         check_choice(self.method, "coupling", self.coupling, COUPLINGS)
         if self.schedule == "all":

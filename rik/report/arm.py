@@ -88,8 +88,8 @@ def side_by_side_parallel(plan, cycles=10, workers=None, scheduler=None) -> list
              for name, f, runs in plan for m, c in runs]
     # the slowest runs first, so the cores finish together
     order = sorted(range(len(cells)), key=lambda k: -_weight(cells[k]))
-    df = run_sweep(run_side, [cells[k] for k in order], ("records",), scheduler=scheduler,
-                   workers=workers)
+    df = run_sweep(run_side, [cells[k] for k in order], ("records",), text=("records",),
+                   scheduler=scheduler, workers=workers)
     failed = df[df["status"] != "ok"]
     if len(failed):
         raise RuntimeError(f"side-by-side run {failed.iloc[0]['method']} on "
