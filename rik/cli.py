@@ -82,6 +82,12 @@ def _check_args(args):
             raise UsageError(f"--{name.replace('_', '-')} needs a value, got an empty string")
     if args.command in ("solve", "drift") and args.path is None:
         args.path = 1  # not argparse's default: '--path 1 --path-file F' must be refused
+    out = getattr(args, "out", None)
+    if out:  # before the run, not after it
+        why = ("is a folder" if os.path.isdir(out) else
+               None if os.path.isdir(os.path.dirname(out) or ".") else "No such file or directory")
+        if why:
+            raise UsageError(f"--out {out}: cannot write the file ({why})")
     if getattr(args, "close", False) and not args.path_file:
         raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
     if getattr(args, "repeat", None) is not None and args.repeat < 1:
@@ -278,7 +284,6 @@ def _sweep_grid(kind, text):
 
 def _check_sweep_args(args):
     """Refuse what a sweep kind does not read, before any cluster or file is touched."""
-    from pathlib import Path
 
     grid, levels = SWEEPS[args.kind]
     if args.kind == "readings":
@@ -305,10 +310,6 @@ def _check_sweep_args(args):
         if args.scheduler is not None:
             raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
                              "its own workers")
-    if args.out:
-        out = Path(args.out)
-        if out.is_dir() or not out.parent.is_dir():
-            raise UsageError(f"--out {args.out}: not a file in an existing directory")
     args.grid = _sweep_grid(args.kind, args.grid or grid) if grid else None
     args.levels = args.levels or levels
     if args.grid and math.prod(args.grid) > MAX_SWEEP_CELLS:

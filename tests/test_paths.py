@@ -53,7 +53,8 @@ def test_csv_with_z_for_a_planar_arm_drops_z(tmp_path):
     ("x,y\n1,0\n0,one\n1,0\n", "row 2: not a number"),
     ("x,y\n1,0\n0,nan\n-1,0\n1,0\n", "row 2: y is nan"),
     ("x,y\n1,0\ninf,1\n-1,0\n1,0\n", "row 2: x is inf"),
-    ("x,y\n1,0\n0,1\n1,0\n", "at least 3 distinct"),
+    ("x,y\n1,0\n0,1\n1,0\n", "at least 3 distinct waypoints, got 2$"),
+    ("x,y\n1,0\n", "at least 3 distinct waypoints, got 1 row$"),  # not "got 0"
     ("x,y\n1,0\n0,1,2\n", "row 2: expected 2 values"),
     ("x,y\n1,0\n0,1\n0,1\n-1,0\n1,0\n", "rows 2 and 3 repeat"),
     ("x,y\n1,0\n0,1\n-1,0\n0,-1\n", "open"),

@@ -136,9 +136,12 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
         r, c = huge[0]
         raise PathError(f"{where}row {r + 1}: {'xyz'[c]} is {pts[r, c]:g}, beyond the "
                         f"{MAX_COORDINATE:g} that rik accepts for a coordinate")
+    if len(pts) < 3:  # before the closing row is taken off: one row is one waypoint, not 0
+        raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got "
+                        f"{len(pts)} row{'s' * (len(pts) != 1)}")
     if tol is None:
         tol = SAME_POINT_REL * path_size(pts)
-    gap = float(np.linalg.norm(pts[-1] - pts[0])) if len(pts) else 0.0
+    gap = float(np.linalg.norm(pts[-1] - pts[0]))
     if gap <= tol:
         pts = pts[:-1]
     elif not close:
