@@ -56,3 +56,10 @@ def test_open_and_bad_pose_paths_are_refused():
     far[4, 3:] = Rotation.from_rotvec([0, -np.pi * 0.99, 0]).as_quat()
     with pytest.raises(PathError, match="from the mean orientation"):
         pose_path_from_rows(far)
+
+
+def test_a_pose_coordinate_beyond_the_limit_names_its_row():
+    huge = _rows()
+    huge[3, 0] = 1e300  # as a position path refuses it, by row, before any square overflows
+    with pytest.raises(PathError, match="row 4: x is 1e\\+300, beyond the 1e\\+12"):
+        pose_path_from_rows(huge)

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from ..core.paths import PathError, numeric_rows, read_csv_rows, read_path_csv
+from ..core.paths import MAX_COORDINATE, PathError, numeric_rows, read_csv_rows, read_path_csv
 
 POSE_HEADER = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 UNIT_TOL = 1e-4      # a quaternion whose norm differs from 1 by more is refused (then normalised)
@@ -102,6 +102,10 @@ def pose_path_from_rows(rows, *, name="pose path", close=False, tol=1e-6, source
         bad = np.flatnonzero(~np.isfinite(row))
         if bad.size:
             raise PathError(f"{where}row {i}: {POSE_HEADER[bad[0]]} is {row[bad[0]]} (NaN or infinite)")
+        huge = np.flatnonzero(np.abs(row[:3]) > MAX_COORDINATE)
+        if huge.size:  # as for a position path: squares of such numbers overflow
+            raise PathError(f"{where}row {i}: {POSE_HEADER[huge[0]]} is {row[huge[0]]:g}, beyond "
+                            f"the {MAX_COORDINATE:g} that rik accepts for a coordinate")
         norm = float(np.linalg.norm(row[3:]))
         if norm == 0.0:
             raise PathError(f"{where}row {i}: the quaternion is zero")
