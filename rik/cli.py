@@ -359,11 +359,11 @@ def _run_readings(args, run):
 
 @contextlib.contextmanager
 def _quiet_dask():
-    """Dask's client logs tracebacks while it retries a scheduler lost mid-sweep; the sweep's
-    own error says in one line what was lost and what is in the file."""
+    """Dask's client logs tracebacks while it retries an external scheduler lost mid-sweep;
+    the sweep's own error says in one line what was lost and what is in the file."""
     # importing distributed configures its loggers, some (distributed.client) with levels
     # of their own: import it first, then quieten them all
-    with contextlib.suppress(ImportError):  # without Dask a sweep runs inline or says why
+    with contextlib.suppress(ImportError):  # without Dask the sweep itself says why
         import distributed  # noqa: F401
     names = ["distributed"] + [n for n in logging.root.manager.loggerDict
                                if n.startswith("distributed.")]
@@ -380,7 +380,10 @@ def _quiet_dask():
 def cmd_sweep(args):
     _check_sweep_args(args)
     runner = {"placement": _run_placement, "start": _run_start, "readings": _run_readings}
-    with _quiet_dask(), Progress(f"sweep {args.kind}") as progress:
+    # a local cluster is quiet already (rik.beyond.sweep.local_cluster); inline has no Dask
+    external = args.scheduler not in (None, "inline")
+    with _quiet_dask() if external else contextlib.nullcontext(), \
+            Progress(f"sweep {args.kind}") as progress:
         run = {"out": args.out, "scheduler": args.scheduler, "workers": args.workers,
                "progress": progress}
         try:

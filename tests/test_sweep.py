@@ -207,6 +207,7 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
     (["placement", "--robot", "pendulum", "--workers", "2", "--scheduler", "inline"],
      "runs the cells here"),
     (["start", "--robot", "pendulum", "--grid", "100000"], "ask for at most"),
+    (["placement", "--robot", "pendulum", "--out", "."], "cannot write the file (is a folder)"),
 ])
 def test_cli_sweep_usage_errors(args, message, capsys):
     assert cli.main(["sweep", *args]) == 2
@@ -545,7 +546,8 @@ def test_an_unpicklable_result_and_sys_exit_are_rows_not_hangs_or_dead_workers(t
         assert set(client.run(os.getpid).values()) == pids  # no worker died
     df = done["df"]
     assert df.loc[5, "status"] == "failed" and df.loc[5, "reason"] == "SystemExit: 5"
-    assert df.loc[3, "status"] == "ok" and "lock" in df.loc[3, "product"]  # written as text
+    # a lock where a number belongs: its cell fails (a rerun would read the file as damaged)
+    assert df.loc[3, "status"] == "failed" and "not a number" in df.loc[3, "reason"]
     assert list(df.loc[[0, 1, 2, 4, 6, 7], "product"]) == [0.0, 1.0, 2.0, 4.0, 6.0, 7.0]
 
 
@@ -623,7 +625,40 @@ def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
     rows[3][2] = "abc"  # a product edited by hand
     with open(out, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
-    with pytest.raises(SweepError, match="line 4: product is 'abc', not a number"):
+    with pytest.raises(SweepError, match="line 4 has product = 'abc', not a number"):
         counting(out)
+    # refused as it was: the cut-off last row is dropped only from a file that is read
+    with open(out, "a") as fh:
+        fh.write("3,0.1,0.3")
+    before = out.read_bytes()
+    with pytest.raises(SweepError, match="line 4 has product"):
+        counting(out)
+    assert out.read_bytes() == before
     with pytest.raises(ValueError, match="not one of the outputs"):
         run_sweep(counting_task, GRID, ("product",), scheduler="inline", text=("records",))
+
+
+def text_task(cell):
+    return {"product": cell.a * cell.b, "half": f"{cell.b / 2:.3f} (a note)"}
+
+
+def test_a_text_output_is_declared_and_text_where_a_number_belongs_fails_its_cell(tmp_path):
+    out = tmp_path / "s.csv"
+    df = run_sweep(text_task, GRID, ("product", "half"), out=out, scheduler="inline",
+                   text=("half",))
+    assert (df["status"] == "ok").all() and df.loc[0, "half"] == "0.050 (a note)"
+    again = run_sweep(text_task, GRID, ("product", "half"), out=out, scheduler="inline",
+                      text=("half",))
+    assert again.attrs["reused"] == len(GRID)  # the file it wrote reads back
+    undeclared = run_sweep(text_task, GRID, ("product", "half"), scheduler="inline")
+    assert (undeclared["status"] == "failed").all()
+    assert "half = '0.050 (a note)', not a number" in undeclared.loc[0, "reason"]
+
+
+@pytest.mark.parametrize("address, message", [
+    ("localhost", "cannot connect to localhost: missing port"),
+    ("tls://127.0.0.1:1", "cannot connect to tls://127.0.0.1:1"),  # no TLS configured here
+])
+def test_an_address_dask_cannot_use_is_named(address, message):
+    with pytest.raises(SweepError, match=message):
+        run_sweep(counting_task, GRID, ("product", "half"), scheduler=address, connect_timeout=1)

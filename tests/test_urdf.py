@@ -183,10 +183,13 @@ def _chain_urdf(n=5, joint_extra=None, axis="0 0 1", limits=(-3, 3), extra=""):
 @pytest.mark.parametrize("text, words", [
     # a link with two parents: Pinocchio would crash on the reduced model (a segfault)
     (_chain_urdf(extra='<joint name="jloop" type="revolute"><parent link="l0"/>'
-                       '<child link="l3"/><axis xyz="0 0 1"/></joint>'),
+                       '<child link="l3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" '
+                       'effort="1" velocity="1"/></joint>'),
      "link 'l3' has two parent joints \\('j3' and 'jloop'\\), a closed chain"),
     (_chain_urdf(joint_extra={2: '<mimic joint="j1"/>'}), "joint 'j2' on the chain .* mimics"),
     (_chain_urdf(axis="0 0 0"), "joint 'j0' on the chain .* has a zero axis"),
+    (_chain_urdf().replace('<axis xyz="0 0 1"/>', "<axis/>"), "has a zero axis"),  # as urdfdom
+    (_chain_urdf(limits=("nan", 3)), "not a finite number"),
     (_chain_urdf(limits=(3, -3)), "lower limit 3 above its upper limit -3"),
 ])
 def test_urdf_a_serial_chain_cannot_hold_is_refused_by_name(tmp_path, text, words):

@@ -107,13 +107,30 @@ def row_texts(result, columns) -> list:
         return row_texts(_failed(exc), columns)
 
 
+class _Layout:
+    """The columns of a sweep's rows: inputs, then outputs; which outputs are numbers."""
+
+    def __init__(self, inputs, outputs, numbers=()):
+        self.columns, self.n_in = list(inputs) + list(outputs), len(inputs)
+        self.numbers = [self.columns.index(c) for c in numbers]  # a number or empty in each row
+
+    def damage(self, row) -> str:
+        """What is wrong with a row of texts ('' when nothing): its length, or text where a
+        number belongs."""
+        if len(row) != len(self.columns):
+            return f"has {len(row)} fields, not {len(self.columns)}"
+        for j in self.numbers:
+            if not isinstance(_value(row[j]), float):
+                return f"has {self.columns[j]} = {row[j]!r}, not a number"
+        return ""
+
+
 class _ResultFile:
     """The append-only CSV of one sweep: header once, one flushed row per finished cell."""
 
-    def __init__(self, path, inputs, outputs, numbers=()):
-        self.path, self.columns = Path(path), list(inputs) + list(outputs)
-        self.n_in = len(inputs)
-        self.numbers = [self.columns.index(c) for c in numbers]  # a number or empty in each row
+    def __init__(self, path, layout):
+        self.path, self.layout = Path(path), layout
+        self.columns, self.n_in = layout.columns, layout.n_in
         self.done = {}  # key (input texts) -> output texts
         self._fh = None
         if self.path.exists() and self.path.stat().st_size:
@@ -137,22 +154,17 @@ class _ResultFile:
         if first != self.columns:  # checked before anything is changed in the file
             raise SweepError(f"{self.path} holds another sweep (columns {', '.join(first)}; "
                              f"this one writes {', '.join(self.columns)}); choose another file")
-        if not text.endswith("\n"):  # the last row was cut off mid-write: drop it
-            keep = raw[: raw.rfind(b"\n") + 1]
-            self.path.write_bytes(keep)
-            text = text[: text.rfind("\n") + 1]
-        rows = list(csv.reader(io.StringIO(text, newline="")))
+        cut = not text.endswith("\n")  # the last row was cut off mid-write
+        rows = list(csv.reader(io.StringIO(text[: text.rfind("\n") + 1], newline="")))
         for n, row in enumerate(rows[1:], 2):
             if not row:  # a blank line, as an editor may leave at the end
                 continue
-            if len(row) != len(self.columns):
-                raise SweepError(f"{self.path}: line {n} has {len(row)} fields, not "
-                                 f"{len(self.columns)}; the file is damaged")
-            for j in self.numbers:
-                if not isinstance(_value(row[j]), float):
-                    raise SweepError(f"{self.path}: line {n}: {self.columns[j]} is {row[j]!r}, "
-                                     "not a number; the file is damaged")
+            why = self.layout.damage(row)
+            if why:
+                raise SweepError(f"{self.path}: line {n} {why}; the file is damaged")
             self.done.setdefault(tuple(row[: self.n_in]), row[self.n_in:])
+        if cut:  # only once every whole row has been read: a refused file is left as it was
+            self.path.write_bytes(raw[: raw.rfind(b"\n") + 1])
 
     def _header(self) -> str:
         buf = io.StringIO()
@@ -271,9 +283,13 @@ def _ask_scheduler(address, timeout):
     import threading
 
     from distributed.comm import connect as open_comm
+    from distributed.security import Security
+
+    # the TLS settings of Dask's configuration, as the client itself will use them
+    tls = Security().get_connection_args("client")
 
     async def identity():
-        comm = await open_comm(address, timeout=timeout)
+        comm = await open_comm(address, timeout=timeout, **tls)
         try:
             await comm.write({"op": "identity", "reply": True})
             return await comm.read()
@@ -288,23 +304,18 @@ def _ask_scheduler(address, timeout):
         except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
             outcome["error"] = exc
 
-    logger = logging.getLogger("distributed")
-    level = logger.level
-    logger.setLevel(logging.CRITICAL)  # the failed talk is reported once, below
-    try:
-        thread = threading.Thread(target=ask, name="rik-ask-scheduler", daemon=True)
-        thread.start()
-        thread.join(timeout + 1.0)
-    finally:
-        logger.setLevel(level)
+    thread = threading.Thread(target=ask, name="rik-ask-scheduler", daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)
     error, reply = outcome.get("error"), outcome.get("reply")
-    if "reply" not in outcome and (error is None or isinstance(error, (OSError, TimeoutError,
-                                                                        ValueError))):
+    if isinstance(error, (TypeError, ValueError)):  # before any connection: the address
+        raise SweepError(f"cannot connect to {address}: {error}") from None
+    if "reply" not in outcome and (error is None or isinstance(error, (OSError, TimeoutError))):
         why = f" ({type(error).__name__})" if error is not None else ""
         raise SweepError(f"no Dask scheduler answers at {address} within {timeout:g} s{why}")
-    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
-        why = type(error).__name__ if error is not None else "another reply"
-        raise SweepError(f"{address} answers, but not as a Dask scheduler ({why})")
+    if not (isinstance(reply, dict) and "workers" in reply and "address" in reply):
+        raise SweepError(f"{address} answers, but not as a Dask scheduler (it sent "
+                         f"{'something that is not a Dask message' if error else 'another reply'})")
 
 
 @contextlib.contextmanager
@@ -394,8 +405,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     unknown = [c for c in text if c not in outputs]
     if unknown:
         raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
-    numbers = [c for c in outputs if c not in text]
-    store = _ResultFile(out, names, out_cols, numbers) if out is not None else None
+    layout = _Layout(names, out_cols, [c for c in outputs if c not in text])
+    store = _ResultFile(out, layout) if out is not None else None
     done = dict(store.done) if store is not None else {}
     todo = [k for k, key in enumerate(keys) if key not in done]
     if store is not None and todo:
@@ -407,6 +418,10 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     finished = [reused]  # cells of this sweep with a row, for the progress display
 
     def record(k, texts):
+        why = layout.damage(list(keys[k]) + texts)
+        if why:  # the task gave text for a number output: its cell fails, with the reason
+            texts = row_texts(_failed(TypeError(f"the row {why}; name text outputs in "
+                                                "run_sweep(text=...)")), out_cols)
         done[keys[k]] = texts
         if store is not None:
             store.append(keys[k], texts)

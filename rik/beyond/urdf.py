@@ -439,6 +439,9 @@ def _read_model(pin, path):
         with _quiet_stderr():  # urdfdom prints its own diagnostics on file descriptor 2
             return pin.buildModelFromUrdf(str(path)), problems
     except (ValueError, RuntimeError) as exc:  # Pinocchio's C++ errors
+        if problems:  # what rik found is more precise than urdfdom's "not a valid model"
+            name, why = next(iter(problems.items()))
+            raise UrdfError(f"{path}: joint {name!r} {why}") from None
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
 
@@ -465,7 +468,8 @@ def _check_joints(path, root) -> dict:
         if kind not in MOVING:
             continue
         axis, limit = joint.find("axis"), joint.find("limit")
-        xyz = _floats(axis.get("xyz", "1 0 0")) if axis is not None else [1.0, 0.0, 0.0]
+        # no <axis> is the URDF default (1, 0, 0); an <axis/> without xyz is read as zero
+        xyz = _floats(axis.get("xyz", "0 0 0")) if axis is not None else [1.0, 0.0, 0.0]
         low, up = ((_floats(limit.get("lower", "0")), _floats(limit.get("upper", "0")))
                    if limit is not None and kind != "continuous" else ([0.0], [0.0]))
         if joint.find("mimic") is not None:
@@ -474,6 +478,8 @@ def _check_joints(path, root) -> dict:
             problems[name] = f"has no readable axis ({axis.get('xyz')!r})"
         elif np.linalg.norm(xyz) == 0:
             problems[name] = "has a zero axis"
+        elif low and up and not np.isfinite(low[0] + up[0]):
+            problems[name] = f"has a limit that is not a finite number ({low[0]}, {up[0]})"
         elif low and up and low[0] > up[0]:
             problems[name] = f"has its lower limit {low[0]:g} above its upper limit {up[0]:g}"
     return problems
