@@ -46,6 +46,16 @@ class SweepError(RuntimeError):
     """A sweep that cannot run or finish: no scheduler, another sweep's file, lost cells."""
 
 
+def _names(what, names) -> list:
+    """Column names given as a sequence of strings (a single string is not split into letters)."""
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise TypeError(f"{what} must be a sequence of column names, e.g. ('length_deg',); got "
+                        f"{names!r}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"{what} names a column twice: {list(names)}")
+    return list(names)
+
+
 def cell_inputs(cell) -> dict:
     """The values that identify ``cell`` in the result file (column name -> scalar).
 
@@ -54,6 +64,8 @@ def cell_inputs(cell) -> dict:
     """
     if hasattr(cell, "inputs"):
         return dict(cell.inputs())
+    if not dataclasses.is_dataclass(cell) or isinstance(cell, type):
+        raise TypeError(f"a sweep cell is a dataclass instance (or has inputs()), not {cell!r}")
     values = {f.name: getattr(cell, f.name) for f in dataclasses.fields(cell)}
     bad = [k for k, v in values.items() if not isinstance(v, (str, int, float, bool, np.number))]
     if bad:
@@ -130,6 +142,10 @@ class _ResultFile:
 
     def __init__(self, path, layout):
         self.path, self.layout = Path(path), layout
+        if str(path) == "":
+            raise SweepError("the result file's name is empty")
+        if self.path.is_dir():
+            raise SweepError(f"the result file {str(path)!r} is a folder, not a file")
         self.columns, self.n_in = layout.columns, layout.n_in
         self.done = {}  # key (input texts) -> output texts
         self._fh = None
@@ -388,6 +404,14 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     """
     import pandas as pd
 
+    outputs, text = _names("outputs", outputs), _names("text", text)
+    if workers is not None and (isinstance(workers, bool)
+                                or not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise ValueError(f"workers must be a whole number of processes, at least 1; got "
+                         f"{workers!r}")
+    if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
+        raise TypeError(f"scheduler must be None, an address, 'inline' or a dask Client; got "
+                        f"{scheduler!r}")
     cells = list(cells)
     if not cells:
         empty = pd.DataFrame(columns=list(outputs) + list(STATUS))
@@ -398,6 +422,10 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     for cell, row in zip(cells, inputs):
         if list(row) != names:
             raise ValueError(f"cells of one sweep share their inputs; {cell!r} has {list(row)}")
+    clash = [c for c in outputs if c in names or c in STATUS]
+    if clash:
+        raise ValueError(f"output {clash[0]!r} has the name of a cell input or of the columns "
+                         f"{', '.join(STATUS)} the runner writes; name it otherwise")
     out_cols = list(outputs) + list(STATUS)
     keys = [tuple(_text(v) for v in row.values()) for row in inputs]
     if len(set(keys)) != len(keys):
@@ -552,6 +580,8 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
 
     lost = []
     tag = uuid.uuid4().hex[:8]
+    # a partial or a callable object has no __name__; the key only labels the tasks
+    name = getattr(task, "__name__", type(task).__name__)
     groups = _Groups(todo)
     with _client(scheduler, workers, connect_timeout) as client:
         known = {"slots": 1, "at": -math.inf}
@@ -577,7 +607,7 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
                 group = groups.next(n)
                 if not group:
                     return
-                key = f"rik-{task.__name__}-{tag}-{group[0]}-{len(group)}"
+                key = f"rik-{name}-{tag}-{group[0]}-{len(group)}"
                 fut = client.submit(run_group, task, [cells[k] for k in group], columns,
                                     key=key, pure=False)
                 futures[fut] = group

@@ -24,10 +24,13 @@ class StartError(ValueError):
 
 def check_start(robot, path, q0, tol) -> np.ndarray:
     """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``."""
+    if q0 is None:
+        raise StartError(f"q0 needs {robot.n_joints} joint angles for the {robot.name}, got None")
     q0 = np.asarray(q0, dtype=float)
     if q0.shape != (robot.n_joints,):
-        raise StartError(f"q0 needs {robot.n_joints} joint angles for the {robot.name}, "
-                         f"got {q0.size}")
+        got = f"{q0.size}" if q0.ndim == 1 else f"an array of shape {q0.shape}"
+        raise StartError(f"q0 needs {robot.n_joints} joint angles for the {robot.name} (a flat "
+                         f"sequence), got {got}")
     if not np.isfinite(q0).all():
         raise StartError("q0 has a NaN or infinite angle")
     x0 = path(0.0)

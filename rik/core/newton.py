@@ -115,7 +115,8 @@ def pseudo_inverse(J, singular_threshold=NewtonOptions.singular_threshold,
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         G_inv, det = inverse_and_det(G)
         # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
-        maybe = ~(det >= limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1))
+        # (a zero Jacobian passes the screen as 0 >= 0: det > 0 sends it to λ_min, and damping)
+        maybe = ~((det >= limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1)) & (det > 0))
     damped = np.zeros(det.shape, dtype=bool)
     if maybe.any():
         damped[maybe] = ~(smallest_eigenvalue(G[maybe]) >= limit)

@@ -32,6 +32,12 @@ class OptionError(ValueError):
     """An option the chosen method does not read, or a value it cannot take."""
 
 
+# Upper bounds of the sizes a method accepts: beyond them a run would take hours or all memory
+MAX_LEVELS = 16  # 2**16 + 1 = 65,537 node points: the finest dyadic grid a loop may ask for
+MAX_INTERVALS = 2 ** MAX_LEVELS  # the same bound on a uniform grid (tracker, Scheme 1, optimal)
+MAX_SEARCH = 1024  # splits of the 1-D search of eqs. (16)-(17); the presets use 16
+
+
 def check_number(owner, name, value, *, low=None, high=None, integer=False, low_open=False):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise OptionError(f"{owner}: {name} must be a number, got {value!r}")
@@ -46,6 +52,15 @@ def check_number(owner, name, value, *, low=None, high=None, integer=False, low_
                           f"got {value!r}")
     if high is not None and value > high:
         raise OptionError(f"{owner}: {name} must be <= {high}, got {value!r}")
+
+
+def plain_numbers(options):
+    """Numpy scalars among a frozen options object's fields become Python numbers: a uint8
+    grid would overflow in 2**levels, and a loop's options must be written as JSON."""
+    for f in fields(options):
+        value = getattr(options, f.name)
+        if isinstance(value, np.generic):
+            object.__setattr__(options, f.name, value.item())
 
 
 def check_choice(owner, name, value, allowed):
@@ -99,6 +114,7 @@ class NewtonOptions:
     min_step: float = 1e-12
 
     def __post_init__(self):
+        plain_numbers(self)
         who = "NewtonOptions"
         check_number(who, "step", self.step, low=0, low_open=True)
         check_number(who, "tol", self.tol, low=0, low_open=True)
@@ -106,7 +122,7 @@ class NewtonOptions:
         check_number(who, "decrease", self.decrease, low=0)
         if not self.decrease < 1:
             raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
-        check_number(who, "n_search", self.n_search, low=2, integer=True)
+        check_number(who, "n_search", self.n_search, low=2, high=MAX_SEARCH, integer=True)
         check_number(who, "singular_threshold", self.singular_threshold, low=0)
         check_number(who, "damping", self.damping, low=0, low_open=True)
         check_number(who, "max_iter", self.max_iter, low=1, integer=True)
@@ -133,6 +149,7 @@ class MethodOptions:
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self):
+        plain_numbers(self)
         if not isinstance(self.newton, NewtonOptions):
             raise OptionError(f"{self.method}: newton must be NewtonOptions, got {self.newton!r}")
 
@@ -189,7 +206,7 @@ class TrackerOptions(MethodOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        check_number(self.method, "grid", self.grid, low=2, integer=True)
+        check_number(self.method, "grid", self.grid, low=2, high=MAX_INTERVALS, integer=True)
 
 
 @dataclass(frozen=True)
@@ -223,7 +240,6 @@ class RmpOptions(TrackerOptions):
 STARTS = ("trajectory", "q0")
 WEIGHTS = ("corrected", "printed")
 SCHEDULES = ("levels", "all")
-MAX_LEVELS = 16  # 2**16 + 1 = 65,537 node points: the finest dyadic grid a loop may ask for
 COUPLINGS = ("neighbours", "printed")
 
 
@@ -302,7 +318,7 @@ class Scheme1Options(BandOptions):
     def __post_init__(self):
         super().__post_init__()
         check_choice(self.method, "weights", self.weights, WEIGHTS)
-        check_number(self.method, "grid", self.grid, low=2, integer=True)
+        check_number(self.method, "grid", self.grid, low=2, high=MAX_INTERVALS, integer=True)
         if self.weights != "corrected" and self.start == "q0":
             raise OptionError("scheme1: weights choose the interpolated start of eq. (8); "
                               "with start='q0' there is none")

@@ -228,14 +228,25 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     return path_from_points(points, name=label, close=close, tol=tol, source=name)
 
 
+def path_number(number):
+    """The paper's path number as an int (1 or 2 stay themselves; 1.5, True or '1' give None)."""
+    if isinstance(number, bool) or not isinstance(number, (int, np.integer)):
+        return None
+    return int(number)
+
+
 def make_path(number: int, *, center=paper.PATH_CENTER, radius=paper.PATH_RADIUS, dim=3):
     """The paper's Path 1 (eq. 20) or Path 2 (eq. 21)."""
-    try:
-        cls = PATHS[int(number)]
-    except (KeyError, ValueError):
-        raise ValueError(f"unknown path {number!r}; the paper has paths 1 and 2") from None
-    if not (radius > 0 and math.isfinite(radius)):
-        raise ValueError(f"the radius must be positive, got {radius}")
+    cls = PATHS.get(path_number(number))
+    if cls is None:
+        raise ValueError(f"unknown path {number!r}; the paper has paths 1 and 2")
+    if (isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating))
+            or not (radius > 0 and math.isfinite(radius))):
+        raise ValueError(f"the radius must be a positive number, got {radius!r}")
+    if isinstance(center, str) or len(center) != 3 or not all(
+            isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool)
+            and math.isfinite(c) for c in center):
+        raise ValueError(f"the centre must be three finite numbers (x, y, z), got {center!r}")
     return cls(center=tuple(float(c) for c in center), radius=float(radius), dim=dim)
 
 

@@ -231,7 +231,10 @@ def write_atomic(filename, text: str) -> None:
             fh.write(text)
         return
     mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=".rik-", suffix=".tmp")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=".rik-", suffix=".tmp")
+    except OSError as exc:  # the folder is missing or not writable: name the file asked for
+        raise type(exc)(exc.errno, exc.strerror, os.fspath(filename)) from None
     try:
         with os.fdopen(fd, "w", newline="") as fh:
             os.fchmod(fh.fileno(), mode)

@@ -13,7 +13,7 @@ import numpy as np
 
 from .newton import pseudo_inverse
 from .robots import task_error
-from .options import RmpOptions
+from .options import OptionError, RmpOptions
 from .tracker import track
 
 
@@ -32,6 +32,9 @@ def rmp_tracker(robot, path, q0, options: RmpOptions = RmpOptions(), progress=No
     (201, True)
     """
     q_ref = np.asarray(q0 if options.q_ref is None else options.q_ref, dtype=float)
+    if q_ref.shape != (robot.n_joints,):
+        raise OptionError(f"rmp: q_ref needs {robot.n_joints} joint angles for the "
+                          f"{robot.name}, got {len(q_ref)}")
     ds = 1.0 / options.grid
     eye = np.eye(robot.n_joints)
     nw = options.newton

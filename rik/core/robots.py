@@ -19,6 +19,7 @@ Angles are in radians everywhere inside rik; degrees appear only at the edges (C
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar, Protocol, runtime_checkable
 
@@ -170,6 +171,17 @@ class Puma:
     n_joints: ClassVar[int] = 6
     task_dim: ClassVar[int] = 3
     neutral: ClassVar[tuple] = (0.0, np.pi / 3, -np.pi / 3, np.pi / 4, np.pi / 4, np.pi / 4)
+
+    def __post_init__(self):
+        # lengths, as eq. (19) and the reach bound read them: the arm and forearm positive,
+        # the shoulder offset and the tool may be zero
+        for name, low in (("a2", 0.0), ("d4", 0.0), ("d2", None), ("d6", None)):
+            v = getattr(self, name)
+            ok = (not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating))
+                  and math.isfinite(v) and (v > low if low is not None else v >= 0))
+            if not ok:
+                raise ValueError(f"the PUMA's {name} must be a finite length "
+                                 f"{'> 0' if low is not None else '>= 0'} (metres), got {v!r}")
     winding_axis: ClassVar[tuple] = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # joint 1, the z axis
 
     @property

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import paper
 
-from .paths import check_path, make_path
+from .paths import check_path, make_path, path_number
 from .robots import PlanarPendulum, Puma
 
 PATH_SCALE = {"pendulum": 1.0, "puma": 0.1}
@@ -52,9 +52,10 @@ class Setup:
 
 def paper_setup(robot: str, path: int) -> Setup:
     """The set-up of Section 3 for robot 'pendulum' or 'puma' and path 1 or 2, q(0) as printed."""
-    key = (robot, int(path))
+    key = (robot, path_number(path))
     if key not in paper.Q0_DEG:
-        raise ValueError(f"the paper has no set-up {key}; robots pendulum, puma and paths 1, 2")
+        raise ValueError(f"the paper has no set-up ({robot!r}, {path!r}); robots pendulum, puma "
+                         "and paths 1, 2")
     model = PlanarPendulum(paper.PENDULUM_LINKS) if robot == "pendulum" else Puma(**paper.PUMA_PARAMETERS)
     scale = PATH_SCALE[robot]
     curve = make_path(path, center=tuple(scale * c for c in paper.PATH_CENTER),

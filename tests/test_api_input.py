@@ -1,0 +1,130 @@
+"""Sloppy and hostile input to the Python API: a clear error naming the value, never a bare
+numpy error, a hang or a silently different result (a review of the public functions)."""
+import dataclasses
+import functools
+import json
+
+import numpy as np
+import pytest
+
+import rik
+from rik.beyond.sweep import SweepError, run_sweep
+from rik.core.band import StartError
+from rik.core.options import MAX_INTERVALS, MAX_SEARCH, OptionError
+
+ST = rik.paper_setup("pendulum", 1)
+
+
+def test_numpy_scalars_are_options_like_python_numbers():
+    # 2**np.uint8(8) is 0: the value is made a Python int before anything computes with it
+    loop = rik.solve(ST.robot, ST.path, ST.q0, "scheme2", levels=np.uint8(4), optimise=np.True_)
+    assert loop.n_points == 17 and loop.options["levels"] == 4
+    assert json.loads(loop.to_json())["n_points"] == 17  # numpy scalars would not serialise
+    tracker = rik.solve(ST.robot, ST.path, ST.q0, "pinv", grid=np.uint8(255))
+    assert tracker.n_points == 256
+
+
+@pytest.mark.parametrize("method, options, words", [
+    ("pinv", {"grid": MAX_INTERVALS + 1}, f"grid must be <= {MAX_INTERVALS}"),
+    ("scheme1", {"grid": 10 ** 12}, "grid must be <="),
+    ("optimal", {"intervals": 10 ** 7}, "intervals must be <="),
+    ("scheme2", {"newton": rik.NewtonOptions(n_search=16)}, None),  # the preset's value is fine
+    ("rmp", {"q_ref": (0.0, 0.0)}, "q_ref needs 3 joint angles for the pendulum, got 2"),
+])
+def test_sizes_have_bounds_and_q_ref_its_length(method, options, words):
+    if words is None:
+        assert rik.solve(ST.robot, ST.path, ST.q0, method, levels=3, **options).n_points == 9
+        return
+    with pytest.raises(OptionError, match=words):
+        rik.solve(ST.robot, ST.path, ST.q0, method, **options)
+
+
+def test_the_search_has_a_bound():
+    with pytest.raises(OptionError, match=f"n_search must be <= {MAX_SEARCH}"):
+        rik.NewtonOptions(n_search=10 ** 6)
+
+
+@pytest.mark.parametrize("number", [1.5, True, "1", None])
+def test_a_path_number_is_1_or_2_not_something_that_truncates_to_it(number):
+    with pytest.raises(ValueError, match="unknown path"):
+        rik.make_path(number)
+    with pytest.raises(ValueError, match="no set-up"):
+        rik.paper_setup("puma", number)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"radius": "0.9"}, "radius must be a positive number"),
+    ({"radius": np.array([0.9, 1.0])}, "radius must be a positive number"),
+    ({"center": "110"}, "centre must be three finite numbers"),
+    ({"center": (1.0, np.nan, 0.0)}, "centre must be three finite numbers"),
+])
+def test_a_paper_path_checks_its_centre_and_radius(kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        rik.make_path(1, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs", [{"a2": -0.4318}, {"d6": float("nan")}, {"a2": "x"},
+                                    {"d2": -0.1}])
+def test_the_puma_checks_its_lengths(kwargs):
+    # a negative a2 gave a reach of 0.09 m and a false "out of reach" later
+    with pytest.raises(ValueError, match=f"the PUMA's {next(iter(kwargs))} must be"):
+        rik.Puma(**kwargs)
+    assert rik.Puma(d2=0.0).d2 == 0.0  # no shoulder offset is an arm too
+
+
+def test_a_zero_jacobian_is_damped_not_nan():
+    Jp, damped = rik.pseudo_inverse(np.zeros((2, 3)))
+    assert bool(damped) and np.array_equal(Jp, np.zeros((3, 2)))
+
+
+def test_q0_of_the_wrong_shape_says_so():
+    with pytest.raises(StartError, match=r"got an array of shape \(1, 3\)"):
+        rik.solve(ST.robot, ST.path, ST.q0[None], "pinv")
+    with pytest.raises(StartError, match="got None"):
+        rik.solve(ST.robot, ST.path, None, "pinv")
+
+
+def test_to_csv_into_a_missing_folder_names_the_file_asked_for(tmp_path):
+    loop = rik.solve(ST.robot, ST.path, ST.q0, "pinv", grid=20)
+    with pytest.raises(FileNotFoundError, match="nowhere/x.csv"):
+        loop.to_csv(tmp_path / "nowhere" / "x.csv")
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    x: int
+
+
+def times(cell, k=1):
+    return {"y": cell.x * k}
+
+
+CELLS = [Cell(1), Cell(2)]
+
+
+@pytest.mark.parametrize("kwargs, error, words", [
+    ({"workers": -1}, ValueError, "workers must be a whole number of processes, at least 1"),
+    ({"workers": "2"}, ValueError, "workers must be"),
+    ({"outputs": "label"}, TypeError, "outputs must be a sequence of column names"),
+    ({"outputs": ["x"]}, ValueError, "output 'x' has the name of a cell input"),
+    ({"outputs": ["status"]}, ValueError, "output 'status' has the name"),
+    ({"outputs": ["y", "y"]}, ValueError, "names a column twice"),
+    ({"text": "y"}, TypeError, "text must be a sequence"),
+    ({"scheduler": 5}, TypeError, "scheduler must be None, an address"),
+    ({"out": "."}, SweepError, "is a folder"),
+    ({"out": ""}, SweepError, "name is empty"),
+])
+def test_run_sweep_refuses_its_arguments_by_name(kwargs, error, words):
+    # workers=-1 used to start a cluster of no workers and wait for ever
+    args = {"outputs": ["y"], "scheduler": "inline", **kwargs}
+    with pytest.raises(error, match=words):
+        run_sweep(times, CELLS, args.pop("outputs"), **args)
+
+
+def test_run_sweep_cells_are_dataclasses_and_a_partial_is_a_task():
+    with pytest.raises(TypeError, match="a sweep cell is a dataclass instance"):
+        run_sweep(times, [1, 2], ["y"], scheduler="inline")
+    with pytest.raises(TypeError, match="a sweep cell is a dataclass instance"):
+        run_sweep(times, [Cell], ["y"], scheduler="inline")
+    df = run_sweep(functools.partial(times, k=3), CELLS, ["y"], scheduler="inline")
+    assert list(df["y"]) == [3.0, 6.0]
