@@ -128,3 +128,12 @@ def test_run_sweep_cells_are_dataclasses_and_a_partial_is_a_task():
         run_sweep(times, [Cell], ["y"], scheduler="inline")
     df = run_sweep(functools.partial(times, k=3), CELLS, ["y"], scheduler="inline")
     assert list(df["y"]) == [3.0, 6.0]
+
+
+@pytest.mark.parametrize("method", ["pinv", "rmp"])
+@pytest.mark.parametrize("option", [{"n_search": 3}, {"decrease": 0.9}])
+def test_a_tracker_refuses_the_search_settings_it_never_reads(method, option):
+    # its Newton corrector has no f: the loop was the same with and without them
+    with pytest.raises(OptionError, match=f"does not read '{next(iter(option))}'"):
+        rik.solve(ST.robot, ST.path, ST.q0, method, **option)
+    assert "n_search" not in rik.options_for(method).names()

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -146,6 +147,8 @@ class MethodOptions:
     """What every method's options share: the nested Newton settings and a checked update."""
 
     method = "method"  # the name of the method these options belong to (class constant)
+    # Newton settings this method's runs never read (class constant)
+    newton_unread: ClassVar[tuple] = ()
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self):
@@ -156,7 +159,8 @@ class MethodOptions:
     @classmethod
     def names(cls) -> tuple:
         """The option names this method reads (its own, then the Newton settings)."""
-        return tuple(f.name for f in fields(cls) if f.name != "newton") + NEWTON_FIELDS
+        return tuple(f.name for f in fields(cls) if f.name != "newton") + tuple(
+            n for n in NEWTON_FIELDS if n not in cls.newton_unread)
 
     def with_(self, **changes) -> "MethodOptions":
         """A copy with options changed; Newton settings may be named directly (``tol=1e-4``).
@@ -170,7 +174,13 @@ class MethodOptions:
                 f"method {self.method!r} does not read option{'s' if len(unknown) > 1 else ''} "
                 f"{', '.join(repr(k) for k in unknown)}; it reads "
                 f"{', '.join(n for n in self.names() if n not in NEWTON_FIELDS)} and the Newton "
-                f"settings {', '.join(NEWTON_FIELDS)}")
+                f"settings {', '.join(n for n in NEWTON_FIELDS if n not in self.newton_unread)}")
+        unread = [k for k in changes if k in self.newton_unread]
+        if unread:
+            raise OptionError(
+                f"method {self.method!r} does not read {', '.join(repr(k) for k in unread)}: "
+                "its Newton runs have no quality function f, so the search of eqs. (16)-(17) "
+                "never runs")
         own = {k: v for k, v in changes.items() if k in own_names}
         newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
         if newton:
@@ -202,6 +212,7 @@ class TrackerOptions(MethodOptions):
     """
 
     method = "pinv"
+    newton_unread: ClassVar[tuple] = ("n_search", "decrease")  # its Newton has no f
     grid: int = PINV_GRID
 
     def __post_init__(self):
