@@ -29,7 +29,7 @@ import numpy as np
 from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
-from ..core.options import MAX_INTERVALS, MethodOptions, Scheme2Options, check_number
+from ..core.options import MAX_INTERVALS, MAX_LEVELS, MethodOptions, Scheme2Options, check_number
 from ..core.result import energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
@@ -83,13 +83,13 @@ class OptimalOptions(MethodOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        check_number(self.method, "levels", self.levels, low=1, high=16, integer=True)
+        check_number(self.method, "levels", self.levels, low=1, high=MAX_LEVELS, integer=True)
         if self.intervals is not None:
             check_number(self.method, "intervals", self.intervals, low=2, high=MAX_INTERVALS,
                          integer=True)
         check_number(self.method, "kkt_tol", self.kkt_tol, low=0, low_open=True)
         check_number(self.method, "sqp_max_iter", self.sqp_max_iter, low=1, integer=True)
-        check_number(self.method, "coarse_levels", self.coarse_levels, low=1, high=16,
+        check_number(self.method, "coarse_levels", self.coarse_levels, low=1, high=MAX_LEVELS,
                      integer=True)
         check_number(self.method, "coarse_step", self.coarse_step, low=0, low_open=True)
 

@@ -243,7 +243,7 @@ def make_path(number: int, *, center=paper.PATH_CENTER, radius=paper.PATH_RADIUS
     if (isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating))
             or not (radius > 0 and math.isfinite(radius))):
         raise ValueError(f"the radius must be a positive number, got {radius!r}")
-    if isinstance(center, str) or len(center) != 3 or not all(
+    if isinstance(center, str) or not hasattr(center, "__len__") or len(center) != 3 or not all(
             isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool)
             and math.isfinite(c) for c in center):
         raise ValueError(f"the centre must be three finite numbers (x, y, z), got {center!r}")

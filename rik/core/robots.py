@@ -171,6 +171,7 @@ class Puma:
     n_joints: ClassVar[int] = 6
     task_dim: ClassVar[int] = 3
     neutral: ClassVar[tuple] = (0.0, np.pi / 3, -np.pi / 3, np.pi / 4, np.pi / 4, np.pi / 4)
+    winding_axis: ClassVar[tuple] = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # joint 1, the z axis
 
     def __post_init__(self):
         # lengths, as eq. (19) and the reach bound read them: the arm and forearm positive,
@@ -182,7 +183,6 @@ class Puma:
             if not ok:
                 raise ValueError(f"the PUMA's {name} must be a finite length "
                                  f"{'> 0' if low is not None else '>= 0'} (metres), got {v!r}")
-    winding_axis: ClassVar[tuple] = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # joint 1, the z axis
 
     @property
     def reach(self) -> float:
