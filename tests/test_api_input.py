@@ -137,3 +137,23 @@ def test_a_tracker_refuses_the_search_settings_it_never_reads(method, option):
     with pytest.raises(OptionError, match=f"does not read '{next(iter(option))}'"):
         rik.solve(ST.robot, ST.path, ST.q0, method, **option)
     assert "n_search" not in rik.options_for(method).names()
+
+
+@pytest.mark.parametrize("kwargs", [{"center": (np.nan, 1.0)}, {"center": (1.0, 1.0, 0.0)},
+                                    {"center": "ab"}, {"radius": np.inf}, {"radius": "x"}])
+def test_a_disc_checks_its_centre_and_radius(kwargs):
+    from rik.beyond.obstacles import Disc
+
+    with pytest.raises(ValueError, match="a disc needs"):
+        Disc(**{"center": (1.0, 1.0), "radius": 0.2, **kwargs})
+
+
+@pytest.mark.parametrize("kwargs", [{"margin": np.inf}, {"h": 0.0}, {"weight": -1.0},
+                                    {"discs": [(1.0, 1.0)]}])
+def test_an_obstacle_term_checks_its_settings(kwargs):
+    # an infinite margin or h = 0 failed later as a NaN step blamed on the robot model
+    from rik.beyond.obstacles import Disc, ObstacleTerm
+
+    args = {"discs": [Disc((1.0, 1.0), 0.2)], **kwargs}
+    with pytest.raises(ValueError, match="ObstacleTerm"):
+        ObstacleTerm(ST.robot, args.pop("discs"), **args)

@@ -15,8 +15,14 @@ class Disc:
     radius: float
 
     def __post_init__(self):
-        if not self.radius > 0:
-            raise ValueError(f"a disc needs a positive radius, got {self.radius}")
+        c = np.asarray(self.center, dtype=float) if np.ndim(self.center) == 1 else None
+        if c is None or c.shape != (2,) or not np.isfinite(c).all():
+            raise ValueError(f"a disc needs a centre of two finite numbers (x, y), got "
+                             f"{self.center!r}")
+        r = self.radius
+        if isinstance(r, bool) or not isinstance(r, (int, float, np.integer, np.floating)) or not (
+                np.isfinite(r) and r > 0):
+            raise ValueError(f"a disc needs a positive finite radius, got {self.radius!r}")
 
 
 def clearance(robot, q, disc: Disc):
@@ -54,10 +60,13 @@ class ObstacleTerm:
     def __init__(self, robot, discs, weight=100.0, margin=0.1, h=1e-6):
         self.robot, self.discs = robot, tuple(discs)
         self.weight, self.margin, self.h = float(weight), float(margin), h
-        if not self.discs:
-            raise ValueError("ObstacleTerm needs at least one disc")
-        if not (self.weight > 0 and self.margin >= 0):
-            raise ValueError("ObstacleTerm: the weight must be positive and the margin >= 0")
+        if not self.discs or not all(isinstance(d, Disc) for d in self.discs):
+            raise ValueError(f"ObstacleTerm needs at least one Disc, got {discs!r}")
+        finite = np.isfinite([self.weight, self.margin, h]).all()
+        if not (finite and self.weight > 0 and self.margin >= 0 and h > 0):
+            raise ValueError(f"ObstacleTerm: the weight and the difference step h must be "
+                             f"positive and the margin >= 0, all finite; got weight "
+                             f"{weight!r}, margin {margin!r}, h {h!r}")
 
     def value(self, q):
         total = 0.0
