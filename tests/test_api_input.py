@@ -157,3 +157,15 @@ def test_an_obstacle_term_checks_its_settings(kwargs):
     args = {"discs": [Disc((1.0, 1.0), 0.2)], **kwargs}
     with pytest.raises(ValueError, match="ObstacleTerm"):
         ObstacleTerm(ST.robot, args.pop("discs"), **args)
+
+
+def test_a_path_that_is_nan_between_the_checked_samples_is_a_path_error():
+    from rik.core.paths import PathError
+
+    def holed(s):  # NaN only at s = 0.3125, which the check's samples j/200 miss
+        x = np.array(ST.path(s), dtype=float)
+        x[np.isclose(np.asarray(s), 0.3125)] = np.nan
+        return x
+
+    with pytest.raises(PathError, match="not finite at s = 0.3125"):
+        rik.solve(ST.robot, holed, ST.q0, "scheme2", levels=4)

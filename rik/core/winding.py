@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .paths import PathError
+
 
 def path_winding(robot, path, samples=4096) -> np.ndarray:
     """k (n,) integers: the turns of each joint that the closed path x(s) demands.
@@ -37,7 +39,11 @@ def path_winding(robot, path, samples=4096) -> np.ndarray:
         return k
     origin, direction = (np.asarray(v, dtype=float) for v in axis)
     direction = direction / np.linalg.norm(direction)
-    pts = np.asarray(path(np.linspace(0.0, 1.0, samples + 1)), dtype=float)[:, :3]
+    s = np.linspace(0.0, 1.0, samples + 1)
+    pts = np.asarray(path(s), dtype=float)[:, :3]
+    bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
+    if bad.size:  # between the points the path's own check samples
+        raise PathError(f"the path is not finite at s = {s[bad[0]]:.6g} ({pts[bad[0]].tolist()})")
     if pts.shape[1] == 2:
         pts = np.c_[pts, np.zeros(len(pts))]
     rel = pts - origin
