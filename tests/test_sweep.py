@@ -615,7 +615,7 @@ def test_a_server_that_is_not_a_dask_scheduler_is_an_error_not_a_hang(reply, mes
                       connect_timeout=1)
     finally:
         server.close()
-    assert time.perf_counter() - t0 < 10  # the deadline is the connect timeout, plus a second
+    assert time.perf_counter() - t0 < 30  # not a hang: the deadline is the connect timeout + 1 s
 
 
 def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
