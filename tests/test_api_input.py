@@ -84,6 +84,28 @@ def test_q0_of_the_wrong_shape_says_so():
         rik.solve(ST.robot, ST.path, None, "pinv")
 
 
+@pytest.mark.parametrize("q0", [ST.q0 + 0j, ["a", "b", "c"], [True, False, True], {"a": 1}])
+def test_q0_that_is_not_real_numbers_is_refused_not_cast(q0):
+    # numpy would drop a complex part with a warning and read True as 1 rad
+    with pytest.raises(StartError, match="real numbers in radians"):
+        rik.solve(ST.robot, ST.path, q0, "pinv")
+
+
+def test_q0_with_rows_of_different_lengths_says_so():
+    with pytest.raises(StartError, match="rows of different lengths"):
+        rik.solve(ST.robot, ST.path, [[0.1, 0.2], [0.3]], "pinv")
+
+
+def test_the_drift_and_the_start_search_check_q0_as_solve_does():
+    from rik.beyond.drift import repeat_path
+    from rik.beyond.start import optimise_start
+
+    with pytest.raises(ValueError, match="real numbers in radians"):
+        repeat_path(ST.robot, ST.path, ST.q0 + 0j, "pinv", cycles=1)
+    with pytest.raises(ValueError, match=r"got 2"):
+        optimise_start(ST.robot, ST.path, ST.q0[:2], "scheme2")
+
+
 def test_to_csv_into_a_missing_folder_names_the_file_asked_for(tmp_path):
     loop = rik.solve(ST.robot, ST.path, ST.q0, "pinv", grid=20)
     with pytest.raises(FileNotFoundError, match="nowhere/x.csv"):

@@ -60,7 +60,6 @@ def test_newton_settings_nest_once_and_may_be_named_directly():
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    ({"schedule": "all", "delta": 0.01}, "delta must be 0"),
     ({"schedule": "all", "batch": False}, "cannot run node by node"),
     ({"coupling": "printed"}, "only coupling='neighbours' applies"),
     ({"optimise": False, "terms": (rik.ObstacleTerm(rik.PlanarPendulum(),
@@ -80,6 +79,66 @@ def test_gain_and_reference_of_the_repetitive_motion_tracker_are_checked():
         rik.RmpOptions(q_ref=(0.0, float("nan"), 0.0))
     with pytest.raises(rik.OptionError, match="weights choose the interpolated start"):
         rik.Scheme1Options(start="q0", weights="printed")
+
+
+# options that a combination of the others leaves unread: (method, changes, the unread one)
+UNREAD = [
+    ("scheme1", {"optimise": False, "squared": True}, "squared"),
+    ("scheme1", {"optimise": False, "n_search": 8}, "n_search"),
+    ("scheme2", {"optimise": False, "decrease": 0.25}, "decrease"),
+    ("scheme2", {"schedule": "all", "delta": 0.01}, "delta"),
+    ("rmp", {"gain": 0.0, "q_ref": (0.0, 1.0, 1.0)}, "q_ref"),
+]
+
+
+@pytest.mark.parametrize("method,changes,unread", UNREAD)
+def test_an_option_another_setting_leaves_unread_is_refused_by_name(setups, method, changes,
+                                                                    unread):
+    st = setups[("pendulum", 1)]
+    with pytest.raises(rik.OptionError, match=f"'{method}' does not read '{unread}'"):
+        rik.solve(st.robot, st.path, st.q0, method, **changes)
+    # the same options made directly are refused too, not only through solve()
+    cls = rik.options_for(method).__class__
+    own = {k: v for k, v in changes.items() if k in {f.name for f in fields(cls)}}
+    newton = {k: v for k, v in changes.items() if k not in own}
+    with pytest.raises(rik.OptionError, match=f"does not read '{unread}'"):
+        cls(**own, **({"newton": rik.NewtonOptions(**newton)} if newton else {}))
+
+
+def test_the_tables_scheme1_reads_no_search_setting_but_its_scheme2_does(setups):
+    # Scheme 1 of the 'table' preset is plain Newton (optimise=False): no f to search over
+    st = setups[("pendulum", 1)]
+    with pytest.raises(rik.OptionError, match="'scheme1' does not read 'decrease'"):
+        rik.options_for("scheme1", "table", decrease=0.25)
+    assert rik.options_for("scheme2", "table", decrease=0.25).newton.decrease == 0.25
+    assert rik.options_for("rmp", gain=0.0).q_ref is None
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme1", optimise=False, squared=False, grid=20)
+    assert loop.closed
+
+
+def test_a_tracker_built_directly_refuses_the_search_settings_too():
+    with pytest.raises(rik.OptionError, match="'pinv' does not read 'n_search'"):
+        rik.TrackerOptions(newton=rik.NewtonOptions(n_search=8))
+
+
+def test_a_variant_with_options_is_refused_and_options_alone_are_custom(setups):
+    st = setups[("pendulum", 1)]
+    own = rik.Scheme2Options(levels=3)
+    with pytest.raises(rik.OptionError, match="variant='table' would not be read"):
+        rik.solve(st.robot, st.path, st.q0, "scheme2", "table", options=own)
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", options=own)
+    assert loop.variant == "custom" and loop.n_points == 9
+    assert rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3).variant == "described"
+
+
+def test_drift_of_the_tracker_without_pull_needs_no_reference(setups):
+    from rik.beyond.drift import repeat_path
+
+    st = setups[("pendulum", 1)]
+    records = repeat_path(st.robot, st.path, st.q0, "rmp", cycles=1, gain=0.0, grid=20)
+    alone = rik.solve(st.robot, st.path, st.q0, "rmp", gain=0.0, grid=20)
+    assert records[0]["length_deg"] == pytest.approx(alone.length_deg, rel=1e-12)
+    assert records[0]["variant"] == "described"
 
 
 def test_results_record_the_options_the_method_read(setups):

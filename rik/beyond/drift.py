@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.band import joint_angles
 from ..core.options import PRESETS
-from ..core.solve import solve
+from ..core.solve import DEFAULT_VARIANT, options_for, solve
 
 OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
@@ -18,7 +19,7 @@ def wrapped_gap_deg(q, q0) -> float:
     return float(np.rad2deg(np.linalg.norm(d)))
 
 
-def repeat_path(robot, path, q0, method, cycles=10, variant="described", progress=None,
+def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                 posture_cost=None, **changes) -> list[dict]:
     """Run the path ``cycles`` times with ``method``; one record per cycle.
 
@@ -28,7 +29,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
     exactly where the previous one started (after a closed loop, unless it winds round the
     base and ends at q(0) + 2πk) would repeat the same computation, since every method is
     deterministic: it repeats the previous cycle's record instead, with its own cycle number.
-    ``variant`` applies to the methods its preset covers; the others run as described.
+    ``variant`` (by default 'described') applies to the methods its preset covers; the others
+    run as described.
     Records: method, cycle, gap_deg (to the first q(0), angles wrapped), length_deg, variant,
     max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),
     seconds (the time that cycle's loop took to compute, the optimal loop's with its warm
@@ -39,9 +41,13 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
     if posture_cost is not None and method != "pink":
         raise ValueError("posture_cost is an option of method 'pink' only")
-    q0 = np.asarray(q0, dtype=float)
-    used = variant if method in PRESETS[variant] else "described"
-    extra = {"q_ref": tuple(q0)} if method == "rmp" else {}
+    q0 = joint_angles(q0, robot)
+    # an unknown variant is left to solve() to refuse, by name
+    used = None if variant in PRESETS and method not in PRESETS[variant] else variant
+    label = "custom" if changes.get("options") is not None else used or DEFAULT_VARIANT
+    # rmp pulls every cycle towards the first q(0); with gain 0 it reads no q_ref
+    pulls = method == "rmp" and options_for(method, used, **changes).gain != 0
+    extra = {"q_ref": tuple(q0)} if pulls else {}
     start, records = q0, []
     solved_from = None  # the start of the last cycle that was solved
     for k in range(1, int(cycles) + 1):
@@ -57,7 +63,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant="described", progres
         else:
             loop = solve(robot, path, start, method, used, **changes, **extra)
         rec = {"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
-               "length_deg": loop.length_deg, "variant": used,
+               "length_deg": loop.length_deg, "variant": label,
                "max_error": max(loop.max_node_error, loop.max_mid_error),
                "seconds": loop.seconds}
         if method == "pink":

@@ -57,7 +57,9 @@ class OptimalOptions(MethodOptions):
     Attributes
     ----------
     levels : int
-        The grid s = i/N with N = 2**levels (Scheme 2's grid), unless ``intervals`` is given.
+        The grid s = i/N with N = 2**levels (Scheme 2's grid), unless ``intervals`` is given;
+        also the levels of the full Scheme 2 loop that starts the SQP when the cheap warm start
+        does not lead to an optimum.
     intervals : int or None
         N, the number of intervals of the grid.
     kkt_tol : float
@@ -81,8 +83,8 @@ class OptimalOptions(MethodOptions):
     coarse_levels: int = 3
     coarse_step: float = float(COARSE_STEP)
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_number(self.method, "levels", self.levels, low=1, high=MAX_LEVELS, integer=True)
         if self.intervals is not None:
             check_number(self.method, "intervals", self.intervals, low=2, high=MAX_INTERVALS,

@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from .. import paper
+from ..core.band import joint_angles
 from ..core.options import PINV_GRID
 from ..core.result import make_loop
 from ..core.robots import task_distance
@@ -57,7 +58,7 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     robot = as_urdf_robot(robot)
     model = robot.model
     data = model.createData()
-    q0 = np.asarray(q0, dtype=float)
+    q0 = joint_angles(q0, robot)
     conf = Configuration(model, data, robot.pinocchio_q(q0))
     frame = FrameTask(robot.tip, position_cost=1.0,
                       orientation_cost=robot.length_scale if robot.task == "pose" else 0.0)

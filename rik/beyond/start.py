@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
+from ..core.band import joint_angles
 from ..core.newton import NewtonOptions, newton
 from ..core.solve import solve
 from .sweep import run_sweep
@@ -69,7 +70,7 @@ def optimise_start(robot, path, q0, method="optimal", spread_deg=5.0, max_evals=
     length from the given q0).
     """
     x0 = path(0.0)
-    q0 = np.asarray(q0, dtype=float)
+    q0 = joint_angles(q0, robot)
     basis = null_space_basis(robot, q0)
 
     def start(alpha):

@@ -22,15 +22,27 @@ class StartError(ValueError):
     """q(0) has the wrong length or does not lie on x(0)."""
 
 
+def joint_angles(q, robot, error=ValueError, name="q0") -> np.ndarray:
+    """``q`` as a float array of the robot's n joint angles, or ``error`` naming ``name`` when
+    it is not n real numbers (text, complex numbers, booleans, rows, another length)."""
+    what = f"{name} needs {robot.n_joints} joint angles for the {robot.name}"
+    if q is None:
+        raise error(f"{what}, got None")
+    try:
+        a = np.asarray(q)
+    except ValueError:  # rows of different lengths
+        raise error(f"{what} (a flat sequence), got rows of different lengths") from None
+    if a.dtype.kind not in "iuf":
+        raise error(f"{what}: real numbers in radians, got {q!r}"[:300])
+    if a.shape != (robot.n_joints,):
+        got = f"{a.size}" if a.ndim == 1 else f"an array of shape {a.shape}"
+        raise error(f"{what} (a flat sequence), got {got}")
+    return a.astype(float)
+
+
 def check_start(robot, path, q0, tol) -> np.ndarray:
     """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``."""
-    if q0 is None:
-        raise StartError(f"q0 needs {robot.n_joints} joint angles for the {robot.name}, got None")
-    q0 = np.asarray(q0, dtype=float)
-    if q0.shape != (robot.n_joints,):
-        got = f"{q0.size}" if q0.ndim == 1 else f"an array of shape {q0.shape}"
-        raise StartError(f"q0 needs {robot.n_joints} joint angles for the {robot.name} (a flat "
-                         f"sequence), got {got}")
+    q0 = joint_angles(q0, robot, StartError)
     if not np.isfinite(q0).all():
         raise StartError("q0 has a NaN or infinite angle")
     x0 = path(0.0)

@@ -3,7 +3,9 @@
 Each method reads its own frozen dataclass of options (as ``scipy.optimize.minimize`` reads
 per-method ``options``); the Newton settings shared by every method are nested once, as
 :class:`NewtonOptions`. Where the paper prints a setting (Δ = 0.5°, tolerance 0.001, Δs = 1/200)
-the default is read from :mod:`rik.paper`, not typed again.
+the default is read from :mod:`rik.paper`, not typed again. An option the method does not
+read is refused by name, and so is one that the other settings leave unread when it is set to
+other than its default (:meth:`MethodOptions.unread`: e.g. ``squared`` with ``optimise=False``).
 
 =====================  ==================================================================
 method                 options class
@@ -21,7 +23,7 @@ Every point the paper leaves open that changes a result is a named option; the b
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import ClassVar
 
 import numpy as np
@@ -140,6 +142,16 @@ class NewtonOptions:
 
 
 NEWTON_FIELDS = tuple(f.name for f in fields(NewtonOptions))
+# why the search settings go unread where a Newton run has no quality function f
+NO_SEARCH = ("its Newton runs have no quality function f, so the search of eqs. (16)-(17) "
+             "never runs")
+
+
+def changed(options, name) -> bool:
+    """True when the field ``name`` of a dataclass instance differs from its default."""
+    f = next(f for f in fields(options) if f.name == name)
+    default = f.default_factory() if f.default_factory is not MISSING else f.default
+    return getattr(options, name) != default
 
 
 @dataclass(frozen=True)
@@ -153,8 +165,22 @@ class MethodOptions:
 
     def __post_init__(self):
         plain_numbers(self)
+        self.check()
+        unread = self.unread()
+        if unread:
+            name, why = next(iter(unread.items()))
+            raise OptionError(f"method {self.method!r} does not read {name!r}: {why}")
+
+    def check(self):
+        """Check each option's value; a subclass checks its own after ``super().check()``."""
         if not isinstance(self.newton, NewtonOptions):
             raise OptionError(f"{self.method}: newton must be NewtonOptions, got {self.newton!r}")
+
+    def unread(self) -> dict:
+        """{name: why} of the options set to other than their default that a run with these
+        options never reads; the options are refused with the first of them. A subclass adds
+        its own combinations to ``super().unread()``."""
+        return {n: NO_SEARCH for n in self.newton_unread if changed(self.newton, n)}
 
     @classmethod
     def names(cls) -> tuple:
@@ -175,12 +201,6 @@ class MethodOptions:
                 f"{', '.join(repr(k) for k in unknown)}; it reads "
                 f"{', '.join(n for n in self.names() if n not in NEWTON_FIELDS)} and the Newton "
                 f"settings {', '.join(n for n in NEWTON_FIELDS if n not in self.newton_unread)}")
-        unread = [k for k in changes if k in self.newton_unread]
-        if unread:
-            raise OptionError(
-                f"method {self.method!r} does not read {', '.join(repr(k) for k in unread)}: "
-                "its Newton runs have no quality function f, so the search of eqs. (16)-(17) "
-                "never runs")
         own = {k: v for k, v in changes.items() if k in own_names}
         newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
         if newton:
@@ -215,8 +235,8 @@ class TrackerOptions(MethodOptions):
     newton_unread: ClassVar[tuple] = ("n_search", "decrease")  # its Newton has no f
     grid: int = PINV_GRID
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_number(self.method, "grid", self.grid, low=2, high=MAX_INTERVALS, integer=True)
 
 
@@ -238,14 +258,23 @@ class RmpOptions(TrackerOptions):
     gain: float = 10.0
     q_ref: tuple | None = None
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_number(self.method, "gain", self.gain, low=0)
         if self.q_ref is not None:
-            q = np.asarray(self.q_ref, dtype=float)
-            if q.ndim != 1 or not np.isfinite(q).all():
+            try:
+                q = np.asarray(self.q_ref)
+            except ValueError:  # rows of different lengths
+                q = np.array([np.nan])
+            if q.dtype.kind not in "iuf" or q.ndim != 1 or not np.isfinite(q).all():
                 raise OptionError(f"rmp: q_ref must be a finite configuration, got {self.q_ref!r}")
             object.__setattr__(self, "q_ref", tuple(float(v) for v in q))
+
+    def unread(self) -> dict:
+        unread = super().unread()
+        if self.gain == 0 and changed(self, "q_ref"):
+            unread["q_ref"] = "with gain=0 nothing pulls the tracker towards q_ref"
+        return unread
 
 
 STARTS = ("trajectory", "q0")
@@ -285,8 +314,8 @@ class BandOptions(MethodOptions):
     batch: bool = True
     terms: tuple = ()
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_choice(self.method, "start", self.start, STARTS)
         check_flag(self.method, "optimise", self.optimise)
         check_flag(self.method, "squared", self.squared)
@@ -298,9 +327,15 @@ class BandOptions(MethodOptions):
                 raise OptionError(f"{self.method}: a term of f needs value(q) and gradient(q), "
                                   f"got {t!r}")
         object.__setattr__(self, "terms", terms)
-        if terms and not self.optimise:
-            raise OptionError(f"{self.method}: terms of f act only through the null-space "
-                              "optimisation; they need optimise=True")
+
+    def unread(self) -> dict:
+        unread = super().unread()
+        if not self.optimise:  # plain Newton: no f, so neither its terms nor the search
+            why = "f acts only through the null-space optimisation, which optimise=False turns off"
+            unread.update({n: why for n in ("terms", "squared") if changed(self, n)})
+            unread.update({n: f"with optimise=False {NO_SEARCH}" for n in ("n_search", "decrease")
+                           if changed(self.newton, n)})
+        return unread
 
 
 @dataclass(frozen=True)
@@ -326,13 +361,17 @@ class Scheme1Options(BandOptions):
     grid: int = PINV_GRID
     batch: bool = False
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_choice(self.method, "weights", self.weights, WEIGHTS)
         check_number(self.method, "grid", self.grid, low=2, high=MAX_INTERVALS, integer=True)
-        if self.weights != "corrected" and self.start == "q0":
-            raise OptionError("scheme1: weights choose the interpolated start of eq. (8); "
-                              "with start='q0' there is none")
+
+    def unread(self) -> dict:
+        unread = super().unread()
+        if self.start == "q0" and changed(self, "weights"):
+            unread["weights"] = ("weights choose the interpolated start of eq. (8); with "
+                                 "start='q0' there is none")
+        return unread
 
 
 @dataclass(frozen=True)
@@ -359,23 +398,25 @@ class Scheme2Options(BandOptions):
     schedule: str = "levels"
     coupling: str = "neighbours"
 
-    def __post_init__(self):
-        super().__post_init__()
+    def check(self):
+        super().check()
         check_number(self.method, "levels", self.levels, low=1, high=MAX_LEVELS, integer=True)
         check_choice(self.method, "schedule", self.schedule, SCHEDULES)
         check_choice(self.method, "coupling", self.coupling, COUPLINGS)
-        if self.schedule == "all":
-            if self.delta > 0:
-                raise OptionError("scheme2: schedule='all' solves every node at once, so the "
-                                  "stop criterion (13) has no segments to skip; delta must be 0")
-            if not self.batch:
-                raise OptionError("scheme2: schedule='all' couples every node to its "
-                                  "neighbours' iterates, so it cannot run node by node "
-                                  "(batch=False)")
-        elif self.coupling != "neighbours":
-            raise OptionError("scheme2: coupling chooses which iterates eq. (11) uses; with "
-                              "schedule='levels' both neighbours are finished nodes, so only "
-                              "coupling='neighbours' applies")
+        if self.schedule == "all" and not self.batch:
+            raise OptionError("scheme2: schedule='all' couples every node to its neighbours' "
+                              "iterates, so it cannot run node by node (batch=False)")
+
+    def unread(self) -> dict:
+        unread = super().unread()
+        if self.schedule == "all" and changed(self, "delta"):
+            unread["delta"] = ("schedule='all' solves every node at once, so the stop criterion "
+                               "(13) has no segments to skip; delta must be 0")
+        if self.schedule == "levels" and changed(self, "coupling"):
+            unread["coupling"] = ("coupling chooses which iterates eq. (11) uses; with "
+                                  "schedule='levels' both neighbours are finished nodes, so "
+                                  "only coupling='neighbours' applies")
+        return unread
 
 
 # The options class of each method of the core; extensions add theirs (rik.core.solve.register).

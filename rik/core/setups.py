@@ -41,7 +41,7 @@ class Setup:
     def label(self) -> str:
         return f"{self.robot.name}, {self.path.name}"
 
-    def solve(self, method="scheme2", variant="described", **changes):
+    def solve(self, method="scheme2", variant=None, **changes):
         """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given."""
         from .solve import solve  # solve imports the methods, which import nothing from here
 

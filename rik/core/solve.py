@@ -22,6 +22,7 @@ class Method:
 
 
 METHODS = {}
+DEFAULT_VARIANT = "described"  # the preset of a run that names none
 
 
 def register(name, run, options_class):
@@ -38,10 +39,12 @@ for _name, _run in (("pinv", pinv_tracker), ("rmp", rmp_tracker), ("scheme1", sc
     register(_name, _run, OPTIONS[_name])
 
 
-def options_for(method, variant="described", options: MethodOptions | None = None, **changes):
-    """The options ``method`` runs with: ``options`` or the preset ``variant``, then ``changes``.
+def options_for(method, variant=None, options: MethodOptions | None = None, **changes):
+    """The options ``method`` runs with: ``options`` or the preset ``variant`` (by default
+    'described'), then ``changes``.
 
-    An option the method does not read is an error that names the option and the method.
+    An option the method does not read is an error that names the option and the method, and
+    so is a ``variant`` together with ``options`` (which replace the preset).
 
     >>> options_for("scheme2", "table", levels=4).start, options_for("scheme2").levels
     ('q0', 8)
@@ -50,7 +53,10 @@ def options_for(method, variant="described", options: MethodOptions | None = Non
         raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     cls = METHODS[method].options
     if options is None:
-        opts = preset(variant, method, cls)
+        opts = preset(DEFAULT_VARIANT if variant is None else variant, method, cls)
+    elif variant is not None:
+        raise OptionError(f"options= replaces the preset, so variant={variant!r} would not be "
+                          "read; give one of the two")
     elif isinstance(options, cls):
         opts = options
     else:
@@ -59,7 +65,7 @@ def options_for(method, variant="described", options: MethodOptions | None = Non
     return opts.with_(**changes) if changes else opts
 
 
-def solve(robot, path, q0, method="scheme2", variant="described", options=None, progress=None,
+def solve(robot, path, q0, method="scheme2", variant=None, options=None, progress=None,
           **changes):
     """Run ``method`` on a robot, a closed path and q(0).
 
@@ -72,10 +78,10 @@ def solve(robot, path, q0, method="scheme2", variant="described", options=None, 
         'pinv' (the tracker of Section 3), 'scheme1', 'scheme2' (the elastic band), 'rmp' (a
         repetitive-motion tracker) and, with :mod:`rik.beyond` imported (``import rik`` does),
         'optimal' (least energy, eq. (5)).
-    variant : str
-        The preset ('described' or 'table', see :data:`rik.core.options.PRESETS`).
+    variant : str, optional
+        The preset ('described', the default, or 'table', see :data:`rik.core.options.PRESETS`).
     options : MethodOptions, optional
-        Replaces the preset entirely (the method's own options class).
+        Replaces the preset entirely (the method's own options class); not with ``variant``.
     progress : callable, optional
         ``progress(done, total)``, called as the run advances.
     **changes
@@ -99,7 +105,7 @@ def solve(robot, path, q0, method="scheme2", variant="described", options=None, 
     check_path(robot, path, tol=opts.newton.tol)
     check_reach(robot, path)
     loop = METHODS[method].run(robot, path, q0, opts, progress=progress)
-    loop.variant = variant if options is None else "custom"
+    loop.variant = "custom" if options is not None else variant or DEFAULT_VARIANT
     return loop
 
 
