@@ -75,6 +75,27 @@ def test_numpy_kinematics_agree_with_pinocchio(file, tip, task):
     assert worst < 1e-10
 
 
+@pytest.mark.parametrize("file, tip, task", [(f, t, task) for f, t in MODELS
+                                              for task in ("position", "pose")]
+                         + [("pendulum", None, "planar")])
+def test_the_weighted_hessian_is_the_derivative_of_the_jacobian(file, tip, task):
+    # the optimal loop's SQP used central differences of the Jacobian before: both agree
+    from rik.beyond.optimal import kinematic_hessian
+    from rik.beyond.urdf import paper_urdf
+
+    robot = paper_urdf("pendulum") if file == "pendulum" else _model(file, tip, task)
+    assert robot.task == task
+    rng = np.random.default_rng(5)
+    Q = _random_q(robot, rng, 30)
+    W = rng.normal(size=(30, robot.task_dim))
+    differenced = np.einsum("bj,bjkl->bkl", W, kinematic_hessian(robot, Q))
+    assert np.abs(robot.weighted_hessian(Q, W) - differenced).max() < 1e-8
+    # one configuration against several weights, broadcast
+    H = robot.weighted_hessian(Q[0], W[:3])
+    assert H.shape == (3, robot.n_joints, robot.n_joints)
+    assert np.allclose(H[2], robot.weighted_hessian(Q[0], W[2]), rtol=0, atol=1e-14)
+
+
 def test_batches_beyond_one_chunk_match_row_by_row():
     robot = panda("pose")
     Q = _random_q(robot, np.random.default_rng(3), 2500)

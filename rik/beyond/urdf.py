@@ -78,7 +78,8 @@ class UrdfRobot:
     """A serial chain read from a URDF file, with a position, planar or pose task.
 
     Besides the robot interface of ``rik.core.robots`` (``name``, ``n_joints``, ``task_dim``,
-    ``fk``, ``jacobian``, ``link_points``) it has ``point_dim``, the numbers in one task point
+    ``fk``, ``jacobian``, ``link_points``, and ``weighted_hessian`` for the optimal loop) it
+    has ``point_dim``, the numbers in one task point
     (12 for a pose: xyz and R row by row); ``joint_names`` and ``joint_kinds``, the
     configuration's joints from root to tip ('revolute' covers continuous joints, one angle
     each; 'prismatic' is in metres); ``lower`` and ``upper``, the joint limits (radians or
@@ -311,6 +312,53 @@ class UrdfRobot:
             else:
                 J[:, :3, k] = w
         return J[:, :2] if self.task == "planar" else J
+
+    def weighted_hessian(self, q, w):
+        """Σ_j w_j ∂J_j/∂q (symmetrised): the curvature of w·k(q) for the optimal loop's SQP,
+        the derivative of :meth:`jacobian`. q (..., n) and w (..., task_dim) broadcast against
+        each other -> (..., n, n).
+
+        With J_l = w_l × (p − o_l) (revolute) or w_l (prismatic), a revolute joint k turns
+        every later axis and lever arm: ∂J_l/∂q_k = w_k × J_l for k ≤ l, and ∂J_k/∂q_l
+        = ∂J_l/∂q_k by symmetry; a prismatic joint turns nothing. The angular rows ρ w_l of a
+        pose task turn likewise (ρ w_k × w_l for k < l) but not symmetrically, as the
+        linearised orientation error is no gradient: half goes to each side, as a
+        symmetrised difference of the Jacobian gives.
+
+        >>> import numpy as np
+        >>> r = panda()
+        >>> H = r.weighted_hessian(r.neutral, np.array([0.0, 0.0, 1.0]))
+        >>> H.shape, bool(np.allclose(H, H.T))
+        ((7, 7), True)
+        """
+        from ..core.robots import _as_weights
+
+        q = np.asarray(q, dtype=float)
+        w, batch = _as_weights(w, self.task_dim, q)
+        n = self.n_joints
+        qf = np.broadcast_to(q, batch + (n,)).reshape(-1, n)
+        wf = np.broadcast_to(w, batch + (self.task_dim,)).reshape(-1, self.task_dim)
+        out = np.empty((qf.shape[0], n, n))
+        for i in range(0, qf.shape[0], CHUNK):
+            out[i:i + CHUNK] = self._hessian_rows(qf[i:i + CHUNK], wf[i:i + CHUNK])
+        return out.reshape(batch + (n, n))
+
+    def _hessian_rows(self, q, w):
+        Rs, ps, _ = self._frames(q)
+        axes = np.stack([R[:, :, 2] for R in Rs[:-1]], 1)             # (B, n, 3)
+        origins = np.stack(ps[:-1], 1)
+        rev = self._revolute
+        lin = np.where(rev[:, None], np.cross(axes, ps[-1][:, None] - origins), axes)
+        w_lin = np.zeros((len(q), 3))
+        w_lin[:, :min(3, self.task_dim)] = w[:, :3]
+        # (w × w_k) · J_l = w · (w_k × J_l), kept where k ≤ l and joint k is revolute
+        turn = np.cross(w_lin[:, None], axes)
+        upper = np.triu(np.einsum("bki,bli->bkl", turn, lin)) * rev[:, None]
+        if self.task == "pose":
+            turn = np.cross(self.length_scale * w[:, None, 3:], axes)
+            ang = np.triu(np.einsum("bki,bli->bkl", turn, axes), 1) * (rev[:, None] & rev)
+            upper = upper + 0.5 * ang
+        return upper + np.swapaxes(np.triu(upper, 1), 1, 2)
 
     def task_error(self, goal, x):
         """x_f ⊖ k(q): the position error and, for a pose, ρ·log(R_goal Rᵀ) (a 6-vector)."""
