@@ -91,6 +91,19 @@ def test_q0_that_is_not_real_numbers_is_refused_not_cast(q0):
         rik.solve(ST.robot, ST.path, q0, "pinv")
 
 
+def test_q0_of_real_numbers_held_as_objects_is_read():
+    from fractions import Fraction
+
+    import pandas as pd
+
+    want = rik.solve(ST.robot, ST.path, ST.q0, "pinv", grid=20).length_deg
+    for q0 in (np.array(list(ST.q0), dtype=object), pd.Series(list(ST.q0), dtype=object),
+               [Fraction(float(v)) for v in ST.q0]):
+        assert rik.solve(ST.robot, ST.path, q0, "pinv", grid=20).length_deg == want
+    ref = rik.RmpOptions(q_ref=np.array([0.1, 0.2, 0.3], dtype=object)).q_ref
+    assert ref == (0.1, 0.2, 0.3)
+
+
 def test_q0_with_rows_of_different_lengths_says_so():
     with pytest.raises(StartError, match="rows of different lengths"):
         rik.solve(ST.robot, ST.path, [[0.1, 0.2], [0.3]], "pinv")
@@ -104,6 +117,16 @@ def test_the_drift_and_the_start_search_check_q0_as_solve_does():
         repeat_path(ST.robot, ST.path, ST.q0 + 0j, "pinv", cycles=1)
     with pytest.raises(ValueError, match=r"got 2"):
         optimise_start(ST.robot, ST.path, ST.q0[:2], "scheme2")
+    with pytest.raises(ValueError, match="finite numbers"):
+        optimise_start(ST.robot, ST.path, [np.nan, 0.0, 0.0], "scheme2", levels=3)
+    # options that no start can fix are an error, not a loop of NaN length
+    with pytest.raises(OptionError, match="does not read option 'bogus'"):
+        optimise_start(ST.robot, ST.path, ST.q0, "scheme2", max_evals=2, bogus=1)
+
+
+def test_terms_of_f_are_a_tuple():
+    with pytest.raises(OptionError, match="terms is a tuple of terms of f, got None"):
+        rik.Scheme1Options(terms=None)
 
 
 def test_to_csv_into_a_missing_folder_names_the_file_asked_for(tmp_path):

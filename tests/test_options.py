@@ -88,6 +88,7 @@ UNREAD = [
     ("scheme2", {"optimise": False, "decrease": 0.25}, "decrease"),
     ("scheme2", {"schedule": "all", "delta": 0.01}, "delta"),
     ("rmp", {"gain": 0.0, "q_ref": (0.0, 1.0, 1.0)}, "q_ref"),
+    ("scheme2", {"schedule": "all", "optimise": False, "coupling": "printed"}, "coupling"),
 ]
 
 
@@ -116,6 +117,39 @@ def test_the_tables_scheme1_reads_no_search_setting_but_its_scheme2_does(setups)
     assert loop.closed
 
 
+def test_every_unread_option_is_named_and_a_preset_that_set_the_cause_is_named_too():
+    with pytest.raises(rik.OptionError, match="'squared': f acts .*; nor 'n_search', 'decrease': with"):
+        rik.Scheme1Options(optimise=False, squared=True,
+                           newton=rik.NewtonOptions(decrease=0.25, n_search=8))
+    with pytest.raises(rik.OptionError, match=r"the preset 'table' sets start='q0', "
+                                              r"optimise=False\)$"):
+        rik.options_for("scheme1", "table", squared=True)
+
+
+def test_the_options_say_which_settings_they_read():
+    table = rik.options_for("scheme1", "table")
+    assert not table.reads("weights") and not table.reads("n_search") and table.reads("grid")
+    assert rik.options_for("scheme1").reads("weights")
+    assert not rik.options_for("pinv").reads("decrease")
+    assert set(rik.options_for("scheme2").ignored()) == {"coupling"}
+    assert not rik.options_for("scheme2").reads("grid")  # another method's option
+
+
+def test_the_book_s_preset_table_dashes_what_a_method_leaves_unread():
+    from rik.report import tables
+
+    m = tables.preset_matrix(names=("weights", "coupling", "squared", "decrease", "n_search"),
+                             methods=("pinv", "scheme1", "scheme2"))
+    by = {(r["method"], r["id"]): r for _, r in m.iterrows()}
+    name = tables.METHOD_NAMES
+    assert (by[(name["pinv"], "described")][["decrease", "n_search"]] == "—").all()
+    assert (by[(name["scheme1"], "table")][["weights", "squared", "decrease", "n_search"]]
+            == "—").all()
+    assert by[(name["scheme1"], "described")]["weights"] == "corrected"
+    assert by[(name["scheme2"], "described")]["coupling"] == "—"
+    assert by[(name["scheme2"], "table")]["n_search"] == "16"
+
+
 def test_a_tracker_built_directly_refuses_the_search_settings_too():
     with pytest.raises(rik.OptionError, match="'pinv' does not read 'n_search'"):
         rik.TrackerOptions(newton=rik.NewtonOptions(n_search=8))
@@ -129,6 +163,24 @@ def test_a_variant_with_options_is_refused_and_options_alone_are_custom(setups):
     loop = rik.solve(st.robot, st.path, st.q0, "scheme2", options=own)
     assert loop.variant == "custom" and loop.n_points == 9
     assert rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3).variant == "described"
+
+
+def test_drift_keeps_a_reference_it_is_given_and_refuses_what_solve_refuses(setups):
+    from rik.beyond.drift import repeat_path
+
+    st = setups[("pendulum", 1)]
+    ref = (0.1, 0.2, 0.3)
+    by_keyword = repeat_path(st.robot, st.path, st.q0, "rmp", cycles=1, grid=20, q_ref=ref)
+    by_options = repeat_path(st.robot, st.path, st.q0, "rmp", cycles=1,
+                             options=rik.RmpOptions(grid=20, q_ref=ref))
+    alone = rik.solve(st.robot, st.path, st.q0, "rmp", grid=20, q_ref=ref)
+    assert by_keyword[0]["length_deg"] == by_options[0]["length_deg"] == alone.length_deg
+    assert by_options[0]["variant"] == "custom"
+    with pytest.raises(rik.OptionError, match="variant='table' would not be read"):
+        repeat_path(st.robot, st.path, st.q0, "rmp", cycles=1, variant="table",
+                    options=rik.RmpOptions(grid=20))
+    with pytest.raises(rik.OptionError, match="unknown variant"):
+        repeat_path(st.robot, st.path, st.q0, "pinv", cycles=1, variant=["table"])
 
 
 def test_drift_of_the_tracker_without_pull_needs_no_reference(setups):

@@ -42,12 +42,15 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     if posture_cost is not None and method != "pink":
         raise ValueError("posture_cost is an option of method 'pink' only")
     q0 = joint_angles(q0, robot)
-    # an unknown variant is left to solve() to refuse, by name
-    used = None if variant in PRESETS and method not in PRESETS[variant] else variant
-    label = "custom" if changes.get("options") is not None else used or DEFAULT_VARIANT
-    # rmp pulls every cycle towards the first q(0); with gain 0 it reads no q_ref
-    pulls = method == "rmp" and options_for(method, used, **changes).gain != 0
-    extra = {"q_ref": tuple(q0)} if pulls else {}
+    # A preset that does not cover the method leaves it as described; an unknown variant, or
+    # one given together with options=, is left to solve() to refuse, by name
+    covered = not isinstance(variant, str) or variant not in PRESETS or method in PRESETS[variant]
+    used = variant if covered or changes.get("options") is not None else None
+    extra = {}
+    if method == "rmp":  # it pulls every cycle towards the first q(0), unless told otherwise
+        opts = options_for(method, used, **changes)
+        if opts.q_ref is None and opts.gain != 0:  # with gain 0 it reads no q_ref
+            extra = {"q_ref": tuple(q0)}
     start, records = q0, []
     solved_from = None  # the start of the last cycle that was solved
     for k in range(1, int(cycles) + 1):
@@ -63,7 +66,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         else:
             loop = solve(robot, path, start, method, used, **changes, **extra)
         rec = {"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
-               "length_deg": loop.length_deg, "variant": label,
+               "length_deg": loop.length_deg, "variant": loop.variant or DEFAULT_VARIANT,
                "max_error": max(loop.max_node_error, loop.max_mid_error),
                "seconds": loop.seconds}
         if method == "pink":

@@ -505,12 +505,13 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``options.n_intervals``. ``warm`` is a :class:`rik.core.result.Loop` to start from
-    (interpolated onto the grid); by default the cheap start of :func:`rik.beyond.optimal.cascade_warm_start`
-    is computed first; should it not lead to an optimum, a full Scheme 2 loop on the same grid
-    starts the SQP. The loop's ``seconds`` are end to end (the warm start included when
-    computed here); ``info`` holds the warm start's share, the KKT residual (it must fall below
-    ``options.kkt_tol``), the SQP iteration count and the time of the SQP call on the final
-    grid (``sqp_seconds``, what IPOPT's solve call compares with) and the energy.
+    (interpolated onto the grid); by default the cheap start of
+    :func:`rik.beyond.optimal.cascade_warm_start` is computed first; should it not lead to an
+    optimum, a full Scheme 2 loop (2**levels intervals, interpolated onto the grid) starts the
+    SQP. The loop's ``seconds`` are end to end (the warm start included when computed here);
+    ``info`` holds the warm start's share, the KKT residual (it must fall below
+    ``options.kkt_tol``), the SQP iteration count and the time of the SQP call on the final grid
+    (``sqp_seconds``, what IPOPT's solve call compares with) and the energy.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)

@@ -13,6 +13,7 @@ from scipy.optimize import minimize
 
 from ..core.band import joint_angles
 from ..core.newton import NewtonOptions, newton
+from ..core.options import OptionError
 from ..core.solve import solve
 from .sweep import run_sweep
 
@@ -58,6 +59,8 @@ def loop_length_from(robot, path, q0, method="optimal", **changes) -> float:
     """Length (degrees) of the loop that ``method`` makes from q0, or NaN if it fails."""
     try:
         return solve(robot, path, q0, method, **changes).length_deg
+    except OptionError:
+        raise  # the same options fail from every start: not a property of this q0
     except (RuntimeError, ValueError):
         return float("nan")
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .newton import NewtonError, newton
+from .options import real_numbers
 from .quality import AnchorDistance, NeighbourCoupling, WithTerms
 from .robots import task_distance
 
@@ -24,27 +25,21 @@ class StartError(ValueError):
 
 def joint_angles(q, robot, error=ValueError, name="q0") -> np.ndarray:
     """``q`` as a float array of the robot's n joint angles, or ``error`` naming ``name`` when
-    it is not n real numbers (text, complex numbers, booleans, rows, another length)."""
+    it is not n finite real numbers (text, complex numbers, booleans, NaN, rows, another
+    length)."""
     what = f"{name} needs {robot.n_joints} joint angles for the {robot.name}"
     if q is None:
         raise error(f"{what}, got None")
-    try:
-        a = np.asarray(q)
-    except ValueError:  # rows of different lengths
-        raise error(f"{what} (a flat sequence), got rows of different lengths") from None
-    if a.dtype.kind not in "iuf":
-        raise error(f"{what}: real numbers in radians, got {q!r}"[:300])
+    a = real_numbers(q, what, error)
     if a.shape != (robot.n_joints,):
         got = f"{a.size}" if a.ndim == 1 else f"an array of shape {a.shape}"
         raise error(f"{what} (a flat sequence), got {got}")
-    return a.astype(float)
+    return a
 
 
 def check_start(robot, path, q0, tol) -> np.ndarray:
     """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``."""
     q0 = joint_angles(q0, robot, StartError)
-    if not np.isfinite(q0).all():
-        raise StartError("q0 has a NaN or infinite angle")
     x0 = path(0.0)
     if not np.isfinite(x0).all():
         raise StartError("the path's start x(0) has a NaN or infinite coordinate")

@@ -5,7 +5,7 @@ per-method ``options``); the Newton settings shared by every method are nested o
 :class:`NewtonOptions`. Where the paper prints a setting (Δ = 0.5°, tolerance 0.001, Δs = 1/200)
 the default is read from :mod:`rik.paper`, not typed again. An option the method does not
 read is refused by name, and so is one that the other settings leave unread when it is set to
-other than its default (:meth:`MethodOptions.unread`: e.g. ``squared`` with ``optimise=False``).
+other than its default (:meth:`MethodOptions.ignored`: e.g. ``squared`` with ``optimise=False``).
 
 =====================  ==================================================================
 method                 options class
@@ -22,7 +22,9 @@ Every point the paper leaves open that changes a result is a named option; the b
 """
 from __future__ import annotations
 
+import decimal
 import math
+import numbers
 from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import ClassVar
 
@@ -154,6 +156,25 @@ def changed(options, name) -> bool:
     return getattr(options, name) != default
 
 
+def real_numbers(values, what, error=OptionError) -> np.ndarray:
+    """``values`` as a float array, or ``error`` saying ``what`` when they are not finite real
+    numbers (text, complex numbers, booleans, rows of different lengths, NaN); numbers held as
+    Python objects (an object array, Fractions, Decimals) are real numbers too."""
+    try:
+        a = np.asarray(values)
+    except ValueError:  # rows of different lengths
+        raise error(f"{what} (a flat sequence), got rows of different lengths") from None
+    if a.dtype.kind == "O" and all(isinstance(v, (numbers.Real, decimal.Decimal))
+                                   and not isinstance(v, (bool, np.bool_)) for v in a.flat):
+        a = a.astype(float)
+    if a.dtype.kind not in "iuf":
+        raise error(f"{what}: real numbers in radians, got {values!r}"[:300])
+    a = a.astype(float)
+    if not np.isfinite(a).all():
+        raise error(f"{what}: finite numbers, got a NaN or infinite value")
+    return a
+
+
 @dataclass(frozen=True)
 class MethodOptions:
     """What every method's options share: the nested Newton settings and a checked update."""
@@ -166,21 +187,34 @@ class MethodOptions:
     def __post_init__(self):
         plain_numbers(self)
         self.check()
-        unread = self.unread()
-        if unread:
-            name, why = next(iter(unread.items()))
-            raise OptionError(f"method {self.method!r} does not read {name!r}: {why}")
+        by_reason = {}
+        for name, why in self.unread().items():
+            by_reason.setdefault(why, []).append(repr(name))
+        if by_reason:
+            raise OptionError(f"method {self.method!r} does not read " + "; nor ".join(
+                f"{', '.join(names)}: {why}" for why, names in by_reason.items()))
 
     def check(self):
         """Check each option's value; a subclass checks its own after ``super().check()``."""
         if not isinstance(self.newton, NewtonOptions):
             raise OptionError(f"{self.method}: newton must be NewtonOptions, got {self.newton!r}")
 
+    def ignored(self) -> dict:
+        """{name: why} of the options (own or Newton settings) that the other settings of these
+        options leave unread, whatever their values. A subclass adds its own combinations to
+        ``super().ignored()``."""
+        return {n: NO_SEARCH for n in self.newton_unread}
+
     def unread(self) -> dict:
-        """{name: why} of the options set to other than their default that a run with these
-        options never reads; the options are refused with the first of them. A subclass adds
-        its own combinations to ``super().unread()``."""
-        return {n: NO_SEARCH for n in self.newton_unread if changed(self.newton, n)}
+        """The :meth:`ignored` options set to other than their default: the options are
+        refused with them, by name."""
+        own = {f.name for f in fields(self)}
+        return {n: why for n, why in self.ignored().items()
+                if changed(self if n in own else self.newton, n)}
+
+    def reads(self, name) -> bool:
+        """True when a run with these options reads the option ``name``."""
+        return name in self.names() and name not in self.ignored()
 
     @classmethod
     def names(cls) -> tuple:
@@ -262,19 +296,17 @@ class RmpOptions(TrackerOptions):
         super().check()
         check_number(self.method, "gain", self.gain, low=0)
         if self.q_ref is not None:
-            try:
-                q = np.asarray(self.q_ref)
-            except ValueError:  # rows of different lengths
-                q = np.array([np.nan])
-            if q.dtype.kind not in "iuf" or q.ndim != 1 or not np.isfinite(q).all():
-                raise OptionError(f"rmp: q_ref must be a finite configuration, got {self.q_ref!r}")
+            q = real_numbers(self.q_ref, "rmp: q_ref is a configuration")
+            if q.ndim != 1:
+                raise OptionError(f"rmp: q_ref is a configuration (a flat sequence), got an "
+                                  f"array of shape {q.shape}")
             object.__setattr__(self, "q_ref", tuple(float(v) for v in q))
 
-    def unread(self) -> dict:
-        unread = super().unread()
-        if self.gain == 0 and changed(self, "q_ref"):
-            unread["q_ref"] = "with gain=0 nothing pulls the tracker towards q_ref"
-        return unread
+    def ignored(self) -> dict:
+        ignored = super().ignored()
+        if self.gain == 0:
+            ignored["q_ref"] = "with gain=0 nothing pulls the tracker towards q_ref"
+        return ignored
 
 
 STARTS = ("trajectory", "q0")
@@ -321,6 +353,8 @@ class BandOptions(MethodOptions):
         check_flag(self.method, "squared", self.squared)
         check_flag(self.method, "batch", self.batch)
         check_number(self.method, "delta", self.delta, low=0)
+        if not isinstance(self.terms, (tuple, list)):
+            raise OptionError(f"{self.method}: terms is a tuple of terms of f, got {self.terms!r}")
         terms = tuple(self.terms)
         for t in terms:
             if not (callable(getattr(t, "value", None)) and callable(getattr(t, "gradient", None))):
@@ -328,14 +362,13 @@ class BandOptions(MethodOptions):
                                   f"got {t!r}")
         object.__setattr__(self, "terms", terms)
 
-    def unread(self) -> dict:
-        unread = super().unread()
+    def ignored(self) -> dict:
+        ignored = super().ignored()
         if not self.optimise:  # plain Newton: no f, so neither its terms nor the search
             why = "f acts only through the null-space optimisation, which optimise=False turns off"
-            unread.update({n: why for n in ("terms", "squared") if changed(self, n)})
-            unread.update({n: f"with optimise=False {NO_SEARCH}" for n in ("n_search", "decrease")
-                           if changed(self.newton, n)})
-        return unread
+            ignored.update(dict.fromkeys(("terms", "squared"), why))
+            ignored.update(dict.fromkeys(("n_search", "decrease"), f"with optimise=False {NO_SEARCH}"))
+        return ignored
 
 
 @dataclass(frozen=True)
@@ -366,12 +399,12 @@ class Scheme1Options(BandOptions):
         check_choice(self.method, "weights", self.weights, WEIGHTS)
         check_number(self.method, "grid", self.grid, low=2, high=MAX_INTERVALS, integer=True)
 
-    def unread(self) -> dict:
-        unread = super().unread()
-        if self.start == "q0" and changed(self, "weights"):
-            unread["weights"] = ("weights choose the interpolated start of eq. (8); with "
-                                 "start='q0' there is none")
-        return unread
+    def ignored(self) -> dict:
+        ignored = super().ignored()
+        if self.start == "q0":
+            ignored["weights"] = ("weights choose the interpolated start of eq. (8); with "
+                                  "start='q0' there is none")
+        return ignored
 
 
 @dataclass(frozen=True)
@@ -407,16 +440,19 @@ class Scheme2Options(BandOptions):
             raise OptionError("scheme2: schedule='all' couples every node to its neighbours' "
                               "iterates, so it cannot run node by node (batch=False)")
 
-    def unread(self) -> dict:
-        unread = super().unread()
-        if self.schedule == "all" and changed(self, "delta"):
-            unread["delta"] = ("schedule='all' solves every node at once, so the stop criterion "
-                               "(13) has no segments to skip; delta must be 0")
-        if self.schedule == "levels" and changed(self, "coupling"):
-            unread["coupling"] = ("coupling chooses which iterates eq. (11) uses; with "
-                                  "schedule='levels' both neighbours are finished nodes, so "
-                                  "only coupling='neighbours' applies")
-        return unread
+    def ignored(self) -> dict:
+        ignored = super().ignored()
+        if self.schedule == "all":
+            ignored["delta"] = ("schedule='all' solves every node at once, so the stop criterion "
+                                "(13) has no segments to skip; delta must be 0")
+        if self.schedule == "levels":
+            ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses; with "
+                                   "schedule='levels' both neighbours are finished nodes, so "
+                                   "only coupling='neighbours' applies")
+        elif not self.optimise:
+            ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses, and "
+                                   "optimise=False turns f off")
+        return ignored
 
 
 # The options class of each method of the core; extensions add theirs (rik.core.solve.register).
@@ -441,7 +477,7 @@ def preset(variant: str, method: str, options_class=None) -> MethodOptions:
     >>> preset("table", "scheme1").start
     'q0'
     """
-    if variant not in PRESETS:
+    if not isinstance(variant, str) or variant not in PRESETS:
         raise OptionError(f"unknown variant {variant!r}; choose one of {', '.join(PRESETS)}")
     if method not in PRESETS[variant]:
         covered = ", ".join(PRESETS[variant])

@@ -62,7 +62,16 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
     else:
         raise OptionError(f"method {method!r} reads {cls.__name__}, got "
                           f"{type(options).__name__}")
-    return opts.with_(**changes) if changes else opts
+    if not changes:
+        return opts
+    try:
+        return opts.with_(**changes)
+    except OptionError as exc:
+        sets = PRESETS.get(variant, {}).get(method) if options is None else None
+        if not sets:
+            raise
+        told = ", ".join(f"{k}={v!r}" for k, v in sets.items())
+        raise OptionError(f"{exc} (the preset {variant!r} sets {told})") from None
 
 
 def solve(robot, path, q0, method="scheme2", variant=None, options=None, progress=None,

@@ -11,7 +11,7 @@ from ..tolerances import TOLERANCES
 from ..core.band import NodeError
 from ..core.paths import make_path
 from ..core.setups import paper_setup, start_on_path
-from ..core.solve import solve
+from ..core.solve import options_for, solve
 from .cache import memo, stored
 from ..beyond.sweep import SweepError, run_sweep
 
@@ -490,10 +490,12 @@ def preset_matrix(key=("pendulum", 1), names=MATRIX_OPTIONS,
                 continue  # the tracker is the same in both presets
             short = {"levels": 3} if method == "scheme2" else {"grid": 8}
             opts = solve_paper(st, method, variant, **short).options
+            reads = options_for(method, variant).reads
             row = {"preset": "both" if method == "pinv" else PRESET_LABELS[variant],
                    "id": variant, "method": METHOD_NAMES[method]}
             for n in names:
-                value = _option(opts, n)  # a loop records only the options its method reads
+                # a loop records its method's options; its other settings may leave some unread
+                value = _option(opts, n) if reads(n) else "—"
                 if n == "step" and value != "—":
                     value = f"{np.rad2deg(value):g}°"
                 if isinstance(value, bool):
