@@ -89,6 +89,7 @@ UNREAD = [
     ("scheme2", {"schedule": "all", "delta": 0.01}, "delta"),
     ("rmp", {"gain": 0.0, "q_ref": (0.0, 1.0, 1.0)}, "q_ref"),
     ("scheme2", {"schedule": "all", "optimise": False, "coupling": "printed"}, "coupling"),
+    ("optimal", {"coarse_step": 0.005}, "coarse_step"),
 ]
 
 

@@ -70,7 +70,8 @@ class OptimalOptions(MethodOptions):
     coarse_levels : int
         The cheap warm start's coarse Scheme 2 has 2**coarse_levels intervals.
     coarse_step : float
-        ... and takes Newton steps up to this length, radians (10°; the paper's Δ is 0.5°).
+        ... and takes Newton steps up to this length, radians (10°; the paper's Δ is 0.5°); a
+        length not above the Newton step Δ is not read (the steps are then Δ).
     newton : NewtonOptions
         The tolerance of q(0) on x(0), and the warm start's Newton settings.
     """
@@ -94,6 +95,13 @@ class OptimalOptions(MethodOptions):
         check_number(self.method, "coarse_levels", self.coarse_levels, low=1, high=MAX_LEVELS,
                      integer=True)
         check_number(self.method, "coarse_step", self.coarse_step, low=0, low_open=True)
+
+    def ignored(self) -> dict:
+        ignored = super().ignored()
+        if self.coarse_step <= self.newton.step:
+            ignored["coarse_step"] = ("the warm start takes the longer of coarse_step and the "
+                                      "Newton step Δ, here Δ")
+        return ignored
 
     @property
     def n_intervals(self) -> int:
