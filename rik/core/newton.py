@@ -165,14 +165,22 @@ def split_steps(dq1, dq2, length, n_search):
 def admissible(error_now, error_candidates, decrease):
     """Condition (17) for each candidate, with a sufficient-decrease factor c = ``decrease``.
 
-    The pure Newton step (candidate 0) must lower the error: ‖k(q + Δq) − x_f‖ < ‖k(q) − x_f‖.
-    Any other candidate must achieve at least the fraction c of the pure Newton step's drop:
-    e_k ≤ e − c(e − e_0). With c = 0 this is (17) as printed (open point 1).
+    With c = 0 it is (17) as printed (open point 1): a candidate is admissible when it lowers
+    the error, ‖k(q + Δq) − x_f‖ < ‖k(q) − x_f‖. With c > 0 the drop of the pure Newton step
+    (candidate 0) is the yardstick: that step must lower the error, and another candidate must
+    achieve at least the fraction c of its drop, e_k < e − c(e − e_0). The run moves when some
+    candidate is admissible and shortens Δ when none is.
     ``error_now`` (...), ``error_candidates`` (K, ...) -> boolean (K, ...).
+
+    >>> import numpy as np
+    >>> admissible(np.array(1.0), np.array([0.8, 0.85, 0.95, 1.0]), 0.5).tolist()
+    [True, True, False, False]
+    >>> admissible(np.array(1.0), np.array([1.1, 0.95, 1.0]), 0.0).tolist()
+    [False, True, False]
     """
-    newton_ok = error_candidates[0] < error_now
-    ok = error_candidates <= error_now - decrease * (error_now - error_candidates[0])
-    ok[0] = newton_ok
+    ok = error_candidates < error_now - decrease * (error_now - error_candidates[0])
+    if decrease > 0:
+        ok &= error_candidates[0] < error_now
     return ok
 
 
@@ -188,8 +196,8 @@ def newton_step(robot, q, goal, quality=None, delta=None, options: NewtonOptions
 
     Returns
     -------
-    (q_next, moved, length) : the new configuration, False when not even the pure Newton step
-        lowers the error (then the caller halves the step ``length`` Δ and repeats), and Δ.
+    (q_next, moved, length) : the new configuration, False when no candidate satisfies (17)
+        (then the caller halves the step ``length`` Δ and repeats), and Δ.
 
     Examples
     --------
@@ -216,7 +224,7 @@ def newton_step(robot, q, goal, quality=None, delta=None, options: NewtonOptions
         candidates = q + split_steps(dq1, dq2, length, opt.n_search)        # eq. (16)
     errors = task_distance(robot, goal, robot.fk(candidates))
     ok = admissible(error, errors, opt.decrease)                            # eq. (17)
-    if not ok[0]:
+    if not ok.any():
         return q, False, length
     if quality is None:
         return candidates[0], True, length
@@ -326,19 +334,19 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                               "or a robot model returning non-finite values)", i, goals[i],
                               float(err[i]), q[i])
         ok = admissible(erra, errc, opt.decrease)                           # eq. (17)
-        newton_ok = ok[0]
+        moves = ok.any(axis=0)  # some candidate is admissible: move (else shorten Δ)
         gain_low = errc[0] > erra * (1.0 - STALL_GAIN)
         if quality is None:
             pick = np.zeros(active.size, dtype=int)
         else:
             f = np.where(ok, quality.value(cand, active, q), np.inf)
             pick = np.argmin(f, axis=0)
-        _move(q, x, err, iters, active, newton_ok, cand, xc, errc, pick)
+        _move(q, x, err, iters, active, moves, cand, xc, errc, pick)
         damped_count[active] += damped
-        moved, stuck = active[newton_ok], active[~newton_ok]
+        moved, stuck = active[moves], active[~moves]
         delta[moved] = opt.step
-        delta[stuck] = 0.5 * length[~newton_ok]
-        low_gain[moved] = np.where(gain_low[newton_ok], low_gain[moved] + 1, 0)
+        delta[stuck] = 0.5 * length[~moves]
+        low_gain[moved] = np.where(gain_low[moves], low_gain[moved] + 1, 0)
         floor = moved[low_gain[moved] >= STALL_WINDOW]
         if floor.size:
             i = floor[0]
