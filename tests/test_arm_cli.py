@@ -6,6 +6,8 @@ import os
 import numpy as np
 import pytest
 
+from rik import paper
+
 pytest.importorskip("pinocchio")
 
 ROOT = os.path.dirname(os.path.dirname(__file__))
@@ -13,7 +15,7 @@ POSITION = os.path.join(ROOT, "book", "data", "panda_loop.csv")
 POSE = os.path.join(ROOT, "book", "data", "panda_loop_pose.csv")
 ARM7 = os.path.join(ROOT, "tests", "data", "arm7.urdf")
 RAIL = os.path.join(ROOT, "tests", "data", "rail.urdf")
-TOL = 1e-3  # the Newton tolerance (task units; for a pose sqrt(dp^2 + (rho dtheta)^2))
+TOL = paper.NEWTON_TOL  # task units; for a pose sqrt(dp^2 + (rho dtheta)^2)
 
 
 def _solve(run_cli, *args):

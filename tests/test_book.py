@@ -149,14 +149,12 @@ def executed(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=lambda p: p.stem)
-@pytest.mark.slow
 def test_chapter_executes_and_draws_its_figures(chapter):
     glued, figures = executed(chapter.stem)
     assert glued, "a chapter states computed numbers through glue"
     assert all(figures.values()), f"figures without an image: {[k for k, v in figures.items() if not v]}"
 
 
-@pytest.mark.slow
 @pytest.mark.slow
 def test_every_paper_figure_is_regenerated():
     names = set()
@@ -166,14 +164,44 @@ def test_every_paper_figure_is_regenerated():
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_introduction_shows_the_open_and_the_closed_loop():
     g = executed("01-introduction")[0]
     assert g["intro_pinv_gap"] > 1.0 and g["intro_band_gap"] == 0.0
-    assert g["intro_band_err"] < 1e-3
+    assert g["intro_band_err"] < paper.NEWTON_TOL
 
 
 @pytest.mark.slow
+def test_one_node_s_run_and_the_damped_inverse():
+    g = executed("02-newton")[0]
+    # Fig. 2: both runs reach the goal; the optimised one ends nearer the minimiser of f and
+    # nearer the least distance from q(0) than plain Newton, which is already close to it
+    assert g["fig2_err"] < paper.NEWTON_TOL
+    assert g["fig2_run_off"] < g["fig2_plain_off"] and g["fig2_dist"] < g["fig2_plain_dist"]
+    assert 0 <= g["fig2_run_gap"] < g["fig2_plain_gap"]
+    # the damped inverse bounds the step where the plain one grows as 1/ε, and the run from
+    # the stretched arm uses it and still reaches its goal
+    assert g["sing_damped_max"] * 1e3 < g["sing_plain_max"] and g["sing_damped_steps"] >= 1
+    assert g["sing_err"] < paper.NEWTON_TOL
+
+
+@pytest.mark.slow
+def test_the_stop_criterion_and_the_full_grids():
+    g = executed("03-elastic-band")[0]
+    # eq. (13): with δ the refinement stops as soon as d <= δ, before the full grid
+    assert g["fig1_s1_d"] <= g["fig1_delta"] and g["fig1_s2_d"] <= g["fig1_delta"]
+    assert g["fig1_s1_points"] < g["full_s1_n"] and g["fig1_s2_points"] < g["full_s2_n"]
+    # δ = 0: the full grids have the paper's point counts (pendulum, Path 2) ...
+    printed = paper.TABLES[("pendulum", 2)]
+    assert (g["full_s1_n"], g["full_s2_n"]) == (printed["scheme1"].n_points,
+                                                printed["scheme2"].n_points)
+    # ... and d ends of the order of the Newton tolerance (each node may miss by up to it),
+    # falling with the number of nodes a little less steeply than the -2 of interpolation
+    assert g["full_s1_d"] < 3 * paper.NEWTON_TOL and g["full_s2_d"] < 3 * paper.NEWTON_TOL
+    # the error of eq. (7), an average along s, is smaller than d, the largest midpoint error
+    assert 0 < g["full_s1_err"] < g["full_s1_d"] and 0 < g["full_s2_err"] < g["full_s2_d"]
+    assert -2 < g["slope_s1"] < -1 and -2 < g["slope_s2"] < -1
+
+
 @pytest.mark.slow
 def test_initial_configurations_and_puma_scale():
     g = executed("04-models-paths")[0]
@@ -186,7 +214,6 @@ def test_initial_configurations_and_puma_scale():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("chapter,robot", [("05-pendulum", "pendulum"), ("06-puma", "puma")])
-@pytest.mark.slow
 def test_tables_reproduced_in_the_book(chapter, robot):
     g = executed(chapter)[0]
     for p in (1, 2):
@@ -196,17 +223,36 @@ def test_tables_reproduced_in_the_book(chapter, robot):
             ours = g[f"len_{robot}{p}_{method}_table"]
             assert abs(ours / rows[method].length_deg - 1) < TOLERANCES["scheme_length_rel"]
         assert g[f"qend_max_diff_{robot}{p}"] < TOLERANCES["final_q_deg"]
+        # the tracker's gap, against the one the paper's printed q(0) and q(1) leave
+        q0, q1 = paper.Q0_DEG[(robot, p)], paper.PINV_FINAL_DEG[(robot, p)]
+        gap = sum((b - a) ** 2 for a, b in zip(q0, q1)) ** 0.5
+        gap_key = f"p{p}_gap" if robot == "pendulum" else f"puma{p}_gap"
+        assert abs(g[gap_key] - gap) < len(q0) ** 0.5 * TOLERANCES["final_q_deg"]
+    if robot == "pendulum":
+        # Path 1: the closed loops are shorter than the open one, as the paper remarks
+        assert max(g["len_pendulum1_scheme1_table"], g["len_pendulum1_scheme2_table"]) < g[
+            "len_pendulum1_pinv"]
+        # Path 2: the three lengths lie close, as the paper's do (each within its tolerance)
+        longest = max(r.length_deg for r in paper.TABLES[("pendulum", 2)].values())
+        slack = TOLERANCES["pinv_length_deg"] + 2 * TOLERANCES["scheme_length_rel"] * longest
+        assert abs(g["p2_spread"] - g["p2_spread_paper"]) < slack
+    else:
+        assert g["puma1_s1_described_gain"] > 0  # described Scheme 1 shorter than the table's
 
 
-@pytest.mark.slow
 @pytest.mark.slow
 def test_reproduction_report_verdicts():
     g = executed("10-report")[0]
     # every substantive check reproduced, and counted apart from the by-construction ones
-    assert g["n_substantive_reproduced"] == g["n_substantive"] >= 28
+    # every printed number of Tables 1-2 and Section 3: per set-up q(0) on x(0), three lengths,
+    # three point counts (by construction) and the tracker's q(1), of which the PUMA's q6 is by
+    # construction (eq. (19) has no q6)
+    keys, finals = paper.SETUP_KEYS, sum(len(q) for q in paper.PINV_FINAL_DEG.values())
+    substantive = 3 * len(keys) + finals - sum(k[0] == "puma" for k in keys)
+    assert g["n_substantive_reproduced"] == g["n_substantive"] == substantive
     assert g["n_other_reproduced"] == g["n_other"]
     assert g["n_substantive"] + g["n_other"] == g["n_checks"] == g["n_reproduced"]
-    assert g["n_checks"] > 40  # every printed number of Tables 1-2 and Section 3 is checked
+    assert g["n_checks"] == 7 * len(keys) + finals
     assert g["puma_s2_offset_max"] < 100 * TOLERANCES["scheme_length_rel"]
     assert g["described_pend_worst"] <= 0.0  # described never longer on the pendulum
     # snapping q(0) onto x(0) moves the tracker by hundredths of a degree; the schemes stay
@@ -214,7 +260,8 @@ def test_reproduction_report_verdicts():
     assert g["snap_pinv_max"] < TOLERANCES["snap_length_deg"]
     assert g["snap_s2_max_pct"] < 100 * TOLERANCES["scheme_length_rel"]
     assert g["batch_same_loop"] is True
-    assert g["other_nodes"] == 254
+    # all but q(0) twice and the first node, s = 1/2, of the paper's 257-point Scheme 2 loop
+    assert g["other_nodes"] == paper.TABLES[("pendulum", 1)]["scheme2"].n_points - 3
     assert g["n_claims_hold"] == g["n_claims"] == 5
 
 
@@ -228,7 +275,8 @@ def test_open_points_page():
     # tolerance with the PUMA's tolerance in metres; in decimetres PUMA Path 2 overshoots by
     # 4.8 %, 9.6 times, so the bound is 5 times now: lowered with the reading, reported.)
     assert g["all_excess_min"] > 5 * 100 * TOLERANCES["scheme_length_rel"]
-    assert g["levels_dev_max"] < 2.0
+    shortest = min(paper.TABLES[k]["scheme2"].length_deg for k in paper.SETUP_KEYS)
+    assert g["levels_dev_max"] < TOLERANCES["scheme_length_rel"] * shortest  # degrees
     # open point 11: with the tolerance in metres both PUMA Scheme 2 cells are high; in
     # decimetres both are within the tolerance of the tables and more lengths fit to 0.1 %
     assert g["screen_metres_p1"] > 0 and g["screen_metres_p2"] > 0
@@ -278,7 +326,6 @@ def test_open_points_are_linked_not_cited_from_outside():
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_the_optimal_loop_and_repeated_cycles():
     g = executed("07-optimal")[0]
     assert g["opt_energy_min"] >= 0.0  # no loop has less energy than the optimum
@@ -292,7 +339,6 @@ def test_the_optimal_loop_and_repeated_cycles():
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_the_extensions_of_section_4():
     g = executed("08-extensions")[0]
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
@@ -300,6 +346,7 @@ def test_the_extensions_of_section_4():
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
 
 
+@pytest.mark.slow
 def test_a_real_arm():
     pytest.importorskip("pink")
     g = executed("09-real-arm")[0]

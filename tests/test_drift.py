@@ -4,6 +4,7 @@ import pytest
 
 import rik
 from rik.beyond.drift import repeat_path, wrapped_gap_deg
+from rik.tolerances import TOLERANCES
 
 
 @pytest.fixture(scope="module")
@@ -15,7 +16,11 @@ def records():
 
 def test_pseudo_inverse_gap_grows(records):
     gaps = [r["gap_deg"] for r in records["pinv"]]
-    assert gaps[0] > 30 and max(gaps[1:]) > 3 * gaps[0]  # 34° after one cycle, then far more
+    # after one cycle the gap the paper's printed q(0) and q(1) leave (34°), then far more
+    q0, q1 = (rik.paper.Q0_DEG[("pendulum", 1)], rik.paper.PINV_FINAL_DEG[("pendulum", 1)])
+    printed = float(np.linalg.norm(np.subtract(q1, q0)))
+    assert abs(gaps[0] - printed) < np.sqrt(len(q0)) * TOLERANCES["final_q_deg"]
+    assert max(gaps[1:]) > 3 * gaps[0]
 
 
 @pytest.mark.parametrize("method", ["scheme2", "optimal"])

@@ -23,7 +23,7 @@ def test_obstacle_penalty_gives_a_closed_loop_that_avoids_the_disc():
     avoid = rik.solve(st.robot, st.path, st.q0, "scheme2", terms=(ObstacleTerm(st.robot, [disc]),))
     assert loop_clearance(st.robot, free, disc) < 0  # the disc is in the way
     assert loop_clearance(st.robot, avoid, disc) > 0 and avoid.closed
-    assert avoid.max_node_error < 1e-3 and avoid.length_deg > free.length_deg
+    assert avoid.max_node_error < rik.paper.NEWTON_TOL and avoid.length_deg > free.length_deg
 
 
 def test_self_motion_curve_stays_over_x0_and_closes():

@@ -57,6 +57,8 @@ def test_cheap_warm_start_gives_the_same_optimum(solved, key):
     cheap = optimal_loop(st.robot, st.path, st.q0)  # coarse Scheme 2 refined by grid doubling
     assert "grid doubling" in cheap.info["warm_start"]
     assert cheap.info["kkt_residual"] < 1e-9 and cheap.n_points == best.n_points
+    # the claim, the same optimum to 0.01° of length, and the same nodes to 1e-6 rad
+    # (the SQP's KKT tolerance 1e-9 leaves the nodes of two runs ~1e-8 apart)
     assert abs(cheap.length_deg - best.length_deg) < 0.01
     assert np.abs(cheap.q - best.q).max() < 1e-6
 

@@ -238,15 +238,18 @@ def test_the_core_imports_no_extension_and_no_book_helper(module):
         assert "matplotlib" not in name and "casadi" not in name
 
 
-def test_batched_newton_agrees_with_the_single_goal_step_row_by_row():
+# the paper's settings, and steps always of length Δ, which overshoot near the goal: there
+# condition (17) fails and Δ is halved, so the comparison covers that branch too
+@pytest.mark.parametrize("changes,min_halvings", [({}, 0), ({"full_step": False}, 1)])
+def test_batched_newton_agrees_with_the_single_goal_step_row_by_row(changes, min_halvings):
     robot = rik.PlanarPendulum()
     rng = np.random.default_rng(7)
     qs = rng.uniform(-1, 1, (5, 3)) + np.deg2rad([0, 60, 60])
     goals = np.array([[0.5, 2.0], [1.0, 1.0], [2.0, 0.5], [-1.0, 1.5], [1.5, 1.5]])
     anchors = np.stack([qs + 0.2, qs - 0.4], axis=1)
     f = AnchorDistance(anchors)
-    batch = rik.newton(robot, qs, goals, quality=f, record=True)
-    o = rik.NewtonOptions()
+    o = rik.NewtonOptions(**changes)
+    batch = rik.newton(robot, qs, goals, quality=f, record=True, options=o)
     halvings = 0
     for i in range(len(qs)):
         one = AnchorDistance(anchors[i:i + 1])
@@ -260,6 +263,7 @@ def test_batched_newton_agrees_with_the_single_goal_step_row_by_row():
             assert np.allclose(q, batch.path[t][i], atol=1e-12), (i, t)
         assert moves == batch.iterations[i] and np.allclose(q, batch.q[i], atol=1e-12)
     assert batch.iterations.min() > 10  # enough steps for the comparison to mean something
+    assert halvings >= min_halvings
 
 
 def test_single_goal_step_without_f_is_the_capped_newton_step():

@@ -7,6 +7,7 @@ import rik
 from rik import paper
 from rik.tolerances import TOLERANCES
 from rik.core.band import NodeError
+from rik.core.robots import task_distance
 
 KEYS = paper.SETUP_KEYS
 SCHEMES = ["scheme1", "scheme2"]
@@ -27,12 +28,31 @@ def test_table_preset_reproduces_the_tables(key, method):
 @pytest.mark.parametrize("key", KEYS)
 def test_every_loop_is_closed_and_accurate(key, method, variant):
     got = loop(key, method, variant)
+    tol = rik.paper_setup(*key).tol  # the printed 0.001 in the robot's units (open point 11)
     assert got.closed and got.closure_deg == 0.0
-    assert got.max_node_error < rik.NewtonOptions().tol  # each node within the Newton tolerance
+    assert got.max_node_error < tol  # each node within the Newton tolerance
     # with the grid used up, the chord between nodes stays close to the path: d of eq. (12)
     # is of the order of the Newton tolerance (the nodes themselves may each miss by up to tol)
-    assert got.max_mid_error < 3 * rik.NewtonOptions().tol
+    assert got.max_mid_error < 3 * tol
     assert np.all(np.diff(got.s) > 0) and got.s[0] == 0 and got.s[-1] == 1
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_the_path_error_of_eq_7_of_the_finished_loops(key):
+    from rik.core.band import path_error
+
+    st = rik.paper_setup(*key)
+    for method in ("pinv", *SCHEMES):
+        got = loop(key, method, "table")
+        err = path_error(st.robot, st.path, got.s, got.q)
+        # an average of the error along s: below its largest midpoint value d, and above 0
+        assert 0 < err < got.max_mid_error
+    # against a fine trapezoid rule on the same piecewise-linear loop (Scheme 2's)
+    fine = np.linspace(0.0, 1.0, 100_001)
+    q = np.stack([np.interp(fine, got.s, got.q[:, j]) for j in range(got.q.shape[1])], -1)
+    e = task_distance(st.robot, st.path(fine), st.robot.fk(q))
+    reference = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(fine)))
+    assert abs(err / reference - 1) < 0.01  # GAUSS_POINTS: within 1 % on the paper's loops
 
 
 @pytest.mark.parametrize("method", SCHEMES)

@@ -5,6 +5,7 @@ logic); the ones marked slow start Dask clusters: a LocalCluster, one whose work
 mid-sweep, and an external ``dask scheduler`` with two ``dask worker`` processes.
 """
 import csv
+import re
 import os
 import signal
 import socket
@@ -170,13 +171,34 @@ def free_port():
         return s.getsockname()[1]
 
 
+HANG_GUARD = 30  # seconds: a call that should give up after a 1 s connect timeout and has
+# not returned by then hangs (a guard against a hung test, not a measurement of speed)
+
+
+def raised_before_hanging(call, guard=HANG_GUARD):
+    """The exception ``call()`` raised, run in a thread; fails the test if it has not returned
+    within ``guard`` seconds (the thread is a daemon and cannot keep the tests alive)."""
+    done = {}
+
+    def run():
+        try:
+            call()
+        except BaseException as exc:  # noqa: BLE001 (handed to the test)
+            done["exc"] = exc
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(timeout=guard)
+    assert not thread.is_alive(), f"still running after {guard} s: a hang"
+    return done.get("exc")
+
+
 def test_an_unreachable_scheduler_is_a_clear_error_not_a_hang(tmp_path):
     address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
-    t0 = time.perf_counter()
-    with pytest.raises(SweepError, match=f"no Dask scheduler answers at {address}"):
-        run_sweep(placement.loop_at, placement.cells(rik.PlanarPendulum(), 1, [1.0], [1.0]),
-                  ("length_deg",), out=tmp_path / "p.csv", scheduler=address, connect_timeout=1)
-    assert time.perf_counter() - t0 < 30  # gives up after its connect timeout, not never
+    exc = raised_before_hanging(lambda: run_sweep(
+        placement.loop_at, placement.cells(rik.PlanarPendulum(), 1, [1.0], [1.0]),
+        ("length_deg",), out=tmp_path / "p.csv", scheduler=address, connect_timeout=1))
+    assert isinstance(exc, SweepError) and f"no Dask scheduler answers at {address}" in str(exc)
     assert not (tmp_path / "p.csv").exists()
 
 
@@ -608,14 +630,12 @@ def _serve(reply):
 ])
 def test_a_server_that_is_not_a_dask_scheduler_is_an_error_not_a_hang(reply, message):
     server, address = _serve(reply)
-    t0 = time.perf_counter()
-    try:
-        with pytest.raises(SweepError, match=message):
-            run_sweep(counting_task, GRID, ("product", "half"), scheduler=address,
-                      connect_timeout=1)
+    try:  # the deadline is the connect timeout + 1 s
+        exc = raised_before_hanging(lambda: run_sweep(
+            counting_task, GRID, ("product", "half"), scheduler=address, connect_timeout=1))
     finally:
         server.close()
-    assert time.perf_counter() - t0 < 30  # not a hang: the deadline is the connect timeout + 1 s
+    assert isinstance(exc, SweepError) and re.search(message, str(exc)), exc
 
 
 def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 from conftest import paper_loop
 
+import rik
 from rik import paper
 from rik.tolerances import TOLERANCES
 
@@ -29,5 +30,10 @@ def test_final_configuration_matches_section_3(pinv_loops, key):
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
 def test_the_tracker_does_not_close_the_loop(pinv_loops, key):
     loop = pinv_loops[key]
-    assert not loop.closed and loop.closure_deg > 1.0
-    assert loop.max_node_error < paper.NEWTON_TOL  # every goal reached within the Newton tolerance
+    # the gap the paper's printed q(0) and q(1) leave, within the rounding of each joint
+    gap = np.linalg.norm(np.subtract(paper.PINV_FINAL_DEG[key], paper.Q0_DEG[key]))
+    n = len(paper.Q0_DEG[key])
+    assert not loop.closed
+    assert abs(loop.closure_deg - gap) < np.sqrt(n) * TOLERANCES["final_q_deg"]
+    # every goal reached within the set-up's Newton tolerance (the printed 0.001, robot units)
+    assert loop.max_node_error < rik.paper_setup(*key).tol

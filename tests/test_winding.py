@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import rik
+from rik import paper
 from rik.core import scheme2 as scheme2_module
 
 T = np.linspace(0.0, 2 * np.pi, 25)[:-1]
@@ -45,7 +46,9 @@ def test_closed_loops_return_to_the_posture_with_small_steps(case, method):
     assert np.isclose(loop.q[-1, 0] - loop.q[0, 0], 2 * np.pi)
     steps = np.rad2deg(np.abs(np.diff(loop.q, axis=0))).max()
     assert steps < 30.0  # 65 nodes round a full turn: a few degrees each, nothing like 180°
-    assert loop.max_node_error < 1e-3 and loop.max_mid_error < 0.05
+    # on the path between the nodes as on the paper's set-ups (tests/test_schemes.py): no
+    # segment unwinds (one that did would leave the path by up to twice the reach)
+    assert loop.max_node_error < paper.NEWTON_TOL and loop.max_mid_error < 3 * paper.NEWTON_TOL
     assert json.loads(loop.to_json())["winding"][0] == 1
 
 

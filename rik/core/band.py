@@ -38,7 +38,8 @@ def joint_angles(q, robot, error=ValueError, name="q0") -> np.ndarray:
 
 
 def check_start(robot, path, q0, tol) -> np.ndarray:
-    """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``."""
+    """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``:
+    the start of eq. (4), q(0) = q₀ on x(0)."""
     q0 = joint_angles(q0, robot, StartError)
     x0 = path(0.0)
     if not np.isfinite(x0).all():
@@ -79,6 +80,36 @@ def midpoint_distance(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
     d itself is their maximum over consecutive nodes (:attr:`rik.core.result.Loop.max_mid_error`).
     """
     return task_distance(robot, path(0.5 * (s_a + s_b)), robot.fk(0.5 * (q_a + q_b)))
+
+
+# Gauss-Legendre points per segment of eq. (7): the error between two nodes is one bump, and 3
+# points come within 1 % of a fine quadrature on the paper's loops (the middle one is the
+# midpoint of eq. (12))
+GAUSS_POINTS = 3
+
+
+def path_error(robot, path, s, q, points=GAUSS_POINTS) -> float:
+    """err(q(·)) of eq. (7), ∫₀¹ ‖x(s) − k(q(s))‖ ds, for the loop that is linear in s between
+    its nodes (s (N,), q (N, n)): Gauss–Legendre quadrature with ``points`` nodes per segment.
+
+    The schemes steer by the local errors of eq. (12) instead, as the paper allows; this is the
+    measure of Step 3 for a finished loop. Between two nodes the error peaks near the midpoint,
+    so on [0, 1] err lies below d of eq. (12).
+
+    >>> from rik import paper_setup, solve
+    >>> st = paper_setup("pendulum", 2)
+    >>> loop = solve(st.robot, st.path, st.q0, "scheme2", levels=5)
+    >>> bool(path_error(st.robot, st.path, loop.s, loop.q) < loop.max_mid_error)
+    True
+    """
+    s, q = np.asarray(s, dtype=float), np.asarray(q, dtype=float)
+    t, w = np.polynomial.legendre.leggauss(points)
+    t, w = 0.5 * (t + 1.0), 0.5 * w                          # on [0, 1], weights summing to 1
+    h = np.diff(s)
+    at = s[:-1, None] + h[:, None] * t                        # (K, points)
+    qs = q[:-1, None] + (q[1:] - q[:-1])[:, None] * t[:, None]  # (K, points, n)
+    err = task_distance(robot, path(at.ravel()), robot.fk(qs.reshape(-1, q.shape[1])))
+    return float(h @ (err.reshape(at.shape) @ w))
 
 
 def stop_criterion(d, delta):

@@ -142,7 +142,8 @@ class Loop:
 
     @property
     def closed(self) -> bool:
-        """q(1) = q(0) + 2πk exactly: the loop returns to its posture."""
+        """q(1) = q(0) + 2πk exactly: the loop returns to its posture (the cyclicity of
+        eq. (4))."""
         return bool(np.array_equal(self.q[-1], self.q[0] + 2 * np.pi * np.asarray(self._k())))
 
     def _k(self):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .newton import pseudo_inverse
+from .newton import null_space_step, pseudo_inverse, range_step
 from .robots import task_error
 from .options import OptionError, RmpOptions
 from .tracker import track
@@ -36,13 +36,14 @@ def rmp_tracker(robot, path, q0, options: RmpOptions = RmpOptions(), progress=No
         raise OptionError(f"rmp: q_ref needs {robot.n_joints} joint angles for the "
                           f"{robot.name}, got {len(q_ref)}")
     ds = 1.0 / options.grid
-    eye = np.eye(robot.n_joints)
     nw = options.newton
 
     def predictor(q, i, s, goal):
+        # the closed form above: eq. (14)'s step to the goal, and eq. (15)'s null-space step
+        # for f = ½‖q − q_ref‖² (∂f/∂q = q − q_ref) scaled by κΔs
         J = robot.jacobian(q)
         Jp, _ = pseudo_inverse(J, nw.singular_threshold, nw.damping)
-        pull = options.gain * ds * (eye - Jp @ J) @ (q - q_ref)
-        return q + Jp @ task_error(robot, goal, robot.fk(q)) - pull
+        to_goal = range_step(Jp, task_error(robot, goal, robot.fk(q)))
+        return q + to_goal + options.gain * ds * null_space_step(J, Jp, q - q_ref)
 
     return track(robot, path, q0, options, "rmp", predictor, progress)

@@ -333,7 +333,8 @@ def make_robot(name: str) -> Robot:
 
 
 def check_robot(robot) -> None:
-    """Raise TypeError naming what a user's robot object lacks."""
+    """Raise TypeError naming what a user's robot object lacks, and ValueError unless it is
+    redundant, n > m (eq. (2): more joints than task dimensions)."""
     missing = [a for a in ("name", "n_joints", "task_dim", "fk", "jacobian") if not hasattr(robot, a)]
     if missing:
         raise TypeError(f"a robot needs {', '.join(missing)} (see rik.robots.Robot)")
