@@ -78,6 +78,14 @@ def midpoint_distance(robot, path, s_a, s_b, q_a, q_b) -> np.ndarray:
     """The terms of d in eq. (12): ‖k((q_a + q_b)/2) − x((s_a + s_b)/2)‖ per segment.
 
     d itself is their maximum over consecutive nodes (:attr:`rik.core.result.Loop.max_mid_error`).
+
+    >>> import numpy as np
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)  # the trivial loop q(s) = q(0): off the path at s = 1/2
+    >>> d = midpoint_distance(st.robot, st.path, np.array([0.0]), np.array([1.0]),
+    ...                       st.q0[None], st.q0[None])
+    >>> bool(np.isclose(d[0], np.linalg.norm(st.path(0.5) - st.path(0.0))))
+    True
     """
     return task_distance(robot, path(0.5 * (s_a + s_b)), robot.fk(0.5 * (q_a + q_b)))
 
@@ -113,7 +121,11 @@ def path_error(robot, path, s, q, points=GAUSS_POINTS) -> float:
 
 
 def stop_criterion(d, delta):
-    """Condition (13), d ≤ δ, per segment: True where the segment needs no new node."""
+    """Condition (13), d ≤ δ, per segment: True where the segment needs no new node.
+
+    >>> stop_criterion([0.001, 0.03, 0.02], 0.02).tolist()
+    [True, False, True]
+    """
     return np.asarray(d) <= delta
 
 
@@ -148,6 +160,16 @@ class CurrentLoop:
         """q_ini of eq. (8) for new nodes j between nodes a and b, with λ of eq. (9).
 
         ``weights='printed'`` is eq. (8) as printed, which swaps the weights (open point 4).
+
+        >>> import numpy as np
+        >>> from rik import paper_setup
+        >>> st = paper_setup("pendulum", 1)
+        >>> band = CurrentLoop(st.robot, st.path, np.zeros(3), 4)  # s = 0, 1/4, ..., 1
+        >>> band.q[2] = [1.0, 2.0, 3.0]  # a node at s = 1/2
+        >>> band.interpolated_starts(np.array([1]), 0, 2).tolist()  # s = 1/4: halfway
+        [[0.5, 1.0, 1.5]]
+        >>> band.interpolated_starts(np.array([1]), 0, 4).tolist()  # between q(0) and q(1)
+        [[0.0, 0.0, 0.0]]
         """
         lam = ((self.s[j] - self.s[a]) / (self.s[b] - self.s[a]))[:, None]  # eq. (9)
         if weights == "printed":

@@ -137,6 +137,12 @@ def range_step(Jp, e):
     """Δq¹ = J#(q)(x_f − k(q)), the convergence component of eq. (6): eq. (14).
 
     ``Jp`` (..., n, m) and ``e`` = x_f − k(q) (..., m) -> (..., n).
+
+    >>> import numpy as np
+    >>> J = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    >>> dq = range_step(np.linalg.pinv(J), np.array([0.2, -0.1]))
+    >>> bool(np.allclose(J @ dq, [0.2, -0.1]))  # the linearised task error, removed
+    True
     """
     return (Jp @ e[..., :, None])[..., 0]
 
@@ -146,6 +152,13 @@ def null_space_step(J, Jp, grad):
 
     The sign makes Δq² a descent direction of f (rik always minimises f; open point 3).
     ``J`` (..., m, n), ``Jp`` (..., n, m), ``grad`` (..., n) -> (..., n).
+
+    >>> import numpy as np
+    >>> J = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    >>> grad = np.array([1.0, 2.0, -1.0])
+    >>> dq = null_space_step(J, np.linalg.pinv(J), grad)
+    >>> bool(np.allclose(J @ dq, 0)), bool(dq @ grad < 0)  # moves no task, lowers f
+    (True, True)
     """
     return (Jp @ (J @ grad[..., :, None]))[..., 0] - grad
 
@@ -156,6 +169,11 @@ def split_steps(dq1, dq2, length, n_search):
     The ``n_search`` candidates turn from the unit vector of Δq¹ (pure Newton, the first) to
     that of Δq² (pure null-space motion, the last) in equal angles, each scaled to ``length``.
     ``dq1``, ``dq2`` (..., n), ``length`` (...) -> (n_search, ..., n).
+
+    >>> import numpy as np
+    >>> c = split_steps(np.array([2.0, 0.0]), np.array([0.0, -3.0]), np.array(0.5), 3)
+    >>> np.round(c, 3).tolist()  # Newton, halfway, null space; each of norm 0.5
+    [[0.5, 0.0], [0.354, -0.354], [0.0, -0.5]]
     """
     angles = np.linspace(0.0, np.pi / 2, n_search).reshape((-1,) + (1,) * dq1.ndim)
     u = np.cos(angles) * _unit(dq1, _norm(dq1)) + np.sin(angles) * _unit(dq2, _norm(dq2))

@@ -56,7 +56,11 @@ class _PaperPath:
 
 @dataclass(frozen=True)
 class Circle(_PaperPath):
-    """Path 1, eq. (20): x = xc + R cos 2πs, y = yc + R sin 2πs, z = zc + R cos 2πs."""
+    """Path 1, eq. (20): x = xc + R cos 2πs, y = yc + R sin 2πs, z = zc + R cos 2πs.
+
+    >>> Circle(dim=2)([0.0, 0.25]).round(6).tolist()  # x(0) and x(1/4) of the paper's circle
+    [[1.9, 1.0], [1.0, 1.9]]
+    """
 
     name: str = "path1"
 
@@ -67,7 +71,12 @@ class Circle(_PaperPath):
 
 @dataclass(frozen=True)
 class Lissajous(_PaperPath):
-    """Path 2, eq. (21): x = xc + R sin 2πs, y = yc + R sin πs - R/4 cos 8πs, z = zc + R cos 2πs."""
+    """Path 2, eq. (21): x = xc + R sin 2πs, y = yc + R sin πs - R/4 cos 8πs, z = zc + R cos 2πs.
+
+    >>> p = Lissajous(dim=2)
+    >>> p(0.0).round(6).tolist(), bool(abs(p(1.0) - p(0.0)).max() < 1e-12)  # closed
+    ([1.0, 0.775], True)
+    """
 
     name: str = "path2"
 
@@ -255,11 +264,19 @@ MIN_SIZE_IN_TOL = 10
 
 
 def check_path(robot, path, samples=200, tol=None) -> None:
-    """Refuse a path rik cannot use: wrong dimension, NaN, infinite or huge points, open, or tiny.
+    """Refuse a path rik cannot use: wrong dimension, NaN, infinite or huge points, open (not
+    the closed path of eq. (3), x(0) = x(1)), or tiny.
 
     Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
     its size (plus an absolute 1e-12). With the Newton tolerance ``tol``, a path less than
     ``MIN_SIZE_IN_TOL`` tolerances across is refused: every node would "meet" it at q(0).
+
+    >>> from rik import PlanarPendulum
+    >>> check_path(PlanarPendulum(), Circle(dim=2))  # the paper's Path 1: accepted
+    >>> check_path(PlanarPendulum(), lambda s: np.c_[s, s])
+    Traceback (most recent call last):
+    ...
+    rik.core.paths.PathError: the path is open: x(1) is 1.41 from x(0); a closed path returns to its start
     """
     width = getattr(robot, "point_dim", robot.task_dim)
     dim = getattr(path, "dim", None)

@@ -27,8 +27,10 @@ def _distances(q, anchors):
 class AnchorDistance:
     """f(q) = Σ_a ‖q − q_a‖, the distance to fixed anchor configurations: eq. (10).
 
-    With anchors q(s_i), q(s_{i+1}) this is eq. (10) of Scheme 1; with the single anchor q(0)
-    it is Scheme 1's first f, ‖q − q(0)‖. ``squared=True`` uses Σ‖q − q_a‖² instead (the
+    With anchors q(s_i), q(s_{i+1}) this is eq. (10) of Scheme 1. Its first node, between q(0)
+    and q(1), gets the same form with both ends as anchors: 2‖q − q(0)‖, the paper's first f
+    ‖q − q(0)‖ with the same minimiser; on a path round the base, where q(1) = q(0) + 2πk, it
+    weighs both ends. ``squared=True`` uses Σ‖q − q_a‖² instead (the
     smooth form that eq. (5) would suggest; open point 9).
 
     >>> import numpy as np
@@ -66,6 +68,12 @@ class NeighbourCoupling(AnchorDistance):
     q(0)). ``own=True`` is eq. (11) as printed (open point 5): the node's own iterate
     q(s_i^j) replaces the left neighbour, a term whose gradient vanishes at the iterate, so only
     the right neighbour pulls.
+
+    >>> import numpy as np
+    >>> state = np.array([[0.0, 0.0], [1.0, 0.0]])  # two nodes coupled to each other
+    >>> f = NeighbourCoupling([-1, 0], [1, -1], [[0.0, -1.0]] * 2, [[2.0, 0.0]] * 2)
+    >>> f.value(state, np.array([0, 1]), state).tolist()  # ‖q − left‖ + ‖q − right‖
+    [2.0, 2.0]
     """
 
     def __init__(self, left, right, fixed_left, fixed_right, squared=False, own=False):

@@ -268,17 +268,11 @@ def start_and_end(robot, loops, path=None):
 
 def midpoint_error_by_phase(loops, robot, path):
     """d of eq. (12) of the loop made of the nodes of phases 0..p, against its node count."""
-    from ..core.band import midpoint_distance
+    from .tables import d_by_phase
 
     fig, ax = plt.subplots(figsize=(5.0, 3.2))
     for loop in loops:
-        counts, ds = [], []
-        for p in range(1, int(loop.phase.max()) + 1):
-            keep = loop.phase <= p
-            sk, qk = loop.s[keep], loop.q[keep]
-            d = midpoint_distance(robot, path, sk[:-1], sk[1:], qk[:-1], qk[1:]).max()
-            counts.append(int(keep.sum()))
-            ds.append(d)
+        counts, ds = d_by_phase(loop, robot, path)
         ax.loglog(counts, ds, "o-", ms=3, label=label(loop))
     ref = np.array([8.0, 256.0])
     ax.loglog(ref, 0.5 * (ref / 8.0) ** -2, ":", color="0.4", label="slope −2")

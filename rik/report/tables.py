@@ -758,20 +758,27 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
                          for c, m, o, p, ok in rows])
 
 
-def midpoint_error_slope(loop, robot, path, min_points=8) -> float:
-    """Slope of log d (eq. 12) against log(number of nodes) over a run's phases.
-
-    d is taken for the loop made of the nodes of phases 0..p, for every phase p with at least
-    ``min_points`` nodes; a least-squares line through (log count, log d) gives the slope
-    (−2 for an error that falls as the square of the node spacing).
-    """
+def d_by_phase(loop, robot, path) -> tuple[np.ndarray, np.ndarray]:
+    """(node counts, d of eq. (12)) of the loops made of the nodes of phases 0..p of a run,
+    one entry per phase p = 1, 2, ..."""
     from ..core.band import midpoint_distance
 
     counts, ds = [], []
     for p in range(1, int(loop.phase.max()) + 1):
         keep = loop.phase <= p
-        if keep.sum() >= min_points:
-            s, q = loop.s[keep], loop.q[keep]
-            counts.append(keep.sum())
-            ds.append(midpoint_distance(robot, path, s[:-1], s[1:], q[:-1], q[1:]).max())
-    return float(np.polyfit(np.log(counts), np.log(ds), 1)[0])
+        s, q = loop.s[keep], loop.q[keep]
+        counts.append(int(keep.sum()))
+        ds.append(float(midpoint_distance(robot, path, s[:-1], s[1:], q[:-1], q[1:]).max()))
+    return np.array(counts), np.array(ds)
+
+
+def midpoint_error_slope(loop, robot, path, min_points=8) -> float:
+    """Slope of log d (eq. 12) against log(number of nodes) over a run's phases.
+
+    d is taken for the loop made of the nodes of phases 0..p (:func:`d_by_phase`), for every
+    phase p with at least ``min_points`` nodes; a least-squares line through (log count, log d)
+    gives the slope (−2 for an error that falls as the square of the node spacing).
+    """
+    counts, ds = d_by_phase(loop, robot, path)
+    keep = counts >= min_points
+    return float(np.polyfit(np.log(counts[keep]), np.log(ds[keep]), 1)[0])
