@@ -42,17 +42,17 @@ def test_the_path_error_of_eq_7_of_the_finished_loops(key):
     from rik.core.band import path_error
 
     st = rik.paper_setup(*key)
+    fine = np.linspace(0.0, 1.0, 100_001)
     for method in ("pinv", *SCHEMES):
         got = loop(key, method, "table")
         err = path_error(st.robot, st.path, got.s, got.q)
         # an average of the error along s: below its largest midpoint value d, and above 0
         assert 0 < err < got.max_mid_error
-    # against a fine trapezoid rule on the same piecewise-linear loop (Scheme 2's)
-    fine = np.linspace(0.0, 1.0, 100_001)
-    q = np.stack([np.interp(fine, got.s, got.q[:, j]) for j in range(got.q.shape[1])], -1)
-    e = task_distance(st.robot, st.path(fine), st.robot.fk(q))
-    reference = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(fine)))
-    assert abs(err / reference - 1) < 0.01  # GAUSS_POINTS: within 1 % on the paper's loops
+        # against a fine trapezoid rule on the same piecewise-linear loop
+        q = np.stack([np.interp(fine, got.s, got.q[:, j]) for j in range(got.q.shape[1])], -1)
+        e = task_distance(st.robot, st.path(fine), st.robot.fk(q))
+        reference = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(fine)))
+        assert abs(err / reference - 1) < 0.01, method  # GAUSS_POINTS: within 1 %
 
 
 @pytest.mark.parametrize("method", SCHEMES)

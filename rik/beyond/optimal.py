@@ -5,8 +5,8 @@
 
 the discrete form of eq. (5) (times Δs). Solved by Newton's method on the KKT conditions
 (SQP with the Lagrangian Hessian: the robot's analytic second derivatives, its
-``weighted_hessian``, where it has them, as the paper's two robots do; else differences of its
-analytic Jacobian). Each node couples only to its neighbours, so a Newton
+``weighted_hessian``, where it has them, as the paper's two robots and URDF arms do; else
+differences of its analytic Jacobian). Each node couples only to its neighbours, so a Newton
 step costs O(N). It is taken in the null space of the constraints (:func:`reduced_step`): the
 linearised constraint J_i dq_i = −c_i fixes dq_i up to a move z_i in the null space of J_i,
 and the z_i solve a block-tridiagonal, symmetric positive definite system with blocks of size
@@ -200,7 +200,8 @@ def solve_banded_kkt(A, rhs, bandwidth):
 def lagrangian_curvature(robot, Q, J, lam, D, h=1e-7):
     """(Σ_j λ_j ∇²k_j) d at each node, for the k directions D (b, n, k) -> (b, n, k).
 
-    With the robot's analytic ``weighted_hessian`` (the paper's two robots have one), that
+    With the robot's analytic ``weighted_hessian`` (the paper's two robots and URDF arms have
+    one), that
     matrix applied to D. Otherwise the constraint part of the Lagrangian Hessian applied to a
     direction is the directional derivative of Jᵀλ; forward differences of the analytic J
     (given at Q, step ``h``) along the unit directions cost k Jacobian evaluations per node

@@ -334,8 +334,10 @@ class UrdfRobot:
         from ..core.robots import _as_weights
 
         q = np.asarray(q, dtype=float)
-        w, batch = _as_weights(w, self.task_dim, q)
         n = self.n_joints
+        if q.shape[-1:] != (n,):
+            raise ValueError(f"{self.name}: a configuration needs {n} values, got shape {q.shape}")
+        w, batch = _as_weights(w, self.task_dim, q)
         qf = np.broadcast_to(q, batch + (n,)).reshape(-1, n)
         wf = np.broadcast_to(w, batch + (self.task_dim,)).reshape(-1, self.task_dim)
         out = np.empty((qf.shape[0], n, n))

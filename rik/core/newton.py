@@ -186,7 +186,7 @@ def admissible(error_now, error_candidates, decrease):
     With c = 0 it is (17) as printed (open point 1): a candidate is admissible when it lowers
     the error, ‖k(q + Δq) − x_f‖ < ‖k(q) − x_f‖. With c > 0 the drop of the pure Newton step
     (candidate 0) is the yardstick: that step must lower the error, and another candidate must
-    achieve at least the fraction c of its drop, e_k < e − c(e − e_0). The run moves when some
+    achieve more than the fraction c of its drop, e_k < e − c(e − e_0). The run moves when some
     candidate is admissible and shortens Δ when none is.
     ``error_now`` (...), ``error_candidates`` (K, ...) -> boolean (K, ...).
 
@@ -266,7 +266,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     (:func:`admissible`) and takes the one with the least f. Without a quality function
     (ξ₂ = 0) this is the plain, step-capped pseudo-inverse Newton method. The step norm Δ is
     ``options.step``, or the Newton step's own norm once that is shorter (``full_step``); when
-    even the pure Newton step fails (17), Δ is halved and the iteration repeated.
+    no candidate satisfies (17), Δ is halved and the iteration repeated.
 
     Parameters
     ----------

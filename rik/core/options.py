@@ -233,8 +233,9 @@ class MethodOptions:
             raise OptionError(
                 f"method {self.method!r} does not read option{'s' if len(unknown) > 1 else ''} "
                 f"{', '.join(repr(k) for k in unknown)}; it reads "
-                f"{', '.join(n for n in self.names() if n not in NEWTON_FIELDS)} and the Newton "
-                f"settings {', '.join(n for n in NEWTON_FIELDS if n not in self.newton_unread)}")
+                f"{', '.join(n for n in self.names() if n not in NEWTON_FIELDS and self.reads(n))}"
+                " and the Newton "
+                f"settings {', '.join(n for n in NEWTON_FIELDS if self.reads(n))}")
         own = {k: v for k, v in changes.items() if k in own_names}
         newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
         if newton:

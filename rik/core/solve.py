@@ -68,10 +68,19 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
         return opts.with_(**changes)
     except OptionError as exc:
         sets = PRESETS.get(variant, {}).get(method) if options is None else None
-        if not sets:
-            raise
+        if not sets or not _accepted(cls, changes):
+            raise  # not a consequence of what the preset sets
         told = ", ".join(f"{k}={v!r}" for k, v in sets.items())
         raise OptionError(f"{exc} (the preset {variant!r} sets {told})") from None
+
+
+def _accepted(cls, changes) -> bool:
+    """True when the method's default options take ``changes``."""
+    try:
+        cls().with_(**changes)
+    except OptionError:
+        return False
+    return True
 
 
 def solve(robot, path, q0, method="scheme2", variant=None, options=None, progress=None,

@@ -6,6 +6,7 @@ instead of typing 0.9, so that every printed value the book states has one sourc
 from __future__ import annotations
 
 from .. import paper
+from ..core.options import NewtonOptions, Scheme1Options, Scheme2Options
 from ..core.setups import PATH_SCALE, TOL_SCALE
 
 
@@ -18,8 +19,9 @@ def _point(p) -> str:
 
 
 def printed_values() -> dict[str, str]:
-    """Glue name -> text of each printed value the prose quotes (numbers as printed), and of
-    the PUMA's scaled values (``puma_*``), which follow from them under our reading."""
+    """Glue name -> text of each printed value the prose quotes (numbers as printed), of the
+    PUMA's scaled values (``puma_*``), which follow from them under our reading, and of rik's
+    defaults for settings the paper leaves open (``rik_*``)."""
     c, r = paper.PATH_CENTER, paper.PATH_RADIUS
     s = PATH_SCALE["puma"]
     links = set(paper.PENDULUM_LINKS)
@@ -47,6 +49,11 @@ def printed_values() -> dict[str, str]:
         counts = {rows[method].n_points for rows in paper.TABLES.values()}
         if len(counts) == 1:
             values[f"paper_points_{method}"] = _num(counts.pop())
+    # not printed: rik's own defaults for what the paper leaves open, as the prose quotes them
+    newton, band = NewtonOptions(), Scheme2Options()
+    values.update(rik_decrease=_num(newton.decrease), rik_n_search=_num(newton.n_search),
+                  rik_delta=_num(band.delta), rik_levels=_num(band.levels),
+                  rik_grid=_num(Scheme1Options().grid))
     return values
 
 

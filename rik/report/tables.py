@@ -10,7 +10,8 @@ from .. import paper
 from ..tolerances import TOLERANCES
 from ..core.band import NodeError
 from ..core.paths import make_path
-from ..core.setups import paper_setup, start_on_path
+from ..core.options import NewtonOptions
+from ..core.setups import TOL_SCALE, paper_setup, start_on_path
 from ..core.solve import options_for, solve
 from .cache import memo, stored
 from ..beyond.sweep import SweepError, run_sweep
@@ -241,8 +242,10 @@ class Reading:
 
 # the iteration cap of the c = 0 reading; reaching it counts as a stall
 MAX_ITER_C0 = 1000
+_NEWTON = NewtonOptions()  # the presets' Newton settings, which the labels quote
+PRESET_DECREASE = f"sufficient decrease c = {_NEWTON.decrease:g} (both presets)"
 READINGS = [
-    Reading("1", "sufficient decrease c = 0.5 (both presets)", "scheme2", "table"),
+    Reading("1", PRESET_DECREASE, "scheme2", "table"),
     Reading("1", "c = 0.25", "scheme2", "table", {"decrease": 0.25}),
     Reading("1", "c = 0.75", "scheme2", "table", {"decrease": 0.75}),
     Reading("1", "c = 0, (17) as printed", "scheme2", "table",
@@ -271,10 +274,10 @@ READINGS = [
     Reading("11", f"Scheme 2, tolerance {paper.NEWTON_TOL:g} in metres", "scheme2", "table",
             {"tol": paper.NEWTON_TOL}),
     Reading("12", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
-    Reading("12", "1-D search over 16 splits (both presets)", "scheme2", "table"),
+    Reading("12", f"1-D search over {_NEWTON.n_search} splits (both presets)", "scheme2",
+            "table"),
     Reading("12", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
 ]
-MAX_ITER_C0 = 1000
 
 _RUNS: dict = {}      # (key, method, variant, changes) -> Loop or None (a stall)
 _LENGTHS: dict = {}   # the same tags -> length in degrees (NaN: a stall), from the sweep too
@@ -403,8 +406,11 @@ def effects_of(effects, point) -> pd.DataFrame:
 # reading. Factors that only act on the null-space search leave the tracker and the tables'
 # Scheme 1 (plain Newton) untouched; the step Δ is printed (0.5°), so its rows are a
 # sensitivity of Scheme 2 only.
+_PUMA_TOL = f"{TOL_SCALE['puma'] * paper.NEWTON_TOL:.0e}".replace("e-0", "e-")  # 1e-4
+SCREEN_PRESET = (f"tolerance {_PUMA_TOL} m, c = {_NEWTON.decrease:g}, {_NEWTON.n_search} splits, "
+                 f"Δ = {paper.NEWTON_STEP_DEG:g}°")
 SCREEN = [
-    ("tables' reading", "tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°", {}),
+    ("tables' reading", SCREEN_PRESET, {}),
     ("tolerance", f"{paper.NEWTON_TOL:g} m (the printed number in metres)",
      {"tol": paper.NEWTON_TOL}),
     ("sufficient decrease", "c = 0.25", {"decrease": 0.25}),
@@ -601,7 +607,7 @@ def reading_summary(effects) -> dict:
     """The numbers the report quotes about :func:`reading_effects` (floats and ints)."""
     cols = [f"{k[0]} P{k[1]}" for k in paper.SETUP_KEYS]
     by = effects.set_index("reading")[cols]
-    search = by.loc[["sufficient decrease c = 0.5 (both presets)", "c = 0.25", "c = 0.75",
+    search = by.loc[[PRESET_DECREASE, "c = 0.25", "c = 0.75",
                      "1-D search over 8 splits", "1-D search over 64 splits"]]
     printed = {c: paper.TABLES[k] for c, k in zip(cols, paper.SETUP_KEYS)}
 
@@ -641,7 +647,7 @@ def screen_summary(screen) -> dict:
     cells = [c for c in screen.columns if c.startswith("PUMA")]
     count = [c for c in screen.columns if c.startswith("of 12")][0]
     by = screen.set_index("setting")
-    preset = by.loc["tolerance 1e-4 m, c = 0.5, 16 splits, Δ = 0.5°"]
+    preset = by.loc[SCREEN_PRESET]
     metres = by.loc[f"{paper.NEWTON_TOL:g} m (the printed number in metres)"]
     others = screen[screen["factor"] != "tolerance"]
     return {
