@@ -527,9 +527,12 @@ def motion_split(robot, loop) -> dict:
     that moves the tool) and onto the null space ((I − J#J) dq, self-motion). Returns the
     sums of the segment norms in degrees: 'total' (the length), 'task' and 'null'.
     """
+    from ..core.newton import pseudo_inverse
+
     dq = np.diff(loop.q, axis=0)
     J = robot.jacobian(0.5 * (loop.q[1:] + loop.q[:-1]))
-    task = np.einsum("bij,bjk,bk->bi", np.linalg.pinv(J), J, dq)
+    Jp, _ = pseudo_inverse(J)  # the J# of eq. (6), damped near a singular configuration
+    task = np.einsum("bij,bjk,bk->bi", Jp, J, dq)
     return {name: float(np.rad2deg(np.linalg.norm(part, axis=1).sum()))
             for name, part in (("total", dq), ("task", task), ("null", dq - task))}
 
