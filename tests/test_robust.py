@@ -4,6 +4,7 @@ Each test reproduces one finding of the issue on the code before the fix; the pr
 test at the end draws random smooth closed paths, round the base too (item 1, whose own tests
 are in tests/test_winding.py).
 """
+import collections
 import errno
 import json
 import os
@@ -219,8 +220,13 @@ def test_out_failures_are_one_line(run_cli, tmp_path, case):
 
 
 def test_out_in_a_read_only_folder(run_cli, tmp_path):
-    if os.geteuid() == 0:
-        pytest.skip("root writes into read-only folders")
+    if os.geteuid() == 0:  # root writes through permission bits; sysfs refuses it a new file
+        if not os.path.isdir("/sys") or os.path.exists("/sys/o.csv"):
+            pytest.skip("running as root, and no /sys to refuse a new file")
+        line = one_error_line(solve_out(run_cli, "/sys/o.csv"))
+        assert "Permission denied" in line or "Read-only file system" in line, line
+        assert not os.path.exists("/sys/o.csv")
+        return
     folder = tmp_path / "ro"
     folder.mkdir()
     folder.chmod(0o555)
@@ -511,7 +517,8 @@ def closed_paths(draw, robot, region):
 
 
 def run_every_method(robot, path):
-    """Every method on the path: a clear rik error, or a loop within the stated bounds."""
+    """Every method on the path: a clear rik error, or a loop within the stated bounds; the
+    methods that gave a loop."""
     tol = NewtonOptions().tol
     try:
         check_path(robot, path, tol=tol)
@@ -519,7 +526,8 @@ def run_every_method(robot, path):
         q0 = start_on_path(robot, path)
     except (ValueError, RuntimeError) as exc:
         assert_clear_error(exc)
-        return
+        return []
+    made = []  # the methods that gave a loop
     for method, options in METHOD_OPTIONS.items():
         note(f"{method} on {path!r}")
         try:
@@ -528,6 +536,8 @@ def run_every_method(robot, path):
             assert_clear_error(exc)
             continue
         assert_good_loop(robot, loop, method, tol)
+        made.append(method)
+    return made
 
 
 def assert_clear_error(exc):
@@ -549,9 +559,15 @@ def assert_good_loop(robot, loop, method, tol):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("robot", ROBOTS, ids=list(ROBOTS))
-@PROPERTY
-@given(data=st.data())
-def test_random_closed_paths_give_a_clear_error_or_a_good_loop(robot, data):
-    robot = ROBOTS[robot]
-    region = data.draw(st.sampled_from(REGIONS), label="region")
-    run_every_method(robot, data.draw(closed_paths(robot, region), label="path"))
+def test_random_closed_paths_give_a_clear_error_or_a_good_loop(robot):
+    robot, loops = ROBOTS[robot], collections.Counter()
+
+    @PROPERTY
+    @given(data=st.data())
+    def every_method(data):
+        region = data.draw(st.sampled_from(REGIONS), label="region")
+        loops.update(run_every_method(robot, data.draw(closed_paths(robot, region), label="path")))
+
+    every_method()
+    # the property holds vacuously if every path is refused: each method must also make loops
+    assert all(loops[m] >= PROPERTY.max_examples // 2 for m in METHOD_OPTIONS), loops
