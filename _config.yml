@@ -47,6 +47,9 @@ sphinx:
     parallel_read: book/_ext
   config:
     book_read_processes: 0
+    # no "Fig. N" of the book's own: the paper's figure numbers are the ones the text cites,
+    # and each caption says which of them it draws again
+    numfig: false
     # with two processes, the first seven documents are one process's share and the last seven
     # the other's (about 65 and 67 s of execution on this machine): the chapters that sweep on
     # a local Dask cluster (08, 09, open-points) in one share, so that their workers do not

@@ -263,6 +263,14 @@ def test_reproduction_report_verdicts():
     # all but q(0) twice and the first node, s = 1/2, of the paper's 257-point Scheme 2 loop
     assert g["other_nodes"] == paper.TABLES[("pendulum", 1)]["scheme2"].n_points - 3
     assert g["n_claims_hold"] == g["n_claims"] == 5
+    # the described preset misses only the PUMA's Scheme 1 rows (open point 7), and the
+    # tables' reading is the closer on every scheme row
+    assert g["n_scheme_rows"] == g["n_table_closer"] == 2 * len(keys)
+    assert g["n_described_ok"] == g["n_scheme_rows"] - 2
+    assert g["described_missed"].count("the PUMA's Scheme 1") == 2
+    # what the text says of Figs. 6, 7, 9 and 10 (tracker open, schemes closed) holds
+    assert g["n_figures_hold"] == g["n_figures_checked"] == len(keys)
+    assert 0 < g["tracker_worst"] <= 1
 
 
 @pytest.mark.slow

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-DEFAULT_MARGIN = np.deg2rad(10.0)  # radians from a revolute joint's limit
+DEFAULT_MARGIN = float(np.deg2rad(10.0))  # radians from a revolute joint's limit
 
 
 class JointLimitTerm:

@@ -38,7 +38,7 @@ from ..core.winding import path_winding, winding_offset
 
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
-COARSE_STEP = np.deg2rad(10.0)
+COARSE_STEP = float(np.deg2rad(10.0))
 # the SQP's line search: the l1 penalty weight over ‖λ‖∞ (above 1: the penalty is exact near a
 # KKT point, whose multipliers the iterates' λ approach), and how many second-order
 # corrections a rejected full step gets

@@ -132,8 +132,12 @@ def check_reach(robot, path, n=PATH_SAMPLES):
                          f"({point}) is {d_txt} from the base, the arm reaches {r_txt}")
 
 
+START_TOL = 1e-6  # how close to x(0) start_on_path puts q(0), whatever the sweep's tolerance
+
+
 def start_on_path(robot, path, guess=None, options=None):
-    """A configuration on x(0) (to 1e-6), by Newton from ``guess`` or the robot's neutral posture.
+    """A configuration on x(0) (to START_TOL), by Newton from ``guess`` or the robot's neutral
+    posture.
 
     With the paper's rounded q(0) as the guess this *snaps* it onto x(0).
     """
@@ -142,7 +146,7 @@ def start_on_path(robot, path, guess=None, options=None):
     if guess is None:
         guess = getattr(robot, "neutral", np.zeros(robot.n_joints))
     guess = np.asarray(guess, dtype=float)
-    opts = (options or NewtonOptions()).with_(tol=min((options or NewtonOptions()).tol, 1e-6))
+    opts = (options or NewtonOptions()).with_(tol=min((options or NewtonOptions()).tol, START_TOL))
     try:
         return newton(robot, guess, path(0.0), None, opts).q
     except NewtonError as err:

@@ -244,10 +244,10 @@ class Reading:
 MAX_ITER_C0 = 1000
 _NEWTON = NewtonOptions()  # the presets' Newton settings, which the labels quote
 PRESET_DECREASE = f"sufficient decrease c = {_NEWTON.decrease:g} (both presets)"
+OTHER_DECREASES = (0.25, 0.75)  # the factors c that open point 1 tries besides the presets'
 READINGS = [
     Reading("1", PRESET_DECREASE, "scheme2", "table"),
-    Reading("1", "c = 0.25", "scheme2", "table", {"decrease": 0.25}),
-    Reading("1", "c = 0.75", "scheme2", "table", {"decrease": 0.75}),
+    *(Reading("1", f"c = {c:g}", "scheme2", "table", {"decrease": c}) for c in OTHER_DECREASES),
     Reading("1", "c = 0, (17) as printed", "scheme2", "table",
             {"decrease": 0.0, "max_iter": MAX_ITER_C0}),
     Reading("2", "full Newton step once shorter than Δ (both presets)", "pinv", "table"),
@@ -439,6 +439,7 @@ def _screen_cells(changes):
 
 
 SCREEN_WITHIN = 0.001  # a printed length counts as matched within this relative difference
+SCREEN_LENGTHS = sum(len(paper.TABLES[key]) for key in paper.SETUP_KEYS)  # the printed lengths
 
 
 def puma_screen(known, within=SCREEN_WITHIN, scheduler=None, workers=None) -> pd.DataFrame:
@@ -473,9 +474,12 @@ def puma_screen(known, within=SCREEN_WITHIN, scheduler=None, workers=None) -> pd
             cells += bool(abs(rel) <= within)
             if key[0] == "puma" and method == "scheme2":
                 row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
-        row[f"of 12 lengths within {100 * within:g} %"] = cells if counted else np.nan
+        row[f"of {SCREEN_LENGTHS} lengths within {100 * within:g} %"] = cells if counted else pd.NA
         rows.append(row)
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows)
+    count = df.columns[-1]
+    df[count] = df[count].astype("Int64")  # a count; missing where the cells were not run
+    return df
 
 
 MATRIX_OPTIONS = ("start", "optimise", "schedule", "weights", "coupling")
@@ -537,13 +541,20 @@ def motion_split(robot, loop) -> dict:
             for name, part in (("total", dq), ("task", task), ("null", dq - task))}
 
 
-def styled(df, precision=2, small=()):
-    """A pandas Styler with the book's number formats (no index column)."""
+def styled(df, precision=2, small=(), missing=None):
+    """A pandas Styler with the book's number formats (no index column).
+
+    A missing number reads "stalls" (a Newton run that did not reach its point), except in
+    the columns of ``missing`` ({column: what a missing value there means}).
+    """
     fmt = {c: f"{{:.{precision}f}}" for c in df.select_dtypes("number").columns}
     fmt.update({c: "{:+.2f}" for c in df.columns if "difference" in c})
     fmt.update({c: "{:.1e}" for c in small})
     fmt.update({c: "{:d}" for c in df.select_dtypes("integer").columns})
-    return df.style.format(fmt, na_rep="stalls").hide(axis="index")
+    styler = df.style.format(fmt, na_rep="stalls")
+    for column, text in (missing or {}).items():
+        styler = styler.format(fmt.get(column), subset=[column], na_rep=text)
+    return styler.hide(axis="index")
 
 
 def preset_comparison(loops_by_key) -> pd.DataFrame:
@@ -610,7 +621,7 @@ def reading_summary(effects) -> dict:
     """The numbers the report quotes about :func:`reading_effects` (floats and ints)."""
     cols = [f"{k[0]} P{k[1]}" for k in paper.SETUP_KEYS]
     by = effects.set_index("reading")[cols]
-    search = by.loc[[PRESET_DECREASE, "c = 0.25", "c = 0.75",
+    search = by.loc[[PRESET_DECREASE, *(f"c = {c:g}" for c in OTHER_DECREASES),
                      "1-D search over 8 splits", "1-D search over 64 splits"]]
     printed = {c: paper.TABLES[k] for c, k in zip(cols, paper.SETUP_KEYS)}
 
@@ -623,6 +634,8 @@ def reading_summary(effects) -> dict:
     return {
         "search_spread_pct": float(100 * (search.max() / search.min() - 1).max()),
         "c0_stalls": int(by.loc["c = 0, (17) as printed"].isna().sum()),
+        "c0_runs": len(cols),
+        "c_low": min(OTHER_DECREASES), "c_high": max(OTHER_DECREASES),
         # runs of the other search settings that stalled (a NaN length; the spread skips them)
         "search_stalls": int(search.isna().to_numpy().sum()),
         "all_excess_min": float(min(all_at_once)), "all_excess_max": float(max(all_at_once)),
@@ -648,7 +661,7 @@ def reading_summary(effects) -> dict:
 def screen_summary(screen) -> dict:
     """The numbers the book quotes about :func:`puma_screen`."""
     cells = [c for c in screen.columns if c.startswith("PUMA")]
-    count = [c for c in screen.columns if c.startswith("of 12")][0]
+    count = [c for c in screen.columns if c.startswith("of ")][0]
     by = screen.set_index("setting")
     preset = by.loc[SCREEN_PRESET]
     metres = by.loc[f"{paper.NEWTON_TOL:g} m (the printed number in metres)"]
@@ -661,6 +674,7 @@ def screen_summary(screen) -> dict:
         "screen_best_setting": str(screen.loc[screen[count].idxmax(), "setting"]),
         "screen_best_factor": str(screen.loc[screen[count].idxmax(), "factor"]),
         "screen_rows": int(len(screen)),
+        "screen_lengths": SCREEN_LENGTHS,
         "screen_within_pct": float(count.split("within ")[1].split(" %")[0]),
         # with the tolerance in metres, does any other factor bring a PUMA Scheme 2 cell below
         # the printed value? (the metres row itself is the tables' reading of before)
@@ -671,7 +685,8 @@ def screen_summary(screen) -> dict:
 
 
 def snapping_effects(loops_by_key, methods=("pinv", "scheme2")) -> pd.DataFrame:
-    """Lengths with q(0) snapped onto x(0) by Newton (to 1e-6) against q(0) as printed."""
+    """Lengths with q(0) snapped onto x(0) by Newton (to ``START_TOL``) against q(0) as
+    printed."""
     rows = []
     for key, loops in loops_by_key.items():
         st = paper_setup(*key)
@@ -765,6 +780,55 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
     return pd.DataFrame([{"claim": c, "measure": m, "ours": text(o), "paper": text(p),
                           "verdict": "holds" if ok else "does not hold"}
                          for c, m, o, p, ok in rows])
+
+
+# the paper's figures: what each shows (in our words), the chapter that draws it again and,
+# for the joint trajectories of Section 3, the set-up whose loops it plots
+PAPER_FIGURES = {
+    1: ("the order in which Scheme 1 (a) and Scheme 2 (b) add node points", "03-elastic-band",
+        None),
+    2: ("one node's configuration moving from its start to its goal", "02-newton", None),
+    3: ("the kinematic structure of the planar pendulum", "04-models-paths", None),
+    4: ("the kinematic structure of the PUMA", "04-models-paths", None),
+    5: ("Path 1 (a circle) and Path 2 (a Lissajous-like curve)", "04-models-paths", None),
+    6: ("the pendulum's joint trajectories on Path 1: tracker, Scheme 1, Scheme 2",
+        "05-pendulum", ("pendulum", 1)),
+    7: ("the pendulum's joint trajectories on Path 2: tracker, Scheme 1, Scheme 2",
+        "05-pendulum", ("pendulum", 2)),
+    8: ("postures of the pendulum along Path 2, for the three methods", "05-pendulum", None),
+    9: ("the PUMA's joint trajectories on Path 1: tracker, Scheme 1, Scheme 2", "06-puma",
+        ("puma", 1)),
+    10: ("the PUMA's joint trajectories on Path 2: tracker, Scheme 1, Scheme 2", "06-puma",
+         ("puma", 2)),
+}
+
+
+def figure_checks(loops_by_key) -> pd.DataFrame:
+    """Each of the paper's Figs. 1-10: what it shows, where the book draws it again, what the
+    paper's text says of it that a run can check, and our verdict.
+
+    The printed images are not available, so no figure is compared image to image. For the
+    joint trajectories (Figs. 6, 7, 9, 10) the text says that the tracker's loop does not close
+    and the schemes' loops do: checked on the loops of the tables' reading, which the figures
+    plot (a gap is ‖q(1) − q(0)‖ against the tolerance of the final configurations).
+    """
+    rows = []
+    for number, (shows, chapter, key) in PAPER_FIGURES.items():
+        if key is None:
+            said, ours, verdict = ("nothing beyond the caption", "drawn from the text's "
+                                   "description and equations", "drawn; nothing to check")
+        else:
+            loops = loops_by_key[key]
+            gap = loops[("table", "pinv")].closure_deg
+            closed = all(loops[("table", m)].closed for m in ("scheme1", "scheme2"))
+            said = "the tracker's loop does not close; both schemes' loops do"
+            ours = (f"tracker's gap {gap:.2f}°; Schemes 1 and 2 "
+                    f"{'closed exactly' if closed else 'not closed'}")
+            holds = closed and gap > TOLERANCES["final_q_deg"]
+            verdict = "what the text says holds" if holds else "does not hold"
+        rows.append({"paper's figure": f"Fig. {number}", "shows": shows, "drawn in": chapter,
+                     "the text says": said, "ours": ours, "verdict": verdict})
+    return pd.DataFrame(rows)
 
 
 def d_by_phase(loop, robot, path) -> tuple[np.ndarray, np.ndarray]:
