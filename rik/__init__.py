@@ -21,12 +21,13 @@ from .core.rmp import rmp_tracker
 from .core.robots import PlanarPendulum, Puma, Robot, make_robot
 from .core.scheme1 import scheme1
 from .core.scheme2 import scheme2
-from .core.setups import Setup, paper_setup, paper_setups
+from .core.setups import ReachError, Setup, paper_setup, paper_setups, user_setup
 from .core.solve import METHODS, options_for, register, solve
 from .core.tracker import pinv_tracker
 from .core.winding import path_winding
 from .beyond.drift import repeat_path  # noqa: E402  (extensions register their methods)
 from .beyond.obstacles import Disc, ObstacleTerm
 from .beyond.optimal import OptimalError, OptimalOptions, optimal_loop
+from .beyond.urdf import UrdfError, UrdfRobot  # Pinocchio only when a URDF file is read
 
 __version__ = "0.2.0"

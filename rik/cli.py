@@ -44,19 +44,44 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _parse_q0(text, n):
+def _revolute(robot) -> np.ndarray:
+    """(n,) bool: which joints turn (the rest slide); the paper's robots only turn."""
+    return np.asarray(getattr(robot, "revolute", np.ones(robot.n_joints, bool)), bool)
+
+
+def _shown(robot, q) -> np.ndarray:
+    """Joint values as the command line reads and writes them: degrees for a revolute joint,
+    metres (as they are) for a prismatic one."""
+    return np.where(_revolute(robot), np.rad2deg(q), q)
+
+
+def _format_q(robot, q) -> str:
+    """'1.00, 2.00' (degrees), with ' m' after a prismatic joint's metres."""
+    return ", ".join(f"{v:.2f}" if rev else f"{v:.4f} m"
+                     for v, rev in zip(_shown(robot, q), _revolute(robot)))
+
+
+def _units(robot) -> str:
+    return "deg" if _revolute(robot).all() else "deg, m"
+
+
+def _parse_q0(text, robot):
+    """--q0 as radians (and metres for a prismatic joint), read as degrees (and metres)."""
+    n, turning = robot.n_joints, _revolute(robot).all()
+    what, unit = (("angles", "degrees") if turning else
+                  ("values", "numbers (degrees for revolute joints, metres for prismatic ones)"))
     fields = text.replace(" ", "").split(",")
     if "" in fields:
-        raise UsageError(f"--q0 has an empty field: {text!r}; give {n} comma-separated angles")
+        raise UsageError(f"--q0 has an empty field: {text!r}; give {n} comma-separated {what}")
     try:
-        values = [float(v) for v in fields]
+        values = np.array([float(v) for v in fields])
     except ValueError:
-        raise UsageError(f"--q0 must be comma-separated degrees, got {text!r}") from None
+        raise UsageError(f"--q0 must be comma-separated {unit}, got {text!r}") from None
     if len(values) != n:
-        raise UsageError(f"--q0 needs {n} angles for this robot, got {len(values)}")
+        raise UsageError(f"--q0 needs {n} {what} for this robot, got {len(values)}")
     if not np.all(np.isfinite(values)):
-        raise UsageError(f"--q0 has a NaN or infinite angle: {text!r}")
-    return np.deg2rad(values)
+        raise UsageError(f"--q0 has a NaN or infinite {what[:-1]}: {text!r}")
+    return np.where(_revolute(robot), np.deg2rad(values), values)
 
 
 def _finite(name, minimum=None):
@@ -129,39 +154,51 @@ def _arm_robot(args):
 
 
 def _setup(args):
-    """The robot, path and q0 the arguments ask for, and a note when q0 was computed."""
+    """The robot, path and q0 the arguments ask for, and the notes for stderr (one per line:
+    q0 was computed, a file's columns were left unread), or None."""
     arm = _arm_robot(args)
     robot = arm if arm is not None else make_robot(args.robot)
-    if args.path_file:
-        if arm is not None:
-            from .beyond.posepath import read_arm_path_csv
-            from .beyond.urdf import check_arm_reach
+    if not args.path_file:
+        setup = paper_setup(args.robot, args.path)
+        if args.q0 is not None:
+            setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot),
+                                setup.key, tol=setup.tol)
+        return setup, None
+    notes = []
+    if arm is not None:
+        path = _arm_path(args, arm, notes)
+    else:
+        path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
+    q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
+    if arm is not None and q0 is None:
+        from .beyond.urdf import arm_start
 
-            path = read_arm_path_csv(args.path_file, arm.task, close=args.close,
-                                     length_scale=arm.length_scale)
-            check_arm_reach(arm, path)
-            if args.q0 is None:
-                from .beyond.urdf import arm_start
-
-                setup, _ = user_setup(robot, path, arm_start(arm, path))
-                deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
-                return setup, (f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from "
-                               f"the {robot.name}'s neutral posture, kept off the joint limits")
-        else:
-            path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
-        q0 = _parse_q0(args.q0, robot.n_joints) if args.q0 is not None else None
+        setup, _ = user_setup(robot, path, arm_start(arm, path))
+        how = ", kept off the joint limits"
+    else:
         setup, found = user_setup(robot, path, q0, tol=NewtonOptions().tol)
-        note = None
-        if found:
-            deg = ", ".join(f"{v:.2f}" for v in np.rad2deg(setup.q0))
-            note = (f"rik: no --q0 given; q0 = ({deg})° found on x(0) by Newton from the "
-                    f"{robot.name}'s neutral posture")
-        return setup, note
-    setup = paper_setup(args.robot, args.path)
-    if args.q0 is not None:
-        setup = type(setup)(setup.robot, setup.path, _parse_q0(args.q0, robot.n_joints),
-                            setup.key, tol=setup.tol)
-    return setup, None
+        how = "" if found else None
+    if how is not None:
+        q = _format_q(robot, setup.q0)
+        unit = "°" if _revolute(robot).all() else " [deg, m]"
+        notes.insert(0, f"rik: no --q0 given; q0 = ({q}){unit} "
+                        f"found on x(0) by Newton from the {robot.name}'s neutral posture{how}")
+    return setup, "\n".join(notes) or None
+
+
+def _arm_path(args, arm, notes):
+    """The --path-file of a URDF arm, checked against its reach; a note when a pose file's
+    quaternions go unread (a position task)."""
+    from .beyond.posepath import POSE_HEADER, _header, read_arm_path_csv
+    from .beyond.urdf import check_arm_reach
+
+    path = read_arm_path_csv(args.path_file, arm.task, close=args.close,
+                             length_scale=arm.length_scale)
+    check_arm_reach(arm, path)
+    if arm.task != "pose" and _header(args.path_file) == POSE_HEADER:
+        notes.append(f"rik: {args.path_file} has quaternion columns; the {arm.task} task reads "
+                     "x,y,z only (--task pose follows the orientation too)")
+    return path
 
 
 def cmd_solve(args):
@@ -180,20 +217,20 @@ def cmd_solve(args):
         print(note, file=sys.stderr)
     if args.out:
         try:
-            loop.to_csv(args.out)
+            _write_loop(setup.robot, loop, args.out)
         except OSError as exc:
             raise UsageError(f"--out {args.out}: cannot write the file "
                              f"({exc.strerror or exc})") from None
     if args.json:
-        print(loop.to_json())
+        print(json.dumps(_loop_record(setup.robot, loop), allow_nan=False))
     else:
         info = loop.summary()
         rows = [("robot", info["robot"]), ("path", info["path"]), ("method", info["method"]),
                 ("variant", info["variant"]), ("points", info["n_points"]),
                 ("length [deg]", f"{loop.length_deg:.2f}"),
                 ("closure [deg]", f"{loop.closure_deg:.4g}"),
-                ("q(0) [deg]", ", ".join(f"{v:.2f}" for v in info["q0_deg"])),
-                ("q(1) [deg]", ", ".join(f"{v:.2f}" for v in info["q_end_deg"])),
+                (f"q(0) [{_units(setup.robot)}]", _format_q(setup.robot, loop.q[0])),
+                (f"q(1) [{_units(setup.robot)}]", _format_q(setup.robot, loop.q[-1])),
                 ("max node error", f"{loop.max_node_error:.3g}"),
                 ("d, eq. (12)", f"{loop.max_mid_error:.3g}"),
                 ("Newton iterations", loop.iterations), ("FK evaluations", loop.fk_evals),
@@ -211,6 +248,37 @@ def cmd_solve(args):
             print(f"{k:>18}  {v}")
         if args.out:
             print(f"{'written':>18}  {args.out}")
+
+
+def _loop_record(robot, loop) -> dict:
+    """:meth:`Loop.to_dict`, with a URDF arm's prismatic joints in metres in q0_deg,
+    q_end_deg and q_deg, and ``joint_units`` saying which entries are which."""
+    record = loop.to_dict()
+    if not hasattr(robot, "joint_kinds"):
+        return record
+    rev = _revolute(robot)
+    record["joint_units"] = ["deg" if r else "m" for r in rev]
+    record["q0_deg"], record["q_end_deg"] = (_shown(robot, loop.q[i]).tolist() for i in (0, -1))
+    record["q_deg"] = _shown(robot, loop.q).tolist()
+    return record
+
+
+# the rotation matrix of a pose point, row by row (Loop.to_frame's x4..x12)
+POSE_COLUMNS = {f"x{4 + 3 * i + j}": f"r{i + 1}{j + 1}" for i in range(3) for j in range(3)}
+
+
+def _write_loop(robot, loop, filename):
+    """--out: :meth:`Loop.to_frame` with a prismatic joint as q{j}_m (metres) and a pose's
+    rotation matrix as r11..r33, written as Loop.to_csv writes (never half-written)."""
+    from .core.result import write_atomic
+
+    frame = loop.to_frame()
+    for j in np.flatnonzero(~_revolute(robot)):
+        frame[f"q{j + 1}_deg"] = loop.q[:, j]
+        frame = frame.rename(columns={f"q{j + 1}_deg": f"q{j + 1}_m"})
+    if loop.x.shape[1] == 12:
+        frame = frame.rename(columns=POSE_COLUMNS)
+    write_atomic(filename, frame.to_csv(index=False))
 
 
 def cmd_drift(args):
@@ -460,13 +528,15 @@ def build_parser():
                        help="your closed path: CSV with header x,y[,z], rows in order")
     s.add_argument("--close", action="store_true",
                    help="accept an open path from --path-file by joining its ends")
-    s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration in degrees")
+    s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration: degrees for "
+                   "revolute joints, metres for prismatic ones")
     s.add_argument("--method", choices=sorted(METHODS), default="scheme2")
     s.add_argument("--variant", choices=VARIANTS, default="described")
     s.add_argument("--gain", type=_finite("gain", 0.0),
                    help="gain c of the repetitive-motion tracker (rmp), finite and >= 0")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] and k(q)")
+    s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] (a prismatic "
+                   "joint's column q<j>_m in metres) and k(q)")
     s.set_defaults(func=cmd_solve)
 
     d = sub.add_parser("drift", help="repeat the path and watch the configuration drift")
@@ -475,7 +545,8 @@ def build_parser():
     where.add_argument("--path", type=int, choices=(1, 2), help="the paper's path (default 1)")
     where.add_argument("--path-file", metavar="FILE.csv")
     d.add_argument("--close", action="store_true")
-    d.add_argument("--q0", metavar="DEG,DEG,...")
+    d.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration: degrees for "
+                   "revolute joints, metres for prismatic ones")
     d.add_argument("--cycles", type=int, default=10,
                    help=f"how many times to run the path (at most {MAX_CYCLES})")
     d.add_argument("--methods", metavar="M,M,...",

@@ -210,7 +210,8 @@ def _chain_urdf(n=5, joint_extra=None, axis="0 0 1", limits=(-3, 3), extra=""):
     (_chain_urdf(joint_extra={2: '<mimic joint="j1"/>'}), "joint 'j2' on the chain .* mimics"),
     (_chain_urdf(axis="0 0 0"), "joint 'j0' on the chain .* has a zero axis"),
     (_chain_urdf().replace('<axis xyz="0 0 1"/>', "<axis/>"), "has a zero axis"),  # as urdfdom
-    (_chain_urdf(limits=("nan", 3)), "not a finite number"),
+    # urdfdom refuses it first (rik's own check names it for a file urdfdom reads)
+    (_chain_urdf(limits=("nan", 3)), r"limit element for joint \[j0\] .*lower value \(nan\)"),
     (_chain_urdf(limits=(3, -3)), "lower limit 3 above its upper limit -3"),
 ])
 def test_urdf_a_serial_chain_cannot_hold_is_refused_by_name(tmp_path, text, words):

@@ -84,8 +84,9 @@ class UrdfRobot:
     configuration's joints from root to tip ('revolute' covers continuous joints, one angle
     each; 'prismatic' is in metres); ``lower`` and ``upper``, the joint limits (radians or
     metres; ±inf for a continuous joint); ``neutral``, the start posture used when none is
-    given; ``tip``, the tip frame's name; and ``length_scale``, ρ of a pose task (metres per
-    radian). Build it with :meth:`from_urdf`.
+    given; ``tip``, the tip frame's name; ``length_scale``, ρ of a pose task (metres per
+    radian); and ``revolute`` and ``winding_axis`` (the first joint's axis, when it turns) for
+    paths round the base (:mod:`rik.core.winding`). Build it with :meth:`from_urdf`.
     """
 
     name: str
@@ -400,6 +401,24 @@ class UrdfRobot:
                      if k == PRISMATIC)
         return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() + stroke)
 
+    @property
+    def revolute(self) -> np.ndarray:
+        """(n,) bool: which joints turn (whole turns of these are the same posture)."""
+        return self._revolute.copy()
+
+    @property
+    def winding_axis(self):
+        """(origin, direction) of the first joint's axis in the base frame, or None.
+
+        A path round this axis must turn the first joint (see :mod:`rik.core.winding`); the
+        axis does not move with q, fixed joints before it are in its placement. A prismatic
+        first joint turns nothing: no axis, so no path demands a winding.
+        """
+        if not self._revolute[0]:
+            return None
+        step = self._steps[0]  # [R' | t'] of joint 1 from the base: z of R' is its axis
+        return tuple(map(float, step[:, 3])), tuple(map(float, step[:, 2]))
+
     def base_point(self) -> np.ndarray:
         """The first joint's origin in the base frame (it does not move)."""
         return self.link_points(self.neutral)[1]
@@ -471,29 +490,94 @@ def limit_excess(q, lower, upper) -> np.ndarray:
 
 
 def _read_model(pin, path):
-    import os
     import xml.etree.ElementTree as ET
 
-    if os.path.isdir(path):
-        raise UrdfError(f"{path}: a folder, not a URDF file")
-    if not os.path.isfile(path):
-        raise UrdfError(f"{path}: no such URDF file")
+    _check_file(path)
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, UnicodeDecodeError) as exc:
+        if "unbound prefix" in str(exc) and _mentions_xacro(path):  # xacro: without xmlns
+            raise UrdfError(f"{path} is a xacro file (xacro: elements without their namespace); "
+                            f"{XACRO_HINT}") from None
         raise UrdfError(f"{path}: not a readable URDF file ({exc})") from None
     if root.tag != "robot":
         raise UrdfError(f"{path}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
+    _check_not_xacro(path, root)
     problems = _check_joints(path, root)
-    try:
-        with _quiet_stderr():  # urdfdom prints its own diagnostics on file descriptor 2
+    _check_cycles(path, root)
+    with _captured_stderr() as err:  # urdfdom prints its diagnostics on file descriptor 2
+        try:
             return pin.buildModelFromUrdf(str(path)), problems
-    except (ValueError, RuntimeError) as exc:  # Pinocchio's C++ errors
-        if problems:  # what rik found is more precise than urdfdom's "not a valid model"
-            name, why = next(iter(problems.items()))
-            raise UrdfError(f"{path}: joint {name!r} {why}") from None
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
+        except (ValueError, RuntimeError) as exc:  # Pinocchio's C++ errors
+            failure = exc
+    said = urdfdom_error(err.text)
+    if said:  # urdfdom's own reason, e.g. "parent link [ghost] of joint [j3] not found"
+        raise UrdfError(f"{path}: not a valid URDF file: {said}") from None
+    if problems:  # urdfdom gave no reason: what rik found on a joint
+        name, why = next(iter(problems.items()))
+        raise UrdfError(f"{path}: joint {name!r} {why}") from None
+    first = str(failure).strip().splitlines()[0] if str(failure).strip() else type(failure).__name__
+    raise UrdfError(f"{path}: not a readable URDF file ({first})") from None
+
+
+def _check_file(path):
+    """A regular file, or one line saying what it is instead."""
+    import os
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise UrdfError(f"{path}: no such URDF file") from None
+    except OSError as exc:
+        raise UrdfError(f"{path}: cannot read the URDF file ({exc.strerror})") from None
+    if stat.S_ISDIR(mode):
+        raise UrdfError(f"{path}: a folder, not a URDF file")
+    if not stat.S_ISREG(mode):  # /dev/zero, a FIFO: reading it may never end
+        raise UrdfError(f"{path}: not a regular file (a device, FIFO or socket), not a URDF file")
+
+
+XACRO_HINT = "run xacro first to get the URDF"
+
+
+def _mentions_xacro(path) -> bool:
+    with open(path, "rb") as fh:
+        return b"<xacro:" in fh.read()
+
+
+def _check_not_xacro(path, root):
+    """Refuse a xacro file: urdfdom ignores its elements and chokes on its ${...} (or not)."""
+    for el in root.iter():
+        tag = el.tag if isinstance(el.tag, str) else ""
+        if tag.startswith("{") and "xacro" in tag[1:tag.find("}")]:  # the xacro namespace
+            raise UrdfError(f"{path} is a xacro file (element xacro:{tag[tag.find('}') + 1:]}); "
+                            f"{XACRO_HINT}")
+        for key, value in el.attrib.items():
+            if "${" in value or "$(" in value:
+                raise UrdfError(f"{path} is a xacro file (substitution {value!r} in <{tag}> "
+                                f"{key}); {XACRO_HINT}")
+
+
+def _check_cycles(path, root):
+    """Refuse joints that form a cycle of links (each link one parent, so no root among them):
+    urdfdom would read the file and Pinocchio drop the cycle, and the tip go missing."""
+    up = {}  # child link -> (joint, parent link)
+    for joint in root.iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            up[child.get("link")] = (joint.get("name", "?"), parent.get("link"))
+    done = set()
+    for link in up:
+        seen = []
+        while link in up and link not in done and link not in seen:
+            seen.append(link)
+            link = up[link][1]
+        if link in seen:  # came back to a link of this walk: the joints from there on
+            loop = seen[seen.index(link):]
+            names = ", ".join(repr(up[k][0]) for k in reversed(loop))
+            raise UrdfError(f"{path}: joints {names} form a cycle of links "
+                            f"({' -> '.join(reversed(loop + [link]))}); a URDF is a tree")
+        done.update(seen)
 
 
 MOVING = ("revolute", "continuous", "prismatic")
@@ -542,25 +626,65 @@ def _floats(text):
         return None
 
 
-class _quiet_stderr:
-    """Silence file descriptor 2 (C++ libraries' messages) inside a with block."""
+class _captured_stderr:
+    """Catch what C++ libraries write on file descriptor 2 inside a with block (in ``.text``),
+    instead of letting it reach the terminal."""
 
     def __enter__(self):
         import os
         import sys
+        import tempfile
 
         sys.stderr.flush()
-        self.saved = os.dup(2)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 2)
-        os.close(devnull)
+        self.text = ""
+        self._file = tempfile.TemporaryFile()
+        self._saved = os.dup(2)
+        os.dup2(self._file.fileno(), 2)
+        return self
 
     def __exit__(self, *exc):
         import os
 
-        os.dup2(self.saved, 2)
-        os.close(self.saved)
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._file.seek(0)
+        self.text = self._file.read(1 << 16).decode("utf-8", "replace")
+        self._file.close()
         return False
+
+
+# urdfdom's messages that only say that an earlier one failed
+_URDFDOM_ECHOES = ("joint xml is not initialized correctly", "link xml is not initialized correctly",
+                   "material xml is not initialized correctly")
+
+
+def urdfdom_error(text) -> str:
+    """urdfdom's diagnosis in one line: its ``Error:`` messages, without colour codes, the
+    'at line N in /source/file.cpp' lines, the URDF-spec lecture after the first sentence
+    and the messages that only echo an earlier one; '' when it said nothing.
+
+    >>> urdfdom_error("Error:   Unable to parse component [abc] to a double\\n"
+    ...               "         at line 105 in /project/urdfdom/pose.cpp\\n"
+    ...               "Error:   Malformed parent origin element for joint [j3]\\n"
+    ...               "Error:   joint xml is not initialized correctly\\n")
+    'Malformed parent origin element for joint [j3] (Unable to parse component [abc] to a double)'
+    """
+    import re
+
+    text = re.sub(r"\x1b\[[0-9;]*m", "", text)
+    said = []
+    for line in text.splitlines():
+        m = re.match(r"\s*Error:\s*(.*)", line)
+        if not m:
+            continue
+        msg = re.sub(r"^Failed to (build tree|find root link): ", "", m.group(1).strip())
+        msg = msg.replace(" (while parsing a vector value)", "")
+        msg = re.split(r"(?<=[a-z\]])\.\s", msg + " ")[0].strip().rstrip(".")
+        if msg and msg not in _URDFDOM_ECHOES and msg not in said:
+            said.append(msg)
+    if len(said) > 1:  # urdfdom reports the detail first, the element that holds it after
+        return f"{said[1]} ({said[0]})"
+    return said[0] if said else ""
 
 
 PANDA_READY = (0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4)

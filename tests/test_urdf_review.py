@@ -1,0 +1,357 @@
+"""The URDF review's defects: paths round the base (winding of a URDF arm's first joint),
+urdfdom's reasons for malformed files, cycles, xacro files, prismatic joints on the command
+line (metres, not degrees), and the small ones (/dev/zero, unread quaternions, pose columns)."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+import rik
+from rik import paper
+from rik.beyond.urdf import UrdfError, UrdfRobot, arm_start, urdfdom_error
+from rik.core.winding import joint_turns, path_winding
+
+HERE = os.path.dirname(__file__)
+RAIL = os.path.join(HERE, "data", "rail.urdf")
+POSE = os.path.join(os.path.dirname(HERE), "book", "data", "panda_loop_pose.csv")
+TOL = paper.NEWTON_TOL
+
+# a UR5-like arm (the reviewer's): shoulder pan about z, 0.089 m above the mount
+UR5 = """<?xml version="1.0"?>
+<robot name="ur5like">
+  <link name="world"/><link name="base_link"/><link name="shoulder_link"/>
+  <link name="upper_arm_link"/><link name="forearm_link"/><link name="wrist_1_link"/>
+  <link name="wrist_2_link"/><link name="wrist_3_link"/><link name="tool0"/>
+  <joint name="world_joint" type="fixed"><parent link="world"/><child link="base_link"/>
+    <origin xyz="MOUNT_XYZ" rpy="MOUNT_RPY"/></joint>
+  <joint name="shoulder_pan_joint" type="revolute"><parent link="base_link"/>
+    <child link="shoulder_link"/><origin xyz="0 0 0.089159"/><axis xyz="0 0 1"/>
+    <limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>
+  <joint name="shoulder_lift_joint" type="revolute"><parent link="shoulder_link"/>
+    <child link="upper_arm_link"/><origin xyz="0 0.13585 0" rpy="0 1.570796325 0"/>
+    <axis xyz="0 1 0"/><limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>
+  <joint name="elbow_joint" type="revolute"><parent link="upper_arm_link"/>
+    <child link="forearm_link"/><origin xyz="0 -0.1197 0.425"/><axis xyz="0 1 0"/>
+    <limit lower="-3.1416" upper="3.1416" effort="1" velocity="1"/></joint>
+  <joint name="wrist_1_joint" type="revolute"><parent link="forearm_link"/>
+    <child link="wrist_1_link"/><origin xyz="0 0 0.39225" rpy="0 1.570796325 0"/>
+    <axis xyz="0 1 0"/><limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>
+  <joint name="wrist_2_joint" type="revolute"><parent link="wrist_1_link"/>
+    <child link="wrist_2_link"/><origin xyz="0 0.093 0"/><axis xyz="0 0 1"/>
+    <limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>
+  <joint name="wrist_3_joint" type="revolute"><parent link="wrist_2_link"/>
+    <child link="wrist_3_link"/><origin xyz="0 0 0.09465"/><axis xyz="0 1 0"/>
+    <limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>
+  <joint name="ee_fixed_joint" type="fixed"><parent link="wrist_3_link"/><child link="tool0"/>
+    <origin xyz="0 0.0823 0" rpy="0 0 1.570796325"/></joint>
+</robot>
+"""
+
+
+def _ur5(tmp_path, xyz="0 0 0", rpy="0 0 0"):
+    file = tmp_path / "ur5.urdf"
+    file.write_text(UR5.replace("MOUNT_XYZ", xyz).replace("MOUNT_RPY", rpy))
+    return UrdfRobot.from_urdf(str(file), "tool0"), str(file)
+
+
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _circle(centre, normal, radius, n=36, turns=1):
+    """n points of a circle round `normal` through `centre` (counter-clockwise about it)."""
+    normal = np.asarray(normal, float) / np.linalg.norm(normal)
+    u = np.cross(normal, [1.0, 0.0, 0.0])
+    u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.array([0.0, 1.0, 0.0])
+    v = np.cross(normal, u)
+    t = turns * np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), v))
+
+
+# ---------------------------------------------------------------- 1. winding of a URDF arm
+def test_ur5_round_the_base_closes_with_one_turn_of_joint_1(tmp_path):
+    robot, _ = _ur5(tmp_path)
+    assert robot.winding_axis == ((0.0, 0.0, 0.089159), (0.0, 0.0, 1.0))
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    st, _ = rik.user_setup(robot, path, arm_start(robot, path))
+    loop = rik.solve(robot, path, st.q0, "scheme2")
+    assert loop.winding == (1, 0, 0, 0, 0, 0) and loop.closed
+    turn = np.rad2deg(loop.q[-1] - loop.q[0])
+    assert turn[0] == pytest.approx(360.0, abs=1e-9) and np.all(turn[1:] == 0)
+    assert loop.max_node_error < TOL
+
+
+def test_ur5_round_the_base_on_the_command_line(run_cli, tmp_path):
+    _, file = _ur5(tmp_path)
+    pts = _circle([0, 0, 0.4], [0, 0, 1], 0.45)
+    rows = "\n".join(",".join(f"{v:.9f}" for v in p) for p in np.vstack([pts, pts[:1]]))
+    (tmp_path / "round.csv").write_text("x,y,z\n" + rows + "\n")
+    for method in ("scheme2", "optimal"):
+        res = run_cli("solve", "--urdf", file, "--tip", "tool0", "--path-file", "round.csv",
+                      "--method", method, "--json")
+        assert res.returncode == 0, res.stderr
+        d = json.loads(res.stdout)
+        assert d["winding"] == [1, 0, 0, 0, 0, 0] and d["closure_deg"] == 0.0
+        assert d["q_end_deg"][0] - d["q0_deg"][0] == pytest.approx(360.0, abs=1e-9)
+        assert d["max_node_error"] < TOL
+
+
+def test_an_offset_tilted_first_axis_is_the_winding_axis(tmp_path):
+    # mounted at (0.5, 0.2, 0.1), tilted by 0.3 rad about x: joint 1 is 0.089 m up that axis
+    robot, _ = _ur5(tmp_path, xyz="0.5 0.2 0.1", rpy="0.3 0 0")
+    direction = _rx(0.3) @ [0, 0, 1]
+    origin = np.array([0.5, 0.2, 0.1]) + 0.089159 * direction
+    got_origin, got_direction = robot.winding_axis
+    assert np.allclose(got_origin, origin, atol=1e-12)
+    assert np.allclose(got_direction, direction, atol=1e-12)
+    # it is where the kinematics put joint 1, whatever the configuration
+    q = np.random.default_rng(3).uniform(-3, 3, (5, 6))
+    pts, axes = robot.joint_frames(q)
+    assert np.allclose(pts[:, 0], origin, atol=1e-12) and np.allclose(axes[:, 0], direction)
+    # a circle round that axis winds once (backwards: -1); one round the world's z axis
+    # at the origin does not go round it
+    around = _circle(origin + 0.4 * direction, direction, 0.45)
+    for pts_, k in ((around, 1), (around[::-1], -1), (_circle([0, 0, 0.4], [0, 0, 1], 0.2), 0)):
+        assert path_winding(robot, rik.path_from_points(pts_, close=True)).tolist() == \
+            [k, 0, 0, 0, 0, 0]
+    path = rik.path_from_points(around, close=True)
+    st, _ = rik.user_setup(robot, path, arm_start(robot, path))
+    loop = rik.solve(robot, path, st.q0, "scheme2")
+    assert loop.winding == (1, 0, 0, 0, 0, 0) and loop.closed and loop.max_node_error < TOL
+    assert np.rad2deg(loop.q[-1, 0] - loop.q[0, 0]) == pytest.approx(360.0, abs=1e-9)
+
+
+def test_an_axis_given_as_minus_z_winds_the_other_way(tmp_path):
+    file = tmp_path / "flip.urdf"
+    file.write_text(UR5.replace("MOUNT_XYZ", "0 0 0").replace("MOUNT_RPY", "0 0 0")
+                    .replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 -1"/>', 1))
+    robot = UrdfRobot.from_urdf(str(file), "tool0")
+    assert np.allclose(robot.winding_axis[1], [0, 0, -1])
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    assert path_winding(robot, path).tolist() == [-1, 0, 0, 0, 0, 0]
+
+
+def test_a_prismatic_first_joint_demands_no_winding():
+    robot = UrdfRobot.from_urdf(RAIL, "end")  # 'slide' first, then six revolute joints
+    assert robot.winding_axis is None
+    assert robot.revolute.tolist() == [False] + [True] * 6
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.3), close=True)
+    assert path_winding(robot, path).tolist() == [0] * 7
+    # whole turns count for turning joints only: 2π metres of slide are no turn
+    q0 = np.zeros(7)
+    assert joint_turns(robot, q0, q0 + 2 * np.pi).tolist() == [0] + [1] * 6
+
+
+# ---------------------------------------------------------------- 2.-4. malformed files
+def _arm(joints=4, swap=None, extra=""):
+    """base -> l1 -> ... -> tip through revolute joints j1..j{joints}; swap: (old, new) text."""
+    links = ["base"] + [f"l{k}" for k in range(1, joints)] + ["tip"]
+    rows = ['<?xml version="1.0"?><robot name="arm">'] + [f'<link name="{n}"/>' for n in links]
+    for k in range(1, joints + 1):
+        rows.append(f'<joint name="j{k}" type="revolute"><parent link="{links[k - 1]}"/>'
+                    f'<child link="{links[k]}"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>'
+                    '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>')
+    text = "\n".join(rows + [extra, "</robot>"])
+    return text.replace(*swap) if swap else text
+
+
+J3 = '<joint name="j3" type="revolute"><parent link="l2"/>'
+MALFORMED = {
+    "missing parent link": (_arm(swap=(J3, J3.replace('"l2"', '"ghost"'))),
+                            ": not a valid URDF file: parent link [ghost] of joint [j3] not found"),
+    "non-numeric origin": (_arm(swap=(J3 + '<child link="l3"/><origin xyz="0 0 0.2"/>',
+                                      J3 + '<child link="l3"/><origin xyz="0 abc 0.2"/>')),
+                           ": not a valid URDF file: Malformed parent origin element for joint "
+                           "[j3] (Unable to parse component [abc] to a double)"),
+    "two roots": ('<robot name="x"><link name="base"/><link name="tip"/></robot>',
+                  ": not a valid URDF file: Two root links found: [base] and [tip]"),
+    "revolute without limit": (
+        _arm(swap=(J3 + '<child link="l3"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>'
+                   '<limit lower="-2" upper="2" effort="1" velocity="1"/>',
+                   J3 + '<child link="l3"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>')),
+        ": not a valid URDF file: Joint [j3] is of type REVOLUTE but it does not specify limits"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MALFORMED))
+def test_malformed_urdf_says_what_urdfdom_found(tmp_path, capfd, case):
+    text, words = MALFORMED[case]
+    file = tmp_path / "bad.urdf"
+    file.write_text(text)
+    with pytest.raises(UrdfError) as err:
+        UrdfRobot.from_urdf(str(file), "tip")
+    assert str(err.value) == f"{file}{words}"
+    assert capfd.readouterr().err == ""  # urdfdom's lines are caught, not printed
+
+
+def test_urdfdom_error_drops_colours_source_lines_and_echoes():
+    text = ("\x1b[31mError:   Failed to build tree: parent link [ghost] of joint [j3] not found."
+            "  This is not valid according to the URDF spec. Every link you refer to ...\n"
+            "         at line 262 in /project/urdfdom/urdf_parser/src/model.cpp\n\x1b[0m"
+            "\x1b[31mError:   joint xml is not initialized correctly\n\x1b[0m")
+    assert urdfdom_error(text) == "parent link [ghost] of joint [j3] not found"
+    assert urdfdom_error("Warning: something harmless\n") == ""
+
+
+def test_a_cycle_without_a_doubly_parented_link_names_its_joints(tmp_path):
+    # a stray root 'a', and j1: b -> c, j2: c -> d, j3: d -> b (every link one parent)
+    text = ('<robot name="c"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>'
+            + "".join(f'<joint name="{j}" type="revolute"><parent link="{p}"/><child link="{c}"/>'
+                      '<axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>'
+                      "</joint>" for j, p, c in (("j1", "b", "c"), ("j2", "c", "d"),
+                                                 ("j3", "d", "b")))
+            + "</robot>")
+    file = tmp_path / "cycle.urdf"
+    file.write_text(text)
+    with pytest.raises(UrdfError) as err:
+        UrdfRobot.from_urdf(str(file), "d")
+    assert str(err.value) == (f"{file}: joints 'j2', 'j3', 'j1' form a cycle of links "
+                              "(c -> d -> b -> c); a URDF is a tree")
+
+
+XACRO_NS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+
+
+@pytest.mark.parametrize("text, why", [
+    (_arm().replace('<robot name="arm">', f'<robot name="arm" {XACRO_NS}>'
+                    '<xacro:include filename="other.xacro"/>'), "(element xacro:include)"),
+    (_arm().replace('<robot name="arm">', f'<robot name="arm" {XACRO_NS}>'
+                    '<xacro:property name="L" value="0.2"/>'), "(element xacro:property)"),
+    (_arm(swap=(J3 + '<child link="l3"/><origin xyz="0 0 0.2"/>',
+                J3 + '<child link="l3"/><origin xyz="0 0 ${L}"/>')),
+     "(substitution '0 0 ${L}' in <origin> xyz)"),
+    (_arm().replace('<robot name="arm">', '<robot name="arm"><xacro:include filename="o"/>'),
+     "(xacro: elements without their namespace)"),
+])
+def test_a_xacro_file_is_refused(tmp_path, text, why):
+    file = tmp_path / "arm.urdf"
+    file.write_text(text)
+    with pytest.raises(UrdfError) as err:
+        UrdfRobot.from_urdf(str(file), "tip")
+    assert str(err.value) == f"{file} is a xacro file {why}; run xacro first to get the URDF"
+
+
+# ---------------------------------------------------------------- 5. prismatic joints, CLI
+ARM_SLIDE = """<robot name="slider">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+  <link name="l5"/><link name="tcp"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="-2.9" upper="2.9" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-1.8" upper="1.8" effort="1" velocity="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0 0 0.2"/><axis xyz="0 0 1"/>
+    <limit lower="0.0" upper="0.25" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0 0 0.2" rpy="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>
+  <joint name="spin" type="continuous"><parent link="l4"/><child link="l5"/>
+    <origin xyz="0 0 0.25"/><axis xyz="1 0 0"/></joint>
+  <joint name="tcp_joint" type="fixed"><parent link="l5"/><child link="tcp"/>
+    <origin xyz="0.02 0 0.1"/></joint>
+</robot>
+"""
+
+
+def _slider(tmp_path):
+    """The arm with its prismatic joint 3, a small circle about its tip at a posture with the
+    slide at 0.12 m, and a start on that circle's first point."""
+    file = tmp_path / "slider.urdf"
+    file.write_text(ARM_SLIDE)
+    robot = UrdfRobot.from_urdf(str(file), "tcp")
+    centre = robot.fk([0.3, 0.5, 0.12, 0.6, 0.2])
+    pts = _circle(centre, [0, 0, 1], 0.04, n=24)
+    rows = "\n".join(",".join(f"{v:.12f}" for v in p) for p in np.vstack([pts, pts[:1]]))
+    (tmp_path / "circle.csv").write_text("x,y,z\n" + rows + "\n")
+    path = rik.path_from_points(pts, close=True)
+    return robot, str(file), arm_start(robot, path, guess=[0.3, 0.5, 0.12, 0.6, 0.2])
+
+
+def test_q0_of_a_prismatic_joint_is_metres_in_and_out(run_cli, tmp_path):
+    robot, file, q0 = _slider(tmp_path)
+    assert robot.joint_kinds[2] == "prismatic" and 0.0 < q0[2] < 0.25
+    given = np.where(robot.revolute, np.rad2deg(q0), q0)  # degrees, and metres for the slide
+    text = ",".join(repr(float(v)) for v in given)
+    common = ("solve", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+              "--q0", text, "--method", "scheme2")
+    res = run_cli(*common, "--json", "--out", "loop.csv")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    assert d["joint_units"] == ["deg", "deg", "m", "deg", "deg"]
+    assert np.allclose(d["q0_deg"], given, rtol=0, atol=1e-12)   # the start given, as given
+    assert d["q_end_deg"] == d["q0_deg"] and d["closure_deg"] == 0.0
+    assert np.allclose(np.array(d["q_deg"])[:, 2], np.array(d["q_deg"])[0, 2], atol=0.05)
+    import pandas as pd
+
+    frame = pd.read_csv(tmp_path / "loop.csv")
+    assert list(frame.columns[1:6]) == ["q1_deg", "q2_deg", "q3_m", "q4_deg", "q5_deg"]
+    assert np.allclose(frame.iloc[0, 1:6], given, rtol=0, atol=1e-12)
+    # the CSV's metres and degrees give the tool's position written beside them
+    q = np.where(robot.revolute, np.deg2rad(frame.iloc[:, 1:6]), frame.iloc[:, 1:6])
+    assert np.allclose(robot.fk(q), frame[["x", "y", "z"]], atol=1e-9)
+    text_out = run_cli(*common)
+    assert text_out.returncode == 0, text_out.stderr
+    row = next(line for line in text_out.stdout.splitlines() if "q(0) [deg, m]" in line)
+    assert f"{q0[2]:.4f} m" in row and f"{np.rad2deg(q0[0]):.2f}" in row
+
+
+def test_the_q0_note_and_its_errors_say_degrees_and_metres(run_cli, tmp_path):
+    robot, file, _ = _slider(tmp_path)
+    res = run_cli("solve", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+                  "--method", "scheme2", "--json")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    slide = d["q0_deg"][2]
+    assert 0.0 <= slide <= 0.25  # metres inside the limits, not degrees
+    assert f"{slide:.4f} m" in res.stderr and "[deg, m]" in res.stderr
+    res = run_cli("solve", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+                  "--q0", "1,2,3")
+    assert res.returncode == 2 and res.stderr == "rik: error: --q0 needs 5 values for this robot, got 3\n"
+
+
+# ---------------------------------------------------------------- 6. the small ones
+def test_a_device_is_not_a_regular_file(run_cli):
+    with pytest.raises(UrdfError, match="^/dev/zero: not a regular file"):
+        UrdfRobot.from_urdf("/dev/zero", "tip")
+    res = run_cli("solve", "--urdf", "/dev/zero", "--tip", "tip", "--path-file", POSE)
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr.startswith("rik: error: /dev/zero: not a regular file") and \
+        res.stderr.count("\n") == 1
+
+
+def test_a_pose_file_for_a_position_task_says_its_quaternions_go_unread(run_cli):
+    res = run_cli("solve", "--robot", "panda", "--path-file", POSE, "--method", "pinv",
+                  "--json")
+    assert res.returncode == 0, res.stderr
+    lines = res.stderr.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("rik: no --q0 given")
+    assert lines[1] == (f"rik: {POSE} has quaternion columns; the position task reads x,y,z "
+                        "only (--task pose follows the orientation too)")
+    assert json.loads(res.stdout)["info"]["task"] == "position"
+
+
+def test_a_pose_loop_file_labels_the_rotation_matrix(run_cli, tmp_path):
+    import pandas as pd
+
+    res = run_cli("solve", "--robot", "panda", "--task", "pose", "--path-file", POSE,
+                  "--method", "pinv", "--out", "loop.csv")
+    assert res.returncode == 0, res.stderr
+    frame = pd.read_csv(tmp_path / "loop.csv")
+    names = [f"r{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
+    assert list(frame.columns) == (["s"] + [f"q{j}_deg" for j in range(1, 8)] + ["x", "y", "z"]
+                                   + names + ["phase"])
+    robot = rik.beyond.urdf.panda("pose")
+    R, p = robot.tip_pose(np.deg2rad(frame[[f"q{j}_deg" for j in range(1, 8)]].to_numpy()))
+    assert np.allclose(frame[names].to_numpy().reshape(-1, 3, 3), R, atol=1e-12)
+    assert np.allclose(frame[["x", "y", "z"]], p, atol=1e-12)
+
+
+def test_rik_exports_user_setup_and_the_urdf_error():
+    assert rik.user_setup is rik.core.setups.user_setup
+    assert rik.UrdfError is UrdfError and issubclass(rik.UrdfError, ValueError)
