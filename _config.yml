@@ -34,6 +34,8 @@ bibtex_bibfiles:
   - book/references.bib
 
 latex:
+  # its extension turns numfig back on for every builder (the numfig: false below)
+  use_jupyterbook_latex: false
   latex_documents:
     targetname: rik.tex
 

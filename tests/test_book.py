@@ -238,6 +238,11 @@ def test_tables_reproduced_in_the_book(chapter, robot):
         assert abs(g["p2_spread"] - g["p2_spread_paper"]) < slack
     else:
         assert g["puma1_s1_described_gain"] > 0  # described Scheme 1 shorter than the table's
+    # the chapter's opening verdict: every substantive number reproduced; as described, all
+    # the pendulum's scheme lengths and, on the PUMA, Scheme 2's only
+    assert g["brief_ok"] == g["brief_n"] > 0
+    assert g["brief_desc_n"] == 4
+    assert g["brief_desc_ok"] == (4 if robot == "pendulum" else 2)
 
 
 @pytest.mark.slow
