@@ -263,21 +263,15 @@ def _loop_record(robot, loop) -> dict:
     return record
 
 
-# the rotation matrix of a pose point, row by row (Loop.to_frame's x4..x12)
-POSE_COLUMNS = {f"x{4 + 3 * i + j}": f"r{i + 1}{j + 1}" for i in range(3) for j in range(3)}
-
-
 def _write_loop(robot, loop, filename):
-    """--out: :meth:`Loop.to_frame` with a prismatic joint as q{j}_m (metres) and a pose's
-    rotation matrix as r11..r33, written as Loop.to_csv writes (never half-written)."""
+    """--out: :meth:`Loop.to_frame` (a pose's rotation matrix as r11..r33) with a prismatic
+    joint as q{j}_m (metres), written as Loop.to_csv writes (never half-written)."""
     from .core.result import write_atomic
 
     frame = loop.to_frame()
     for j in np.flatnonzero(~_revolute(robot)):
         frame[f"q{j + 1}_deg"] = loop.q[:, j]
         frame = frame.rename(columns={f"q{j + 1}_deg": f"q{j + 1}_m"})
-    if loop.x.shape[1] == 12:
-        frame = frame.rename(columns=POSE_COLUMNS)
     write_atomic(filename, frame.to_csv(index=False))
 
 

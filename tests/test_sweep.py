@@ -682,3 +682,45 @@ def test_a_text_output_is_declared_and_text_where_a_number_belongs_fails_its_cel
 def test_an_address_dask_cannot_use_is_named(address, message):
     with pytest.raises(SweepError, match=message):
         run_sweep(counting_task, GRID, ("product", "half"), scheduler=address, connect_timeout=1)
+
+
+FORK_WHILE_LOGGING = r"""
+import logging, os, threading, time
+import rik.beyond.sweep  # noqa: F401  (holds the logging handlers across a fork)
+handler = logging.FileHandler(os.devnull)
+logging.getLogger().addHandler(handler)
+logging.getLogger().setLevel(logging.INFO)
+busy = True
+def noise():
+    while busy:
+        logging.getLogger("noise").info("x" * 200)
+for _ in range(2):
+    threading.Thread(target=noise, daemon=True).start()
+hung = 0
+for _ in range(100):
+    pid = os.fork()
+    if pid == 0:  # the child's first log line, as a forked Dask worker's
+        logging.getLogger("child").info("started")
+        handler.flush()
+        os._exit(0)
+    deadline = time.time() + 2
+    while not os.waitpid(pid, os.WNOHANG)[0]:
+        if time.time() > deadline:
+            hung += 1
+            os.kill(pid, 9)
+            os.waitpid(pid, 0)
+            break
+        time.sleep(0.001)
+busy = False
+print(hung)
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+def test_a_process_forked_while_threads_log_does_not_hang():
+    # without rik's at-fork hook about a third of these children hang on the log file's own
+    # lock, held by a logging thread at the fork (seen as a LocalCluster that never started)
+    res = subprocess.run([sys.executable, "-c", FORK_WHILE_LOGGING], capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert int(res.stdout) == 0

@@ -83,6 +83,67 @@ def test_ur5_round_the_base_closes_with_one_turn_of_joint_1(tmp_path):
     turn = np.rad2deg(loop.q[-1] - loop.q[0])
     assert turn[0] == pytest.approx(360.0, abs=1e-9) and np.all(turn[1:] == 0)
     assert loop.max_node_error < TOL
+    # the automatic start leaves joint 1 room for its turn (its limits span two turns)
+    assert robot.limit_violation(loop.q)["deg"] == 0.0
+
+
+def test_the_automatic_start_makes_room_for_the_turn_or_leaves_q0(tmp_path):
+    robot, _ = _ur5(tmp_path)
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    found = arm_start(robot, path)
+    # the same posture, shifted by whole turns of joint 1 only, and within the limits over
+    # the whole turn q0 .. q0 + 2π
+    assert np.allclose(robot.fk(found), path(0.0), atol=1e-6)
+    assert found[0] >= robot.lower[0] and found[0] + 2 * np.pi <= robot.upper[0]
+    # against the turn (clockwise, k = -1) the room is below q0
+    back = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45)[::-1], close=True)
+    q = arm_start(robot, back)
+    assert q[0] - 2 * np.pi >= robot.lower[0] and q[0] <= robot.upper[0]
+    # limits that cannot hold a whole turn: the start is left as Newton found it
+    tight = tmp_path / "tight.urdf"
+    tight.write_text(UR5.replace("MOUNT_XYZ", "0 0 0").replace("MOUNT_RPY", "0 0 0").replace(
+        'lower="-6.2832" upper="6.2832"', 'lower="-3" upper="3"', 1))
+    narrow = UrdfRobot.from_urdf(str(tight), "tool0")
+    q = arm_start(narrow, path)
+    assert -3 <= q[0] <= 3
+
+
+LIFT_PAN = """<?xml version="1.0"?>
+<robot name="liftpan">
+  <link name="base"/><link name="torso"/><link name="l1"/><link name="l2"/><link name="l3"/>
+  <link name="tip"/>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="torso"/>
+    <origin xyz="0.1 0.05 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.4" effort="1" velocity="1"/></joint>
+  <joint name="pan" type="continuous"><parent link="torso"/><child link="l1"/>
+    <origin xyz="0 0 0.2"/><axis xyz="0 0 1"/></joint>
+  <joint name="pitch1" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="pitch2" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="pitch3" type="revolute"><parent link="l3"/><child link="tip"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_a_lift_under_the_pan_joint_winds_the_pan_joint(tmp_path):
+    # the slide runs along the pan axis, so the axis line stays put: a circle round it turns
+    # the pan joint (index 1) once, not the lift
+    file = tmp_path / "liftpan.urdf"
+    file.write_text(LIFT_PAN)
+    robot = UrdfRobot.from_urdf(str(file), "tip")
+    assert robot.winding_joint == 1
+    origin, direction = robot.winding_axis
+    assert np.allclose(direction, [0, 0, 1]) and np.allclose(origin[:2], [0.1, 0.05])
+    path = rik.path_from_points(_circle([0.1, 0.05, 0.6], [0, 0, 1], 0.5), close=True)
+    assert path_winding(robot, path).tolist() == [0, 1, 0, 0, 0]
+    loop = rik.solve(robot, path, arm_start(robot, path), "scheme2")
+    assert loop.winding == (0, 1, 0, 0, 0) and loop.closed and loop.max_node_error < TOL
+    assert np.rad2deg(loop.q[-1, 1] - loop.q[0, 1]) == pytest.approx(360.0, abs=1e-9)
 
 
 def test_ur5_round_the_base_on_the_command_line(run_cli, tmp_path):

@@ -239,6 +239,49 @@ def default_start_method() -> str:
     return "fork" if sys.platform == "linux" and sys.version_info < (3, 12) else "spawn"
 
 
+def _logging_handlers() -> list:
+    """Every handler attached to a logger of this process (root and named loggers)."""
+    loggers = [logging.getLogger()] + [lg for lg in logging.Logger.manager.loggerDict.values()
+                                       if isinstance(lg, logging.Logger)]
+    return list({id(h): h for lg in loggers for h in lg.handlers}.values())
+
+
+def _hold_logging_across_fork():
+    """Make a fork wait until no thread is writing a log record.
+
+    Python's logging gives the child fresh handler locks, but not the locks of the files
+    those handlers write to: a worker forked while another thread of this process was in the
+    middle of writing a record (two nannies start their workers from two threads, and
+    pytest's file handler takes every record) hangs at its first log line. Holding every
+    handler's lock while the process forks (and releasing it in the parent) keeps the files'
+    own locks free at that moment.
+    """
+    held = []
+
+    def before():
+        for handler in _logging_handlers():
+            handler.acquire()
+            held.append(handler)
+
+    def after_in_parent():
+        while held:
+            held.pop().release()
+
+    def after_in_child():
+        # logging's own hook has given the child new handler locks already; one it has not
+        # is still held by this thread (the one that forked), and is released here
+        while held:
+            with contextlib.suppress(RuntimeError):
+                held.pop().release()
+
+    os.register_at_fork(before=before, after_in_parent=after_in_parent,
+                        after_in_child=after_in_child)
+
+
+if hasattr(os, "register_at_fork"):
+    _hold_logging_across_fork()
+
+
 def local_cluster(workers=None, quiet=True, start_method=None):
     """A Dask client with its own LocalCluster: ``workers`` single-threaded processes (default:
     one per core), listening on 127.0.0.1 only, without a dashboard.

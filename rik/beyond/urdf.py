@@ -407,17 +407,28 @@ class UrdfRobot:
         return self._revolute.copy()
 
     @property
-    def winding_axis(self):
-        """(origin, direction) of the first joint's axis in the base frame, or None.
+    def winding_joint(self) -> int:
+        """The joint a path round the base must turn: the first revolute (or continuous) one."""
+        return int(np.argmax(self._revolute))
 
-        A path round this axis must turn the first joint (see :mod:`rik.core.winding`); the
-        axis does not move with q, fixed joints before it are in its placement. A prismatic
-        first joint turns nothing: no axis, so no path demands a winding.
+    @property
+    def winding_axis(self):
+        """(origin, direction) in the base frame of the axis a path round the base winds
+        about, or None.
+
+        That is the first revolute joint's axis (:attr:`winding_joint`; see
+        :mod:`rik.core.winding`) when its line does not move with q: when it is the first
+        joint (fixed joints before it are in its placement), or when the joints before it are
+        slides along that same axis (a lift under a pan joint). Otherwise (no revolute joint,
+        or a slide across the axis) no path demands a winding.
         """
-        if not self._revolute[0]:
+        if not self._revolute.any():
             return None
-        step = self._steps[0]  # [R' | t'] of joint 1 from the base: z of R' is its axis
-        return tuple(map(float, step[:, 3])), tuple(map(float, step[:, 2]))
+        j = self.winding_joint
+        origins, axes = self.joint_frames(np.zeros(self.n_joints))
+        if any(np.linalg.norm(np.cross(axes[i], axes[j])) > 1e-9 for i in range(j)):
+            return None  # a slide across the axis moves its line
+        return tuple(map(float, origins[j])), tuple(map(float, axes[j]))
 
     def base_point(self) -> np.ndarray:
         """The first joint's origin in the base frame (it does not move)."""
@@ -500,6 +511,8 @@ def _read_model(pin, path):
             raise UrdfError(f"{path} is a xacro file (xacro: elements without their namespace); "
                             f"{XACRO_HINT}") from None
         raise UrdfError(f"{path}: not a readable URDF file ({exc})") from None
+    except OSError as exc:  # there, but not readable by this user
+        raise UrdfError(f"{path}: cannot read the URDF file: {exc.strerror or exc}") from None
     if root.tag != "robot":
         raise UrdfError(f"{path}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
     _check_not_xacro(path, root)
@@ -757,6 +770,30 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     guess = np.asarray(robot.neutral if guess is None else guess, dtype=float)
     quality = TermQuality([JointLimitTerm(robot, **({} if margin is None else {"margin": margin}))])
     try:
-        return newton(robot, guess, path(0.0), quality, NewtonOptions(tol=1e-6)).q
+        q0 = newton(robot, guess, path(0.0), quality, NewtonOptions(tol=1e-6)).q
     except NewtonError as err:
         raise ReachError(f"no start configuration found on x(0): {err}") from None
+    return _room_for_the_turns(robot, path, q0)
+
+
+def _room_for_the_turns(robot, path, q0):
+    """q0 with the winding joint moved by whole turns (the same posture) so that the loop,
+    from q0 to q0 + 2πk, stays within that joint's limits, if some whole turn allows it."""
+    from ..core.winding import path_winding
+
+    k = int(path_winding(robot, path)[robot.winding_joint]) if robot.winding_axis else 0
+    j = robot.winding_joint
+    low, high = robot.lower[j], robot.upper[j]
+    if k == 0 or not (np.isfinite(low) and np.isfinite(high)):
+        return q0
+    turn = 2 * np.pi
+    span = sorted((0.0, turn * k))  # the loop covers q0[j] + [span]
+    # whole turns m with low <= q0 + m·2π + span[0] and q0 + m·2π + span[1] <= high
+    fits = [m for m in range(int(np.floor((low - q0[j] - span[0]) / turn)) - 1,
+                             int(np.ceil((high - q0[j] - span[1]) / turn)) + 2)
+            if low <= q0[j] + m * turn + span[0] and q0[j] + m * turn + span[1] <= high]
+    if not fits:
+        return q0  # no whole turn makes room: the loop's limit excess will say so
+    q = q0.copy()
+    q[j] += turn * min(fits, key=abs)
+    return q

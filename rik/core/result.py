@@ -185,14 +185,20 @@ class Loop:
         return json.dumps(self.to_dict(), **{"allow_nan": False, **kw})
 
     def to_frame(self):
-        """A pandas DataFrame: s, joint angles q1..qn (degrees), k(q) coordinates, phase."""
+        """A pandas DataFrame: s, joint angles q1..qn (degrees), k(q) coordinates, phase.
+
+        The coordinates are x, y, z; a pose point (12 numbers) adds its rotation matrix row by
+        row as r11 ... r33; any other task beyond three numbers adds x4, x5, ...
+        """
         import pandas as pd
 
         n, m = self.q.shape[1], self.x.shape[1]
         cols = {"s": self.s}
         cols.update({f"q{j + 1}_deg": self.q_deg[:, j] for j in range(n)})
-        # x, y, z; beyond three numbers (a pose point: xyz and R row by row) x4, x5, ...
-        cols.update({("xyz"[j] if j < 3 else f"x{j + 1}"): self.x[:, j] for j in range(m)})
+        rotation = [f"r{i + 1}{j + 1}" for i in range(3) for j in range(3)]
+        names = (["x", "y", "z"] + rotation if m == 12
+                 else ["xyz"[j] if j < 3 else f"x{j + 1}" for j in range(m)])
+        cols.update({name: self.x[:, j] for j, name in enumerate(names)})
         cols["phase"] = self.phase
         return pd.DataFrame(cols)
 

@@ -8,7 +8,9 @@ the base, so it never meets this (k = 0).
 
 A robot states the axis of its first joint as ``winding_axis = (origin, direction)``: a point
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
-about ``direction``. Robots without it are treated as never winding.
+about ``direction``. Robots without it are treated as never winding. A robot whose winding
+joint is not joint 1 (a URDF arm with a lift under its pan joint) names it,
+``winding_joint``.
 """
 from __future__ import annotations
 
@@ -53,7 +55,7 @@ def path_winding(robot, path, samples=4096) -> np.ndarray:
     u /= np.linalg.norm(u)
     v = np.cross(direction, u)
     angle = np.unwrap(np.arctan2(rel @ v, rel @ u))
-    k[0] = int(np.rint((angle[-1] - angle[0]) / (2 * np.pi)))
+    k[getattr(robot, "winding_joint", 0)] = int(np.rint((angle[-1] - angle[0]) / (2 * np.pi)))
     return k
 
 

@@ -65,3 +65,33 @@ def glue_printed() -> dict[str, str]:
     for name, text in values.items():
         glue(name, text, display=False)
     return values
+
+
+_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+          "eleven", "twelve")
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def in_words(n: int) -> str:
+    """A small whole number as the prose writes it: 'ten', not '10' (13 and above as digits).
+
+    >>> in_words(10), in_words(25)
+    ('ten', '25')
+    """
+    return _WORDS[n] if 0 <= n < len(_WORDS) else f"{n:,}"
+
+
+def power_of_ten(x: float) -> str:
+    """A tolerance such as 1e-6 as the prose writes it, '10⁻⁶' (other numbers as %g).
+
+    >>> power_of_ten(1e-6), power_of_ten(2e-3)
+    ('10⁻⁶', '0.002')
+    """
+    exponent = round(float(f"{x:e}".split("e")[1]))
+    return f"10{str(exponent).translate(_SUPERSCRIPT)}" if x == 10.0 ** exponent else f"{x:g}"
+
+
+def in_series(items) -> str:
+    """'a', 'a and b', 'a, b and c'."""
+    items = [str(i) for i in items]
+    return " and ".join(items) if len(items) < 3 else ", ".join(items[:-1]) + " and " + items[-1]

@@ -782,48 +782,60 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
                          for c, m, o, p, ok in rows])
 
 
-# the paper's figures: what each shows (in our words), the chapter that draws it again and,
-# for the joint trajectories of Section 3, the set-up whose loops it plots
+# the paper's figures: what each shows (in our words), the chapter that draws it again, what
+# that drawing is made from and, for the joint trajectories of Section 3, the set-up whose
+# loops it plots
 PAPER_FIGURES = {
     1: ("the order in which Scheme 1 (a) and Scheme 2 (b) add node points", "03-elastic-band",
-        None),
-    2: ("one node's configuration moving from its start to its goal", "02-newton", None),
-    3: ("the kinematic structure of the planar pendulum", "04-models-paths", None),
-    4: ("the kinematic structure of the PUMA", "04-models-paths", None),
-    5: ("Path 1 (a circle) and Path 2 (a Lissajous-like curve)", "04-models-paths", None),
+        "our Scheme 1 and Scheme 2 runs", None),
+    2: ("one node's configuration moving from its start to its goal", "02-newton",
+        "our Newton runs", None),
+    3: ("the kinematic structure of the planar pendulum", "04-models-paths", "eq. (18)", None),
+    4: ("the kinematic structure of the PUMA", "04-models-paths", "eq. (19)", None),
+    5: ("Path 1 (a circle) and Path 2 (a Lissajous-like curve)", "04-models-paths",
+        "eqs. (20) and (21)", None),
     6: ("the pendulum's joint trajectories on Path 1: tracker, Scheme 1, Scheme 2",
-        "05-pendulum", ("pendulum", 1)),
+        "05-pendulum", "our loops", ("pendulum", 1)),
     7: ("the pendulum's joint trajectories on Path 2: tracker, Scheme 1, Scheme 2",
-        "05-pendulum", ("pendulum", 2)),
-    8: ("postures of the pendulum along Path 2, for the three methods", "05-pendulum", None),
+        "05-pendulum", "our loops", ("pendulum", 2)),
+    8: ("postures of the pendulum along Path 2, for the three methods", "05-pendulum",
+        "our loops", None),
     9: ("the PUMA's joint trajectories on Path 1: tracker, Scheme 1, Scheme 2", "06-puma",
-        ("puma", 1)),
+        "our loops", ("puma", 1)),
     10: ("the PUMA's joint trajectories on Path 2: tracker, Scheme 1, Scheme 2", "06-puma",
-         ("puma", 2)),
+         "our loops", ("puma", 2)),
+}
+# what Section 3 says of the joint trajectories, per robot: of the pendulum only that the
+# tracker does not guarantee repeatability (its printed q(1) is not q(0)); of the PUMA that
+# the tracker's loop does not close while both schemes' loops stay cyclic
+FIGURE_TEXT = {
+    "pendulum": "the tracker does not guarantee a closed loop (its printed q(1) is not q(0))",
+    "puma": "the tracker's loop does not close; both schemes' loops stay cyclic",
 }
 
 
 def figure_checks(loops_by_key) -> pd.DataFrame:
-    """Each of the paper's Figs. 1-10: what it shows, where the book draws it again, what the
-    paper's text says of it that a run can check, and our verdict.
+    """Each of the paper's Figs. 1-10: what it shows, where the book draws it again and from
+    what, what the paper's text says of it that a run can check, and our verdict.
 
     The printed images are not available, so no figure is compared image to image. For the
-    joint trajectories (Figs. 6, 7, 9, 10) the text says that the tracker's loop does not close
-    and the schemes' loops do: checked on the loops of the tables' reading, which the figures
-    plot (a gap is ‖q(1) − q(0)‖ against the tolerance of the final configurations).
+    joint trajectories (Figs. 6, 7, 9, 10) the text's statements (:data:`FIGURE_TEXT`) are
+    checked on the loops of the tables' reading, which the figures plot: the tracker's gap
+    ‖q(1) − q(0)‖ against the tolerance of the final configurations, and the schemes' loops
+    closed (which the elastic band guarantees, and the pendulum's text takes for granted).
     """
     rows = []
-    for number, (shows, chapter, key) in PAPER_FIGURES.items():
+    for number, (shows, chapter, source, key) in PAPER_FIGURES.items():
+        ours = f"drawn from {source}"
         if key is None:
-            said, ours, verdict = ("nothing beyond the caption", "drawn from the text's "
-                                   "description and equations", "drawn; nothing to check")
+            said, verdict = "nothing beyond the caption", "drawn; nothing to check"
         else:
             loops = loops_by_key[key]
             gap = loops[("table", "pinv")].closure_deg
             closed = all(loops[("table", m)].closed for m in ("scheme1", "scheme2"))
-            said = "the tracker's loop does not close; both schemes' loops do"
-            ours = (f"tracker's gap {gap:.2f}°; Schemes 1 and 2 "
-                    f"{'closed exactly' if closed else 'not closed'}")
+            said = FIGURE_TEXT[key[0]]
+            ours += (f": the tracker's gap {gap:.2f}°; Schemes 1 and 2 "
+                     f"{'closed exactly' if closed else 'not closed'}")
             holds = closed and gap > TOLERANCES["final_q_deg"]
             verdict = "what the text says holds" if holds else "does not hold"
         rows.append({"paper's figure": f"Fig. {number}", "shows": shows, "drawn in": chapter,
