@@ -231,6 +231,8 @@ def default_start_method() -> str:
     Dask's own threads (its event loop, the thread that starts the process, queue feeders)
     and, in a notebook, the kernel's (IOPub, heartbeat, control, history) are running; the
     child uses none of their locks: it starts an event loop of its own and runs the cells.
+    The one lock it does share, that of a log file a thread may be writing at that moment,
+    is kept free across the fork (:func:`_hold_logging_across_fork`).
     On macOS forking such a process is unsafe, and Python 3.12 warns about it: there the
     workers are spawned. A worker that Dask restarts later (after a crash) is spawned too.
     """
