@@ -686,7 +686,9 @@ def test_an_address_dask_cannot_use_is_named(address, message):
 
 FORK_WHILE_LOGGING = r"""
 import logging, os, threading, time
-import rik.beyond.sweep  # noqa: F401  (holds the logging handlers across a fork)
+from rik.beyond.sweep import _logging_held_across_forks
+guard = _logging_held_across_forks()  # as while a local cluster starts its workers
+guard.__enter__()
 handler = logging.FileHandler(os.devnull)
 logging.getLogger().addHandler(handler)
 logging.getLogger().setLevel(logging.INFO)
@@ -724,3 +726,65 @@ def test_a_process_forked_while_threads_log_does_not_hang():
                          text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert int(res.stdout) == 0
+
+
+# a fork must not wait forever on a handler: one that forwards to another handler (lock order
+# against root's), several threads forking at once, and a handler stuck on a full pipe
+FORK_HAZARDS = r"""
+import logging, logging.handlers, os, sys, threading, time
+from rik.beyond.sweep import _logging_held_across_forks
+guard = _logging_held_across_forks()  # kept: the guard ends when it is collected
+guard.__enter__()
+case = sys.argv[1]
+def fork_once():
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    os.waitpid(pid, 0)
+def forever(log, text):
+    while True:
+        log.info(text)
+logging.getLogger().setLevel(logging.INFO)
+if case == "memory":
+    target = logging.FileHandler(os.devnull)
+    logging.getLogger().addHandler(target)
+    logging.getLogger("buffered").addHandler(
+        logging.handlers.MemoryHandler(capacity=1, target=target))
+    for _ in range(2):
+        threading.Thread(target=forever, args=(logging.getLogger("buffered"), "x" * 100),
+                         daemon=True).start()
+    for _ in range(100):
+        fork_once()
+elif case == "threads":
+    sys.setswitchinterval(1e-5)
+    for name in "abc":
+        logging.getLogger(name).addHandler(logging.FileHandler(os.devnull))
+    forkers = [threading.Thread(target=lambda: [fork_once() for _ in range(200)])
+               for _ in range(4)]
+    for t in forkers:
+        t.start()
+    for t in forkers:
+        t.join()
+    logger = threading.Thread(target=lambda: [logging.getLogger(n).info("x") for n in "abc"])
+    logger.start()
+    logger.join(5)
+    assert not logger.is_alive(), "a handler lock was left held"
+else:  # a handler stuck writing to a pipe nobody reads
+    r, w = os.pipe()
+    logging.getLogger("stuck").addHandler(logging.StreamHandler(os.fdopen(w, "w")))
+    threading.Thread(target=forever, args=(logging.getLogger("stuck"), "x" * 4096),
+                     daemon=True).start()
+    time.sleep(0.5)  # until the pipe is full
+    for _ in range(3):
+        fork_once()
+print("ok")
+os._exit(0)
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+@pytest.mark.parametrize("case", ["memory", "threads", "stuck"])
+def test_a_fork_never_waits_forever_on_a_logging_handler(case):
+    res = subprocess.run([sys.executable, "-c", FORK_HAZARDS, case], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0 and res.stdout.strip() == "ok", res.stderr[-2000:]

@@ -28,6 +28,7 @@ import logging
 import math
 import os
 import signal
+import threading
 import uuid
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -232,7 +233,7 @@ def default_start_method() -> str:
     and, in a notebook, the kernel's (IOPub, heartbeat, control, history) are running; the
     child uses none of their locks: it starts an event loop of its own and runs the cells.
     The one lock it does share, that of a log file a thread may be writing at that moment,
-    is kept free across the fork (:func:`_hold_logging_across_fork`).
+    is kept free across the fork (:func:`_logging_held_across_forks`).
     On macOS forking such a process is unsafe, and Python 3.12 warns about it: there the
     workers are spawned. A worker that Dask restarts later (after a crash) is spawned too.
     """
@@ -243,45 +244,79 @@ def default_start_method() -> str:
 
 def _logging_handlers() -> list:
     """Every handler attached to a logger of this process (root and named loggers)."""
-    loggers = [logging.getLogger()] + [lg for lg in logging.Logger.manager.loggerDict.values()
-                                       if isinstance(lg, logging.Logger)]
+    for _ in range(10):  # another thread may be creating a logger meanwhile
+        try:
+            named = list(logging.Logger.manager.loggerDict.values())
+            break
+        except RuntimeError:  # the dictionary changed size while it was copied
+            continue
+    else:
+        named = []
+    loggers = [logging.getLogger()] + [lg for lg in named if isinstance(lg, logging.Logger)]
     return list({id(h): h for lg in loggers for h in lg.handlers}.values())
 
 
-def _hold_logging_across_fork():
-    """Make a fork wait until no thread is writing a log record.
+# While a local cluster forks its workers, a fork waits (at most this long per handler) until
+# no thread of this process is writing a log record
+HOLD_SECONDS = 2.0
+_starting = [0]  # local clusters starting now, in any thread
+_starting_lock = threading.Lock()
+_held = {}  # thread ident -> the handler locks that thread took before its fork
 
-    Python's logging gives the child fresh handler locks, but not the locks of the files
-    those handlers write to: a worker forked while another thread of this process was in the
-    middle of writing a record (two nannies start their workers from two threads, and
-    pytest's file handler takes every record) hangs at its first log line. Holding every
-    handler's lock while the process forks (and releasing it in the parent) keeps the files'
-    own locks free at that moment.
+
+def _before_fork():
+    if not _starting[0]:
+        return
+    taken = []
+    # a handler that passes records on (a MemoryHandler's target) takes its target's lock
+    # inside its own: take them in that order too; a wait is bounded all the same (an
+    # unknown forwarding, a handler stuck on a full pipe), and a handler that stays busy is
+    # passed over
+    handlers = sorted(_logging_handlers(), key=lambda h: getattr(h, "target", None) is None)
+    for handler in handlers:
+        lock = getattr(handler, "lock", None)
+        if lock is not None and lock.acquire(timeout=HOLD_SECONDS):
+            taken.append(lock)
+    _held[threading.get_ident()] = taken
+
+
+def _after_fork_in_parent():
+    for lock in reversed(_held.pop(threading.get_ident(), [])):
+        lock.release()
+
+
+def _after_fork_in_child():
+    # logging's own hook has given the child new handler locks already; one it has not is
+    # still held by this thread (the one that forked), and is released here
+    for lock in reversed(_held.pop(threading.get_ident(), [])):
+        with contextlib.suppress(RuntimeError):
+            lock.release()
+    _held.clear()
+
+
+@contextlib.contextmanager
+def _logging_held_across_forks():
+    """While the block runs, every fork of this process first takes the logging handlers'
+    locks (each for at most HOLD_SECONDS) and releases them after.
+
+    Python's logging gives a forked child fresh handler locks, but not the locks of the files
+    those handlers write to: a worker forked while another thread was in the middle of
+    writing a record (two nannies start their workers from two threads, and pytest's file
+    handler takes every record) hangs at its first log line. :func:`local_cluster` starts its
+    workers inside this block; other forks of the process are left alone.
     """
-    held = []
-
-    def before():
-        for handler in _logging_handlers():
-            handler.acquire()
-            held.append(handler)
-
-    def after_in_parent():
-        while held:
-            held.pop().release()
-
-    def after_in_child():
-        # logging's own hook has given the child new handler locks already; one it has not
-        # is still held by this thread (the one that forked), and is released here
-        while held:
-            with contextlib.suppress(RuntimeError):
-                held.pop().release()
-
-    os.register_at_fork(before=before, after_in_parent=after_in_parent,
-                        after_in_child=after_in_child)
+    with _starting_lock:
+        _starting[0] += 1
+    try:
+        yield
+    finally:
+        with _starting_lock:
+            _starting[0] -= 1
 
 
 if hasattr(os, "register_at_fork"):
-    _hold_logging_across_fork()
+    os.register_at_fork(before=_before_fork, after_in_parent=_after_fork_in_parent,
+                        after_in_child=_after_fork_in_child)
 
 
 def local_cluster(workers=None, quiet=True, start_method=None):
@@ -316,7 +351,7 @@ def local_cluster(workers=None, quiet=True, start_method=None):
                 "distributed.admin.tick.interval": "1s",
                 "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.multiprocessing-method": method}
-    with dask.config.set(settings):
+    with dask.config.set(settings), _logging_held_across_forks():
         return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
                       memory_limit=0, preload=[__name__])
