@@ -275,6 +275,10 @@ def _write_loop(robot, loop, filename):
     write_atomic(filename, frame.to_csv(index=False))
 
 
+DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limits [deg]"),
+               ("limit_violation_m", "limits [m]"))
+
+
 def cmd_drift(args):
     from .beyond.drift import CLOSED_METHODS, OPEN_METHODS, repeat_path
 
@@ -306,12 +310,16 @@ def cmd_drift(args):
     if args.json:
         print(json.dumps(records, allow_nan=False))
     else:
-        print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} {'length [deg]':>13} "
-              f"{'max error':>10} {'seconds':>8}")
+        # an arm from URDF adds its prismatic joints' gap and how far beyond its limits it goes
+        extra = [(key, head) for key, head in DRIFT_EXTRA if any(key in r for r in records)]
+        print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} "
+              + "".join(f"{head:>14} " for _, head in extra)
+              + f"{'length [deg]':>13} {'max error':>10} {'seconds':>8}")
         for r in records:
             cost = f"{r['posture_cost']:g}" if "posture_cost" in r else ""
             print(f"{r['method']:8} {cost:>7} {r['cycle']:5d} {r['gap_deg']:10.3f} "
-                  f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
+                  + "".join(f"{r.get(key, float('nan')):14.4g} " for key, _ in extra)
+                  + f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
 
 
 def _posture_costs(text):

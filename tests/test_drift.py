@@ -83,3 +83,14 @@ def test_cli_drift_json(run_cli):
     assert [r["cycle"] for r in recs if r["method"] == "scheme2"] == [1, 2, 3]
     bad = run_cli("drift", "--robot", "pendulum", "--methods", "magic")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+def test_wrapped_gap_leaves_a_prismatic_joints_metres_out():
+    from rik.beyond.drift import slide_gap_m
+
+    q0, q = np.array([0.0, 0.10, 0.0]), np.array([np.deg2rad(370.0), 0.13, np.deg2rad(-4.0)])
+    rev = np.array([True, False, True])
+    # 370° wraps to 10°, -4° stays; the slide's 0.03 m is not read as 1.7°
+    assert np.isclose(wrapped_gap_deg(q, q0, rev), np.hypot(10.0, 4.0))
+    assert np.isclose(slide_gap_m(q, q0, rev), 0.03)
+    assert wrapped_gap_deg(q, q0) > wrapped_gap_deg(q, q0, rev)  # without the mask it is

@@ -416,3 +416,47 @@ def test_a_pose_loop_file_labels_the_rotation_matrix(run_cli, tmp_path):
 def test_rik_exports_user_setup_and_the_urdf_error():
     assert rik.user_setup is rik.core.setups.user_setup
     assert rik.UrdfError is UrdfError and issubclass(rik.UrdfError, ValueError)
+
+
+# ---------------------------------------------------------------- 6. drift of a URDF arm
+def test_drift_of_a_winding_arm_shows_the_turns_its_limits_do_not_allow(tmp_path):
+    from rik.beyond.drift import repeat_path
+
+    robot, _ = _ur5(tmp_path)
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    q0 = arm_start(robot, path)
+    recs = repeat_path(robot, path, q0, "scheme2", cycles=3)
+    # every cycle closes on the same posture (no gap), one turn of joint 1 further on: the
+    # first turn fits its limits (±2 turns), the next ones go beyond them by whole turns
+    assert max(r["gap_deg"] for r in recs) < 1e-9 and "gap_m" not in recs[0]  # 2π rounded
+    over = [r["limit_violation_deg"] for r in recs]
+    assert over[0] == 0.0 and over[1] > 0.0 and over[2] == pytest.approx(over[1] + 360.0)
+    assert "limit_violation_m" not in recs[0]
+
+
+def test_drift_of_an_arm_with_a_slide_gives_its_gap_in_metres(run_cli, tmp_path):
+    robot, file, q0 = _slider(tmp_path)
+    given = np.where(robot.revolute, np.rad2deg(q0), q0)
+    res = run_cli("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+                  "--q0", ",".join(repr(float(v)) for v in given), "--cycles", "3",
+                  "--methods", "pinv,scheme2", "--json")
+    assert res.returncode == 0, res.stderr
+    recs = json.loads(res.stdout)
+    from rik.beyond.drift import repeat_path
+
+    path = rik.path_from_points(np.loadtxt(tmp_path / "circle.csv", delimiter=",",
+                                           skiprows=1)[:-1], close=True)
+    ref = repeat_path(robot, path, q0, "pinv", cycles=3)
+    # the slide's gap in metres and the angles' in degrees, each from its own joints
+    for got, want in zip([r for r in recs if r["method"] == "pinv"], ref):
+        end_gap = want["gap_deg"], want["gap_m"]
+        assert (got["gap_deg"], got["gap_m"]) == pytest.approx(end_gap, rel=1e-9)
+    assert all(r["gap_m"] == 0.0 and r["gap_deg"] == 0.0 for r in recs
+               if r["method"] == "scheme2")
+    assert all(r["limit_violation_m"] >= 0.0 for r in recs)
+    table = run_cli("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+                    "--q0", ",".join(repr(float(v)) for v in given), "--cycles", "2",
+                    "--methods", "pinv")
+    assert table.returncode == 0, table.stderr
+    head = table.stdout.splitlines()[0]
+    assert "gap [m]" in head and "limits [deg]" in head and "limits [m]" in head

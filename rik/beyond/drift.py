@@ -13,10 +13,22 @@ CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
 MAX_CYCLES = 10_000
 
 
-def wrapped_gap_deg(q, q0) -> float:
-    """‖q − q0‖ in degrees with each joint difference wrapped to (−180°, 180°]."""
-    d = np.angle(np.exp(1j * (np.asarray(q) - np.asarray(q0))))
-    return float(np.rad2deg(np.linalg.norm(d)))
+def wrapped_gap_deg(q, q0, revolute=None) -> float:
+    """‖q − q0‖ over the revolute joints in degrees, each difference wrapped to (−180°, 180°].
+
+    ``revolute`` is a mask of the joints that turn (default: all of them); a prismatic
+    joint's metres are not angles and are left to :func:`slide_gap_m`.
+    """
+    d = np.asarray(q, dtype=float) - np.asarray(q0, dtype=float)
+    if revolute is not None:
+        d = d[np.asarray(revolute, dtype=bool)]
+    return float(np.rad2deg(np.linalg.norm(np.angle(np.exp(1j * d)))))
+
+
+def slide_gap_m(q, q0, revolute) -> float:
+    """‖q − q0‖ over the prismatic joints (those not in the mask ``revolute``), in metres."""
+    d = np.asarray(q, dtype=float) - np.asarray(q0, dtype=float)
+    return float(np.linalg.norm(d[~np.asarray(revolute, dtype=bool)]))
 
 
 def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
@@ -31,11 +43,15 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     deterministic: it repeats the previous cycle's record instead, with its own cycle number.
     ``variant`` (by default 'described') applies to the methods its preset covers; the others
     run as described.
-    Records: method, cycle, gap_deg (to the first q(0), angles wrapped), length_deg, variant,
+    Records: method, cycle, gap_deg (to the first q(0), over the revolute joints, angles
+    wrapped), length_deg, variant,
     max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),
     seconds (the time that cycle's loop took to compute, the optimal loop's with its warm
     start; a repeated record carries the time of the cycle it repeats), and posture_cost for
-    pink.
+    pink. For an arm from URDF, also how far its cycle goes beyond the joint limits,
+    limit_violation_deg (and limit_violation_m when it has prismatic joints, with gap_m, their gap
+    in metres): a loop round the base that winds its first joint starts every cycle a turn
+    further on, which the limits show and the wrapped gap does not.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
@@ -51,6 +67,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         opts = options_for(method, used, **changes)
         if opts.q_ref is None and opts.gain != 0:  # with gain 0 it reads no q_ref
             extra = {"q_ref": tuple(q0)}
+    revolute = getattr(robot, "revolute", None)  # a URDF arm's mask; the paper's arms turn
+    slides = revolute is not None and not np.all(revolute)
     start, records = q0, []
     solved_from = None  # the start of the last cycle that was solved
     for k in range(1, int(cycles) + 1):
@@ -65,10 +83,18 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
             loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
         else:
             loop = solve(robot, path, start, method, used, **changes, **extra)
-        rec = {"method": method, "cycle": k, "gap_deg": wrapped_gap_deg(loop.q[-1], q0),
+        rec = {"method": method, "cycle": k,
+               "gap_deg": wrapped_gap_deg(loop.q[-1], q0, revolute),
                "length_deg": loop.length_deg, "variant": loop.variant or DEFAULT_VARIANT,
                "max_error": max(loop.max_node_error, loop.max_mid_error),
                "seconds": loop.seconds}
+        if slides:
+            rec["gap_m"] = slide_gap_m(loop.q[-1], q0, revolute)
+        if hasattr(robot, "limit_violation"):
+            over = robot.limit_violation(loop.q)
+            rec["limit_violation_deg"] = over["deg"]
+            if over["m"] is not None:
+                rec["limit_violation_m"] = over["m"]
         if method == "pink":
             rec["posture_cost"] = float(posture_cost or 0.0)
         records.append(rec)
