@@ -275,8 +275,8 @@ def _write_loop(robot, loop, filename):
     write_atomic(filename, frame.to_csv(index=False))
 
 
-DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limits [deg]"),
-               ("limit_violation_m", "limits [m]"))
+DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]"),
+               ("limit_violation_m", "limit excess [m]"))  # the names solve's table uses
 
 
 def cmd_drift(args):
@@ -313,12 +313,12 @@ def cmd_drift(args):
         # an arm from URDF adds its prismatic joints' gap and how far beyond its limits it goes
         extra = [(key, head) for key, head in DRIFT_EXTRA if any(key in r for r in records)]
         print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} "
-              + "".join(f"{head:>14} " for _, head in extra)
+              + "".join(f"{head:>18} " for _, head in extra)
               + f"{'length [deg]':>13} {'max error':>10} {'seconds':>8}")
         for r in records:
             cost = f"{r['posture_cost']:g}" if "posture_cost" in r else ""
             print(f"{r['method']:8} {cost:>7} {r['cycle']:5d} {r['gap_deg']:10.3f} "
-                  + "".join(f"{r.get(key, float('nan')):14.4g} " for key, _ in extra)
+                  + "".join(f"{r.get(key, float('nan')):18.4g} " for key, _ in extra)
                   + f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
 
 

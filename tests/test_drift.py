@@ -94,3 +94,14 @@ def test_wrapped_gap_leaves_a_prismatic_joints_metres_out():
     assert np.isclose(wrapped_gap_deg(q, q0, rev), np.hypot(10.0, 4.0))
     assert np.isclose(slide_gap_m(q, q0, rev), 0.03)
     assert wrapped_gap_deg(q, q0) > wrapped_gap_deg(q, q0, rev)  # without the mask it is
+    assert slide_gap_m(q, q0) == 0.0  # no mask: every joint turns, as for wrapped_gap_deg
+
+
+def test_the_drift_table_of_a_paper_robot_has_no_urdf_columns(run_cli):
+    res = run_cli("drift", "--robot", "pendulum", "--path", "1", "--cycles", "2",
+                  "--methods", "pinv")
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.splitlines()
+    assert lines[0].split() == ["method", "posture", "cycle", "gap", "[deg]", "length",
+                                "[deg]", "max", "error", "seconds"]
+    assert len(lines) == 3 and len({len(line) for line in lines}) == 1

@@ -427,36 +427,78 @@ def test_drift_of_a_winding_arm_shows_the_turns_its_limits_do_not_allow(tmp_path
     q0 = arm_start(robot, path)
     recs = repeat_path(robot, path, q0, "scheme2", cycles=3)
     # every cycle closes on the same posture (no gap), one turn of joint 1 further on: the
-    # first turn fits its limits (±2 turns), the next ones go beyond them by whole turns
+    # first turn fits its limits (±1 turn), the next ones go beyond them by whole turns
     assert max(r["gap_deg"] for r in recs) < 1e-9 and "gap_m" not in recs[0]  # 2π rounded
     over = [r["limit_violation_deg"] for r in recs]
     assert over[0] == 0.0 and over[1] > 0.0 and over[2] == pytest.approx(over[1] + 360.0)
     assert "limit_violation_m" not in recs[0]
 
 
-def test_drift_of_an_arm_with_a_slide_gives_its_gap_in_metres(run_cli, tmp_path):
-    robot, file, q0 = _slider(tmp_path)
-    given = np.where(robot.revolute, np.rad2deg(q0), q0)
-    res = run_cli("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
-                  "--q0", ",".join(repr(float(v)) for v in given), "--cycles", "3",
-                  "--methods", "pinv,scheme2", "--json")
+def _slider_at(tmp_path, slide):
+    """The slider arm on a small circle about its tip with the slide at ``slide`` metres, the
+    circle's file, and the start."""
+    file = tmp_path / "slider.urdf"
+    file.write_text(ARM_SLIDE)
+    robot = UrdfRobot.from_urdf(str(file), "tcp")
+    guess = [0.3, 0.5, slide, 0.6, 0.2]
+    pts = _circle(robot.fk(guess), [0, 0, 1], 0.04, n=24)
+    rows = "\n".join(",".join(f"{v:.12f}" for v in p) for p in np.vstack([pts, pts[:1]]))
+    (tmp_path / "circle.csv").write_text("x,y,z\n" + rows + "\n")
+    path = rik.path_from_points(pts, close=True)
+    return robot, str(file), path, arm_start(robot, path, guess=guess)
+
+
+def test_drift_gap_of_an_arm_with_a_slide_is_degrees_and_metres_apart(tmp_path):
+    from rik.beyond.drift import repeat_path
+
+    robot, _, path, q0 = _slider_at(tmp_path, 0.12)
+    recs = repeat_path(robot, path, q0, "pinv", cycles=2)
+    end = rik.solve(robot, path, q0, "pinv").q[-1]  # where the first cycle ends
+    d = end - q0
+    rev = robot.revolute
+    assert abs(d[2]) > 1e-5  # the slide moves, so reading its metres as radians would show
+    assert recs[0]["gap_deg"] == pytest.approx(np.rad2deg(np.linalg.norm(d[rev])), rel=1e-12)
+    assert recs[0]["gap_m"] == pytest.approx(abs(d[2]), rel=1e-12)
+    with_slide = np.rad2deg(np.linalg.norm(d))
+    assert abs(with_slide - recs[0]["gap_deg"]) > 1e-6
+    assert recs[0]["limit_violation_deg"] == 0.0 and recs[0]["limit_violation_m"] == 0.0
+
+
+def test_drift_limit_excess_of_a_slide_driven_past_its_limit_is_in_metres(tmp_path):
+    from rik.beyond.drift import repeat_path
+
+    # the slide's upper limit is 0.25 m; the circle about a tip with it at 0.249 m drives it
+    # beyond
+    robot, _, path, q0 = _slider_at(tmp_path, 0.249)
+    for method in ("pinv", "scheme2"):
+        rec = repeat_path(robot, path, q0, method, cycles=1)[0]
+        q = rik.solve(robot, path, q0, method).q
+        assert rec["limit_violation_m"] == pytest.approx(q[:, 2].max() - 0.25, rel=1e-12)
+        assert 0.005 < rec["limit_violation_m"] < 0.05 and rec["limit_violation_deg"] == 0.0
+
+
+def test_drift_of_an_arm_with_a_slide_on_the_command_line(run_cli, tmp_path):
+    robot, file, path, q0 = _slider_at(tmp_path, 0.12)
+    given = ",".join(repr(float(v)) for v in np.where(robot.revolute, np.rad2deg(q0), q0))
+    common = ("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+              "--q0", given, "--methods", "pinv,scheme2")
+    res = run_cli(*common, "--cycles", "3", "--json")
     assert res.returncode == 0, res.stderr
     recs = json.loads(res.stdout)
     from rik.beyond.drift import repeat_path
 
-    path = rik.path_from_points(np.loadtxt(tmp_path / "circle.csv", delimiter=",",
-                                           skiprows=1)[:-1], close=True)
+    # the CLI's records are the library's, from the same start read back from degrees
     ref = repeat_path(robot, path, q0, "pinv", cycles=3)
-    # the slide's gap in metres and the angles' in degrees, each from its own joints
     for got, want in zip([r for r in recs if r["method"] == "pinv"], ref):
-        end_gap = want["gap_deg"], want["gap_m"]
-        assert (got["gap_deg"], got["gap_m"]) == pytest.approx(end_gap, rel=1e-9)
+        for key in ("gap_deg", "gap_m", "limit_violation_deg", "limit_violation_m"):
+            assert got[key] == pytest.approx(want[key], rel=1e-6, abs=1e-12), key
     assert all(r["gap_m"] == 0.0 and r["gap_deg"] == 0.0 for r in recs
                if r["method"] == "scheme2")
-    assert all(r["limit_violation_m"] >= 0.0 for r in recs)
-    table = run_cli("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
-                    "--q0", ",".join(repr(float(v)) for v in given), "--cycles", "2",
-                    "--methods", "pinv")
+    table = run_cli(*common, "--cycles", "2")
     assert table.returncode == 0, table.stderr
-    head = table.stdout.splitlines()[0]
-    assert "gap [m]" in head and "limits [deg]" in head and "limits [m]" in head
+    lines = table.stdout.splitlines()
+    head = lines[0].split()
+    assert head[:6] == ["method", "posture", "cycle", "gap", "[deg]", "gap"]
+    assert " gap [m] " in lines[0] and "limit excess [deg]" in lines[0]
+    assert lines[0].endswith("seconds") and "limit excess [m]" in lines[0]
+    assert len({len(line) for line in lines}) == 1  # every row lines up under the header

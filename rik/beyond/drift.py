@@ -25,8 +25,11 @@ def wrapped_gap_deg(q, q0, revolute=None) -> float:
     return float(np.rad2deg(np.linalg.norm(np.angle(np.exp(1j * d)))))
 
 
-def slide_gap_m(q, q0, revolute) -> float:
-    """‖q − q0‖ over the prismatic joints (those not in the mask ``revolute``), in metres."""
+def slide_gap_m(q, q0, revolute=None) -> float:
+    """‖q − q0‖ over the prismatic joints (those not in the mask ``revolute``), in metres;
+    0 when every joint turns (``revolute`` None, as for :func:`wrapped_gap_deg`)."""
+    if revolute is None:
+        return 0.0
     d = np.asarray(q, dtype=float) - np.asarray(q0, dtype=float)
     return float(np.linalg.norm(d[~np.asarray(revolute, dtype=bool)]))
 
@@ -50,8 +53,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     start; a repeated record carries the time of the cycle it repeats), and posture_cost for
     pink. For an arm from URDF, also how far its cycle goes beyond the joint limits,
     limit_violation_deg (and limit_violation_m when it has prismatic joints, with gap_m, their gap
-    in metres): a loop round the base that winds its first joint starts every cycle a turn
-    further on, which the limits show and the wrapped gap does not.
+    in metres): a loop round the base turns the winding joint once, so each cycle starts a turn
+    further on, the same posture (the wrapped gap is 0); where that joint has limits, they
+    show it (a continuous joint has none to exceed). length_deg counts a prismatic joint's
+    metres as radians, as :attr:`rik.Loop.length_deg` does.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
