@@ -502,3 +502,17 @@ def test_drift_of_an_arm_with_a_slide_on_the_command_line(run_cli, tmp_path):
     assert " gap [m] " in lines[0] and "limit excess [deg]" in lines[0]
     assert lines[0].endswith("seconds") and "limit excess [m]" in lines[0]
     assert len({len(line) for line in lines}) == 1  # every row lines up under the header
+
+
+def test_pink_round_the_base_counts_the_turn_as_the_tracker_does(tmp_path):
+    from rik.beyond.pink_ik import pink_loop
+
+    robot, _ = _ur5(tmp_path)
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    q0 = arm_start(robot, path)
+    loop, pinv = pink_loop(robot, path, q0), rik.solve(robot, path, q0, "pinv")
+    # both trackers turn joint 1 once and drift; the closure is that drift, not the turn
+    assert loop.winding == pinv.winding == (1, 0, 0, 0, 0, 0)
+    gap = loop.q[-1] - loop.q[0] - 2 * np.pi * np.array(loop.winding)
+    assert loop.closure_deg == pytest.approx(np.rad2deg(np.linalg.norm(gap)), rel=1e-12)
+    assert 1.0 < loop.closure_deg < 90.0

@@ -22,6 +22,7 @@ from ..core.band import joint_angles
 from ..core.options import PINV_GRID
 from ..core.result import make_loop
 from ..core.robots import task_distance
+from ..core.winding import joint_turns
 
 STALL = 1e-6  # rad: a QP step this short means pink has settled (on the goal or a compromise)
 
@@ -88,8 +89,9 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     # the angle of a continuous joint is read back in (−π, π]: unwrap to a continuous trajectory
     cont = ~np.isfinite(robot.lower)
     q[:, cont] = np.unwrap(q[:, cont], axis=0)
+    # its closure counts whole turns as closed, as the trackers' does (a path round the base)
     loop = make_loop(robot, path, s, q, method="pink", seconds=time.perf_counter() - t0,
-                     iterations=steps, fk_evals=0,
+                     iterations=steps, fk_evals=0, winding=joint_turns(robot, q[0], q[-1]),
                      options={"grid": grid, "tol": tol, "max_steps": max_steps,
                               "posture_cost": posture_cost or 0.0, "solver": "daqp"})
     loop.info = {"posture_cost": float(posture_cost or 0.0), "qp_steps": steps,
