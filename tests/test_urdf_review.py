@@ -516,3 +516,16 @@ def test_pink_round_the_base_counts_the_turn_as_the_tracker_does(tmp_path):
     gap = loop.q[-1] - loop.q[0] - 2 * np.pi * np.array(loop.winding)
     assert loop.closure_deg == pytest.approx(np.rad2deg(np.linalg.norm(gap)), rel=1e-12)
     assert 1.0 < loop.closure_deg < 90.0
+
+
+def test_pink_stopped_by_a_joint_limit_says_which(tmp_path):
+    from rik.beyond.pink_ik import pink_loop
+
+    robot, _ = _ur5(tmp_path)
+    path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    q0 = arm_start(robot, path)
+    q0[0] += 2 * np.pi  # the same posture a turn on: joint 1 has less than a turn left
+    assert q0[0] + 2 * np.pi > robot.upper[0]
+    with pytest.raises(rik.LoopError, match="pink keeps the joints within their limits, and "
+                                            "shoulder_pan_joint reached its upper one at s = "):
+        pink_loop(robot, path, q0)

@@ -20,7 +20,7 @@ import numpy as np
 from .. import paper
 from ..core.band import joint_angles
 from ..core.options import PINV_GRID
-from ..core.result import make_loop
+from ..core.result import LoopError, make_loop
 from ..core.robots import task_distance
 from ..core.winding import joint_turns
 
@@ -90,10 +90,29 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     cont = ~np.isfinite(robot.lower)
     q[:, cont] = np.unwrap(q[:, cont], axis=0)
     # its closure counts whole turns as closed, as the trackers' does (a path round the base)
-    loop = make_loop(robot, path, s, q, method="pink", seconds=time.perf_counter() - t0,
-                     iterations=steps, fk_evals=0, winding=joint_turns(robot, q[0], q[-1]),
-                     options={"grid": grid, "tol": tol, "max_steps": max_steps,
-                              "posture_cost": posture_cost or 0.0, "solver": "daqp"})
+    try:
+        loop = make_loop(robot, path, s, q, method="pink", seconds=time.perf_counter() - t0,
+                         iterations=steps, fk_evals=0, winding=joint_turns(robot, q[0], q[-1]),
+                         options={"grid": grid, "tol": tol, "max_steps": max_steps,
+                                  "posture_cost": posture_cost or 0.0, "solver": "daqp"})
+    except LoopError as exc:
+        raise LoopError(f"{exc}{_at_limits(robot, s, q)}") from None
     loop.info = {"posture_cost": float(posture_cost or 0.0), "qp_steps": steps,
                  "goals_missed": missed}
     return loop
+
+
+def _at_limits(robot, s, q, margin=1e-6) -> str:
+    """'; pink keeps the joints within their limits, and j1 reached its upper one at s = 0.8'
+    for the joint that reached one first; '' when none did."""
+    hits = []  # (first node at the limit, joint name, which limit)
+    for j, name in enumerate(getattr(robot, "joint_names", ())):
+        for bound, side, hit in ((robot.lower[j], "lower", q[:, j] <= robot.lower[j] + margin),
+                                 (robot.upper[j], "upper", q[:, j] >= robot.upper[j] - margin)):
+            if np.isfinite(bound) and hit.any():
+                hits.append((int(np.argmax(hit)), name, side))
+    if not hits:
+        return ""
+    i, name, side = min(hits)
+    return (f"; pink keeps the joints within their limits, and {name} reached its {side} one "
+            f"at s = {s[i]:.3g}")
