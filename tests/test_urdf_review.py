@@ -529,3 +529,76 @@ def test_pink_stopped_by_a_joint_limit_says_which(tmp_path):
     with pytest.raises(rik.LoopError, match="pink keeps the joints within their limits, and "
                                             "shoulder_pan_joint reached its upper one at s = "):
         pink_loop(robot, path, q0)
+
+
+# ---------------------------------------------------------------- 7. a pose task round the base
+def _ur5_7(tmp_path):
+    """The UR5-like arm with a seventh joint at the flange (about x), redundant for a pose."""
+    text = UR5.replace("MOUNT_XYZ", "0 0 0").replace("MOUNT_RPY", "0 0 0")
+    text = text.replace('<link name="tool0"/>', '<link name="flange"/><link name="tool0"/>')
+    text = text.replace(
+        '<joint name="ee_fixed_joint" type="fixed"><parent link="wrist_3_link"/>',
+        '<joint name="flange_joint" type="revolute"><parent link="wrist_3_link"/>'
+        '<child link="flange"/><origin xyz="0 0.05 0"/><axis xyz="1 0 0"/>'
+        '<limit lower="-6.2832" upper="6.2832" effort="1" velocity="1"/></joint>'
+        '<joint name="ee_fixed_joint" type="fixed"><parent link="flange"/>')
+    file = tmp_path / "ur5_7.urdf"
+    file.write_text(text)
+    return UrdfRobot.from_urdf(str(file), "tool0", "pose")
+
+
+def _pose_round_the_base(n=36):
+    """A ring of poses round the base, the tool pointing down with its heading fixed."""
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.posepath import pose_path_from_rows
+
+    down = Rotation.from_euler("x", np.pi).as_quat()
+    rows = [list(p) + list(down) for p in _circle([0, 0, 0.3], [0, 0, 1], 0.45, n=n)]
+    return pose_path_from_rows(rows, close=True)
+
+
+def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path):
+    from rik.core.winding import loop_winding
+
+    robot, path = _ur5_7(tmp_path), _pose_round_the_base()
+    q0 = arm_start(robot, path)
+    # the pan joint turns once; the tool must not, so the wrist joint about the tool's axis
+    # turns back once (the path alone says only the pan joint's turn)
+    assert rik.path_winding(robot, path).tolist() == [1, 0, 0, 0, 0, 0, 0]
+    k = loop_winding(robot, path, q0)
+    assert k.tolist() == [1, 0, 0, 0, 0, -1, 0]
+    for method in ("scheme1", "scheme2", "optimal"):
+        loop = rik.solve(robot, path, q0, method)
+        assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0, method
+        assert np.array_equal(loop.q[-1], q0 + 2 * np.pi * k)
+        assert loop.max_node_error < TOL, method  # (its check refuses a loop that leaves
+        assert robot.limit_violation(loop.q)["deg"] == 0.0, method  # the path between nodes)
+
+
+def test_loop_winding_reads_the_tracker_only_for_a_pose_round_the_base(tmp_path, monkeypatch):
+    import rik.core.tracker as tracker
+    from rik.core.result import LoopError
+    from rik.core.winding import loop_winding
+
+    robot, path = _ur5_7(tmp_path), _pose_round_the_base()
+    q0 = arm_start(robot, path)
+
+    def failing(*args, **kwargs):
+        raise LoopError("the tracker's pass failed")
+
+    monkeypatch.setattr(tracker, "pinv_tracker", failing)
+    # the pass fails: the path's own k stands (and the loop's check will say what fails)
+    assert loop_winding(robot, path, q0).tolist() == [1, 0, 0, 0, 0, 0, 0]
+    # a position task, or a pose path that stays clear of the base's axis, needs no pass
+    position, _ = _ur5(tmp_path)
+    ring = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    assert loop_winding(position, ring, arm_start(position, ring)).tolist() == [1] + [0] * 5
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.posepath import pose_path_from_rows
+
+    down = Rotation.from_euler("x", np.pi).as_quat()
+    aside = pose_path_from_rows([list(p) + list(down) for p in
+                                 _circle([0.4, 0.1, 0.3], [0, 0, 1], 0.05, n=12)], close=True)
+    assert loop_winding(robot, aside, arm_start(robot, aside)).tolist() == [0] * 7

@@ -60,7 +60,7 @@ def test_drift_of_a_winding_loop_is_zero_in_posture(case):
 
 def test_a_loop_forced_back_to_q0_is_refused_naming_the_segment(monkeypatch):
     st = around(rik.PlanarPendulum())
-    monkeypatch.setattr(scheme2_module, "path_winding", lambda robot, path: np.zeros(3, int))
+    monkeypatch.setattr(scheme2_module, "loop_winding", lambda robot, path, q0: np.zeros(3, int))
     with pytest.raises(rik.LoopError, match=r"no valid loop: between s = [\d.]+ and [\d.]+"):
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
 

@@ -34,7 +34,7 @@ from ..core.result import energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
-from ..core.winding import path_winding, winding_offset
+from ..core.winding import loop_winding, winding_offset
 
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
@@ -533,7 +533,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     N = options.n_intervals
     tol, max_iter = options.kkt_tol, options.sqp_max_iter
     s = np.arange(N + 1) / N
-    k = path_winding(robot, path)
+    k = loop_winding(robot, path, q0)
     q_end = q0 + winding_offset(k)
 
     sqp_seconds = []

@@ -777,23 +777,23 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
 
 
 def _room_for_the_turns(robot, path, q0):
-    """q0 with the winding joint moved by whole turns (the same posture) so that the loop,
-    from q0 to q0 + 2πk, stays within that joint's limits, if some whole turn allows it."""
-    from ..core.winding import path_winding
+    """q0 with each joint that the loop turns moved by whole turns (the same posture) so that
+    the loop, from q0 to q0 + 2πk, stays within that joint's limits, if some whole turn
+    allows it (k from :func:`rik.core.winding.loop_winding`: the winding joint, and for a
+    pose task the joints that turn back)."""
+    from ..core.winding import loop_winding
 
-    k = int(path_winding(robot, path)[robot.winding_joint]) if robot.winding_axis else 0
-    j = robot.winding_joint
-    low, high = robot.lower[j], robot.upper[j]
-    if k == 0 or not (np.isfinite(low) and np.isfinite(high)):
-        return q0
-    turn = 2 * np.pi
-    span = sorted((0.0, turn * k))  # the loop covers q0[j] + [span]
-    # whole turns m with low <= q0 + m·2π + span[0] and q0 + m·2π + span[1] <= high
-    fits = [m for m in range(int(np.floor((low - q0[j] - span[0]) / turn)) - 1,
-                             int(np.ceil((high - q0[j] - span[1]) / turn)) + 2)
-            if low <= q0[j] + m * turn + span[0] and q0[j] + m * turn + span[1] <= high]
-    if not fits:
-        return q0  # no whole turn makes room: the loop's limit excess will say so
-    q = q0.copy()
-    q[j] += turn * min(fits, key=abs)
+    k = loop_winding(robot, path, q0) if robot.winding_axis else np.zeros(robot.n_joints, int)
+    q, turn = q0.copy(), 2 * np.pi
+    for j in np.flatnonzero(k):
+        low, high = robot.lower[j], robot.upper[j]
+        if not (np.isfinite(low) and np.isfinite(high)):
+            continue
+        span = sorted((0.0, turn * k[j]))  # the loop covers q0[j] + [span]
+        # whole turns m with low <= q0 + m·2π + span[0] and q0 + m·2π + span[1] <= high
+        fits = [m for m in range(int(np.floor((low - q0[j] - span[0]) / turn)) - 1,
+                                 int(np.ceil((high - q0[j] - span[1]) / turn)) + 2)
+                if low <= q0[j] + m * turn + span[0] and q0[j] + m * turn + span[1] <= high]
+        if fits:  # otherwise no whole turn makes room: the loop's limit excess will say so
+            q[j] += turn * min(fits, key=abs)
     return q

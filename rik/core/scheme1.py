@@ -8,7 +8,7 @@ import numpy as np
 from .band import CurrentLoop, check_start, segment_quality
 from .options import Scheme1Options
 from .result import make_loop
-from .winding import path_winding, winding_offset
+from .winding import loop_winding, winding_offset
 
 
 def chord_distance(points, a, b):
@@ -39,7 +39,7 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     f = ‖q − q(s_i)‖ + ‖q − q(s_{i+1})‖, eq. (10), in the null space of J (eqs. 14-17).
     Candidates lie on the grid s = j/``options.grid``; with δ = 0 the grid is used up.
     The loop is closed at every stage (on a path round the base, modulo the winding of
-    :func:`rik.core.winding.path_winding`). With ``batch=False`` (the default) each node is
+    :func:`rik.core.winding.loop_winding`). With ``batch=False`` (the default) each node is
     solved on its own, sequentially; ``batch=True`` solves the nodes of one phase as one
     vectorised batch, which gives the same loop, since they depend only on the nodes of
     earlier phases.
@@ -55,7 +55,7 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     n = options.grid
-    k = path_winding(robot, path)
+    k = loop_winding(robot, path, q0)
     loop = CurrentLoop(robot, path, q0, n, q_end=q0 + winding_offset(k))
     targets = path(loop.s)
     segments, phase, done = [(0, n)], 0, 0

@@ -8,7 +8,7 @@ import numpy as np
 from .band import CurrentLoop, check_start, coupled_quality
 from .options import Scheme2Options
 from .result import make_loop
-from .winding import path_winding, winding_offset
+from .winding import loop_winding, winding_offset
 
 
 def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progress=None):
@@ -36,7 +36,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     """
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
-    k = path_winding(robot, path)
+    k = loop_winding(robot, path, q0)
     loop = CurrentLoop(robot, path, q0, 2 ** options.levels, q_end=q0 + winding_offset(k))
     if options.schedule == "all":
         _all_at_once(loop, q0, options)

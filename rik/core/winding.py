@@ -10,7 +10,8 @@ A robot states the axis of its first joint as ``winding_axis = (origin, directio
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
 about ``direction``. Robots without it are treated as never winding. A robot whose winding
 joint is not joint 1 (a URDF arm with a lift under its pan joint) names it,
-``winding_joint``.
+``winding_joint``. For a pose task the tool's orientation must come back too, so a wrist
+joint turns back as the arm goes round (:func:`loop_winding`).
 """
 from __future__ import annotations
 
@@ -57,6 +58,40 @@ def path_winding(robot, path, samples=4096) -> np.ndarray:
     angle = np.unwrap(np.arctan2(rel @ v, rel @ u))
     k[getattr(robot, "winding_joint", 0)] = int(np.rint((angle[-1] - angle[0]) / (2 * np.pi)))
     return k
+
+
+def loop_winding(robot, path, q0) -> np.ndarray:
+    """k (n,) integers: the turns of each joint of a closed loop from ``q0`` along ``path``.
+
+    For a position task, :func:`path_winding`'s. A pose task also fixes the tool's
+    orientation, and a pose path's orientation does not wind (rik interpolates it within
+    162° of its mean): when the winding joint turns w times, carrying the tool w times about
+    its axis, other joints must turn back by whole turns. Which ones depends on the arm and
+    its posture; they are read from the pseudo-inverse tracker's pass along the path from
+    ``q0`` (:func:`joint_turns` between its start and end), provided that pass turns the
+    winding joint as the path demands. Otherwise (the pass fails or turns otherwise), and for
+    a path that does not go round the base, :func:`path_winding`'s k stands.
+
+    Examples
+    --------
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> loop_winding(st.robot, st.path, st.q0).tolist()
+    [0, 0, 0]
+    """
+    k = path_winding(robot, path)
+    if getattr(robot, "task", None) != "pose" or not k.any():
+        return k
+    from .newton import NewtonError
+    from .result import LoopError
+    from .tracker import pinv_tracker
+
+    try:
+        turns = np.asarray(pinv_tracker(robot, path, q0).winding, dtype=int)
+    except (NewtonError, LoopError, np.linalg.LinAlgError):
+        return k
+    j = getattr(robot, "winding_joint", 0)
+    return turns if turns[j] == k[j] else k
 
 
 def winding_offset(k) -> np.ndarray:
