@@ -526,8 +526,9 @@ def test_pink_stopped_by_a_joint_limit_says_which(tmp_path):
     q0 = arm_start(robot, path)
     q0[0] += 2 * np.pi  # the same posture a turn on: joint 1 has less than a turn left
     assert q0[0] + 2 * np.pi > robot.upper[0]
-    with pytest.raises(rik.LoopError, match="pink keeps the joints within their limits, and "
-                                            "shoulder_pan_joint reached its upper one at s = "):
+    with pytest.raises(rik.LoopError, match=r"pink keeps the joints within their limits, and "
+                                            r"these reached one: shoulder_pan_joint \(upper, "
+                                            r"at s = 0\.\d+\)"):
         pink_loop(robot, path, q0)
 
 
@@ -547,27 +548,40 @@ def _ur5_7(tmp_path):
     return UrdfRobot.from_urdf(str(file), "tool0", "pose")
 
 
-def _pose_round_the_base(n=36):
-    """A ring of poses round the base, the tool pointing down with its heading fixed."""
+def _pose_round_the_base(quat=None, turns=1, n=36):
+    """A ring of poses round the base with the tool's orientation fixed (by default pointing
+    down), ``turns`` times round (negative: clockwise)."""
     from scipy.spatial.transform import Rotation
 
     from rik.beyond.posepath import pose_path_from_rows
 
-    down = Rotation.from_euler("x", np.pi).as_quat()
-    rows = [list(p) + list(down) for p in _circle([0, 0, 0.3], [0, 0, 1], 0.45, n=n)]
-    return pose_path_from_rows(rows, close=True)
+    quat = Rotation.from_euler("x", np.pi).as_quat() if quat is None else quat
+    pts = _circle([0, 0, 0.3], [0, 0, 1], 0.45, n=n * abs(turns), turns=turns)
+    return pose_path_from_rows([list(p) + list(quat) for p in pts], close=True)
 
 
-def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path):
+def _turning_back(robot, q0, w):
+    """The joint after the pan joint whose axis at q0 is the most nearly parallel to the pan
+    axis, and the turns it makes (against the pan's w)."""
+    axes = robot.joint_frames(q0)[1]
+    along = axes[1:] @ np.array([0.0, 0.0, 1.0])
+    j = 1 + int(np.argmax(np.abs(along)))
+    return j, -w * int(np.sign(along[j - 1]))
+
+
+@pytest.mark.parametrize("turns", [1, -1])
+def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path, turns):
     from rik.core.winding import loop_winding
 
-    robot, path = _ur5_7(tmp_path), _pose_round_the_base()
+    robot, path = _ur5_7(tmp_path), _pose_round_the_base(turns=turns)
     q0 = arm_start(robot, path)
-    # the pan joint turns once; the tool must not, so the wrist joint about the tool's axis
-    # turns back once (the path alone says only the pan joint's turn)
-    assert rik.path_winding(robot, path).tolist() == [1, 0, 0, 0, 0, 0, 0]
+    # the pan joint turns once; the tool must not, so a joint after it turns back once (the
+    # path alone says only the pan joint's turn)
+    assert rik.path_winding(robot, path).tolist() == [turns] + [0] * 6
+    j, back = _turning_back(robot, q0, turns)
     k = loop_winding(robot, path, q0)
-    assert k.tolist() == [1, 0, 0, 0, 0, -1, 0]
+    assert k[0] == turns and k[j] == back == -turns * np.sign(robot.joint_frames(q0)[1][j, 2])
+    assert np.count_nonzero(k) == 2 and k.sum() % 2 == 0  # an orientation that does not wind
     for method in ("scheme1", "scheme2", "optimal"):
         loop = rik.solve(robot, path, q0, method)
         assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0, method
@@ -576,28 +590,42 @@ def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path):
         assert robot.limit_violation(loop.q)["deg"] == 0.0, method  # the path between nodes)
 
 
-def test_loop_winding_reads_the_tracker_only_for_a_pose_round_the_base(tmp_path, monkeypatch):
-    import rik.core.tracker as tracker
-    from rik.core.result import LoopError
-    from rik.core.winding import loop_winding
+def test_pose_loops_round_the_base_close_for_any_fixed_orientation(tmp_path):
+    from scipy.spatial.transform import Rotation
 
-    robot, path = _ur5_7(tmp_path), _pose_round_the_base()
+    robot = _ur5_7(tmp_path)
+    rng = np.random.default_rng(7)
+    for _ in range(8):
+        quat = Rotation.random(random_state=rng.integers(10**9)).as_quat()
+        turns = int(rng.choice([1, -1]))
+        path = _pose_round_the_base(quat, turns)
+        q0 = arm_start(robot, path)
+        loop = rik.solve(robot, path, q0, "scheme2")
+        j, back = _turning_back(robot, q0, turns)
+        assert loop.winding[0] == turns and loop.winding[j] == back and loop.closed
+        assert loop.max_node_error < TOL
+
+
+def test_a_pose_loop_twice_round_turns_back_twice(tmp_path):
+    robot, path = _ur5_7(tmp_path), _pose_round_the_base(turns=2)
     q0 = arm_start(robot, path)
+    loop = rik.solve(robot, path, q0, "scheme2")
+    j, back = _turning_back(robot, q0, 2)
+    assert loop.winding[0] == 2 and loop.winding[j] == back and abs(back) == 2 and loop.closed
+    # two turns each do not fit the ±1 turn of the UR5's limits: the excess says so
+    assert robot.limit_violation(loop.q)["deg"] > 0
 
-    def failing(*args, **kwargs):
-        raise LoopError("the tracker's pass failed")
 
-    monkeypatch.setattr(tracker, "pinv_tracker", failing)
-    # the pass fails: the path's own k stands (and the loop's check will say what fails)
-    assert loop_winding(robot, path, q0).tolist() == [1, 0, 0, 0, 0, 0, 0]
-    # a position task, or a pose path that stays clear of the base's axis, needs no pass
-    position, _ = _ur5(tmp_path)
-    ring = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
-    assert loop_winding(position, ring, arm_start(position, ring)).tolist() == [1] + [0] * 5
+def test_loop_winding_adds_no_turns_for_a_position_task_or_a_path_clear_of_the_base(tmp_path):
     from scipy.spatial.transform import Rotation
 
     from rik.beyond.posepath import pose_path_from_rows
+    from rik.core.winding import loop_winding
 
+    position, _ = _ur5(tmp_path)
+    ring = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.45), close=True)
+    assert loop_winding(position, ring, arm_start(position, ring)).tolist() == [1] + [0] * 5
+    robot = _ur5_7(tmp_path)
     down = Rotation.from_euler("x", np.pi).as_quat()
     aside = pose_path_from_rows([list(p) + list(down) for p in
                                  _circle([0.4, 0.1, 0.3], [0, 0, 1], 0.05, n=12)], close=True)

@@ -64,13 +64,14 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     """k (n,) integers: the turns of each joint of a closed loop from ``q0`` along ``path``.
 
     For a position task, :func:`path_winding`'s. A pose task also fixes the tool's
-    orientation, and a pose path's orientation does not wind (rik interpolates it within
-    162° of its mean): when the winding joint turns w times, carrying the tool w times about
-    its axis, other joints must turn back by whole turns. Which ones depends on the arm and
-    its posture; they are read from the pseudo-inverse tracker's pass along the path from
-    ``q0`` (:func:`joint_turns` between its start and end), provided that pass turns the
-    winding joint as the path demands. Otherwise (the pass fails or turns otherwise), and for
-    a path that does not go round the base, :func:`path_winding`'s k stands.
+    orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
+    of their mean orientation): when the winding joint turns w times, carrying the tool w
+    times about its axis, the tool must turn back w times about that axis, relative to the
+    arm. The joint that does it is the revolute joint after the winding joint whose axis, at
+    ``q0``, is the most nearly parallel to the winding axis (for an arm holding its tool
+    pointing down, the joint that spins the tool); it turns −w times, or +w times if its axis
+    points the other way. A loop in that class need not exist on every arm and path: a loop
+    that cannot follow it is refused (:class:`rik.LoopError`), never returned.
 
     Examples
     --------
@@ -82,16 +83,18 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     k = path_winding(robot, path)
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
-    from .newton import NewtonError
-    from .result import LoopError
-    from .tracker import pinv_tracker
-
-    try:
-        turns = np.asarray(pinv_tracker(robot, path, q0).winding, dtype=int)
-    except (NewtonError, LoopError, np.linalg.LinAlgError):
-        return k
     j = getattr(robot, "winding_joint", 0)
-    return turns if turns[j] == k[j] else k
+    direction = np.asarray(robot.winding_axis[1], dtype=float)
+    axes = robot.joint_frames(np.asarray(q0, dtype=float))[1]
+    revolute = np.asarray(robot.revolute, dtype=bool)
+    after = [i for i in range(j + 1, robot.n_joints) if revolute[i]]
+    if not after:
+        return k
+    along = axes[after] @ (direction / np.linalg.norm(direction))
+    best = int(np.argmax(np.abs(along)))
+    k = k.copy()
+    k[after[best]] = -k[j] * int(np.sign(along[best]))
+    return k
 
 
 def winding_offset(k) -> np.ndarray:
