@@ -561,12 +561,10 @@ def _pose_round_the_base(quat=None, turns=1, n=36):
 
 
 def _turning_back(robot, q0, w):
-    """The joint after the pan joint whose axis at q0 is the most nearly parallel to the pan
-    axis, and the turns it makes (against the pan's w)."""
-    axes = robot.joint_frames(q0)[1]
-    along = axes[1:] @ np.array([0.0, 0.0, 1.0])
-    j = 1 + int(np.argmax(np.abs(along)))
-    return j, -w * int(np.sign(along[j - 1]))
+    """The last joint (the one nearest the tool), and the turns it makes against the pan's w:
+    −w, or +w where its axis at q0 points down."""
+    j = robot.n_joints - 1
+    return j, -w * (-1 if robot.joint_frames(q0)[1][j, 2] < 0 else 1)
 
 
 @pytest.mark.parametrize("turns", [1, -1])
@@ -580,7 +578,7 @@ def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path, turns):
     assert rik.path_winding(robot, path).tolist() == [turns] + [0] * 6
     j, back = _turning_back(robot, q0, turns)
     k = loop_winding(robot, path, q0)
-    assert k[0] == turns and k[j] == back == -turns * np.sign(robot.joint_frames(q0)[1][j, 2])
+    assert k[0] == turns and k[j] == back and abs(back) == 1
     assert np.count_nonzero(k) == 2 and k.sum() % 2 == 0  # an orientation that does not wind
     for method in ("scheme1", "scheme2", "optimal"):
         loop = rik.solve(robot, path, q0, method)
@@ -603,6 +601,26 @@ def test_pose_loops_round_the_base_close_for_any_fixed_orientation(tmp_path):
         loop = rik.solve(robot, path, q0, "scheme2")
         j, back = _turning_back(robot, q0, turns)
         assert loop.winding[0] == turns and loop.winding[j] == back and loop.closed
+        assert loop.max_node_error < TOL
+
+
+def test_pose_loops_round_the_base_of_a_panda_free_to_turn(tmp_path):
+    import re
+
+    from rik.beyond.urdf import PANDA_READY, data_file
+
+    # the Panda's joints cannot make a whole turn; with their limits opened up they can
+    text = open(data_file("panda.urdf")).read()
+    wide = re.sub(r'lower="[-0-9.e]+" upper="[-0-9.e]+"', 'lower="-12.566" upper="12.566"', text)
+    (tmp_path / "panda_wide.urdf").write_text(wide)
+    robot = UrdfRobot.from_urdf(str(tmp_path / "panda_wide.urdf"), "panda_hand_tcp", "pose",
+                                neutral=PANDA_READY)
+    for turns in (1, -1):
+        path = _pose_round_the_base(turns=turns)
+        q0 = arm_start(robot, path)
+        loop = rik.solve(robot, path, q0, "scheme2")
+        j, back = _turning_back(robot, q0, turns)
+        assert loop.winding == (turns, 0, 0, 0, 0, 0, back) and loop.closed
         assert loop.max_node_error < TOL
 
 

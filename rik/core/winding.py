@@ -67,11 +67,12 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
     of their mean orientation): when the winding joint turns w times, carrying the tool w
     times about its axis, the tool must turn back w times about that axis, relative to the
-    arm. The joint that does it is the revolute joint after the winding joint whose axis, at
-    ``q0``, is the most nearly parallel to the winding axis (for an arm holding its tool
-    pointing down, the joint that spins the tool); it turns −w times, or +w times if its axis
-    points the other way. A loop in that class need not exist on every arm and path: a loop
-    that cannot follow it is refused (:class:`rik.LoopError`), never returned.
+    arm. rik gives that turn to the last revolute joint, the one nearest the tool: it turns
+    −w times, or +w times where its axis at ``q0`` points against the winding axis. (Any
+    single whole turn brings a tool's orientation back the same way, but the joint nearest
+    the tool moves the tool's point the least as it turns.) A loop in that class need not
+    exist on every arm and path: a loop that cannot follow it is refused
+    (:class:`rik.LoopError`), never returned.
 
     Examples
     --------
@@ -84,16 +85,14 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
     j = getattr(robot, "winding_joint", 0)
-    direction = np.asarray(robot.winding_axis[1], dtype=float)
-    axes = robot.joint_frames(np.asarray(q0, dtype=float))[1]
-    revolute = np.asarray(robot.revolute, dtype=bool)
-    after = [i for i in range(j + 1, robot.n_joints) if revolute[i]]
+    after = [i for i in range(j + 1, robot.n_joints) if robot.revolute[i]]
     if not after:
         return k
-    along = axes[after] @ (direction / np.linalg.norm(direction))
-    best = int(np.argmax(np.abs(along)))
+    last = after[-1]
+    direction = np.asarray(robot.winding_axis[1], dtype=float)
+    along = float(robot.joint_frames(np.asarray(q0, dtype=float))[1][last] @ direction)
     k = k.copy()
-    k[after[best]] = -k[j] * int(np.sign(along[best]))
+    k[last] = -k[j] * (-1 if along < 0 else 1)
     return k
 
 
