@@ -526,9 +526,9 @@ def test_pink_stopped_by_a_joint_limit_says_which(tmp_path):
     q0 = arm_start(robot, path)
     q0[0] += 2 * np.pi  # the same posture a turn on: joint 1 has less than a turn left
     assert q0[0] + 2 * np.pi > robot.upper[0]
-    with pytest.raises(rik.LoopError, match=r"pink keeps the joints within their limits, and "
-                                            r"these reached one: shoulder_pan_joint \(upper, "
-                                            r"at s = 0\.\d+\)"):
+    with pytest.raises(rik.LoopError, match=r"pink keeps the joints within their limits; at "
+                                            r"a limit: shoulder_pan_joint \(upper, from "
+                                            r"s = 0\.\d+\)"):
         pink_loop(robot, path, q0)
 
 

@@ -103,8 +103,8 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
 
 
 def _at_limits(robot, s, q, margin=1e-6) -> str:
-    """'; pink keeps the joints within their limits, and these reached one: j1 (upper, at
-    s = 0.8), ...' for every joint that did, in the order they did; '' when none did."""
+    """'; pink keeps the joints within their limits; at a limit: j1 (upper, from s = 0.8),
+    ...' for every joint that reached one, in the order they did; '' when none did."""
     hits = []  # (first node at the limit, joint name, which limit)
     for j, name in enumerate(getattr(robot, "joint_names", ())):
         for bound, side, hit in ((robot.lower[j], "lower", q[:, j] <= robot.lower[j] + margin),
@@ -113,5 +113,5 @@ def _at_limits(robot, s, q, margin=1e-6) -> str:
                 hits.append((int(np.argmax(hit)), name, side))
     if not hits:
         return ""
-    named = ", ".join(f"{name} ({side}, at s = {s[i]:.3g})" for i, name, side in sorted(hits))
-    return f"; pink keeps the joints within their limits, and these reached one: {named}"
+    named = ", ".join(f"{name} ({side}, from s = {s[i]:.3g})" for i, name, side in sorted(hits))
+    return f"; pink keeps the joints within their limits; at a limit: {named}"

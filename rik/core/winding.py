@@ -10,8 +10,8 @@ A robot states the axis of its first joint as ``winding_axis = (origin, directio
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
 about ``direction``. Robots without it are treated as never winding. A robot whose winding
 joint is not joint 1 (a URDF arm with a lift under its pan joint) names it,
-``winding_joint``. For a pose task the tool's orientation must come back too, so a wrist
-joint turns back as the arm goes round (:func:`loop_winding`).
+``winding_joint``. For a pose task the tool's orientation must come back too, so the last
+revolute joint turns back as the arm goes round (:func:`loop_winding`).
 """
 from __future__ import annotations
 
