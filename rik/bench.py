@@ -349,8 +349,10 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
     cells' CPU time shared out over the workers, what each method adds to the work (start,
     messages, idle cores at the end). The machine's speed moves the cells' time from run to
     run, by more than the two methods differ; the overheads are measured against each run's
-    own cells. Then same_map (identical lengths and statuses) and the load averages before
-    and after.
+    own cells, and ``same_work_ratio`` is the ratio the two would have on the same work:
+    (work + runner overhead) / (work + pool overhead), ``work_seconds`` the median cells' CPU
+    time of all runs shared over the workers. Then same_map (identical lengths and statuses)
+    and the load averages before and after.
     """
     import numpy as np
 
@@ -400,6 +402,10 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
         return statistics.median(r[k] for r in runs[name])
 
     pool_s, runner_s = median("pool", 0), median("runner", 0)
+    # the same work for both: the cells' CPU time (median over every run of either method)
+    # shared over the workers, plus what each method adds to it
+    work = statistics.median(r[3] for rs in runs.values() for r in rs) / workers
+    same_work = (work + median("runner", 4)) / (work + median("pool", 4))
     return [{"part": "sweep", "cells": len(cells), "workers": workers, "levels": levels,
              "repeat": repeat, "pool_seconds": pool_s, "runner_seconds": runner_s,
              "runner_startup_seconds": median("runner", 2), "ratio": runner_s / pool_s,
@@ -410,6 +416,7 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
              "runner_cell_cpu_seconds": median("runner", 3),
              "pool_overhead_seconds": median("pool", 4),
              "runner_overhead_seconds": median("runner", 4),
+             "work_seconds": work, "same_work_ratio": same_work,
              "dask_import_seconds": dask_import, "same_map": bool(same),
              "load_before": list(load), "load_after": list(os.getloadavg())}]
 
@@ -434,9 +441,15 @@ def format_sweep(records) -> str:
                      f"{r['dask_import_seconds']:.2f} s)")
         lines.append("runner / pool, run by run: "
                      + " ".join(f"{x:.3f}" for x in r["paired_ratios"]))
+        lines.append(f"on the same work ({r['work_seconds']:.2f} s of cells per worker), "
+                     f"runner / pool {r['same_work_ratio']:.3f}")
+        noise = ""
+        if (r["ratio"] <= SWEEP_TARGET) != (r["same_work_ratio"] <= SWEEP_TARGET):
+            noise = (", but not on the same work" if verdict == "met" else
+                     ", but met on the same work") + ": the cells' time moved between runs"
         lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}, median of "
-                     f"{r['repeat']}; load average before {r['load_before'][0]:.2f}, after "
-                     f"{r['load_after'][0]:.2f})")
+                     f"{r['repeat']}{noise}; load average before {r['load_before'][0]:.2f}, "
+                     f"after {r['load_after'][0]:.2f})")
     return "\n".join(lines)
 
 

@@ -396,8 +396,15 @@ def test_the_sweep_bench_record_compares_the_same_map():
         # what the wall time holds beyond it, shared over the workers
         assert 0 < rec[f"{name}_cell_cpu_seconds"] < rec[f"{name}_cpu_seconds"]
         assert 0 < rec[f"{name}_overhead_seconds"] < rec[f"{name}_seconds"]
+    # the ratio on the same work: both overheads added to one share of the cells' time
+    cells = [rec["pool_cell_cpu_seconds"], rec["runner_cell_cpu_seconds"]]
+    assert min(cells) / 2 <= rec["work_seconds"] <= max(cells) / 2
+    assert rec["same_work_ratio"] == pytest.approx(
+        (rec["work_seconds"] + rec["runner_overhead_seconds"])
+        / (rec["work_seconds"] + rec["pool_overhead_seconds"]), rel=1e-12)
     text = format_sweep([rec])
     assert "runner / pool <= 1" in text and "added to the cells' CPU time" in text
+    assert f"on the same work ({rec['work_seconds']:.2f} s" in text
 
 
 def _group_sizes(n_cells, slots, seconds_per_cell):
