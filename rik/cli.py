@@ -215,6 +215,8 @@ def cmd_solve(args):
         loop.info.update(arm_report(setup.robot, setup.path, loop))
     if note:  # after the solve, so that a failing run still prints one line only
         print(note, file=sys.stderr)
+    if loop.info.get("joints_beyond_limits"):
+        _warn_beyond_limits(setup.robot, "the loop", [loop.info])
     if args.out:
         try:
             _write_loop(setup.robot, loop, args.out)
@@ -248,6 +250,24 @@ def cmd_solve(args):
             print(f"{k:>18}  {v}")
         if args.out:
             print(f"{'written':>18}  {args.out}")
+
+
+def _warn_beyond_limits(robot, what, records):
+    """One stderr line when ``records`` (arm reports or drift cycles) take joints beyond their
+    limits: the table says so in numbers, but a result the arm cannot follow deserves a word."""
+    from .beyond.urdf import LIMIT_SLACK
+
+    joints = [j for j in robot.joint_names
+              if any(j in r.get("joints_beyond_limits", ()) for r in records)]
+    if not joints:
+        return
+    excess = [f"{worst:.3g}{unit}" for key, unit, slack in
+              (("limit_violation_deg", "°", np.rad2deg(LIMIT_SLACK)),
+               ("limit_violation_m", " m", LIMIT_SLACK))
+              if (worst := max((r.get(key) or 0.0) for r in records)) > slack]
+    print(f"rik: warning: {what} takes {', '.join(joints)} beyond "
+          f"{'its' if len(joints) == 1 else 'their'} limits, by up to {' and '.join(excess)}: "
+          f"the {robot.name} cannot follow it", file=sys.stderr)
 
 
 def _loop_record(robot, loop) -> dict:
@@ -307,6 +327,12 @@ def cmd_drift(args):
                                    progress=lambda d, t, k=k: progress(k * t + d, len(runs) * t))
     if note:
         print(note, file=sys.stderr)
+    for method in dict.fromkeys(r["method"] for r in records):
+        beyond = [r for r in records if r["method"] == method and r.get("joints_beyond_limits")]
+        if beyond:
+            cycles = ", ".join(str(r["cycle"]) for r in beyond)
+            _warn_beyond_limits(setup.robot, f"{method} (cycle{'s' * (len(beyond) > 1)} "
+                                             f"{cycles})", beyond)
     if args.json:
         print(json.dumps(records, allow_nan=False))
     else:

@@ -34,6 +34,7 @@ def test_panda_closed_loops(run_cli, task, path, method):
     info = d["info"]
     assert info["task"] == task and info["tip"] == "panda_hand_tcp"
     assert info["limit_violation_deg"] == 0.0 and info["limit_violation_m"] is None
+    assert info["joints_beyond_limits"] == []
     assert info["max_position_error"] < 1.1 * TOL
     if task == "pose":
         # rho * angle <= the task distance on the nodes; the midpoints stay close to it
@@ -54,6 +55,24 @@ def test_text_summary_names_task_tip_and_limits(run_cli):
     for words in ("task  position", "tip  panda_hand_tcp", "limit excess [deg]"):
         assert words in res.stdout
     assert "kept off the joint limits" in res.stderr
+    assert "warning" not in res.stderr  # within the limits: nothing to warn of
+
+
+def test_a_loop_the_arm_cannot_follow_is_named_in_a_warning(run_cli, tmp_path):
+    # round the base: the loop closes with joint 1 a whole turn on, which its ±166° forbid
+    s = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    rows = [f"{0.5 * np.cos(a):.9f},{0.5 * np.sin(a):.9f},0.4" for a in s]
+    (tmp_path / "ring.csv").write_text("x,y,z\n" + "\n".join(rows) + "\n")
+    res = run_cli("solve", "--robot", "panda", "--path-file", "ring.csv", "--close",
+                  "--method", "scheme2", "--json")
+    assert res.returncode == 0, res.stderr
+    info = json.loads(res.stdout)["info"]
+    assert info["joints_beyond_limits"] == ["panda_joint1"]
+    excess = info["limit_violation_deg"]
+    assert 360 - 2 * 166 - 1 < excess < 360  # a whole turn, less the range it has
+    (line,) = [x for x in res.stderr.splitlines() if "warning" in x]
+    assert line == (f"rik: warning: the loop takes panda_joint1 beyond its limits, by up to "
+                    f"{excess:.3g}°: the panda cannot follow it")
 
 
 def _write(tmp_path, name, text):

@@ -165,6 +165,18 @@ def test_limit_violation_in_degrees_and_metres():
     assert np.isclose(rail.limit_violation([0.7, 0, 0, 0, 0, 0, 0])["m"], 0.2)
 
 
+def test_joints_beyond_limits_are_named_beyond_the_slack():
+    from rik.beyond.urdf import LIMIT_SLACK
+
+    robot = panda()
+    q = np.tile(robot.neutral, (3, 1))
+    assert robot.joints_beyond_limits(q) == ()
+    q[1, 3] = robot.upper[3] + 0.5 * LIMIT_SLACK  # rounding at the limit: not beyond it
+    assert robot.joints_beyond_limits(q) == ()
+    q[2, 3], q[0, 0] = robot.upper[3] + 2 * LIMIT_SLACK, robot.lower[0] - 0.1
+    assert robot.joints_beyond_limits(q) == ("panda_joint1", "panda_joint4")  # chain order
+
+
 @pytest.mark.parametrize("args, words", [
     (("/no/such.urdf", "tool"), "no such URDF file"),
     ((os.path.join(HERE, "data", "rail.urdf"), "nope"), "no frame 'nope'"),

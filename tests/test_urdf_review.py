@@ -432,6 +432,15 @@ def test_drift_of_a_winding_arm_shows_the_turns_its_limits_do_not_allow(tmp_path
     over = [r["limit_violation_deg"] for r in recs]
     assert over[0] == 0.0 and over[1] > 0.0 and over[2] == pytest.approx(over[1] + 360.0)
     assert "limit_violation_m" not in recs[0]
+    # the joints named are those a cycle's own loop takes beyond their limits
+    q = q0
+    for rec in recs:
+        loop = rik.solve(robot, path, q, "scheme2")
+        excess = np.maximum(robot.lower - loop.q, loop.q - robot.upper).max(0)
+        assert rec["joints_beyond_limits"] == [robot.joint_names[j]
+                                               for j in np.flatnonzero(excess > 1e-6)]
+        q = loop.q[-1]
+    assert recs[0]["joints_beyond_limits"] == [] and recs[1]["joints_beyond_limits"]
 
 
 def _slider_at(tmp_path, slide):
@@ -502,6 +511,23 @@ def test_drift_of_an_arm_with_a_slide_on_the_command_line(run_cli, tmp_path):
     assert " gap [m] " in lines[0] and "limit excess [deg]" in lines[0]
     assert lines[0].endswith("seconds") and "limit excess [m]" in lines[0]
     assert len({len(line) for line in lines}) == 1  # every row lines up under the header
+    assert "warning" not in table.stderr  # within its limits
+
+
+def test_drift_warns_of_cycles_beyond_the_limits(run_cli, tmp_path):
+    from rik.beyond.drift import repeat_path
+
+    robot, file, path, q0 = _slider_at(tmp_path, 0.249)  # drives the slide past 0.25 m
+    given = ",".join(repr(float(v)) for v in np.where(robot.revolute, np.rad2deg(q0), q0))
+    res = run_cli("drift", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",
+                  "--q0", given, "--methods", "pinv", "--cycles", "2")
+    assert res.returncode == 0, res.stderr
+    recs = repeat_path(robot, path, q0, "pinv", cycles=2)
+    assert all(r["joints_beyond_limits"] == [robot.joint_names[2]] for r in recs)
+    worst = max(r["limit_violation_m"] for r in recs)
+    (line,) = [x for x in res.stderr.splitlines() if "warning" in x]
+    assert line == (f"rik: warning: pinv (cycles 1, 2) takes {robot.joint_names[2]} beyond its "
+                    f"limits, by up to {worst:.3g} m: the slider cannot follow it")
 
 
 def test_pink_round_the_base_counts_the_turn_as_the_tracker_does(tmp_path):

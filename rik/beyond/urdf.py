@@ -480,6 +480,13 @@ class UrdfRobot:
                 "m": float(over[~rev].max()) if (~rev).any() else None}
 
 
+    def joints_beyond_limits(self, q) -> tuple:
+        """Names of the joints that configurations q (..., n) take beyond their limits by more
+        than LIMIT_SLACK (radians or metres), in the chain's order."""
+        over = limit_excess(q, self.lower, self.upper).reshape(-1, self.n_joints).max(0)
+        return tuple(name for name, x in zip(self.joint_names, over) if x > LIMIT_SLACK)
+
+
 def _rotation_onto_z(a) -> np.ndarray:
     """A rotation C with C·z = a (a unit vector)."""
     a = np.asarray(a, dtype=float) / np.linalg.norm(a)
@@ -492,6 +499,11 @@ def _rotation_onto_z(a) -> np.ndarray:
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_rotvec(v / np.linalg.norm(v) * np.arccos(np.clip(a @ z, -1, 1))).as_matrix()
+
+
+# an excess smaller than this (radians, metres) is rounding at a limit, not a posture the arm
+# cannot take: a joint's encoder resolves ~1e-5 rad
+LIMIT_SLACK = 1e-6
 
 
 def limit_excess(q, lower, upper) -> np.ndarray:
@@ -744,15 +756,18 @@ def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
 
 def arm_report(robot: UrdfRobot, path, loop) -> dict:
     """What a real arm's result adds to a Loop: task, tip, the largest joint-limit violation
-    (degrees; metres for prismatic joints) and the largest position and angle errors over the
-    nodes and the segment midpoints (the points of eq. 12)."""
+    (degrees; metres for prismatic joints), the joints that go beyond their limits and the
+    largest position and angle errors over the nodes and the segment midpoints (the points of
+    eq. 12)."""
     s_mid = 0.5 * (loop.s[:-1] + loop.s[1:])
     q_mid = 0.5 * (loop.q[:-1] + loop.q[1:])
     pos, ang = robot.position_angle_errors(np.vstack([loop.target, path(s_mid)]),
                                            robot.fk(np.vstack([loop.q, q_mid])))
     limits = robot.limit_violation(loop.q)
     report = {"task": robot.task, "tip": robot.tip, "limit_violation_deg": limits["deg"],
-              "limit_violation_m": limits["m"], "max_position_error": float(pos.max())}
+              "limit_violation_m": limits["m"],
+              "joints_beyond_limits": list(robot.joints_beyond_limits(loop.q)),
+              "max_position_error": float(pos.max())}
     if robot.task == "pose":
         report["max_angle_error_deg"] = float(np.rad2deg(ang.max()))
         report["length_scale"] = robot.length_scale
