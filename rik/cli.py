@@ -219,12 +219,12 @@ def cmd_solve(args):
         _warn_beyond_limits(setup.robot, "the loop", [loop.info])
     if args.out:
         try:
-            _write_loop(setup.robot, loop, args.out)
+            loop.to_csv(args.out)  # never half-written
         except OSError as exc:
             raise UsageError(f"--out {args.out}: cannot write the file "
                              f"({exc.strerror or exc})") from None
     if args.json:
-        print(json.dumps(_loop_record(setup.robot, loop), allow_nan=False))
+        print(loop.to_json())
     else:
         info = loop.summary()
         rows = [("robot", info["robot"]), ("path", info["path"]), ("method", info["method"]),
@@ -268,31 +268,6 @@ def _warn_beyond_limits(robot, what, records):
     print(f"rik: warning: {what} takes {', '.join(joints)} beyond "
           f"{'its' if len(joints) == 1 else 'their'} limits, by up to {' and '.join(excess)}: "
           f"the {robot.name} cannot follow it", file=sys.stderr)
-
-
-def _loop_record(robot, loop) -> dict:
-    """:meth:`Loop.to_dict`, with a URDF arm's prismatic joints in metres in q0_deg,
-    q_end_deg and q_deg, and ``joint_units`` saying which entries are which."""
-    record = loop.to_dict()
-    if not hasattr(robot, "joint_kinds"):
-        return record
-    rev = _revolute(robot)
-    record["joint_units"] = ["deg" if r else "m" for r in rev]
-    record["q0_deg"], record["q_end_deg"] = (_shown(robot, loop.q[i]).tolist() for i in (0, -1))
-    record["q_deg"] = _shown(robot, loop.q).tolist()
-    return record
-
-
-def _write_loop(robot, loop, filename):
-    """--out: :meth:`Loop.to_frame` (a pose's rotation matrix as r11..r33) with a prismatic
-    joint as q{j}_m (metres), written as Loop.to_csv writes (never half-written)."""
-    from .core.result import write_atomic
-
-    frame = loop.to_frame()
-    for j in np.flatnonzero(~_revolute(robot)):
-        frame[f"q{j + 1}_deg"] = loop.q[:, j]
-        frame = frame.rename(columns={f"q{j + 1}_deg": f"q{j + 1}_m"})
-    write_atomic(filename, frame.to_csv(index=False))
 
 
 DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]"),

@@ -37,6 +37,7 @@ def test_json_has_the_documented_fields(loop):
                 "q_end_deg", "max_node_error", "max_mid_error", "seconds", "s", "q_deg"]:
         assert key in d
     assert d["n_points"] == len(d["s"]) == len(d["q_deg"])
+    assert "joint_units" not in d  # the paper's robots only turn: every entry is degrees
 
 
 def test_a_fine_grid_is_not_refused_for_node_errors_within_the_tolerance():

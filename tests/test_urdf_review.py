@@ -362,6 +362,24 @@ def test_q0_of_a_prismatic_joint_is_metres_in_and_out(run_cli, tmp_path):
     assert f"{q0[2]:.4f} m" in row and f"{np.rad2deg(q0[0]):.2f}" in row
 
 
+def test_a_loop_of_an_arm_with_a_slide_exports_metres_from_python(tmp_path):
+    robot, _, q0 = _slider(tmp_path)
+    path = rik.read_path_csv(str(tmp_path / "circle.csv"), dim=3)
+    loop = rik.solve(robot, path, q0, "scheme2")
+    assert loop.revolute == tuple(robot.revolute) and loop.joint_units[2] == "m"
+    assert np.array_equal(loop.q_deg[:, 2], loop.q[:, 2])  # metres, as they are
+    assert np.array_equal(loop.q_deg[:, 0], np.rad2deg(loop.q[:, 0]))
+    loop.to_csv(tmp_path / "loop.csv")
+    import pandas as pd
+
+    frame = pd.read_csv(tmp_path / "loop.csv")
+    assert list(frame.columns[1:6]) == ["q1_deg", "q2_deg", "q3_m", "q4_deg", "q5_deg"]
+    assert np.allclose(frame["q3_m"], loop.q[:, 2], rtol=0, atol=1e-12)
+    d = json.loads(loop.to_json())
+    assert d["joint_units"] == ["deg", "deg", "m", "deg", "deg"]
+    assert np.allclose(np.array(d["q_deg"])[:, 2], loop.q[:, 2], rtol=0, atol=1e-15)
+
+
 def test_the_q0_note_and_its_errors_say_degrees_and_metres(run_cli, tmp_path):
     robot, file, _ = _slider(tmp_path)
     res = run_cli("solve", "--urdf", file, "--tip", "tcp", "--path-file", "circle.csv",

@@ -53,9 +53,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     start; a repeated record carries the time of the cycle it repeats), and posture_cost for
     pink. For an arm from URDF, also how far its cycle goes beyond the joint limits,
     limit_violation_deg (and limit_violation_m when it has prismatic joints, with gap_m, their gap
-    in metres) and joints_beyond_limits, the names of the joints it takes there: a loop round the base turns the winding joint once, so each cycle starts a turn
-    further on, the same posture (the wrapped gap is 0); where that joint has limits, they
-    show it (a continuous joint has none to exceed). length_deg counts a prismatic joint's
+    in metres) and joints_beyond_limits, the names of the joints it takes there: a loop round
+    the base turns the winding joint once, so each cycle starts a turn further on, the same
+    posture (the wrapped gap is 0); where that joint has limits, they show it (a continuous
+    joint has none to exceed). length_deg counts a prismatic joint's
     metres as radians, as :attr:`rik.Loop.length_deg` does.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:

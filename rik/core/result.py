@@ -81,7 +81,9 @@ class Loop:
     """A joint trajectory q(s) through node configurations (linearly interpolated between them).
 
     Like scipy's OptimizeResult, all fields are attributes. Angles are radians in ``q``; the
-    ``*_deg`` fields and the exports are degrees.
+    ``*_deg`` fields and the exports are degrees. A prismatic joint (an arm from URDF) is in
+    metres throughout: in ``q``, in ``q_deg`` and the exports, where ``joint_units`` says
+    which entries are which; ``length_deg`` and ``closure_deg`` count its metres as radians.
 
     Attributes
     ----------
@@ -98,6 +100,8 @@ class Loop:
     winding : tuple of int (n,)
         Whole turns k per joint: the loop ends at q(0) + 2πk, the same posture (0 unless the
         path goes round the base; see :mod:`rik.core.winding`).
+    revolute : tuple of bool (n,)
+        Which joints turn, the rest slide (empty: every joint turns, as on the paper's robots).
     length_deg : float
         Σ‖q_{k+1} − q_k‖, degrees.
     closure_deg : float
@@ -132,6 +136,7 @@ class Loop:
     iterations: int
     fk_evals: int
     winding: tuple = ()
+    revolute: tuple = ()
     variant: str | None = None
     options: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
@@ -150,8 +155,18 @@ class Loop:
         return self.winding if len(self.winding) else np.zeros(self.q.shape[1], int)
 
     @property
+    def joint_units(self) -> list:
+        """'deg' or 'm' per joint: the units of ``q_deg`` and of the exports."""
+        return ["deg" if r else "m" for r in self._revolute()]
+
+    def _revolute(self) -> np.ndarray:
+        return np.asarray(self.revolute, bool) if len(self.revolute) else np.ones(
+            self.q.shape[1], bool)
+
+    @property
     def q_deg(self) -> np.ndarray:
-        return np.rad2deg(self.q)
+        """The node configurations in degrees (a prismatic joint in metres, as it is)."""
+        return np.where(self._revolute(), np.rad2deg(self.q), self.q)
 
     @property
     def energy(self) -> float:
@@ -176,25 +191,31 @@ class Loop:
         }
 
     def to_dict(self) -> dict:
-        """Summary plus the trajectory (s, q in degrees), JSON-ready."""
-        return {**self.summary(), "energy": self.energy, "info": self.info,
-                "options": self.options, "s": self.s.tolist(), "q_deg": self.q_deg.tolist()}
+        """Summary plus the trajectory (s, q in degrees), JSON-ready; with ``joint_units``
+        when the robot says which joints turn (an arm from URDF)."""
+        record = {**self.summary(), "energy": self.energy, "info": self.info,
+                  "options": self.options, "s": self.s.tolist(), "q_deg": self.q_deg.tolist()}
+        if len(self.revolute):
+            record["joint_units"] = self.joint_units
+        return record
 
     def to_json(self, **kw) -> str:
         """:meth:`to_dict` as strict JSON (a NaN or infinity raises ValueError, never printed)."""
         return json.dumps(self.to_dict(), **{"allow_nan": False, **kw})
 
     def to_frame(self):
-        """A pandas DataFrame: s, joint angles q1..qn (degrees), k(q) coordinates, phase.
+        """A pandas DataFrame: s, joint angles q1_deg..qn_deg (degrees; a prismatic joint's
+        column q<j>_m, metres), k(q) coordinates, phase.
 
         The coordinates are x, y, z; a pose point (12 numbers) adds its rotation matrix row by
         row as r11 ... r33; any other task beyond three numbers adds x4, x5, ...
         """
         import pandas as pd
 
-        n, m = self.q.shape[1], self.x.shape[1]
+        m = self.x.shape[1]
         cols = {"s": self.s}
-        cols.update({f"q{j + 1}_deg": self.q_deg[:, j] for j in range(n)})
+        cols.update({f"q{j + 1}_{unit}": self.q_deg[:, j]
+                     for j, unit in enumerate(self.joint_units)})
         rotation = [f"r{i + 1}{j + 1}" for i in range(3) for j in range(3)]
         names = (["x", "y", "z"] + rotation if m == 12
                  else ["xyz"[j] if j < 3 else f"x{j + 1}" for j in range(m)])
@@ -280,4 +301,5 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
         max_mid_error=float(d_terms.max()),
         seconds=float(seconds), iterations=int(iterations), fk_evals=int(fk_evals),
         winding=tuple(int(v) for v in k), variant=variant, options=dict(options or {}),
+        revolute=tuple(bool(r) for r in getattr(robot, "revolute", ())),
     )
