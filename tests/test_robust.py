@@ -242,6 +242,38 @@ def test_out_writes_through_a_device_and_never_replaces_it(run_cli):
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
 
 
+@pytest.mark.parametrize("append", [True, False])
+def test_out_to_stdout_writes_through_a_redirected_file(tmp_path, append):
+    import subprocess
+    import sys
+
+    log = tmp_path / "log.txt"
+    log.write_text("keep\n")
+    with open(log, "a" if append else "w") as fh:  # the shell's >> and >
+        res = subprocess.run([sys.executable, "-m", "rik", "solve", "--robot", "pendulum",
+                              "--method", "pinv", "--out", "/dev/stdout"], stdout=fh,
+                             stderr=subprocess.PIPE, text=True, cwd=tmp_path, timeout=600)
+    assert res.returncode == 0, res.stderr
+    lines = log.read_text().splitlines()
+    head = ["keep"] if append else []
+    # the file is the one redirected to, its lines kept, then the CSV, then the summary
+    assert lines[:len(head) + 1] == head + ["s,q1_deg,q2_deg,q3_deg,x,y,phase"]
+    table = [k for k, line in enumerate(lines) if line.strip().startswith("robot  pendulum")]
+    assert len(table) == 1
+    rows = lines[len(head) + 1:table[0]]
+    assert len(rows) > 100 and all(len(row.split(",")) == 7 for row in rows)  # pinv's nodes
+    assert lines[-1].split() == ["written", "/dev/stdout"]
+
+
+def test_out_to_stdout_writes_through_a_pipe(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--method", "pinv", "--out", "/dev/stdout",
+                  "--json")
+    assert res.returncode == 0, res.stderr
+    csv, _, record = res.stdout.rpartition("\n{")
+    assert csv.splitlines()[0] == "s,q1_deg,q2_deg,q3_deg,x,y,phase"
+    assert len(csv.splitlines()) == 1 + json.loads("{" + record)["n_points"]
+
+
 def test_out_through_a_symlink_keeps_the_link(run_cli, tmp_path):
     (tmp_path / "target.csv").write_text("old\n")
     (tmp_path / "link.csv").symlink_to("target.csv")

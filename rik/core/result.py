@@ -1,6 +1,7 @@
 """The one result type every method returns: :class:`Loop`."""
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
@@ -234,6 +235,22 @@ def _umask() -> int:
     return mask
 
 
+def _descriptor_of(filename):
+    """The file descriptor of this process that ``filename`` names (/dev/stdout, /dev/fd/3,
+    /proc/self/fd/1, or a link to one of them), else None."""
+    import re
+
+    path = os.path.abspath(os.fspath(filename))
+    for _ in range(40):  # as many links as the kernel follows
+        found = re.fullmatch(r"/(?:dev/fd|proc/(?:self|(\d+))/fd)/(\d+)", path)
+        if found and found.group(1) in (None, str(os.getpid())):
+            return int(found.group(2))
+        if not os.path.islink(path):
+            return None
+        path = os.path.normpath(os.path.join(os.path.dirname(path), os.readlink(path)))
+    return None
+
+
 def write_atomic(filename, text: str) -> None:
     """Write text to filename so that a reader never sees a partial file and nothing is harmed.
 
@@ -242,11 +259,26 @@ def write_atomic(filename, text: str) -> None:
       leaves the old file as it was and no temporary file behind. The new file gets the mode
       an existing file had, else the one the umask gives (0666 & ~umask), as ``open`` would.
     * A symbolic link is followed: its target is replaced as above and the link stays.
-    * Anything else that exists (a device such as /dev/null or /dev/stdout, a FIFO) is
-      written through in place, never replaced by a regular file.
+    * A name for one of this process's open descriptors (/dev/stdout, /dev/fd/N) is written
+      through that descriptor, whatever it is open on: a pipe, a terminal, or a file the
+      shell redirected (``>`` or ``>>``), whose other contents stay.
+    * Anything else that exists (a device such as /dev/null, a FIFO) is written through in
+      place, never replaced by a regular file.
     * A folder, or a name in a missing folder, raises OSError (IsADirectoryError,
       FileNotFoundError, ...) before anything is written.
     """
+    fd = _descriptor_of(filename)
+    if fd is not None:
+        import sys
+
+        for stream in (sys.stdout, sys.stderr):  # what this process printed comes first
+            with contextlib.suppress(AttributeError, OSError, ValueError):
+                if stream.fileno() == fd:
+                    stream.flush()
+        data = text.encode()
+        while data:
+            data = data[os.write(fd, data):]
+        return
     target = os.path.realpath(os.fspath(filename))
     try:
         info = os.stat(target)
