@@ -1,6 +1,8 @@
 """pink side by side: the same path and start, its drift with and without a posture task."""
 import os
 
+import numpy as np
+
 import pytest
 
 pytest.importorskip("pink")
@@ -68,3 +70,57 @@ def test_drift_command_with_pink(run_cli):
     assert recs[-1]["gap_deg"] == 0.0 and recs[0]["gap_deg"] > 10
     bad = run_cli("drift", "--robot", "pendulum", "--methods", "pinv", "--posture-cost", "0.1")
     assert bad.returncode == 2 and "--posture-cost is an option of the method pink" in bad.stderr
+
+
+@pytest.mark.parametrize("changes, words", [
+    ({"levels": 3}, "method 'pink' does not read option levels"),
+    ({"gain": 3, "delta": 1}, "does not read options delta, gain"),
+    ({"variant": "table"}, "method 'pink' has no variant 'table'"),
+    ({"posture_cost": -1.0}, "posture_cost must be >= 0"),
+    ({"posture_cost": float("nan")}, "posture_cost must be finite"),
+    ({"grid": "x"}, "grid must be a number"),
+    ({"grid": 1}, "grid must be >= 2"),
+    ({"tol": 0.0}, "tol must be > 0"),
+])
+def test_pink_refuses_what_it_does_not_read_by_name(changes, words):
+    from rik.core.options import OptionError
+
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(OptionError, match=words):
+        repeat_path(st.robot, st.path, st.q0, "pink", cycles=1, **changes)
+
+
+def _ring(tmp_path, name, centre, radius, z, quaternion=None, n=24):
+    """A closed ring file round the z axis through ``centre`` (last row = first row)."""
+    a = np.linspace(0, 2 * np.pi, n + 1)
+    head = "x,y,z" + (",qx,qy,qz,qw" if quaternion else "")
+    tail = "".join(f",{v:g}" for v in quaternion) if quaternion else ""
+    rows = [f"{centre[0] + radius * np.cos(t):.6f},{centre[1] + radius * np.sin(t):.6f},{z}"
+            + tail for t in a]
+    (tmp_path / name).write_text(head + "\n" + "\n".join(rows) + "\n")
+    return name
+
+
+def test_an_infeasible_qp_is_a_one_line_refusal(run_cli, tmp_path):
+    # the tool held down on a ring far round the 7-joint arm: pink's QP runs out of room
+    ring = _ring(tmp_path, "ring.csv", (0.1, -0.2), 0.4, 0.6, quaternion=(1, 0, 0, 0))
+    res = run_cli("drift", "--urdf", os.path.join(ROOT, "tests", "data", "arm7.urdf"),
+                  "--tip", "tool", "--task", "pose", "--path-file", ring, "--cycles", "1",
+                  "--methods", "pink")
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    (line,) = res.stderr.strip().splitlines()
+    assert line.startswith("rik: error: pink's QP has no solution on the way to the goal at s = ")
+    assert "at a limit: " in line
+
+
+def test_a_later_cycle_that_fails_says_which(run_cli, tmp_path):
+    # round the Panda's base: cycle 1 ends with joint 1 at its limit, and cycle 2 starts there
+    ring = _ring(tmp_path, "ring.csv", (0.0, 0.0), 0.5, 0.4)
+    once = run_cli("drift", "--robot", "panda", "--path-file", ring, "--cycles", "1",
+                   "--methods", "pink")
+    assert once.returncode == 0, once.stderr
+    res = run_cli("drift", "--robot", "panda", "--path-file", ring, "--cycles", "2",
+                  "--methods", "pink")
+    assert res.returncode == 2
+    (line,) = [x for x in res.stderr.splitlines() if x.startswith("rik: error:")]
+    assert line.startswith("rik: error: cycle 2 (from where cycle 1 ended): no valid loop: ")

@@ -4,10 +4,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.band import joint_angles
-from ..core.options import PRESETS
+from ..core.newton import NewtonError
+from ..core.options import PRESETS, OptionError
+from ..core.result import LoopError
 from ..core.solve import DEFAULT_VARIANT, options_for, solve
+from .optimal import OptimalError
 
 OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
+PINK_OPTIONS = {"grid", "tol", "max_steps"}  # what pink_loop reads besides the posture cost
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
 # records are kept in memory and every cycle solves at most once: a bound, not a hang
 MAX_CYCLES = 10_000
@@ -63,6 +67,16 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
     if posture_cost is not None and method != "pink":
         raise ValueError("posture_cost is an option of method 'pink' only")
+    if method == "pink":
+        from .pink_ik import pink_loop
+
+        unread = sorted(set(changes) - PINK_OPTIONS)
+        if unread:
+            raise OptionError(f"method 'pink' does not read option{'s' * (len(unread) > 1)} "
+                              f"{', '.join(unread)}; it reads {', '.join(sorted(PINK_OPTIONS))} "
+                              "and posture_cost")
+        if variant not in (None, DEFAULT_VARIANT):
+            raise OptionError(f"method 'pink' has no variant {variant!r}: pink is pink")
     q0 = joint_angles(q0, robot)
     # A preset that does not cover the method leaves it as described; an unknown variant, or
     # one given together with options=, is left to solve() to refuse, by name
@@ -83,12 +97,18 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
             if progress:
                 progress(k, cycles)
             continue
-        if method == "pink":
-            from .pink_ik import pink_loop
-
-            loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
-        else:
-            loop = solve(robot, path, start, method, used, **changes, **extra)
+        try:
+            if method == "pink":
+                loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
+            else:
+                loop = solve(robot, path, start, method, used, **changes, **extra)
+        except (LoopError, NewtonError, OptimalError) as exc:
+            if k == 1:
+                raise
+            # the cycle starts where the last one ended, not at the q(0) the caller gave; the
+            # error keeps its type and attributes (a NodeError's s, a NewtonError's q)
+            exc.args = (f"cycle {k} (from where cycle {k - 1} ended): {exc}",)
+            raise
         rec = {"method": method, "cycle": k,
                "gap_deg": wrapped_gap_deg(loop.q[-1], q0, revolute),
                "length_deg": loop.length_deg, "variant": loop.variant or DEFAULT_VARIANT,

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import paper
 from ..core.band import joint_angles
-from ..core.options import PINV_GRID
+from ..core.options import MAX_INTERVALS, PINV_GRID, check_number
 from ..core.result import LoopError, make_loop
 from ..core.robots import task_distance
 from ..core.winding import joint_turns
@@ -53,8 +53,14 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     """
     import pinocchio as pin
     from pink import Configuration, solve_ik
+    from pink.exceptions import NoSolutionFound
     from pink.tasks import FrameTask, PostureTask
 
+    if posture_cost is not None:
+        check_number("pink", "posture_cost", posture_cost, low=0)
+    check_number("pink", "grid", grid, low=2, high=MAX_INTERVALS, integer=True)
+    check_number("pink", "tol", tol, low=0, low_open=True)
+    check_number("pink", "max_steps", max_steps, low=1, integer=True)
     t0 = time.perf_counter()
     robot = as_urdf_robot(robot)
     model = robot.model
@@ -76,7 +82,11 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     for i in range(1, grid + 1):
         frame.set_target(_target(pin, robot, goals[i]))
         for _ in range(max_steps):
-            v = solve_ik(conf, tasks, 1.0, solver="daqp", safety_break=False)
+            try:
+                v = solve_ik(conf, tasks, 1.0, solver="daqp", safety_break=False)
+            except NoSolutionFound:  # its QP is infeasible there: no loop, and say where
+                raise LoopError(f"pink's QP has no solution on the way to the goal at s = "
+                                f"{s[i]:.3g}{_at_limits(robot, s[:i], q[:i])}") from None
             conf.integrate_inplace(v, 1.0)
             steps += 1
             qi = robot.from_pinocchio_q(conf.q)
