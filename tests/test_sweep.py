@@ -665,6 +665,42 @@ def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
         run_sweep(counting_task, GRID, ("product",), scheduler="inline", text=("records",))
 
 
+@pytest.mark.parametrize("field, text", [(0, "zz"), (1, "nan")])
+def test_text_or_nan_in_a_numeric_input_is_a_damaged_file(counting, tmp_path, field, text):
+    out = tmp_path / "s.csv"
+    counting(out)
+    rows = rows_of(out)
+    rows[3][field] = text  # an input edited by hand: the row would match no cell of the sweep
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    before = out.read_bytes()
+    name = rows[0][field]
+    with pytest.raises(SweepError, match=f"s.csv: line 4 has {name} = '{text}', not a number"):
+        counting(out)
+    assert out.read_bytes() == before and CALLS == []
+
+
+@dataclass(frozen=True)
+class Named:
+    name: str
+    b: float
+
+
+def named_task(cell):
+    return {"product": 2 * cell.b}
+
+
+def test_text_inputs_and_the_nan_input_of_a_cell_are_read_back(tmp_path):
+    out = tmp_path / "s.csv"
+    # a column of names, one with a name that reads as a number, and a cell whose b is NaN
+    grid = [Named("left", 1.0), Named("1.5", 2.0), Named("right", float("nan"))]
+    run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    assert [r[:2] for r in rows_of(out)[1:]] == [["left", "1.0"], ["1.5", "2.0"], ["right", ""]]
+    again = run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 3}
+    assert list(again["product"][:2]) == [2.0, 4.0] and np.isnan(again["product"][2])
+
+
 def text_task(cell):
     return {"product": cell.a * cell.b, "half": f"{cell.b / 2:.3f} (a note)"}
 

@@ -120,12 +120,24 @@ def row_texts(result, columns) -> list:
         return row_texts(_failed(exc), columns)
 
 
-class _Layout:
-    """The columns of a sweep's rows: inputs, then outputs; which outputs are numbers."""
+def _is_number(value) -> bool:
+    """Whether a cell's input is a number (written as one by :func:`_text`; a bool is not)."""
+    return (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)))
 
-    def __init__(self, inputs, outputs, numbers=()):
+
+class _Layout:
+    """The columns of a sweep's rows: inputs, then outputs; which of them are numbers.
+
+    ``numbers`` names the columns that hold a number in each row: an output there may be
+    empty or NaN; an input is one as :func:`_text` writes it, never 'nan', and empty (NaN)
+    only in the inputs named in ``blank``.
+    """
+
+    def __init__(self, inputs, outputs, numbers=(), blank=()):
         self.columns, self.n_in = list(inputs) + list(outputs), len(inputs)
-        self.numbers = [self.columns.index(c) for c in numbers]  # a number or empty in each row
+        self.numbers = [self.columns.index(c) for c in numbers]
+        self.blank = {self.columns.index(c) for c in blank}
 
     def damage(self, row) -> str:
         """What is wrong with a row of texts ('' when nothing): its length, or text where a
@@ -133,7 +145,9 @@ class _Layout:
         if len(row) != len(self.columns):
             return f"has {len(row)} fields, not {len(self.columns)}"
         for j in self.numbers:
-            if not isinstance(_value(row[j]), float):
+            value = _value(row[j])
+            if not isinstance(value, float) or (
+                    j < self.n_in and math.isnan(value) and (row[j] or j not in self.blank)):
                 return f"has {self.columns[j]} = {row[j]!r}, not a number"
         return ""
 
@@ -474,7 +488,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         Seconds to wait for the scheduler at an address.
     text : sequence of str
         The outputs that hold text; every other output is a number (or empty) in each row of
-        ``out``, and a row that has text there makes the file damaged (edited by hand).
+        ``out``, and a row that has text there makes the file damaged (edited by hand), as
+        does one with text or 'nan' in an input that is a number in every cell (an empty
+        field there is a NaN input, as the file writes one).
 
     Returns
     -------
@@ -513,7 +529,12 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     unknown = [c for c in text if c not in outputs]
     if unknown:
         raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
-    layout = _Layout(names, out_cols, [c for c in outputs if c not in text])
+    # an input that is a number in every cell is one in every row of the file too (a row
+    # edited by hand would otherwise match no cell and stay in the file, unnoticed)
+    # (an empty field is a NaN input as _text writes it: a file that holds other sweeps may
+    # have one there, so it is not refused)
+    numeric = [c for c in names if all(_is_number(row[c]) for row in inputs)]
+    layout = _Layout(names, out_cols, numeric + [c for c in outputs if c not in text], numeric)
     store = _ResultFile(out, layout) if out is not None else None
     done = dict(store.done) if store is not None else {}
     todo = [k for k, key in enumerate(keys) if key not in done]
