@@ -189,13 +189,13 @@ def _setup(args):
 def _arm_path(args, arm, notes):
     """The --path-file of a URDF arm, checked against its reach; a note when a pose file's
     quaternions go unread (a position task)."""
-    from .beyond.posepath import POSE_HEADER, _header, read_arm_path_csv
+    from .beyond.posepath import POSE_HEADER, read_arm_path
     from .beyond.urdf import check_arm_reach
 
-    path = read_arm_path_csv(args.path_file, arm.task, close=args.close,
-                             length_scale=arm.length_scale)
+    path, header = read_arm_path(args.path_file, arm.task, close=args.close,
+                                 length_scale=arm.length_scale)  # read once: a pipe will do
     check_arm_reach(arm, path)
-    if arm.task != "pose" and _header(args.path_file) == POSE_HEADER:
+    if arm.task != "pose" and header == POSE_HEADER:
         notes.append(f"rik: {args.path_file} has quaternion columns; the {arm.task} task reads "
                      "x,y,z only (--task pose follows the orientation too)")
     return path

@@ -1,10 +1,12 @@
 """Pose paths: closed, smooth and periodic in orientation; rows checked."""
+import os
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 from rik import PathError
-from rik.beyond.posepath import pose_path_from_rows
+from rik.beyond.posepath import pose_path_from_rows, read_arm_path_csv
 
 
 def _rows(n=8):
@@ -63,3 +65,46 @@ def test_a_pose_coordinate_beyond_the_limit_names_its_row():
     huge[3, 0] = 1e300  # as a position path refuses it, by row, before any square overflows
     with pytest.raises(PathError, match="row 4: x is 1e\\+300, beyond the 1e\\+12"):
         pose_path_from_rows(huge)
+
+
+BOOK_DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data")
+
+
+def _pipe(file):
+    """A pipe holding the file's text, as /dev/fd/N: it can be read once, like /dev/stdin."""
+    with open(os.path.join(BOOK_DATA, file), "rb") as fh:
+        data = fh.read()
+    r, w = os.pipe()
+    os.write(w, data)  # a few kB: within the pipe's buffer
+    os.close(w)
+    return r
+
+
+@pytest.mark.parametrize("file, task", [("panda_loop.csv", "position"), ("panda_loop.csv", "planar"),
+                                        ("panda_loop_pose.csv", "position"),
+                                        ("panda_loop_pose.csv", "pose")])
+def test_an_arm_path_file_is_read_once_so_a_pipe_works(file, task):
+    r = _pipe(file)
+    try:
+        piped = read_arm_path_csv(f"/dev/fd/{r}", task)
+    finally:
+        os.close(r)
+    plain = read_arm_path_csv(os.path.join(BOOK_DATA, file), task)
+    s = np.linspace(0, 1, 17)
+    assert np.array_equal(piped(s), plain(s))
+
+
+@pytest.mark.parametrize("file, note", [("panda_loop.csv", False), ("panda_loop_pose.csv", True)])
+def test_the_cli_solves_a_urdf_arm_path_piped_to_dev_stdin(file, note, tmp_path):
+    import subprocess
+    import sys
+
+    pytest.importorskip("pinocchio")
+    with open(os.path.join(BOOK_DATA, file)) as fh:
+        text = fh.read()
+    done = subprocess.run([sys.executable, "-m", "rik", "solve", "--robot", "panda", "--path-file",
+                           "/dev/stdin", "--method", "pinv"], input=text, capture_output=True,
+                          text=True, cwd=tmp_path, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "max position error" in done.stdout
+    assert ("has quaternion columns" in done.stderr) == note

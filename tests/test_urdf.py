@@ -258,3 +258,47 @@ def test_so3_log_matches_scipy_over_the_whole_range():
     rv[3:6] *= (np.pi - 0.05) / np.linalg.norm(rv[3:6], axis=1)[:, None]  # near pi
     got = so3_log(Rotation.from_rotvec(rv).as_matrix())
     assert np.abs(got - rv).max() < 1e-9
+
+
+def test_a_joint_with_no_range_is_refused_as_locked(tmp_path):
+    with open(ARM7) as fh:
+        text = fh.read()
+    one = '<limit lower="-2.96" upper="2.96"'
+    assert one in text
+    file = tmp_path / "arm7.urdf"
+    file.write_text(text.replace(one, '<limit lower="0" upper="0"', 1))  # joint a1
+    with pytest.raises(UrdfError, match=f"^{file}: joint 'a1' on the chain to 'tool' has no range "
+                                        r"\(lower = upper = 0\): a joint with no range is locked; "
+                                        'make it type="fixed"'):
+        UrdfRobot.from_urdf(str(file), "tool", "position")
+
+
+def test_a_joint_limit_term_refuses_a_joint_with_no_range():
+    from rik.beyond.limits import JointLimitTerm
+
+    class Arm:  # a robot built elsewhere, its joint 1 without range
+        lower, upper = np.array([-1.0, 0.5, -np.inf]), np.array([1.0, 0.5, np.inf])
+        joint_kinds = ("revolute", "prismatic", "revolute")
+
+    with pytest.raises(ValueError, match="joint 1 has no range .* needs lower < upper"):
+        JointLimitTerm(Arm())
+
+
+@pytest.mark.parametrize("args, words", [
+    ((ARM7, None, "position"), "the tip must be a frame name \\(a non-empty str\\), got None"),
+    ((ARM7, 3), "the tip must be a frame name \\(a non-empty str\\), got 3"),
+    ((ARM7, ""), "the tip must be a frame name \\(a non-empty str\\), got ''"),
+    ((ARM7, "tool", None), "unknown task None"),
+    ((ARM7, "tool", ["pose"]), "unknown task \\['pose'\\]"),
+    ((None, "tool"), "the URDF file must be a path \\(a str or os.PathLike\\), got None"),
+    ((3, "tool"), "the URDF file must be a path \\(a str or os.PathLike\\), got 3"),
+])
+def test_arguments_of_the_wrong_type_raise_urdf_error(args, words):
+    with pytest.raises(UrdfError, match=words):
+        UrdfRobot.from_urdf(*args)
+
+
+def test_a_pathlib_path_names_a_urdf_file():
+    import pathlib
+
+    assert UrdfRobot.from_urdf(pathlib.Path(ARM7), "tool").n_joints == 7

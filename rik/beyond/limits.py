@@ -33,6 +33,11 @@ class JointLimitTerm:
         if not weight >= 0:
             raise ValueError(f"the weight must be >= 0, got {weight}")
         lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+        stuck = np.flatnonzero(~(lower < upper))  # no range: the margin below would be 0
+        if stuck.size:
+            j = int(stuck[0])
+            raise ValueError(f"joint {j} has no range (lower limit {lower[j]:g}, upper limit "
+                             f"{upper[j]:g}); a joint-limit term needs lower < upper")
         prismatic = np.array([k == "prismatic" for k in robot.joint_kinds])
         self.margin = np.where(prismatic, prismatic_margin, margin)
         # a margin larger than half the range would overlap: cap it there

@@ -18,7 +18,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from ..core.paths import MAX_COORDINATE, PathError, numeric_rows, read_csv_rows, read_path_csv
+from ..core.paths import (MAX_COORDINATE, PathError, numeric_rows, path_from_csv_rows,
+                          read_csv_rows)
 
 POSE_HEADER = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 UNIT_TOL = 1e-4      # a quaternion whose norm differs from 1 by more is refused (then normalised)
@@ -137,37 +138,37 @@ def read_arm_path_csv(filename, task="position", *, close=False, tol=1e-6, lengt
     """A closed path for a real arm from CSV: header ``x,y,z`` or ``x,y,z,qx,qy,qz,qw``.
 
     A position task reads x, y, z (a pose file's quaternions are ignored); a planar task x, y;
-    a pose task needs the quaternion columns. Errors name the file and the data row.
+    a pose task needs the quaternion columns. Errors name the file and the data row. The file
+    is read once, so a pipe (/dev/stdin) will do.
     """
+    return read_arm_path(filename, task, close=close, tol=tol, length_scale=length_scale)[0]
+
+
+def read_arm_path(filename, task="position", *, close=False, tol=1e-6, length_scale=0.1):
+    """:func:`read_arm_path_csv` and the file's header (lower case): (path, header)."""
     name = str(filename)
-    header = _header(name)
+    rows = _read(filename)  # once: a pipe such as /dev/stdin cannot be read a second time
+    header = [h.strip().lower() for h in rows[0]]
     if task == "pose":
         if header != POSE_HEADER:
             raise PathError(f"{name}: a pose task needs the header {','.join(POSE_HEADER)!r}, got "
                             f"{','.join(header)!r}")
-        rows = _rows(name, len(POSE_HEADER))
-        return pose_path_from_rows(rows, name=FilePath(name).stem, close=close, tol=tol,
-                                   source=name, length_scale=length_scale)
+        path = pose_path_from_rows(numeric_rows(name, rows, len(POSE_HEADER)),
+                                   name=FilePath(name).stem, close=close, tol=tol, source=name,
+                                   length_scale=length_scale)
+        return path, header
     dim = 2 if task == "planar" else 3
     if header == POSE_HEADER:
         from ..core.paths import path_from_points
 
-        rows = np.array(_rows(name, 7))
-        bad = np.argwhere(~np.isfinite(rows[:, :dim]))
+        data = np.array(numeric_rows(name, rows, 7))
+        bad = np.argwhere(~np.isfinite(data[:, :dim]))
         if len(bad):
             raise PathError(f"{name}: row {bad[0][0] + 1}: {'xyz'[bad[0][1]]} is NaN or infinite")
-        return path_from_points(rows[:, :dim], name=FilePath(name).stem, close=close, tol=tol,
-                                source=name)
-    return read_path_csv(filename, dim=dim, close=close, tol=tol)
+        return path_from_points(data[:, :dim], name=FilePath(name).stem, close=close, tol=tol,
+                                source=name), header
+    return path_from_csv_rows(name, rows, dim=dim, close=close, tol=tol), header
 
 
 def _read(name):
     return read_csv_rows(name)  # bounded, BOM-tolerant, CSV errors named (rik.core.paths)
-
-
-def _header(name):
-    return [h.strip().lower() for h in _read(name)[0]]
-
-
-def _rows(name, width):
-    return numeric_rows(name, _read(name), width)

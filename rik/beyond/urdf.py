@@ -20,6 +20,7 @@ Task kinds (``task=``):
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 
@@ -112,11 +113,16 @@ class UrdfRobot:
 
         Joints on the chain become the configuration (revolute, continuous, prismatic); every
         other joint is locked at Pinocchio's neutral value. Raises ``UrdfError`` for a
-        missing or unparsable file, an unknown frame, an unsupported joint on the chain, or a
-        chain with fewer joints than the task has dimensions (or no redundancy).
+        path, tip or task of the wrong type, a missing or unparsable file, an unknown frame, an
+        unsupported joint on the chain, or a chain with fewer joints than the task has
+        dimensions (or no redundancy).
         """
+        if not isinstance(path, (str, os.PathLike)):
+            raise UrdfError(f"the URDF file must be a path (a str or os.PathLike), got {path!r}")
+        if not (isinstance(tip, str) and tip):
+            raise UrdfError(f"the tip must be a frame name (a non-empty str), got {tip!r}")
         pin = _pinocchio()
-        if task not in TASKS:
+        if not isinstance(task, str) or task not in TASKS:
             raise UrdfError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
         if not (length_scale > 0 and np.isfinite(length_scale)):
             raise UrdfError(f"the length scale must be positive, got {length_scale}")
@@ -612,8 +618,8 @@ def _check_joints(path, root) -> dict:
     """What Pinocchio would crash on or misread, before it reads the file.
 
     A link with two parent joints (a closed chain) is an error here. The joints rik cannot
-    plan — a mimic joint, a zero axis, a lower limit above the upper one — are returned
-    (joint name -> why), an error only if they are on the planned chain.
+    plan — a mimic joint, a zero axis, a lower limit above the upper one or equal to it (no
+    range) — are returned (joint name -> why), an error only if they are on the planned chain.
     """
     parents, problems = {}, {}
     for joint in root.iter("joint"):
@@ -641,6 +647,9 @@ def _check_joints(path, root) -> dict:
             problems[name] = f"has a limit that is not a finite number ({low[0]}, {up[0]})"
         elif low and up and low[0] > up[0]:
             problems[name] = f"has its lower limit {low[0]:g} above its upper limit {up[0]:g}"
+        elif low and up and low[0] == up[0] and limit is not None and kind != "continuous":
+            problems[name] = (f"has no range (lower = upper = {low[0]:g}): a joint with no range is "
+                              f"locked; make it type=\"fixed\"")
     return problems
 
 

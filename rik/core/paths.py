@@ -221,8 +221,12 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
     the file and the data row (row 1 is the first row below the header). The file is UTF-8,
     with or without a byte-order mark (Excel's "CSV UTF-8"), and at most ``MAX_FILE_BYTES``.
     """
-    name = str(filename)
-    rows = read_csv_rows(filename)
+    return path_from_csv_rows(str(filename), read_csv_rows(filename), dim=dim, close=close,
+                              tol=tol)
+
+
+def path_from_csv_rows(name, rows, *, dim=None, close=False, tol=None) -> SplinePath:
+    """:func:`read_path_csv` on the rows of a file already read (:func:`read_csv_rows`)."""
     header = [h.strip().lower() for h in rows[0]]
     if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
         raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")
