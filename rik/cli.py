@@ -171,10 +171,11 @@ def _setup(args):
         path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
     q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
     if arm is not None and q0 is None:
-        from .beyond.urdf import arm_start
-
-        setup, _ = user_setup(robot, path, arm_start(arm, path))
-        how = ", kept off the joint limits"
+        setup, _ = user_setup(robot, path)  # the arm's own start, kept off its limits
+        beyond = arm.joints_beyond_limits(setup.q0)
+        how = (", kept off the joint limits" if not beyond else
+               f"; it is beyond the limits of {', '.join(beyond)}, and no start within them was "
+               "found from there (give one with --q0)")
     else:
         setup, found = user_setup(robot, path, q0, tol=NewtonOptions().tol)
         how = "" if found else None

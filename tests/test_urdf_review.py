@@ -692,3 +692,54 @@ def test_loop_winding_adds_no_turns_for_a_position_task_or_a_path_clear_of_the_b
     aside = pose_path_from_rows([list(p) + list(down) for p in
                                  _circle([0.4, 0.1, 0.3], [0, 0, 1], 0.05, n=12)], close=True)
     assert loop_winding(robot, aside, arm_start(robot, aside)).tolist() == [0] * 7
+
+
+# ---------------------------------------------------------------- starts within the limits
+PANDA_URDF = os.path.join(HERE, "..", "rik", "data", "panda.urdf")
+BOOK_DATA = os.path.join(HERE, "..", "book", "data")
+
+
+@pytest.mark.parametrize("tip, task, file", [
+    ("panda_hand_tcp", "position", "panda_loop.csv"),
+    ("panda_leftfinger", "position", "panda_loop.csv"),   # a finger's slide on the chain
+    ("panda_hand_tcp", "pose", "panda_loop_pose.csv"),
+])
+def test_the_automatic_start_of_a_urdf_arm_is_within_its_limits(tip, task, file):
+    from rik.beyond.posepath import read_arm_path_csv
+    from rik.core.robots import task_distance
+
+    # from the URDF alone the neutral posture is Pinocchio's zero, clipped: joint 4 at its limit
+    robot = UrdfRobot.from_urdf(PANDA_URDF, tip, task)
+    assert robot.neutral[3] == robot.upper[3]
+    path = read_arm_path_csv(os.path.join(BOOK_DATA, file), task)
+    q0 = arm_start(robot, path)
+    assert robot.joints_beyond_limits(q0) == () and robot.limit_violation(q0)["deg"] == 0.0
+    assert task_distance(robot, path(0.0), robot.fk(q0)) < 1e-6
+    # Python's set-up takes the same start as the command line
+    setup, found = rik.user_setup(robot, path)
+    assert found and np.array_equal(setup.q0, q0)
+
+
+def test_a_start_that_stays_beyond_the_limits_is_said_so(run_cli, tmp_path):
+    import re
+
+    # every joint of the 7-joint arm held within ±0.05 rad: the path's first point, away from
+    # the tool's place at zero, cannot be reached within them
+    text = open(os.path.join(HERE, "data", "arm7.urdf")).read()
+    narrow = re.sub(r'lower="[^"]*" upper="[^"]*"', 'lower="-0.05" upper="0.05"', text)
+    (tmp_path / "narrow.urdf").write_text(narrow)
+    robot = UrdfRobot.from_urdf(str(tmp_path / "narrow.urdf"), "tool")
+    centre = robot.fk(np.full(robot.n_joints, 0.3))
+    pts = _circle(centre, [0, 0, 1], 0.05, n=24)
+    rows = "\n".join(",".join(f"{v:.12f}" for v in p) for p in np.vstack([pts, pts[:1]]))
+    (tmp_path / "c.csv").write_text("x,y,z\n" + rows + "\n")
+    q0 = arm_start(robot, rik.path_from_points(pts, close=True))
+    beyond = robot.joints_beyond_limits(q0)
+    assert beyond
+    res = run_cli("solve", "--urdf", "narrow.urdf", "--tip", "tool", "--path-file", "c.csv",
+                  "--method", "pinv")
+    assert res.returncode == 0, res.stderr
+    note = res.stderr.splitlines()[0]
+    assert "kept off the joint limits" not in note
+    assert note.endswith(f"; it is beyond the limits of {', '.join(beyond)}, and no start "
+                         "within them was found from there (give one with --q0)")

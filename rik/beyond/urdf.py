@@ -20,6 +20,7 @@ Task kinds (``task=``):
 """
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass, field
 from importlib import resources
@@ -486,6 +487,11 @@ class UrdfRobot:
                 "m": float(over[~rev].max()) if (~rev).any() else None}
 
 
+    def start_on(self, path) -> np.ndarray:
+        """A start configuration on x(0) kept off the joint limits (:func:`arm_start`); what
+        :func:`rik.user_setup` uses when no q(0) is given."""
+        return arm_start(self, path)
+
     def joints_beyond_limits(self, q) -> tuple:
         """Names of the joints that configurations q (..., n) take beyond their limits by more
         than LIMIT_SLACK (radians or metres), in the chain's order."""
@@ -786,18 +792,54 @@ def arm_report(robot: UrdfRobot, path, loop) -> dict:
 def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     """A configuration on x(0) (to 1e-6) by Newton from ``guess`` (the robot's neutral posture by
     default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
-    the start keeps off the joint limits where it can."""
+    the start keeps off the joint limits where it can. Should it land beyond them, Newton
+    starts again (up to START_RETRIES times) from that posture pulled 10 % of each range
+    inside; from the neutral posture, it then tries the middle of every range too. A start
+    that stays beyond them is returned all the same (:meth:`UrdfRobot.joints_beyond_limits`
+    names the joints)."""
     from ..core.newton import NewtonError, NewtonOptions, newton
     from ..core.setups import ReachError
     from .limits import JointLimitTerm, TermQuality
 
-    guess = np.asarray(robot.neutral if guess is None else guess, dtype=float)
     quality = TermQuality([JointLimitTerm(robot, **({} if margin is None else {"margin": margin}))])
-    try:
-        q0 = newton(robot, guess, path(0.0), quality, NewtonOptions(tol=1e-6)).q
-    except NewtonError as err:
-        raise ReachError(f"no start configuration found on x(0): {err}") from None
+
+    def start_from(q):
+        try:
+            q = newton(robot, q, path(0.0), quality, NewtonOptions(tol=1e-6)).q
+        except NewtonError as err:
+            raise ReachError(f"no start configuration found on x(0): {err}") from None
+        # The null-space term pulls towards the limits' inside only as far as the task leaves
+        # room near where Newton lands: from a posture at a limit (Pinocchio's zero, clipped)
+        # it may land beyond them. Then start again from that posture pulled inside.
+        for _ in range(START_RETRIES):
+            if not robot.joints_beyond_limits(q):
+                break
+            try:
+                again = newton(robot, np.clip(q, robot.lower + inside, robot.upper - inside),
+                               path(0.0), quality, NewtonOptions(tol=1e-6)).q
+            except NewtonError:
+                break
+            if _worst_excess(robot, again) >= _worst_excess(robot, q):
+                break
+            q = again
+        return q
+
+    span = np.where(np.isfinite(robot.upper - robot.lower), robot.upper - robot.lower, 0.0)
+    inside = 0.1 * span
+    q0 = start_from(np.asarray(robot.neutral if guess is None else guess, dtype=float))
+    if guess is None and robot.joints_beyond_limits(q0):  # from the middle of every range
+        with contextlib.suppress(ReachError):
+            q = start_from(np.where(span > 0, robot.lower + 0.5 * span, robot.neutral))
+            if _worst_excess(robot, q) < _worst_excess(robot, q0):
+                q0 = q
     return _room_for_the_turns(robot, path, q0)
+
+
+START_RETRIES = 3  # arm_start's new starts from inside the limits (one sufficed on the Panda)
+
+
+def _worst_excess(robot, q) -> float:
+    return float(limit_excess(q, robot.lower, robot.upper).max())
 
 
 def _room_for_the_turns(robot, path, q0):

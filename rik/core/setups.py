@@ -158,11 +158,13 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
 
     The path is checked first (:func:`rik.core.paths.check_path`, with the Newton tolerance
     ``tol`` if given, and :func:`check_reach`). Returns (setup, found) where found says whether
-    q0 was computed here.
+    q0 was computed here: by the robot's own ``start_on(path)`` where it has one (an arm from
+    URDF keeps it off its joint limits), else by :func:`start_on_path`.
     """
     check_path(robot, path, tol=tol)
     check_reach(robot, path)
     found = q0 is None
     if found:
-        q0 = start_on_path(robot, path)
+        start_on = getattr(robot, "start_on", None)
+        q0 = start_on(path) if start_on is not None else start_on_path(robot, path)
     return Setup(robot, path, np.asarray(q0, dtype=float)), found
