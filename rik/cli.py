@@ -23,12 +23,12 @@ from .beyond.optimal import OptimalError
 from .beyond.sweep import SweepError
 from .core.options import MAX_LEVELS, RmpOptions
 from .core.options import VARIANTS
-from .core.paths import PathError, read_path_csv
+from .core.paths import PathError, path_from_csv_rows, read_csv_rows
 from .core.result import LoopError
 from .progress import Progress
 from .core.robots import ROBOTS, make_robot
 from .core.setups import ReachError, paper_setup, user_setup
-from .core.solve import METHODS, solve
+from .core.solve import DEFAULT_VARIANT, METHODS, solve
 
 
 class UsageError(Exception):
@@ -168,7 +168,11 @@ def _setup(args):
     if arm is not None:
         path = _arm_path(args, arm, notes)
     else:
-        path = read_path_csv(args.path_file, dim=robot.task_dim, close=args.close)
+        rows = read_csv_rows(args.path_file)  # once: a pipe will do
+        path = path_from_csv_rows(args.path_file, rows, dim=robot.task_dim, close=args.close)
+        if robot.task_dim < len(rows[0]):
+            notes.append(f"rik: {args.path_file} has a z column; the {robot.name} is planar and "
+                         "follows x,y only")
     q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
     if arm is not None and q0 is None:
         setup, _ = user_setup(robot, path)  # the arm's own start, kept off its limits
@@ -256,16 +260,13 @@ def cmd_solve(args):
 def _warn_beyond_limits(robot, what, records):
     """One stderr line when ``records`` (arm reports or drift cycles) take joints beyond their
     limits: the table says so in numbers, but a result the arm cannot follow deserves a word."""
-    from .beyond.urdf import LIMIT_SLACK
-
     joints = [j for j in robot.joint_names
               if any(j in r.get("joints_beyond_limits", ()) for r in records)]
     if not joints:
         return
-    excess = [f"{worst:.3g}{unit}" for key, unit, slack in
-              (("limit_violation_deg", "°", np.rad2deg(LIMIT_SLACK)),
-               ("limit_violation_m", " m", LIMIT_SLACK))
-              if (worst := max((r.get(key) or 0.0) for r in records)) > slack]
+    excess = [f"{worst:.3g}{unit}" for key, unit in
+              (("limit_violation_deg", "°"), ("limit_violation_m", " m"))
+              if (worst := max((r.get(key) or 0.0) for r in records)) > 0]
     print(f"rik: warning: {what} takes {', '.join(joints)} beyond "
           f"{'its' if len(joints) == 1 else 'their'} limits, by up to {' and '.join(excess)}: "
           f"the {robot.name} cannot follow it", file=sys.stderr)
@@ -280,11 +281,26 @@ def cmd_drift(args):
 
     setup, note = _setup(args)
     records = []
-    methods = args.methods.split(",") if args.methods else list(OPEN_METHODS + CLOSED_METHODS)
+    methods = ([m.strip() for m in args.methods.split(",")] if args.methods is not None
+               else list(OPEN_METHODS + CLOSED_METHODS))
+    if not all(methods):
+        raise UsageError(f"--methods has an empty value: {args.methods!r}")
     unknown = [m for m in methods if m not in METHODS and m != "pink"]
     if unknown:
         raise UsageError(f"--methods: unknown method {unknown[0]!r}; choose from "
                          f"{', '.join(METHODS)}, pink")
+    twice = sorted({m for m in methods if methods.count(m) > 1})
+    if twice:
+        raise UsageError(f"--methods names {', '.join(twice)} twice")
+    if args.methods is not None and args.variant != DEFAULT_VARIANT:
+        # named on purpose: a preset that has no reading of the method is refused, as solve
+        # refuses it (with the default methods it applies where it has one)
+        from .core.options import PRESETS
+
+        uncovered = [m for m in methods if m not in PRESETS[args.variant]]
+        if uncovered:
+            raise UsageError(f"--variant {args.variant}: the preset has no reading of method"
+                             f"{'s' * (len(uncovered) > 1)} {', '.join(uncovered)}")
     if args.posture_cost is not None and "pink" not in methods:
         raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
     if args.gain is not None and "rmp" not in methods:
@@ -327,8 +343,10 @@ def cmd_drift(args):
 def _posture_costs(text):
     if text is None:
         return [0.0]
+    if not all(v.strip() for v in text.split(",")):
+        raise UsageError(f"--posture-cost has an empty value: {text!r}")
     try:
-        costs = [float(v) for v in text.split(",") if v.strip()]
+        costs = [float(v) for v in text.split(",")]
     except ValueError:
         raise UsageError(f"--posture-cost must be comma-separated numbers, got {text!r}") from None
     if not costs or not all(np.isfinite(c) and c >= 0 for c in costs):
@@ -382,7 +400,9 @@ def _check_sweep_args(args):
         if args.scheduler is not None:
             raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
                              "its own workers")
-    args.grid = _sweep_grid(args.kind, args.grid or grid) if grid else None
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise UsageError("--scheduler needs an address (host:port, tcp://host:port) or 'inline'")
+    args.grid = _sweep_grid(args.kind, grid if args.grid is None else args.grid) if grid else None
     args.levels = args.levels or levels
     if args.grid and math.prod(args.grid) > MAX_SWEEP_CELLS:
         raise UsageError(f"--grid {'x'.join(map(str, args.grid))} makes "

@@ -117,6 +117,19 @@ def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
     (["drift", "--robot", "pendulum", "--methods", "pinv", "--gain", "2"],
      "--gain is an option of the method rmp"),
     (["bench", "--sweep", "--scaling"], "run them one at a time"),
+    # a preset named for methods it has no reading of, as solve refuses it
+    (["drift", "--robot", "pendulum", "--methods", "optimal,rmp", "--variant", "table"],
+     "--variant table: the preset has no reading of methods optimal, rmp"),
+    (["drift", "--robot", "pendulum", "--methods", "pink", "--variant", "table"],
+     "the preset has no reading of method pink"),
+    (["drift", "--robot", "pendulum", "--methods", "pinv,pinv"], "--methods names pinv twice"),
+    (["drift", "--robot", "pendulum", "--methods", "pinv,"], "--methods has an empty value"),
+    (["drift", "--robot", "pendulum", "--methods", "pink", "--posture-cost", "0,,1"],
+     "--posture-cost has an empty value: '0,,1'"),
+    (["sweep", "placement", "--robot", "pendulum", "--grid", ""],
+     "--grid for sweep placement must be NxM"),
+    (["sweep", "placement", "--robot", "pendulum", "--scheduler", " "],
+     "--scheduler needs an address"),
 ])
 def test_options_a_command_would_ignore_are_refused(args, message, capsys):
     from rik import cli
@@ -133,3 +146,14 @@ def test_a_placement_grid_of_one_point_per_axis_is_the_middle(capsys):
                      "--levels", "3", "--scheduler", "inline"]) == 0
     rows = capsys.readouterr().out.strip().splitlines()
     assert len(rows) == 2 and rows[1].startswith("pendulum,1,0.0,0.0,")
+
+
+def test_a_z_column_for_the_planar_pendulum_is_noted(run_cli, tmp_path):
+    (tmp_path / "t.csv").write_text("x,y,z\n1.9,1.0,0\n1.5,1.2,5\n1.7,0.8,7\n1.9,1.0,0\n")
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", "t.csv", "--method", "pinv")
+    assert res.returncode == 0, res.stderr
+    assert ("rik: t.csv has a z column; the pendulum is planar and follows x,y only"
+            in res.stderr.splitlines())
+    (tmp_path / "p.csv").write_text("x,y\n1.9,1.0\n1.5,1.2\n1.7,0.8\n1.9,1.0\n")
+    plain = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--method", "pinv")
+    assert plain.returncode == 0 and "z column" not in plain.stderr

@@ -172,7 +172,7 @@ def test_joints_beyond_limits_are_named_beyond_the_slack():
     q = np.tile(robot.neutral, (3, 1))
     assert robot.joints_beyond_limits(q) == ()
     q[1, 3] = robot.upper[3] + 0.5 * LIMIT_SLACK  # rounding at the limit: not beyond it
-    assert robot.joints_beyond_limits(q) == ()
+    assert robot.joints_beyond_limits(q) == () and robot.limit_violation(q)["deg"] == 0.0
     q[2, 3], q[0, 0] = robot.upper[3] + 2 * LIMIT_SLACK, robot.lower[0] - 0.1
     assert robot.joints_beyond_limits(q) == ("panda_joint1", "panda_joint4")  # chain order
 

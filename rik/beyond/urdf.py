@@ -479,9 +479,11 @@ class UrdfRobot:
         """Largest excursion beyond the joint limits over configurations q (..., n).
 
         Returns {'deg': revolute joints, degrees; 'm': prismatic joints, metres, or None when
-        the chain has none}; 0 inside the limits.
+        the chain has none}; 0 inside the limits, and for an excess within LIMIT_SLACK
+        (rounding at a limit, as :meth:`joints_beyond_limits` reads it).
         """
         over = limit_excess(q, self.lower, self.upper).reshape(-1, self.n_joints).max(0)
+        over = np.where(over > LIMIT_SLACK, over, 0.0)
         rev = np.array([k == REVOLUTE for k in self.joint_kinds])
         return {"deg": float(np.rad2deg(over[rev].max())) if rev.any() else 0.0,
                 "m": float(over[~rev].max()) if (~rev).any() else None}

@@ -337,7 +337,7 @@ def check_robot(robot) -> None:
     redundant, n > m (eq. (2): more joints than task dimensions)."""
     missing = [a for a in ("name", "n_joints", "task_dim", "fk", "jacobian") if not hasattr(robot, a)]
     if missing:
-        raise TypeError(f"a robot needs {', '.join(missing)} (see rik.robots.Robot)")
+        raise TypeError(f"a robot needs {', '.join(missing)} (see rik.Robot)")
     if not robot.task_dim < robot.n_joints:
         raise ValueError(f"{robot.name}: repeatable inverse kinematics needs a redundant arm, "
                          f"with more joints ({robot.n_joints}) than task dimensions "
