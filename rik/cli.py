@@ -319,12 +319,21 @@ def cmd_drift(args):
                                    progress=lambda d, t, k=k: progress(k * t + d, len(runs) * t))
     if note:
         print(note, file=sys.stderr)
-    for method in dict.fromkeys(r["method"] for r in records):
-        beyond = [r for r in records if r["method"] == method and r.get("joints_beyond_limits")]
+    for method, cost in dict.fromkeys((r["method"], r.get("posture_cost")) for r in records):
+        run = [r for r in records if (r["method"], r.get("posture_cost")) == (method, cost)]
+        label = method if cost is None else f"{method} at posture cost {cost:g}"
+
+        def cycles(rows):
+            return f"cycle{'s' * (len(rows) > 1)} {', '.join(str(r['cycle']) for r in rows)}"
+
+        beyond = [r for r in run if r.get("joints_beyond_limits")]
         if beyond:
-            cycles = ", ".join(str(r["cycle"]) for r in beyond)
-            _warn_beyond_limits(setup.robot, f"{method} (cycle{'s' * (len(beyond) > 1)} "
-                                             f"{cycles})", beyond)
+            _warn_beyond_limits(setup.robot, f"{label} ({cycles(beyond)})", beyond)
+        missed = [r for r in run if r.get("goals_missed")]
+        if missed:  # pink settles where its tasks balance, which may be off the path
+            print(f"rik: warning: {label} misses goals of the path by more than the tolerance "
+                  f"({cycles(missed)}; up to {max(r['goals_missed'] for r in missed)} of them, "
+                  f"max error {max(r['max_error'] for r in missed):.3g})", file=sys.stderr)
     if args.json:
         print(json.dumps(records, allow_nan=False))
     else:

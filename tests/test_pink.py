@@ -124,3 +124,21 @@ def test_a_later_cycle_that_fails_says_which(run_cli, tmp_path):
     assert res.returncode == 2
     (line,) = [x for x in res.stderr.splitlines() if x.startswith("rik: error:")]
     assert line.startswith("rik: error: cycle 2 (from where cycle 1 ended): no valid loop: ")
+
+
+def test_drift_warns_of_goals_pink_misses(run_cli):
+    import json
+
+    common = ("drift", "--robot", "pendulum", "--methods", "pink", "--posture-cost", "0,1",
+              "--cycles", "2")
+    res = run_cli(*common, "--json")
+    assert res.returncode == 0, res.stderr
+    recs = json.loads(res.stdout)
+    free, held = recs[:2], recs[2:]
+    # without a posture task pink reaches every goal; a strong one pulls it off the path
+    assert all(r["goals_missed"] == 0 and r["max_error"] < 1e-3 for r in free)
+    assert all(r["goals_missed"] > 0 and r["max_error"] > 0.1 for r in held)
+    (line,) = [x for x in res.stderr.splitlines() if "warning" in x]
+    assert line == ("rik: warning: pink at posture cost 1 misses goals of the path by more than "
+                    f"the tolerance (cycles 1, 2; up to {max(r['goals_missed'] for r in held)} "
+                    f"of them, max error {max(r['max_error'] for r in held):.3g})")

@@ -49,19 +49,20 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     base and ends at q(0) + 2πk) would repeat the same computation, since every method is
     deterministic: it repeats the previous cycle's record instead, with its own cycle number.
     ``variant`` (by default 'described') applies to the methods its preset covers; the others
-    run as described.
+    run as described, but pink, which has no variants, refuses one.
     Records: method, cycle, gap_deg (to the first q(0), over the revolute joints, angles
     wrapped), length_deg, variant,
     max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),
     seconds (the time that cycle's loop took to compute, the optimal loop's with its warm
-    start; a repeated record carries the time of the cycle it repeats), and posture_cost for
-    pink. For an arm from URDF, also how far its cycle goes beyond the joint limits,
-    limit_violation_deg (and limit_violation_m when it has prismatic joints, with gap_m, their gap
-    in metres) and joints_beyond_limits, the names of the joints it takes there: a loop round
-    the base turns the winding joint once, so each cycle starts a turn further on, the same
-    posture (the wrapped gap is 0); where that joint has limits, they show it (a continuous
-    joint has none to exceed). length_deg counts a prismatic joint's
-    metres as radians, as :attr:`rik.Loop.length_deg` does.
+    start; a repeated record carries the time of the cycle it repeats), and posture_cost and
+    goals_missed (the goals x(s_i) it ended further from than its tolerance) for pink. For an
+    arm from URDF, also how far its cycle goes beyond the joint limits, limit_violation_deg
+    (and limit_violation_m when it has prismatic joints, with gap_m, their gap in metres) and
+    joints_beyond_limits, the names of the joints it takes there: a loop round the base turns
+    the winding joint once, so each cycle starts a turn further on, the same posture (the
+    wrapped gap is 0); where that joint has limits, they show it (a continuous joint has none
+    to exceed). length_deg counts a prismatic joint's metres as radians, as
+    :attr:`rik.Loop.length_deg` does.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
@@ -124,6 +125,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
             rec["joints_beyond_limits"] = list(robot.joints_beyond_limits(loop.q))
         if method == "pink":
             rec["posture_cost"] = float(posture_cost or 0.0)
+            rec["goals_missed"] = loop.info["goals_missed"]
         records.append(rec)
         solved_from, start = start, loop.q[-1]
         if progress:
