@@ -71,6 +71,8 @@ def _parse_q0(text, robot):
     what, unit = (("angles", "degrees") if turning else
                   ("values", "numbers (degrees for revolute joints, metres for prismatic ones)"))
     fields = text.replace(" ", "").split(",")
+    if "_" in text:  # Python's float() reads '1_0' as 10; a typo should not pass for a number
+        raise UsageError(f"--q0 must be comma-separated {unit}, got {text!r}")
     if "" in fields:
         raise UsageError(f"--q0 has an empty field: {text!r}; give {n} comma-separated {what}")
     try:

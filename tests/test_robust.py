@@ -412,6 +412,13 @@ def test_a_tiny_path_is_judged_by_its_own_size():
     check_path(PEND, tiny, tol=1e-8)
 
 
+def test_a_path_of_one_point_repeated_says_so(tmp_path):
+    (tmp_path / "p.csv").write_text("x,y\n1,1\n1,1\n1,1\n1,1\n")
+    with pytest.raises(PathError, match="every row is the same point: a path needs at least 3 "
+                                        "distinct waypoints"):
+        read_path_csv(tmp_path / "p.csv")
+
+
 def test_excel_csv_utf8_with_a_bom_is_read(tmp_path):
     (tmp_path / "p.csv").write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
     assert len(read_path_csv(tmp_path / "p.csv").points) == 4
@@ -422,6 +429,8 @@ CLI_SILENT = {
     "empty --out": (["--out", ""], "--out needs a value"),
     "--close with a paper path": (["--close"], "--close joins the ends of a --path-file"),
     "an empty field in --q0": (["--q0", "-18.96,,37.93,70.54"], "--q0 has an empty field"),
+    # Python's float() reads '1_0' as 10
+    "an underscore in --q0": (["--q0", "-18.96,3_7.93,70.54"], "--q0 must be comma-separated"),
 }
 
 

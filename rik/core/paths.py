@@ -150,6 +150,9 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
                         f"{len(pts)} row{'s' * (len(pts) != 1)}")
     if tol is None:
         tol = SAME_POINT_REL * path_size(pts)
+    if not np.ptp(pts, axis=0).any():
+        raise PathError(f"{where}every row is the same point: a path needs at least 3 "
+                        "distinct waypoints")
     gap = float(np.linalg.norm(pts[-1] - pts[0]))
     if gap <= tol:
         pts = pts[:-1]
@@ -312,4 +315,4 @@ def check_path(robot, path, samples=200, tol=None) -> None:
     if tol is not None and extent < MIN_SIZE_IN_TOL * tol:
         raise PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
                         f"the Newton tolerance {tol:g}: q(0) alone would meet it; scale the "
-                        "path up or pass a smaller tol")
+                        "path up (or, in Python, pass a smaller tol)")
