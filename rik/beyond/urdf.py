@@ -491,7 +491,7 @@ class UrdfRobot:
 
     def start_on(self, path) -> np.ndarray:
         """A start configuration on x(0) kept off the joint limits (:func:`arm_start`); what
-        :func:`rik.user_setup` uses when no q(0) is given."""
+        :func:`rik.core.setups.user_setup` uses when no q(0) is given."""
         return arm_start(self, path)
 
     def joints_beyond_limits(self, q) -> tuple:
