@@ -226,7 +226,9 @@ def cmd_solve(args):
         _warn_beyond_limits(setup.robot, "the loop", [loop.info])
     if args.out:
         try:
-            loop.to_csv(args.out)  # never half-written
+            loop.to_csv(args.out)  # never half-written (a descriptor: written through)
+        except BrokenPipeError:  # --out /dev/stdout into a closed pipe: main ends quietly
+            raise
         except OSError as exc:
             raise UsageError(f"--out {args.out}: cannot write the file "
                              f"({exc.strerror or exc})") from None
@@ -257,6 +259,17 @@ def cmd_solve(args):
             print(f"{k:>18}  {v}")
         if args.out:
             print(f"{'written':>18}  {args.out}")
+
+
+def _spans(numbers) -> str:
+    """'1, 3-5, 9' for [1, 3, 4, 5, 9] (increasing whole numbers): a warning stays one line."""
+    spans = []
+    for n in numbers:
+        if spans and n == spans[-1][1] + 1:
+            spans[-1][1] = n
+        else:
+            spans.append([n, n])
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
 
 
 def _warn_beyond_limits(robot, what, records):
@@ -326,7 +339,7 @@ def cmd_drift(args):
         label = method if cost is None else f"{method} at posture cost {cost:g}"
 
         def cycles(rows):
-            return f"cycle{'s' * (len(rows) > 1)} {', '.join(str(r['cycle']) for r in rows)}"
+            return f"cycle{'s' * (len(rows) > 1)} {_spans([r['cycle'] for r in rows])}"
 
         beyond = [r for r in run if r.get("joints_beyond_limits")]
         if beyond:
@@ -362,6 +375,8 @@ def _posture_costs(text):
         raise UsageError(f"--posture-cost must be comma-separated numbers, got {text!r}") from None
     if not costs or not all(np.isfinite(c) and c >= 0 for c in costs):
         raise UsageError(f"--posture-cost must be numbers >= 0, got {text!r}")
+    if len(set(costs)) < len(costs):
+        raise UsageError(f"--posture-cost names a cost twice: {text!r}")
     return costs
 
 

@@ -130,6 +130,8 @@ def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
      "--grid for sweep placement must be NxM"),
     (["sweep", "placement", "--robot", "pendulum", "--scheduler", " "],
      "--scheduler needs an address"),
+    (["drift", "--robot", "pendulum", "--methods", "pink", "--posture-cost", "1,1.0"],
+     "--posture-cost names a cost twice: '1,1.0'"),
 ])
 def test_options_a_command_would_ignore_are_refused(args, message, capsys):
     from rik import cli
@@ -157,3 +159,23 @@ def test_a_z_column_for_the_planar_pendulum_is_noted(run_cli, tmp_path):
     (tmp_path / "p.csv").write_text("x,y\n1.9,1.0\n1.5,1.2\n1.7,0.8\n1.9,1.0\n")
     plain = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--method", "pinv")
     assert plain.returncode == 0 and "z column" not in plain.stderr
+
+
+def test_cycle_numbers_in_a_warning_are_spans():
+    from rik.cli import _spans
+
+    assert _spans([1, 2, 3, 5, 7, 8]) == "1-3, 5, 7-8" and _spans([4]) == "4"
+    assert _spans(range(1, 10_001)) == "1-10000"
+
+
+def test_out_to_stdout_into_a_closed_pipe_ends_quietly(tmp_path):
+    import subprocess
+    import sys
+
+    # the CSV (about 20 kB) fills a pipe nobody reads, whose reader is gone
+    proc = subprocess.Popen([sys.executable, "-m", "rik", "solve", "--robot", "pendulum",
+                             "--method", "pinv", "--out", "/dev/stdout"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=600) == 1 and "error" not in err, err

@@ -140,5 +140,5 @@ def test_drift_warns_of_goals_pink_misses(run_cli):
     assert all(r["goals_missed"] > 0 and r["max_error"] > 0.1 for r in held)
     (line,) = [x for x in res.stderr.splitlines() if "warning" in x]
     assert line == ("rik: warning: pink at posture cost 1 misses goals of the path by more than "
-                    f"the tolerance (cycles 1, 2; up to {max(r['goals_missed'] for r in held)} "
+                    f"the tolerance (cycles 1-2; up to {max(r['goals_missed'] for r in held)} "
                     f"of them, max error {max(r['max_error'] for r in held):.3g})")

@@ -665,21 +665,6 @@ def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
         run_sweep(counting_task, GRID, ("product",), scheduler="inline", text=("records",))
 
 
-@pytest.mark.parametrize("field, text", [(0, "zz"), (1, "nan")])
-def test_text_or_nan_in_a_numeric_input_is_a_damaged_file(counting, tmp_path, field, text):
-    out = tmp_path / "s.csv"
-    counting(out)
-    rows = rows_of(out)
-    rows[3][field] = text  # an input edited by hand: the row would match no cell of the sweep
-    with open(out, "w", newline="") as fh:
-        csv.writer(fh, lineterminator="\n").writerows(rows)
-    before = out.read_bytes()
-    name = rows[0][field]
-    with pytest.raises(SweepError, match=f"s.csv: line 4 has {name} = '{text}', not a number"):
-        counting(out)
-    assert out.read_bytes() == before and CALLS == []
-
-
 @dataclass(frozen=True)
 class Named:
     name: str
@@ -688,6 +673,33 @@ class Named:
 
 def named_task(cell):
     return {"product": 2 * cell.b}
+
+
+@pytest.mark.parametrize("text", ["zz", "nan"])
+def test_text_or_nan_in_a_numeric_input_is_a_damaged_file(tmp_path, text):
+    out = tmp_path / "s.csv"
+    grid = [Named("left", 1.0), Named("right", 2.0), Named("left", 3.0)]
+    run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    rows = rows_of(out)
+    rows[2][1] = text  # b of a row of this sweep, edited by hand: it would match no cell
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    before = out.read_bytes()
+    with pytest.raises(SweepError, match=f"s.csv: line 3 has b = '{text}', not a number"):
+        run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    assert out.read_bytes() == before
+
+
+def test_rows_of_another_sweep_may_hold_text_where_this_one_has_numbers(tmp_path):
+    out = tmp_path / "s.csv"
+    # one file, two sweeps: 'name' is text in the first and a number in the second
+    first = [Named("auto", 1.0), Named("x", 2.0)]
+    run_sweep(named_task, first, ("product",), out=out, scheduler="inline")
+    second = [Named(1, 1.0), Named(2.5, 2.0)]
+    df = run_sweep(named_task, second, ("product",), out=out, scheduler="inline")
+    assert df.attrs == {"computed": 2, "reused": 0} and list(df["product"]) == [2.0, 4.0]
+    again = run_sweep(named_task, first, ("product",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 2}
 
 
 def test_text_inputs_and_the_nan_input_of_a_cell_are_read_back(tmp_path):

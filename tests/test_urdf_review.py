@@ -544,7 +544,7 @@ def test_drift_warns_of_cycles_beyond_the_limits(run_cli, tmp_path):
     assert all(r["joints_beyond_limits"] == [robot.joint_names[2]] for r in recs)
     worst = max(r["limit_violation_m"] for r in recs)
     (line,) = [x for x in res.stderr.splitlines() if "warning" in x]
-    assert line == (f"rik: warning: pinv (cycles 1, 2) takes {robot.joint_names[2]} beyond its "
+    assert line == (f"rik: warning: pinv (cycles 1-2) takes {robot.joint_names[2]} beyond its "
                     f"limits, by up to {worst:.3g} m: the slider cannot follow it")
 
 

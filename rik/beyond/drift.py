@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.band import joint_angles
+from ..core.band import StartError, joint_angles
 from ..core.newton import NewtonError
 from ..core.options import PRESETS, OptionError
 from ..core.result import LoopError
+from ..core.setups import ReachError
 from ..core.solve import DEFAULT_VARIANT, options_for, solve
 from .optimal import OptimalError
 
@@ -103,7 +104,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                 loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
             else:
                 loop = solve(robot, path, start, method, used, **changes, **extra)
-        except (LoopError, NewtonError, OptimalError) as exc:
+        except (LoopError, NewtonError, OptimalError, StartError, ReachError) as exc:
             if k == 1:
                 raise
             # the cycle starts where the last one ended, not at the q(0) the caller gave; the

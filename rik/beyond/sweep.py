@@ -129,25 +129,30 @@ def _is_number(value) -> bool:
 class _Layout:
     """The columns of a sweep's rows: inputs, then outputs; which of them are numbers.
 
-    ``numbers`` names the columns that hold a number in each row: an output there may be
-    empty or NaN; an input is one as :func:`_text` writes it, never 'nan', and empty (NaN)
-    only in the inputs named in ``blank``.
+    ``numbers`` names the outputs that hold a number (or nothing, or NaN) in each row.
+    ``input_numbers`` names the inputs that are a number in every cell of this sweep: in a
+    row of this sweep (its other inputs, the text ones, those of one of its cells: ``own``)
+    each holds one as :func:`_text` writes it (never 'nan'; empty for NaN). A row of another
+    sweep kept in the same file may hold anything there.
     """
 
-    def __init__(self, inputs, outputs, numbers=(), blank=()):
+    def __init__(self, inputs, outputs, numbers=(), input_numbers=(), own=()):
         self.columns, self.n_in = list(inputs) + list(outputs), len(inputs)
         self.numbers = [self.columns.index(c) for c in numbers]
-        self.blank = {self.columns.index(c) for c in blank}
+        self.input_numbers = [self.columns.index(c) for c in input_numbers]
+        self.others = [j for j in range(self.n_in) if j not in self.input_numbers]
+        self.own = set(own)  # the other inputs' texts of this sweep's cells
 
     def damage(self, row) -> str:
         """What is wrong with a row of texts ('' when nothing): its length, or text where a
         number belongs."""
         if len(row) != len(self.columns):
             return f"has {len(row)} fields, not {len(self.columns)}"
-        for j in self.numbers:
+        # with no text input, a row of this sweep cannot be told from another's: none is
+        mine = bool(self.others) and tuple(row[j] for j in self.others) in self.own
+        for j in self.numbers + (self.input_numbers if mine else []):
             value = _value(row[j])
-            if not isinstance(value, float) or (
-                    j < self.n_in and math.isnan(value) and (row[j] or j not in self.blank)):
+            if not isinstance(value, float) or (j < self.n_in and row[j].strip() == "nan"):
                 return f"has {self.columns[j]} = {row[j]!r}, not a number"
         return ""
 
@@ -529,12 +534,12 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     unknown = [c for c in text if c not in outputs]
     if unknown:
         raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
-    # an input that is a number in every cell is one in every row of the file too (a row
-    # edited by hand would otherwise match no cell and stay in the file, unnoticed)
-    # (an empty field is a NaN input as _text writes it: a file that holds other sweeps may
-    # have one there, so it is not refused)
+    # an input that is a number in every cell is one in every row of this sweep in the file
+    # too (a row edited by hand would otherwise match no cell and stay there, unnoticed)
     numeric = [c for c in names if all(_is_number(row[c]) for row in inputs)]
-    layout = _Layout(names, out_cols, numeric + [c for c in outputs if c not in text], numeric)
+    others = [k for k, c in enumerate(names) if c not in numeric]
+    layout = _Layout(names, out_cols, [c for c in outputs if c not in text], numeric,
+                     own={tuple(key[k] for k in others) for key in keys})
     store = _ResultFile(out, layout) if out is not None else None
     done = dict(store.done) if store is not None else {}
     todo = [k for k, key in enumerate(keys) if key not in done]

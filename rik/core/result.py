@@ -225,7 +225,8 @@ class Loop:
         return pd.DataFrame(cols)
 
     def to_csv(self, filename) -> None:
-        """Write :meth:`to_frame` as CSV through a temporary file and a rename (never half-written)."""
+        """Write :meth:`to_frame` as CSV with ``write_atomic``: through a temporary file and
+        a rename (never half-written), or through the descriptor /dev/stdout names."""
         write_atomic(filename, self.to_frame().to_csv(index=False))
 
 
