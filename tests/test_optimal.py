@@ -255,3 +255,23 @@ def test_banded_cholesky_solve_is_solveh_banded(width):
     ab[u, 5] = -1.0  # not positive definite: the SQP falls back to the full KKT step
     with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
         banded_cholesky_solve(ab, rhs)
+
+
+@pytest.mark.parametrize("robot", ["pendulum", "puma"])
+@pytest.mark.parametrize("grid", [{"levels": 1}, {"intervals": 2}, {"intervals": 3}])
+def test_the_coarsest_grids_the_options_accept_give_a_loop(robot, grid):
+    # one inner node: its reduced system is 1 x 1 on the pendulum (LAPACK's tridiagonal
+    # wrapper refused an empty off-diagonal)
+    st = rik.paper_setup(robot, 1)
+    loop = st.solve("optimal", **grid)
+    assert loop.closed and loop.n_points == rik.OptimalOptions(**grid).n_intervals + 1
+    assert loop.max_node_error <= st.tol and loop.info["kkt_residual"] < 1e-9
+
+
+def test_a_loose_kkt_tol_cannot_return_nodes_off_the_path():
+    st = rik.paper_setup("pendulum", 2)
+    with pytest.raises(OptimalError, match=r"with a node 0\.1\d* off the path, beyond the "
+                                           r"tolerance 0\.001; lower kkt_tol"):
+        st.solve("optimal", levels=5, kkt_tol=1.0)
+    loop = st.solve("optimal", levels=5, kkt_tol=1e-3)  # loose, but its nodes are on the path
+    assert loop.max_node_error <= st.tol

@@ -277,3 +277,11 @@ def test_no_method_option_shadows_a_newton_setting():
     for name, method in rik.METHODS.items():
         own = {f.name for f in fields(method.options)} - {"newton"}
         assert not own & set(opt.NEWTON_FIELDS), name
+
+
+def test_options_of_a_subclass_are_refused_not_half_read():
+    # RmpOptions is a TrackerOptions with gain and q_ref, which pinv does not read
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(rik.OptionError, match="method 'pinv' reads TrackerOptions, got "
+                                              "RmpOptions"):
+        rik.solve(st.robot, st.path, st.q0, "pinv", options=rik.RmpOptions(grid=20, gain=500.0))

@@ -74,3 +74,16 @@ def test_missing_file_and_3d_task_without_z(tmp_path):
         rik.read_path_csv(tmp_path / "nope.csv")
     with pytest.raises(PathError, match="needs columns x, y, z"):
         rik.read_path_csv(write(tmp_path, square()), dim=3)
+
+
+@pytest.mark.parametrize("tol", [-1.0, 0.0, float("nan"), "x", True])
+def test_the_tolerance_of_a_path_is_a_positive_number(tol):
+    pts = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
+    with pytest.raises(ValueError, match="tol must be a positive number or None"):
+        rik.path_from_points(pts, tol=tol)
+
+
+def test_repeats_closer_than_a_given_tol_name_it():
+    pts = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
+    with pytest.raises(PathError, match=r"repeat the same point \(closer than 1e\+09, tol\)"):
+        rik.path_from_points(pts, tol=1e9)

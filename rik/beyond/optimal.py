@@ -305,6 +305,11 @@ def banded_cholesky_solve(ab, rhs):
     and look-ups cost about as much as the factorisation of these small bands. Raises
     LinAlgError when A is not positive definite.
     """
+    if ab.shape[1] == 1:  # one unknown (one inner node, one degree of redundancy): f2py's
+        a = ab[-1, 0]      # ptsv wrapper refuses an empty off-diagonal
+        if not a > 0:
+            raise LinAlgError("1th leading minor not positive definite")
+        return rhs / a
     if ab.shape[0] == 2:
         *_, x, info = _lapack("dptsv")(ab[1], ab[0, 1:], rhs)
     else:
@@ -567,6 +572,10 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     loop = make_loop(robot, path, s, q, method="optimal", seconds=time.perf_counter() - t0,
                      iterations=iterations, fk_evals=fk_evals, options=options.as_dict(),
                      winding=k)
+    if loop.max_node_error > options.newton.tol:  # a loose kkt_tol let the nodes stay off
+        raise OptimalError(f"the SQP stopped at a KKT residual of {kkt:.3g} (kkt_tol "
+                           f"{tol:g}) with a node {loop.max_node_error:.3g} off the path, "
+                           f"beyond the tolerance {options.newton.tol:g}; lower kkt_tol")
     loop.info = {"kkt_residual": kkt, "sqp_iterations": iterations, "energy": loop.energy,
                  "warm_start": label, "warm_length_deg": trajectory_length(wq),
                  "warm_seconds": warm_seconds, "sqp_seconds": sqp_seconds[-1],

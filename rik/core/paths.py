@@ -133,6 +133,9 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     Coordinates beyond ``MAX_COORDINATE`` in magnitude are refused.
     """
     where = f"{source}: " if source else ""
+    if tol is not None and (isinstance(tol, bool) or not isinstance(
+            tol, (int, float, np.integer, np.floating)) or not (math.isfinite(tol) and tol > 0)):
+        raise ValueError(f"tol must be a positive number or None, got {tol!r}")
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise PathError(f"{where}waypoints need 2 or 3 columns (x, y[, z]), got shape {pts.shape}")
@@ -148,6 +151,7 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     if len(pts) < 3:  # before the closing row is taken off: one row is one waypoint, not 0
         raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got "
                         f"{len(pts)} row{'s' * (len(pts) != 1)}")
+    explicit = tol is not None
     if tol is None:
         tol = SAME_POINT_REL * path_size(pts)
     if not np.ptp(pts, axis=0).any():
@@ -165,8 +169,9 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     if (steps <= tol).any():
         r = int(np.argmax(steps <= tol))
         other = r + 2 if r + 1 < len(pts) else 1
+        why = "tol" if explicit else f"a {SAME_POINT_REL:g} part of the path's size"
         raise PathError(f"{where}rows {r + 1} and {other} repeat the same point (closer than "
-                        f"{tol:.3g}, a {SAME_POINT_REL:g} part of the path's size)")
+                        f"{tol:.3g}, {why})")
     return SplinePath(pts, name=name, source=source)
 
 

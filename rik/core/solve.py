@@ -57,8 +57,8 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
     elif variant is not None:
         raise OptionError(f"options= replaces the preset, so variant={variant!r} would not be "
                           "read; give one of the two")
-    elif isinstance(options, cls):
-        opts = options
+    elif type(options) is cls:  # a subclass (RmpOptions of TrackerOptions) has fields
+        opts = options           # this method would not read
     else:
         raise OptionError(f"method {method!r} reads {cls.__name__}, got "
                           f"{type(options).__name__}")
