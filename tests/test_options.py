@@ -1,6 +1,7 @@
 """Options per method (each refuses what it does not read), presets as differences, the paper's
 settings defined once, the package's layers, and the batched Newton against its reference."""
 import ast
+import json
 import subprocess
 import sys
 from dataclasses import fields
@@ -285,3 +286,12 @@ def test_options_of_a_subclass_are_refused_not_half_read():
     with pytest.raises(rik.OptionError, match="method 'pinv' reads TrackerOptions, got "
                                               "RmpOptions"):
         rik.solve(st.robot, st.path, st.q0, "pinv", options=rik.RmpOptions(grid=20, gain=500.0))
+
+
+def test_huge_integers_and_long_doubles_are_read_as_numbers():
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(rik.OptionError, match="pinv: grid must be <= 65536"):
+        rik.solve(st.robot, st.path, st.q0, "pinv", grid=10**400)  # no OverflowError
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3, delta=np.longdouble(0.5))
+    assert type(loop.options["delta"]) is float
+    assert json.loads(loop.to_json())["options"]["delta"] == 0.5

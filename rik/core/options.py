@@ -46,7 +46,7 @@ MAX_SEARCH = 1024  # splits of the 1-D search of eqs. (16)-(17); the presets use
 def check_number(owner, name, value, *, low=None, high=None, integer=False, low_open=False):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise OptionError(f"{owner}: {name} must be a number, got {value!r}")
-    if not math.isfinite(value):
+    if not isinstance(value, (int, np.integer)) and not math.isfinite(value):
         raise OptionError(f"{owner}: {name} must be finite, got {value!r}")
     if integer and int(value) != value:
         raise OptionError(f"{owner}: {name} must be a whole number, got {value!r}")
@@ -64,7 +64,9 @@ def plain_numbers(options):
     grid would overflow in 2**levels, and a loop's options must be written as JSON."""
     for f in fields(options):
         value = getattr(options, f.name)
-        if isinstance(value, np.generic):
+        if isinstance(value, np.floating):  # .item() keeps a longdouble a longdouble
+            object.__setattr__(options, f.name, float(value))
+        elif isinstance(value, np.generic):
             object.__setattr__(options, f.name, value.item())
 
 
