@@ -18,7 +18,7 @@ from .core.paths import (Circle, Lissajous, PathError, SplinePath, make_path, pa
 from .core.quality import AnchorDistance, NeighbourCoupling
 from .core.result import Loop, LoopError, energy, make_loop, trajectory_length
 from .core.rmp import rmp_tracker
-from .core.robots import PlanarPendulum, Puma, Robot, make_robot
+from .core.robots import PlanarPendulum, Puma, Robot, check_robot, make_robot
 from .core.scheme1 import scheme1
 from .core.scheme2 import scheme2
 from .core.setups import ReachError, Setup, paper_setup, paper_setups, user_setup

@@ -214,3 +214,66 @@ def test_a_path_that_is_nan_between_the_checked_samples_is_a_path_error():
 
     with pytest.raises(PathError, match="not finite at s = 0.3125"):
         rik.solve(ST.robot, holed, ST.q0, "scheme2", levels=4)
+
+
+class FourLink:
+    """A planar arm of four unit links: a user's robot, written from its definition."""
+
+    name, n_joints, task_dim = "four-link", 4, 2
+
+    def fk(self, q):
+        a = np.cumsum(np.asarray(q, dtype=float), axis=-1)
+        return np.stack([np.cos(a).sum(-1), np.sin(a).sum(-1)], -1)
+
+    def jacobian(self, q):
+        a = np.cumsum(np.asarray(q, dtype=float), axis=-1)
+        # d x / d q_j sums the links from j on
+        c, s = np.cos(a)[..., ::-1].cumsum(-1)[..., ::-1], np.sin(a)[..., ::-1].cumsum(-1)[..., ::-1]
+        return np.stack([-s, c], -2)
+
+
+def _broken(**methods):
+    arm = FourLink()
+    for name, fn in methods.items():
+        setattr(arm, name, functools.partial(fn, arm))
+    return arm
+
+
+@pytest.mark.parametrize("arm, words", [
+    (_broken(jacobian=lambda self, q: -FourLink.jacobian(self, q)),
+     "jacobian(q) disagrees with differences of fk(q) by 5.69 at q = (0.3, 0.4, 0.5, 0.6): "
+     "check its signs and layout"),
+    (_broken(jacobian=lambda self, q: np.swapaxes(FourLink.jacobian(self, q), -1, -2)),
+     "jacobian(q) for q of shape (4,) must return shape (2, 4), got (4, 2)"),
+    (_broken(fk=lambda self, q: FourLink.fk(self, q).tolist()),
+     "fk(q) for q of shape (4,) must return a numpy array of shape (2,), got list"),
+    (_broken(fk=lambda self, q: np.atleast_2d(FourLink.fk(self, q))[..., 0]),
+     "fk(q) for q of shape (4,) must return shape (2,), got (1,)"),
+])
+def test_a_users_robot_that_gets_fk_or_the_jacobian_wrong_is_named(arm, words):
+    from rik.core.robots import check_robot
+
+    with pytest.raises(TypeError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        check_robot(arm)
+
+
+@pytest.mark.parametrize("n", ["4", 4.0, True, 0])
+def test_a_users_robot_counts_its_joints_in_whole_numbers(n):
+    from rik.core.robots import check_robot
+
+    arm = FourLink()
+    arm.n_joints = n
+    with pytest.raises(TypeError, match=f"n_joints must be a positive integer, got {n!r}"):
+        check_robot(arm)
+
+
+def test_a_users_four_link_arm_closes_its_loop():
+    from rik.core.robots import check_robot
+
+    arm = FourLink()
+    check_robot(arm)  # its Jacobian agrees with its fk
+    t = np.linspace(0, 2 * np.pi, 9)[:-1]
+    path = rik.path_from_points(np.c_[2.5 + 0.3 * np.cos(t), 0.5 + 0.3 * np.sin(t)], close=True)
+    st, _ = rik.user_setup(arm, path)
+    loop = rik.solve(arm, path, st.q0, "scheme2", levels=5)
+    assert loop.closed and loop.max_node_error < 1e-3

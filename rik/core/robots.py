@@ -333,12 +333,59 @@ def make_robot(name: str) -> Robot:
 
 
 def check_robot(robot) -> None:
-    """Raise TypeError naming what a user's robot object lacks, and ValueError unless it is
-    redundant, n > m (eq. (2): more joints than task dimensions)."""
+    """Raise TypeError naming what a user's robot object lacks or gets wrong, and ValueError
+    unless it is redundant, n > m (eq. (2): more joints than task dimensions).
+
+    A probe at one configuration (the robot's ``neutral`` posture, else 0.3, 0.4, ... rad)
+    checks the shapes of ``fk`` and ``jacobian``, one configuration and a batch, and the
+    Jacobian against central differences of ``fk`` (through :func:`task_error`): a wrong sign
+    or a transposed layout would otherwise surface as a Newton that never arrives.
+    """
     missing = [a for a in ("name", "n_joints", "task_dim", "fk", "jacobian") if not hasattr(robot, a)]
     if missing:
         raise TypeError(f"a robot needs {', '.join(missing)} (see rik.Robot)")
-    if not robot.task_dim < robot.n_joints:
-        raise ValueError(f"{robot.name}: repeatable inverse kinematics needs a redundant arm, "
-                         f"with more joints ({robot.n_joints}) than task dimensions "
-                         f"({robot.task_dim})")
+    name = getattr(robot, "name", "the robot")
+    for attr in ("n_joints", "task_dim"):
+        value = getattr(robot, attr)
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise TypeError(f"{name}: {attr} must be a positive integer, got {value!r}")
+    n, m = int(robot.n_joints), int(robot.task_dim)
+    if not m < n:
+        raise ValueError(f"{name}: repeatable inverse kinematics needs a redundant arm, "
+                         f"with more joints ({n}) than task dimensions ({m})")
+    _probe(robot, name, n, m)
+
+
+PROBE_STEP = 1e-6  # central differences: truncation ~1e-12, rounding ~1e-10 of the scale
+PROBE_TOL = 1e-4   # of the Jacobian's largest entry: far above both, far below a real bug
+
+
+def _probe(robot, name, n, m):
+    point = int(getattr(robot, "point_dim", m))
+    neutral = getattr(robot, "neutral", None)
+    q = (np.asarray(neutral, dtype=float) if neutral is not None
+         else 0.3 + 0.1 * np.arange(n))
+    q = q if q.shape == (n,) else 0.3 + 0.1 * np.arange(n)
+    h = PROBE_STEP
+    batch = q + h * np.vstack([np.eye(n), -np.eye(n)])
+    shapes = (("fk", q, (point,)), ("fk", batch, (2 * n, point)),
+              ("jacobian", q, (m, n)), ("jacobian", batch[:2], (2, m, n)))
+    values = []
+    for fn, arg, want in shapes:
+        got = getattr(robot, fn)(arg)
+        what = f"{fn}(q) for q of shape {arg.shape}"
+        if not isinstance(got, np.ndarray):
+            raise TypeError(f"{name}: {what} must return a numpy array of shape {want}, got "
+                            f"{type(got).__name__}")
+        if got.shape != want:
+            raise TypeError(f"{name}: {what} must return shape {want}, got {got.shape}")
+        values.append(got)
+    X, J = values[1], values[2]
+    if not (np.isfinite(X).all() and np.isfinite(J).all()):
+        return  # NaN at the probe: left to the run, which names the node where it arises
+    fd = task_error(robot, X[:n], X[n:]) / (2 * h)  # row j: d k / d q_j
+    gap = float(np.abs(fd.T - J).max())
+    if gap > PROBE_TOL * max(1.0, float(np.abs(J).max())):
+        raise TypeError(f"{name}: jacobian(q) disagrees with differences of fk(q) by {gap:.3g} "
+                        f"at q = ({', '.join(f'{v:.3g}' for v in q)}): check its signs and "
+                        f"layout (rows: the {m} task coordinates, columns: the {n} joints)")
