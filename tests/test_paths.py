@@ -87,3 +87,13 @@ def test_repeats_closer_than_a_given_tol_name_it():
     pts = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
     with pytest.raises(PathError, match=r"repeat the same point \(closer than 1e\+09, tol\)"):
         rik.path_from_points(pts, tol=1e9)
+
+
+def test_a_path_callable_must_give_arrays_of_points():
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(PathError, match="the path must return a numpy array for an array of s, "
+                                        "got list"):
+        rik.solve(st.robot, lambda s: st.path(s).tolist(), st.q0, "pinv")
+    with pytest.raises(PathError, match=r"the path gives shape \(1, 2\) for one s"):
+        rik.solve(st.robot, lambda s: np.atleast_2d(st.path(s)) if np.ndim(s) == 0
+                  else st.path(s), st.q0, "pinv")

@@ -297,13 +297,21 @@ def check_path(robot, path, samples=200, tol=None) -> None:
     s = np.arange(samples + 1) / samples
     try:
         with np.errstate(all="ignore"):  # a non-finite sample is reported below, by s
-            x = np.asarray(path(s), dtype=float)
+            raw = path(s)
+            x = np.asarray(raw, dtype=float)
     except Exception as exc:  # a user's callable: say which call failed, keep the cause
         raise PathError(f"the path failed on an array of {samples + 1} values of s: "
                         f"{exc!r}") from exc
+    if not isinstance(raw, np.ndarray):  # the methods index and slice what it returns
+        raise PathError(f"the path must return a numpy array for an array of s, got "
+                        f"{type(raw).__name__}")
     if x.shape != (samples + 1, width):
         raise PathError(f"the path gives points of shape {x.shape[1:]} for the {robot.name}, "
                         f"whose task points have {width} coordinates")
+    one = np.asarray(path(0.5))
+    if one.shape != (width,):  # the methods also ask for one point at a time
+        raise PathError(f"the path gives shape {one.shape} for one s; a point has {width} "
+                        "coordinates")
     bad = np.flatnonzero(~np.isfinite(x).all(-1))
     if bad.size:
         raise PathError(f"the path has a NaN or infinite point at s = {s[bad[0]]:.4g}")
