@@ -624,7 +624,8 @@ def build_parser():
     w.add_argument("--levels", type=int, help="the optimal loop has 2**levels + 1 nodes "
                    "(default 6 for placement, 5 for start)")
     w.add_argument("--out", metavar="FILE.csv", help="result file, one row per finished cell; "
-                   "rerunning with it computes only the missing cells (default: CSV to stdout)")
+                   "rerunning with it computes only the missing cells (default: no file; the cells' "
+                   "rows as CSV on stdout, for readings the table of lengths, a stall empty)")
     w.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. "
                    "tcp://10.0.0.5:8786; 'inline' runs here without Dask; default: a local "
                    "cluster")
