@@ -285,7 +285,7 @@ def check_path(robot, path, samples=200, tol=None) -> None:
 
     >>> from rik import PlanarPendulum
     >>> check_path(PlanarPendulum(), Circle(dim=2))  # the paper's Path 1: accepted
-    >>> check_path(PlanarPendulum(), lambda s: np.c_[s, s])
+    >>> check_path(PlanarPendulum(), lambda s: np.stack([s, s], -1))
     Traceback (most recent call last):
     ...
     rik.core.paths.PathError: the path is open: x(1) is 1.41 from x(0); a closed path returns to its start
