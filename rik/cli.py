@@ -26,7 +26,7 @@ from .core.options import VARIANTS
 from .core.paths import PathError, path_from_csv_rows, read_csv_rows
 from .core.result import LoopError
 from .progress import Progress
-from .core.robots import ROBOTS, make_robot
+from .core.robots import ROBOTS, make_robot, revolute_joints
 from .core.setups import ReachError, paper_setup, user_setup
 from .core.solve import DEFAULT_VARIANT, METHODS, solve
 
@@ -44,30 +44,25 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _revolute(robot) -> np.ndarray:
-    """(n,) bool: which joints turn (the rest slide); the paper's robots only turn."""
-    return np.asarray(getattr(robot, "revolute", np.ones(robot.n_joints, bool)), bool)
-
-
 def _shown(robot, q) -> np.ndarray:
     """Joint values as the command line reads and writes them: degrees for a revolute joint,
     metres (as they are) for a prismatic one."""
-    return np.where(_revolute(robot), np.rad2deg(q), q)
+    return np.where(revolute_joints(robot), np.rad2deg(q), q)
 
 
 def _format_q(robot, q) -> str:
     """'1.00, 2.00' (degrees), with ' m' after a prismatic joint's metres."""
     return ", ".join(f"{v:.2f}" if rev else f"{v:.4f} m"
-                     for v, rev in zip(_shown(robot, q), _revolute(robot)))
+                     for v, rev in zip(_shown(robot, q), revolute_joints(robot)))
 
 
 def _units(robot) -> str:
-    return "deg" if _revolute(robot).all() else "deg, m"
+    return "deg" if revolute_joints(robot).all() else "deg, m"
 
 
 def _parse_q0(text, robot):
     """--q0 as radians (and metres for a prismatic joint), read as degrees (and metres)."""
-    n, turning = robot.n_joints, _revolute(robot).all()
+    n, turning = robot.n_joints, revolute_joints(robot).all()
     what, unit = (("angles", "degrees") if turning else
                   ("values", "numbers (degrees for revolute joints, metres for prismatic ones)"))
     fields = text.replace(" ", "").split(",")
@@ -83,7 +78,7 @@ def _parse_q0(text, robot):
         raise UsageError(f"--q0 needs {n} {what} for this robot, got {len(values)}")
     if not np.all(np.isfinite(values)):
         raise UsageError(f"--q0 has a NaN or infinite {what[:-1]}: {text!r}")
-    return np.where(_revolute(robot), np.deg2rad(values), values)
+    return np.where(revolute_joints(robot), np.deg2rad(values), values)
 
 
 def _finite(name, minimum=None):
@@ -176,20 +171,23 @@ def _setup(args):
             notes.append(f"rik: {args.path_file} has a z column; the {robot.name} is planar and "
                          "follows x,y only")
     q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
+    origin = f"the {robot.name}'s neutral posture"
     if arm is not None and q0 is None:
         setup, _ = user_setup(robot, path)  # the arm's own start, kept off its limits
         beyond = arm.joints_beyond_limits(setup.q0)
+        # arm_start starts again from within the limits when the neutral posture leads beyond
+        origin += " (and from within the limits where that start lands beyond them)"
         how = (", kept off the joint limits" if not beyond else
                f"; it is beyond the limits of {', '.join(beyond)}, and no start within them was "
-               "found from there (give one with --q0)")
+               "found (give one with --q0)")
     else:
         setup, found = user_setup(robot, path, q0, tol=NewtonOptions().tol)
         how = "" if found else None
     if how is not None:
         q = _format_q(robot, setup.q0)
-        unit = "°" if _revolute(robot).all() else " [deg, m]"
+        unit = "°" if revolute_joints(robot).all() else " [deg, m]"
         notes.insert(0, f"rik: no --q0 given; q0 = ({q}){unit} "
-                        f"found on x(0) by Newton from the {robot.name}'s neutral posture{how}")
+                        f"found on x(0) by Newton from {origin}{how}")
     return setup, "\n".join(notes) or None
 
 

@@ -55,6 +55,9 @@ def test_text_summary_names_task_tip_and_limits(run_cli):
     for words in ("task  position", "tip  panda_hand_tcp", "limit excess [deg]"):
         assert words in res.stdout
     assert "kept off the joint limits" in res.stderr
+    # arm_start may start again from within the limits: the note names both origins
+    assert ("from the panda's neutral posture (and from within the limits where that start "
+            "lands beyond them)") in res.stderr
     assert "warning" not in res.stderr  # within the limits: nothing to warn of
 
 

@@ -90,6 +90,16 @@ def test_pink_refuses_what_it_does_not_read_by_name(changes, words):
         repeat_path(st.robot, st.path, st.q0, "pink", cycles=1, **changes)
 
 
+def test_pink_takes_every_option_it_reads():
+    from rik.beyond.pink_ik import PINK_OPTIONS
+
+    st = rik.paper_setup("pendulum", 1)
+    values = {"grid": 16, "tol": 1e-3, "max_steps": 5}
+    assert set(values) == PINK_OPTIONS  # pink_loop's own keyword options, less the posture's
+    (rec,) = repeat_path(st.robot, st.path, st.q0, "pink", cycles=1, **values)
+    assert rec["method"] == "pink" and np.isfinite(rec["gap_deg"])
+
+
 def _ring(tmp_path, name, centre, radius, z, quaternion=None, n=24):
     """A closed ring file round the z axis through ``centre`` (last row = first row)."""
     a = np.linspace(0, 2 * np.pi, n + 1)

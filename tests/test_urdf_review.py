@@ -12,6 +12,7 @@ pytest.importorskip("pinocchio")
 import rik
 from rik import paper
 from rik.beyond.urdf import UrdfError, UrdfRobot, arm_start, urdfdom_error
+from rik.core.robots import revolute_joints
 from rik.core.winding import joint_turns, path_winding
 
 HERE = os.path.dirname(__file__)
@@ -200,6 +201,9 @@ def test_a_prismatic_first_joint_demands_no_winding():
     robot = UrdfRobot.from_urdf(RAIL, "end")  # 'slide' first, then six revolute joints
     assert robot.winding_axis is None
     assert robot.revolute.tolist() == [False] + [True] * 6
+    # the one reading of a robot's mask: the URDF arm's own, all turning for the paper's arms
+    assert revolute_joints(robot).tolist() == robot.revolute.tolist()
+    assert revolute_joints(rik.Puma()).tolist() == [True] * 6
     path = rik.path_from_points(_circle([0, 0, 0.4], [0, 0, 1], 0.3), close=True)
     assert path_winding(robot, path).tolist() == [0] * 7
     # whole turns count for turning joints only: 2π metres of slide are no turn
@@ -742,4 +746,4 @@ def test_a_start_that_stays_beyond_the_limits_is_said_so(run_cli, tmp_path):
     note = res.stderr.splitlines()[0]
     assert "kept off the joint limits" not in note
     assert note.endswith(f"; it is beyond the limits of {', '.join(beyond)}, and no start "
-                         "within them was found from there (give one with --q0)")
+                         "within them was found (give one with --q0)")

@@ -68,3 +68,23 @@ def test_a_loop_forced_back_to_q0_is_refused_naming_the_segment(monkeypatch):
 def test_the_paper_paths_do_not_wind(setups):
     for st in setups.values():
         assert not rik.path_winding(st.robot, st.path).any()
+
+
+class _NoAxis(rik.PlanarPendulum):
+    """The pendulum as a user's robot that does not state its first joint's axis."""
+
+    winding_axis = None
+
+
+def test_a_robot_without_winding_axis_on_a_path_round_the_base_is_told_what_to_give():
+    st = around(_NoAxis())
+    with pytest.raises(rik.LoopError, match=r"jumps by \d+°.*give the robot a winding_axis"):
+        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
+
+
+def test_a_robot_with_winding_axis_gets_no_such_hint(monkeypatch):
+    st = around(rik.PlanarPendulum())
+    monkeypatch.setattr(scheme2_module, "loop_winding", lambda robot, path, q0: np.zeros(3, int))
+    with pytest.raises(rik.LoopError) as err:
+        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
+    assert "winding_axis" not in str(err.value)

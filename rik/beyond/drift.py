@@ -7,12 +7,12 @@ from ..core.band import StartError, joint_angles
 from ..core.newton import NewtonError
 from ..core.options import PRESETS, OptionError
 from ..core.result import LoopError
+from ..core.robots import revolute_joints
 from ..core.setups import ReachError
 from ..core.solve import DEFAULT_VARIANT, options_for, solve
 from .optimal import OptimalError
 
 OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
-PINK_OPTIONS = {"grid", "tol", "max_steps"}  # what pink_loop reads besides the posture cost
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
 # records are kept in memory and every cycle solves at most once: a bound, not a hang
 MAX_CYCLES = 10_000
@@ -70,7 +70,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     if posture_cost is not None and method != "pink":
         raise ValueError("posture_cost is an option of method 'pink' only")
     if method == "pink":
-        from .pink_ik import pink_loop
+        from .pink_ik import PINK_OPTIONS, pink_loop
 
         unread = sorted(set(changes) - PINK_OPTIONS)
         if unread:
@@ -89,8 +89,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         opts = options_for(method, used, **changes)
         if opts.q_ref is None and opts.gain != 0:  # with gain 0 it reads no q_ref
             extra = {"q_ref": tuple(q0)}
-    revolute = getattr(robot, "revolute", None)  # a URDF arm's mask; the paper's arms turn
-    slides = revolute is not None and not np.all(revolute)
+    revolute = revolute_joints(robot)
+    slides = not revolute.all()
     start, records = q0, []
     solved_from = None  # the start of the last cycle that was solved
     for k in range(1, int(cycles) + 1):

@@ -13,6 +13,7 @@ cost ``posture_cost`` per radian. The QP solver is daqp.
 """
 from __future__ import annotations
 
+import inspect
 import time
 
 import numpy as np
@@ -23,6 +24,8 @@ from ..core.options import MAX_INTERVALS, PINV_GRID, check_number
 from ..core.result import LoopError, make_loop
 from ..core.robots import task_distance
 from ..core.winding import joint_turns
+
+from .urdf import LIMIT_SLACK
 
 STALL = 1e-6  # rad: a QP step this short means pink has settled (on the goal or a compromise)
 
@@ -112,7 +115,13 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     return loop
 
 
-def _at_limits(robot, s, q, margin=1e-6) -> str:
+
+# the settings a caller may change (drift refuses the others by name): pink_loop's keyword
+# options, less the posture task's own (drift passes posture_cost and q_ref itself)
+PINK_OPTIONS = frozenset(inspect.signature(pink_loop).parameters) - {
+    "robot", "path", "q0", "posture_cost", "q_ref", "progress"}
+
+def _at_limits(robot, s, q, margin=LIMIT_SLACK) -> str:
     """'; pink keeps the joints within their limits; at a limit: j1 (upper, from s = 0.8),
     ...' for every joint that reached one, in the order they did; '' when none did."""
     hits = []  # (first node at the limit, joint name, which limit)

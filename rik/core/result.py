@@ -66,9 +66,13 @@ def check_loop(robot, path, s, q, d_terms, node_errors=None):
     bad_mid = np.flatnonzero(~(d_terms <= limit))
     if bad_step.size:
         i = bad_step[0]
+        # a loop held to q(0) while the path goes round a joint puts the turn in one segment
+        hint = ("; if the path goes round the axis of a joint, give the robot a winding_axis "
+                "(rik.core.winding): that joint's loop may then end whole turns further on"
+                if getattr(robot, "winding_axis", None) is None else "")
         raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
                         f"jumps by {steps[i]:.0f}° (bound {LOOP_BOUNDS['joint_step_deg']:g}°), "
-                        f"so the arm leaves the path inside that segment")
+                        f"so the arm leaves the path inside that segment{hint}")
     if bad_mid.size:
         i = bad_mid[0]
         raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} the "

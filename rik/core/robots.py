@@ -321,6 +321,14 @@ def task_distance(robot, goal, x):
     return np.sqrt((e * e).sum(-1))
 
 
+def revolute_joints(robot) -> np.ndarray:
+    """(n,) bool: which joints turn (the rest slide). A robot without a ``revolute`` mask
+    turns every joint, as the paper's arms do; a URDF arm has one (:class:`rik.UrdfRobot`)."""
+    mask = getattr(robot, "revolute", None)
+    return (np.ones(robot.n_joints, bool) if mask is None or not len(mask)
+            else np.asarray(mask, bool))
+
+
 ROBOTS = {"pendulum": PlanarPendulum, "puma": Puma}
 
 
