@@ -321,15 +321,25 @@ def cmd_drift(args):
     # one run per posture cost for pink ('0' is pink without a posture task)
     runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
                                                else [None])]
+    failed = []  # (label, error, cycles finished): a run that fails keeps those; the rest run
     with Progress(f"drift on {setup.label}") as progress:
         for k, (method, cost) in enumerate(runs):
             if method == "pink":
                 changes = {"posture_cost": cost}
             else:
                 changes = {"gain": args.gain} if method == "rmp" and args.gain is not None else {}
-            records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
-                                   args.variant, **changes,
-                                   progress=lambda d, t, k=k: progress(k * t + d, len(runs) * t))
+            try:
+                records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
+                                       args.variant, **changes,
+                                       progress=lambda d, t, k=k: progress(k * t + d,
+                                                                           len(runs) * t))
+            except (LoopError, NewtonError, OptimalError, StartError, ReachError) as exc:
+                finished = getattr(exc, "records", [])
+                records += finished
+                label = method if cost is None else f"{method} at posture cost {cost:g}"
+                failed.append((label, exc, len(finished)))
+    if not records and len(failed) == 1:  # one run, and nothing of it: the error alone
+        raise failed[0][1]
     if note:
         print(note, file=sys.stderr)
     for method, cost in dict.fromkeys((r["method"], r.get("posture_cost")) for r in records):
@@ -349,7 +359,7 @@ def cmd_drift(args):
                   f"max error {max(r['max_error'] for r in missed):.3g})", file=sys.stderr)
     if args.json:
         print(json.dumps(records, allow_nan=False))
-    else:
+    elif records:
         # an arm from URDF adds its prismatic joints' gap and how far beyond its limits it goes
         extra = [(key, head) for key, head in DRIFT_EXTRA if any(key in r for r in records)]
         print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} "
@@ -360,6 +370,11 @@ def cmd_drift(args):
             print(f"{r['method']:8} {cost:>7} {r['cycle']:5d} {r['gap_deg']:10.3f} "
                   + "".join(f"{r.get(key, float('nan')):18.4g} " for key, _ in extra)
                   + f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
+    for label, exc, done in failed:
+        shown = (f"its {done} finished cycle{'s' * (done > 1)} {'are' if done > 1 else 'is'} "
+                 "shown" if done else "no cycle of it finished")
+        print(f"rik: error: {label}: {exc} ({shown})", file=sys.stderr)
+    return 2 if failed else 0
 
 
 def _posture_costs(text):
@@ -664,7 +679,7 @@ def main(argv=None) -> int:
             warnings.simplefilter("error", RuntimeWarning)
             args = build_parser().parse_args(_join_q0(argv))
             _check_args(args)
-            args.func(args)
+            status = args.func(args) or 0  # 2: a part of the result failed, and said so
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
     except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
             LoopError, SweepError, ValueError) as exc:
@@ -680,4 +695,4 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("rik: interrupted", file=sys.stderr)
         return 130
-    return 0
+    return status

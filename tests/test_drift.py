@@ -105,3 +105,47 @@ def test_the_drift_table_of_a_paper_robot_has_no_urdf_columns(run_cli):
     assert lines[0].split() == ["method", "posture", "cycle", "gap", "[deg]", "length",
                                 "[deg]", "max", "error", "seconds"]
     assert len(lines) == 3 and len({len(line) for line in lines}) == 1
+
+
+def _failing_from_cycle(monkeypatch, k):
+    """drift's solve fails from its k-th call on (as a cycle that ends at a singularity)."""
+    import rik.beyond.drift as drift
+
+    calls, solve = [0], drift.solve
+
+    def failing(*args, **kwargs):
+        calls[0] += 1
+        if calls[0] >= k:
+            raise rik.LoopError("no valid loop: made up for the test")
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(drift, "solve", failing)
+
+
+def test_a_failed_cycle_keeps_the_records_of_those_before_it(monkeypatch):
+    st = rik.paper_setup("pendulum", 1)
+    whole = repeat_path(st.robot, st.path, st.q0, "pinv", cycles=2)
+    _failing_from_cycle(monkeypatch, 3)
+    with pytest.raises(rik.LoopError, match=r"^cycle 3 \(from where cycle 2 ended\)") as err:
+        repeat_path(st.robot, st.path, st.q0, "pinv", cycles=4)
+    kept = err.value.records
+    assert [r["cycle"] for r in kept] == [1, 2]
+    assert [r["gap_deg"] for r in kept] == [r["gap_deg"] for r in whole]
+
+
+def test_drift_command_shows_the_finished_cycles_and_the_other_runs(monkeypatch, capsys):
+    import json
+
+    from rik import cli
+
+    _failing_from_cycle(monkeypatch, 3)  # pinv: cycles 1-2 finish, 3 fails; rmp fails at once
+    code = cli.main(["drift", "--robot", "pendulum", "--methods", "pinv,rmp", "--cycles", "3",
+                     "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert [(r["method"], r["cycle"]) for r in json.loads(out)] == [("pinv", 1), ("pinv", 2)]
+    errors = [line for line in err.splitlines() if line.startswith("rik: error:")]
+    assert errors == [
+        "rik: error: pinv: cycle 3 (from where cycle 2 ended): no valid loop: made up for the "
+        "test (its 2 finished cycles are shown)",
+        "rik: error: rmp: no valid loop: made up for the test (no cycle of it finished)"]

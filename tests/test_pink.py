@@ -133,7 +133,14 @@ def test_a_later_cycle_that_fails_says_which(run_cli, tmp_path):
                   "--methods", "pink")
     assert res.returncode == 2
     (line,) = [x for x in res.stderr.splitlines() if x.startswith("rik: error:")]
-    assert line.startswith("rik: error: cycle 2 (from where cycle 1 ended): no valid loop: ")
+    assert line.startswith("rik: error: pink at posture cost 0: cycle 2 (from where cycle 1 "
+                           "ended): no valid loop: ")
+    # the cycle that finished is not lost with the one that failed: it is the same row as alone
+    assert line.endswith("(its 1 finished cycle is shown)")
+    def rows(out):  # all but the seconds, which vary from run to run
+        return [line.rsplit(None, 1)[0] for line in out.splitlines()]
+
+    assert rows(res.stdout) == rows(once.stdout)
 
 
 def test_drift_warns_of_goals_pink_misses(run_cli):

@@ -108,6 +108,20 @@ def test_stop_criterion_stops_refining_segments_that_pass(method):
     assert got.max_mid_error <= delta  # eq. (13) holds everywhere when refinement stops
 
 
+@pytest.mark.parametrize("method", SCHEMES)
+def test_a_delta_that_passes_the_first_loop_is_refused_naming_its_d(method):
+    # the first loop is q(0) alone; a δ above its d (eq. 12: x(0) against x(1/2), 1.8 on
+    # Path 1 of the pendulum) would return it as a closed loop of two nodes
+    st = rik.paper_setup("pendulum", 1)
+    d = float(np.linalg.norm(st.path(0.5) - st.path(0.0)))
+    with pytest.raises(rik.OptionError, match=rf"{method}: delta = 100 is not below the distance "
+                       rf"d = {d:.3g} of eq. \(12\).*choose delta below {d:.3g}"):
+        rik.solve(st.robot, st.path, st.q0, method, delta=100.0)
+    # just below it the band leaves x(0): one node, at the middle or the furthest point
+    got = rik.solve(st.robot, st.path, st.q0, method, delta=0.99 * d)
+    assert got.closed and got.n_points >= 3
+
+
 def test_literal_scheme2_all_at_once_is_longer_than_the_table():
     # open point 8 (book/open-points.md): every node at once from q(0) overshoots Table 1
     # by 6-11 %

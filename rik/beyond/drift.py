@@ -64,6 +64,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     wrapped gap is 0); where that joint has limits, they show it (a continuous joint has none
     to exceed). length_deg counts a prismatic joint's metres as radians, as
     :attr:`rik.Loop.length_deg` does.
+
+    A cycle that fails raises its error (a LoopError, NewtonError, OptimalError, StartError or
+    ReachError; after cycle 1 its message begins "cycle k (from where cycle k-1 ended)"), and
+    the error's ``records`` holds the records of the cycles that finished before it.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
@@ -105,6 +109,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
             else:
                 loop = solve(robot, path, start, method, used, **changes, **extra)
         except (LoopError, NewtonError, OptimalError, StartError, ReachError) as exc:
+            exc.records = records  # the cycles that finished are not lost with this one
             if k == 1:
                 raise
             # the cycle starts where the last one ended, not at the q(0) the caller gave; the

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .newton import NewtonError, newton
-from .options import real_numbers
+from .options import OptionError, real_numbers
 from .quality import AnchorDistance, NeighbourCoupling, WithTerms
 from .robots import task_distance
 
@@ -155,6 +155,22 @@ class CurrentLoop:
         self.fk_evals += len(a)
         d = midpoint_distance(self.robot, self.path, self.s[a], self.s[b], self.q[a], self.q[b])
         return [seg for seg, ok in zip(segments, stop_criterion(d, delta)) if not ok]
+
+    def refuse_a_band_left_at_start(self, method, delta):
+        """OptionError when δ lets the first loop q(0) -> q(0) pass the stop criterion (13).
+
+        Then no node is added and the loop stays at x(0), a "closed loop" of two nodes that
+        meets the criterion the caller set and follows nothing. (On a path round the base the
+        first loop turns joint 1 once, q(0) -> q(0) + 2πk: that one may follow the path.)
+        """
+        if not np.array_equal(self.q[0], self.q[-1]):
+            return
+        n = len(self.s) - 1
+        d = midpoint_distance(self.robot, self.path, self.s[:1], self.s[n:], self.q[:1],
+                              self.q[n:])[0]
+        raise OptionError(f"{method}: delta = {delta:g} is not below the distance d = {d:.3g} "
+                          "of eq. (12) of the first loop, q(0) alone: the band would never "
+                          f"leave x(0); choose delta below {d:.3g}")
 
     def interpolated_starts(self, j, a, b, weights="corrected"):
         """q_ini of eq. (8) for new nodes j between nodes a and b, with λ of eq. (9).

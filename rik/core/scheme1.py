@@ -62,6 +62,8 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     while True:
         failing = set(loop.failing(segments, options.delta))
         if not failing:
+            if not phase:
+                loop.refuse_a_band_left_at_start("scheme1", options.delta)
             break
         phase += 1
         picks = [(a, furthest_node(loop, targets, a, b), b) for a, b in segments

@@ -54,6 +54,8 @@ def _level_by_level(loop, q0, options, progress):
     for level in range(1, options.levels + 1):
         failing = loop.failing(segments, options.delta)
         if not failing:
+            if level == 1:
+                loop.refuse_a_band_left_at_start("scheme2", options.delta)
             break
         a, b = (np.array(v) for v in zip(*failing))
         j = (a + b) // 2
