@@ -277,3 +277,29 @@ def test_a_users_four_link_arm_closes_its_loop():
     st, _ = rik.user_setup(arm, path)
     loop = rik.solve(arm, path, st.q0, "scheme2", levels=5)
     assert loop.closed and loop.max_node_error < 1e-3
+
+
+def test_a_setups_solve_keeps_the_tolerance_inside_options():
+    # Setup.solve adds its own tol only when the caller gives no options of their own
+    st = rik.paper_setup("pendulum", 1)
+    mine = rik.Scheme2Options(levels=3, newton=rik.NewtonOptions(tol=2e-3))
+    assert st.solve("scheme2", options=mine).options["newton"]["tol"] == 2e-3
+    assert st.solve("scheme2", levels=3).options["newton"]["tol"] == st.tol
+
+
+@pytest.mark.parametrize("q0, words", [
+    (None, "q0 needs 3 joint angles for the pendulum, got None"),
+    ("abc", "real numbers in radians, got 'abc'"),
+    ([0.1, 0.2], r"q0 needs 3 joint angles for the pendulum \(a flat sequence\), got 2"),
+])
+def test_rmp_checks_q0_before_it_serves_as_q_ref(q0, words):
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(StartError, match=words):
+        rik.solve(st.robot, st.path, q0, "rmp")
+
+
+def test_a_singular_threshold_of_zero_is_refused():
+    # at 0 a singular J would be inverted undamped: a NaN step at a stretched start
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(OptionError, match="singular_threshold must be > 0"):
+        rik.solve(st.robot, st.path, st.q0, "rmp", singular_threshold=0)

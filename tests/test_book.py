@@ -383,3 +383,11 @@ def test_a_real_arm():
     assert g["pink_held_err_max"] < 1e-3 and g["pink_held_over_min"] > 0
     assert g["pink_1e2_err"] > g["pink_1e3_err"]  # a larger posture cost, a larger task error
     assert g["rik_closed_gap_max"] == 0.0
+    # the pendulum through its URDF file: the same kinematics to rounding, and a Scheme 2 loop
+    # that differs from the closed form's only as much as the tolerance lets the nodes move
+    assert g["urdf_fk_gap"] < 1e-12
+    assert g["urdf_s2_len_pct"] < 100 * TOLERANCES["scheme_length_rel"]
+    # the table's drift run (its cycle 1) is the same solve as the chapter's own
+    assert 100 * abs(g["urdf_s2_len"] / g["closed_s2_len"] - 1) == pytest.approx(
+        g["urdf_s2_len_pct"], rel=1e-9)
+    assert 0 < g["urdf_s2_node_gap"] < 1.0

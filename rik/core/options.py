@@ -101,7 +101,7 @@ class NewtonOptions:
         Number of candidate splits of the 1-D search of eqs. (16)-(17).
     singular_threshold : float
         Below this smallest singular value of J the damped pseudo-inverse Jᵀ(JJᵀ + γI)⁻¹
-        replaces J#.
+        replaces J#; it must be > 0 (at 0 a singular J would be inverted undamped).
     damping : float
         γ of the damped pseudo-inverse.
     max_iter : int
@@ -130,7 +130,7 @@ class NewtonOptions:
         if not self.decrease < 1:
             raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
         check_number(who, "n_search", self.n_search, low=2, high=MAX_SEARCH, integer=True)
-        check_number(who, "singular_threshold", self.singular_threshold, low=0)
+        check_number(who, "singular_threshold", self.singular_threshold, low=0, low_open=True)
         check_number(who, "damping", self.damping, low=0, low_open=True)
         check_number(who, "max_iter", self.max_iter, low=1, integer=True)
         check_number(who, "min_step", self.min_step, low=0, low_open=True)
@@ -281,14 +281,14 @@ class TrackerOptions(MethodOptions):
 class RmpOptions(TrackerOptions):
     """Options of the repetitive-motion tracker (``method='rmp'``, beyond the paper).
 
+    Its other fields, ``grid`` and ``newton``, are those of :class:`TrackerOptions`.
+
     Attributes
     ----------
     gain : float
         κ, the pull towards ``q_ref`` per unit of s.
     q_ref : tuple or None
         The configuration the tracker is pulled towards (radians); q(0) when None.
-    grid, newton
-        As for :class:`TrackerOptions`.
     """
 
     method = "rmp"
@@ -378,6 +378,9 @@ class BandOptions(MethodOptions):
 class Scheme1Options(BandOptions):
     """Options of Scheme 1, the sequential elastic band (``method='scheme1'``).
 
+    Its other fields (``start``, ``optimise``, ``squared``, ``delta``, ``terms``, ``newton``)
+    are those of :class:`BandOptions`.
+
     Attributes
     ----------
     weights : {'corrected', 'printed'}
@@ -388,8 +391,6 @@ class Scheme1Options(BandOptions):
     batch : bool
         False (default) solves node after node, as the paper describes; True solves the nodes of
         one phase as one batch (the same loop: they depend only on nodes of earlier phases).
-    start, optimise, squared, delta, terms, newton
-        See :class:`BandOptions`.
     """
 
     method = "scheme1"
@@ -414,6 +415,9 @@ class Scheme1Options(BandOptions):
 class Scheme2Options(BandOptions):
     """Options of Scheme 2, the parallel elastic band (``method='scheme2'``).
 
+    Its other fields (``start``, ``optimise``, ``squared``, ``delta``, ``batch``, ``terms``,
+    ``newton``) are those of :class:`BandOptions`.
+
     Attributes
     ----------
     levels : int
@@ -425,8 +429,6 @@ class Scheme2Options(BandOptions):
     coupling : {'neighbours', 'printed'}
         Eq. (11) with the neighbours i−1, i+1, or as printed: the node's own iterate and i+1
         (open point 5). Only the 'all' schedule has iterates to couple to.
-    start, optimise, squared, delta, batch, terms, newton
-        See :class:`BandOptions`.
     """
 
     method = "scheme2"

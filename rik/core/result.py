@@ -92,14 +92,23 @@ class Loop:
 
     Attributes
     ----------
-    method, variant : str
-        Which algorithm made it ('pinv', 'scheme1', 'scheme2', ...) and the preset.
-    robot, path : str
-        Names of the robot and the path.
-    s, q : ndarray (N,), (N, n)
-        Node parameters (increasing from 0 to 1) and node configurations.
-    x, target : ndarray (N, m)
-        k(q) at the nodes, and x(s) at the nodes.
+    method : str
+        Which algorithm made it ('pinv', 'scheme1', 'scheme2', ...).
+    variant : str or None
+        The preset ('described' or 'table'); 'custom' when :func:`rik.core.solve.solve` got
+        ``options=``; None for a loop made outside it.
+    robot : str
+        The robot's name.
+    path : str
+        The path's name.
+    s : ndarray (N,)
+        Node parameters, increasing from 0 to 1.
+    q : ndarray (N, n)
+        Node configurations.
+    x : ndarray (N, m)
+        k(q) at the nodes.
+    target : ndarray (N, m)
+        x(s) at the nodes.
     phase : ndarray (N,)
         The phase (Scheme 1) or level (Scheme 2) that added each node; 0 = q(0).
     winding : tuple of int (n,)
@@ -117,8 +126,10 @@ class Loop:
         d of eq. (12): the largest midpoint distance between consecutive nodes.
     seconds : float
         Wall time of the solve.
-    iterations, fk_evals : int
-        Newton iterations summed over all nodes; forward-kinematics evaluations.
+    iterations : int
+        Newton iterations summed over all nodes.
+    fk_evals : int
+        Forward-kinematics evaluations.
     options : dict
         The settings that made the loop.
     info : dict

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .band import check_start
 from .newton import null_space_step, pseudo_inverse, range_step
 from .robots import task_error
 from .options import OptionError, RmpOptions
@@ -31,6 +32,8 @@ def rmp_tracker(robot, path, q0, options: RmpOptions = RmpOptions(), progress=No
     >>> loop.n_points, loop.closure_deg < 34.0
     (201, True)
     """
+    # q(0) is checked before it serves as q_ref (track checks it again, at no cost that counts)
+    q0 = check_start(robot, path, q0, options.newton.tol)
     q_ref = np.asarray(q0 if options.q_ref is None else options.q_ref, dtype=float)
     if q_ref.shape != (robot.n_joints,):
         raise OptionError(f"rmp: q_ref needs {robot.n_joints} joint angles for the "

@@ -42,10 +42,11 @@ class Setup:
         return f"{self.robot.name}, {self.path.name}"
 
     def solve(self, method="scheme2", variant=None, **changes):
-        """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given."""
+        """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given
+        (as ``tol=``, or inside ``options=``, whose Newton tolerance is the caller's)."""
         from .solve import solve  # solve imports the methods, which import nothing from here
 
-        if self.tol is not None:
+        if self.tol is not None and changes.get("options") is None:
             changes = {"tol": self.tol, **changes}
         return solve(self.robot, self.path, self.q0, method, variant, **changes)
 

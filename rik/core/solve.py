@@ -89,7 +89,10 @@ def solve(robot, path, q0, method="scheme2", variant=None, options=None, progres
 
     Parameters
     ----------
-    robot, path : a robot (:class:`rik.core.robots.Robot`) and a closed path x(s), s ∈ [0, 1].
+    robot : Robot
+        The arm (:class:`rik.core.robots.Robot`: a paper's robot, a URDF arm or one's own).
+    path : callable
+        A closed path x(s), s ∈ [0, 1].
     q0 : array (n,)
         The start configuration on x(0), radians.
     method : str

@@ -57,14 +57,13 @@ def printed_values() -> dict[str, str]:
     return values
 
 
-def glue_printed() -> dict[str, str]:
-    """Glue every :func:`printed_values` entry into the running notebook (myst-nb), unshown."""
+def glue_printed() -> None:
+    """Glue every :func:`printed_values` entry into the running notebook (myst-nb), unshown
+    (it returns nothing, so that a cell ending with it shows nothing either)."""
     from myst_nb import glue
 
-    values = printed_values()
-    for name, text in values.items():
+    for name, text in printed_values().items():
         glue(name, text, display=False)
-    return values
 
 
 _WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
