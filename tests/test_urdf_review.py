@@ -629,7 +629,10 @@ def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path, turns):
     assert k[0] == turns and k[j] == back and abs(back) == 1
     assert np.count_nonzero(k) == 2 and k.sum() % 2 == 0  # an orientation that does not wind
     for method in ("scheme1", "scheme2", "optimal"):
-        loop = rik.solve(robot, path, q0, method)
+        # the class with the turns (Scheme 2 by default: 'best' keeps it, since the arm
+        # cannot carry its tool round without them)
+        loop = rik.solve(robot, path, q0, method,
+                         **({} if method == "scheme2" else {"winding": "path"}))
         assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0, method
         assert np.array_equal(loop.q[-1], q0 + 2 * np.pi * k)
         assert loop.max_node_error < TOL, method  # (its check refuses a loop that leaves
@@ -646,7 +649,7 @@ def test_pose_loops_round_the_base_close_for_any_fixed_orientation(tmp_path):
         turns = int(rng.choice([1, -1]))
         path = _pose_round_the_base(quat, turns)
         q0 = arm_start(robot, path)
-        loop = rik.solve(robot, path, q0, "scheme2")
+        loop = rik.solve(robot, path, q0, "scheme2", winding="path")  # the class with the turns
         j, back = _turning_back(robot, q0, turns)
         assert loop.winding[0] == turns and loop.winding[j] == back and loop.closed
         assert loop.max_node_error < TOL

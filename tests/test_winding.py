@@ -7,7 +7,6 @@ import pytest
 
 import rik
 from rik import paper
-from rik.core import scheme2 as scheme2_module
 
 T = np.linspace(0.0, 2 * np.pi, 25)[:-1]
 CLOSED = ("scheme1", "scheme2", "optimal")
@@ -58,11 +57,48 @@ def test_drift_of_a_winding_loop_is_zero_in_posture(case):
     assert [r["gap_deg"] for r in recs] == pytest.approx([0.0, 0.0], abs=1e-9)
 
 
-def test_a_loop_forced_back_to_q0_is_refused_naming_the_segment(monkeypatch):
+def test_a_loop_forced_back_to_q0_is_refused_naming_the_segment():
+    # on a circle of radius 2 the pendulum cannot carry its tool round its base without
+    # turning joint 1: the class without the turn leaves the path
     st = around(rik.PlanarPendulum())
-    monkeypatch.setattr(scheme2_module, "loop_winding", lambda robot, path, q0: np.zeros(3, int))
     with pytest.raises(rik.LoopError, match=r"no valid loop: between s = [\d.]+ and [\d.]+"):
-        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
+        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6, winding="none")
+
+
+@pytest.mark.parametrize("method", CLOSED)
+def test_best_keeps_the_class_that_follows_the_path(case, method):
+    st, loops = case
+    classes = {c["winding"]: c for c in loops[method].info["winding_classes"]}
+    assert loops[method].options["winding"] == "best"
+    if st.robot.name == "pendulum":  # radius 2: the class without the turn cannot follow it
+        assert "no valid loop" in classes["none"]["error"]
+    assert classes["path"]["k"][0] == 1 and loops[method].winding[0] == 1
+    assert classes["path"]["energy"] == pytest.approx(loops[method].energy, rel=1e-12)
+
+
+@pytest.mark.parametrize("method", CLOSED)
+def test_near_the_base_the_class_without_a_turn_is_shorter_and_best_takes_it(method):
+    # a circle of radius 0.5 round the pendulum's base: its links reach the base, so the
+    # arm can carry the tool round it with joint 1 coming back; that loop is the shorter
+    robot = rik.PlanarPendulum()
+    path = rik.make_path(1, center=(0, 0, 0), radius=0.5, dim=2)
+    st, _ = rik.user_setup(robot, path)
+    assert rik.path_winding(robot, path).tolist() == [1, 0, 0]
+    turned = rik.solve(robot, path, st.q0, method, winding="path")
+    kept = rik.solve(robot, path, st.q0, method, winding="none")
+    best = rik.solve(robot, path, st.q0, method)
+    assert turned.winding == (1, 0, 0) and kept.winding == (0, 0, 0)
+    assert kept.closed and kept.max_mid_error < 3 * paper.NEWTON_TOL
+    assert kept.energy < turned.energy and kept.length_deg < 0.7 * turned.length_deg
+    assert best.winding == (0, 0, 0) and np.array_equal(best.q, kept.q)
+    assert [c["winding"] for c in best.info["winding_classes"]] == ["path", "none"]
+
+
+@pytest.mark.parametrize("method", ["pinv", "rmp"])
+def test_the_trackers_do_not_read_winding(method):
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(rik.OptionError, match=f"'{method}' does not read option 'winding'"):
+        rik.solve(st.robot, st.path, st.q0, method, winding="none")
 
 
 def test_the_paper_paths_do_not_wind(setups):
@@ -82,9 +118,8 @@ def test_a_robot_without_winding_axis_on_a_path_round_the_base_is_told_what_to_g
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
 
 
-def test_a_robot_with_winding_axis_gets_no_such_hint(monkeypatch):
+def test_a_robot_with_winding_axis_gets_no_such_hint():
     st = around(rik.PlanarPendulum())
-    monkeypatch.setattr(scheme2_module, "loop_winding", lambda robot, path, q0: np.zeros(3, int))
     with pytest.raises(rik.LoopError) as err:
-        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
+        rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6, winding="none")
     assert "winding_axis" not in str(err.value)

@@ -29,12 +29,13 @@ import numpy as np
 from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
-from ..core.options import MAX_INTERVALS, MAX_LEVELS, MethodOptions, Scheme2Options, check_number
+from ..core.options import (MAX_INTERVALS, MAX_LEVELS, WINDINGS, MethodOptions, Scheme2Options,
+                             check_choice, check_number)
 from ..core.result import energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
-from ..core.winding import loop_winding, winding_offset
+from ..core.winding import least_energy_class, loop_winding, winding_offset
 
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
@@ -72,6 +73,10 @@ class OptimalOptions(MethodOptions):
     coarse_step : float
         ... and takes Newton steps up to this length, radians (10°; the paper's Δ is 0.5°); a
         length not above the Newton step Δ is not read (the steps are then Δ).
+    winding : {'best', 'path', 'none'}
+        On a path round the base, the loop's winding class, as for
+        :class:`rik.core.options.BandOptions` ('best': the class of lower energy); the warm
+        start's Scheme 2 runs in the same class.
     newton : NewtonOptions
         The tolerance of q(0) on x(0), and the warm start's Newton settings.
     """
@@ -83,6 +88,7 @@ class OptimalOptions(MethodOptions):
     sqp_max_iter: int = 50
     coarse_levels: int = 3
     coarse_step: float = float(COARSE_STEP)
+    winding: str = "best"
 
     def check(self):
         super().check()
@@ -95,6 +101,7 @@ class OptimalOptions(MethodOptions):
         check_number(self.method, "coarse_levels", self.coarse_levels, low=1, high=MAX_LEVELS,
                      integer=True)
         check_number(self.method, "coarse_step", self.coarse_step, low=0, low_open=True)
+        check_choice(self.method, "winding", self.winding, WINDINGS)
 
     def ignored(self) -> dict:
         ignored = super().ignored()
@@ -498,12 +505,14 @@ def cascade_warm_start(robot, path, q0, intervals, options=None, q_end=None):
 
     options = options or OptimalOptions()
     q_end = q0 if q_end is None else q_end
-    levels, newton = options.coarse_levels, options.newton
+    levels, newton, winding = options.coarse_levels, options.newton, options.winding
     try:
         long_steps = newton.with_(step=max(options.coarse_step, newton.step))
-        loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=long_steps))
+        loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=long_steps,
+                                                       winding=winding))
     except (NewtonError, LoopError):  # large steps failed on this path: the configured ones
-        loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=newton))
+        loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=newton,
+                                                       winding=winding))
     label = f"scheme2 (levels={levels}) refined by grid doubling"
     s_prev, q_prev = loop.s, loop.q
     for N in doubling_grids(intervals, levels)[:-1]:
@@ -533,12 +542,15 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     >>> loop.closed, loop.info["kkt_residual"] < 1e-9
     (True, True)
     """
+    if options.winding == "best":  # the class of lower energy, on a path round the base
+        return least_energy_class(lambda o: optimal_loop(robot, path, q0, o, warm, progress),
+                                  robot, path, options, fails=(OptimalError,))
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     N = options.n_intervals
     tol, max_iter = options.kkt_tol, options.sqp_max_iter
     s = np.arange(N + 1) / N
-    k = loop_winding(robot, path, q0)
+    k = loop_winding(robot, path, q0, options.winding)
     q_end = q0 + winding_offset(k)
 
     sqp_seconds = []
@@ -559,8 +571,8 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
         except OptimalError:  # the cheap start did not lead to an optimum: the full Scheme 2 start
             from ..core.scheme2 import scheme2
 
-            warm = scheme2(robot, path, q0, Scheme2Options(levels=options.levels,
-                                                           newton=options.newton))
+            warm = scheme2(robot, path, q0, Scheme2Options(
+                levels=options.levels, newton=options.newton, winding=options.winding))
             (ws, wq), label = (warm.s, warm.q), "scheme2"
             warm_seconds = time.perf_counter() - t0
             result = run(ws, wq)

@@ -313,6 +313,9 @@ class RmpOptions(TrackerOptions):
 
 
 STARTS = ("trajectory", "q0")
+# the winding class of a closed loop on a path round the base (rik.core.winding): the one the
+# path's winding suggests, none, or the one of the two with the lower energy, eq. (5)
+WINDINGS = ("best", "path", "none")
 WEIGHTS = ("corrected", "printed")
 SCHEDULES = ("levels", "all")
 COUPLINGS = ("neighbours", "printed")
@@ -339,6 +342,11 @@ class BandOptions(MethodOptions):
     terms : tuple
         Extra terms of the quality function f (objects with batched ``value(q)`` and
         ``gradient(q)``), e.g. :class:`rik.beyond.obstacles.ObstacleTerm`.
+    winding : {'best', 'path', 'none'}
+        On a path round the base, the loop's winding class (:mod:`rik.core.winding`): 'path'
+        turns the winding joint as often as the path goes round its axis, 'none' turns no
+        joint, 'best' computes both and keeps the one of lower energy, eq. (5). The paper's
+        paths do not go round the base: there all three are the same loop.
     newton : NewtonOptions
     """
 
@@ -348,10 +356,12 @@ class BandOptions(MethodOptions):
     delta: float = 0.0
     batch: bool = True
     terms: tuple = ()
+    winding: str = "best"
 
     def check(self):
         super().check()
         check_choice(self.method, "start", self.start, STARTS)
+        check_choice(self.method, "winding", self.winding, WINDINGS)
         check_flag(self.method, "optimise", self.optimise)
         check_flag(self.method, "squared", self.squared)
         check_flag(self.method, "batch", self.batch)
@@ -378,8 +388,8 @@ class BandOptions(MethodOptions):
 class Scheme1Options(BandOptions):
     """Options of Scheme 1, the sequential elastic band (``method='scheme1'``).
 
-    Its other fields (``start``, ``optimise``, ``squared``, ``delta``, ``terms``, ``newton``)
-    are those of :class:`BandOptions`.
+    Its other fields (``start``, ``optimise``, ``squared``, ``delta``, ``terms``,
+    ``winding``, ``newton``) are those of :class:`BandOptions`.
 
     Attributes
     ----------
@@ -416,7 +426,7 @@ class Scheme2Options(BandOptions):
     """Options of Scheme 2, the parallel elastic band (``method='scheme2'``).
 
     Its other fields (``start``, ``optimise``, ``squared``, ``delta``, ``batch``, ``terms``,
-    ``newton``) are those of :class:`BandOptions`.
+    ``winding``, ``newton``) are those of :class:`BandOptions`.
 
     Attributes
     ----------

@@ -8,7 +8,7 @@ import numpy as np
 from .band import CurrentLoop, check_start, segment_quality
 from .options import Scheme1Options
 from .result import make_loop
-from .winding import loop_winding, winding_offset
+from .winding import least_energy_class, loop_winding, winding_offset
 
 
 def chord_distance(points, a, b):
@@ -52,10 +52,13 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
+    if options.winding == "best":  # the class of lower energy, on a path round the base
+        return least_energy_class(lambda o: scheme1(robot, path, q0, o, progress), robot, path,
+                                  options)
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     n = options.grid
-    k = loop_winding(robot, path, q0)
+    k = loop_winding(robot, path, q0, options.winding)
     loop = CurrentLoop(robot, path, q0, n, q_end=q0 + winding_offset(k))
     targets = path(loop.s)
     segments, phase, done = [(0, n)], 0, 0

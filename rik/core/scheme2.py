@@ -8,7 +8,7 @@ import numpy as np
 from .band import CurrentLoop, check_start, coupled_quality
 from .options import Scheme2Options
 from .result import make_loop
-from .winding import loop_winding, winding_offset
+from .winding import least_energy_class, loop_winding, winding_offset
 
 
 def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progress=None):
@@ -34,9 +34,12 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
+    if options.winding == "best":  # the class of lower energy, on a path round the base
+        return least_energy_class(lambda o: scheme2(robot, path, q0, o, progress), robot, path,
+                                  options)
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
-    k = loop_winding(robot, path, q0)
+    k = loop_winding(robot, path, q0, options.winding)
     loop = CurrentLoop(robot, path, q0, 2 ** options.levels, q_end=q0 + winding_offset(k))
     if options.schedule == "all":
         _all_at_once(loop, q0, options)

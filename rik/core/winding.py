@@ -6,6 +6,15 @@ of the first joint (fixed in the base), that joint must turn w times, and a loop
 to q(0) exactly would put the whole turn into one segment. The paper's paths do not go round
 the base, so it never meets this (k = 0).
 
+That turn is forced only when the arm cannot carry its tool round the axis otherwise. An arm
+that can bring its tool onto the axis (the planar pendulum, whose links reach its base) may
+also follow a path near the base with no joint turning, and that loop may be the shorter one:
+on a circle of radius 0.5 round the pendulum's base the optimal loop is 360° long with the turn
+and 214.6° without it. The closed methods therefore take ``winding`` ('best' by default:
+:func:`least_energy_class` computes both classes and keeps the lower energy, eq. (5); 'path'
+the turn the path suggests; 'none' no turn). Other classes (two turns, a turn of another
+joint) are not searched.
+
 A robot states the axis of its first joint as ``winding_axis = (origin, direction)``: a point
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
 about ``direction``. Robots without it are treated as never winding. A robot whose winding
@@ -60,8 +69,10 @@ def path_winding(robot, path, samples=4096) -> np.ndarray:
     return k
 
 
-def loop_winding(robot, path, q0) -> np.ndarray:
-    """k (n,) integers: the turns of each joint of a closed loop from ``q0`` along ``path``.
+def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
+    """k (n,) integers: the turns of each joint of a closed loop from ``q0`` along ``path``,
+    in the class ``winding`` names: zeros for 'none'; for 'path' (and 'best', which
+    :func:`least_energy_class` resolves before) as follows.
 
     For a position task, :func:`path_winding`'s. A pose task also fixes the tool's
     orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
@@ -81,6 +92,8 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     >>> loop_winding(st.robot, st.path, st.q0).tolist()
     [0, 0, 0]
     """
+    if winding == "none":
+        return np.zeros(robot.n_joints, dtype=int)
     k = path_winding(robot, path)
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
@@ -94,6 +107,45 @@ def loop_winding(robot, path, q0) -> np.ndarray:
     k = k.copy()
     k[last] = -k[j] * (-1 if along < 0 else 1)
     return k
+
+
+def least_energy_class(run, robot, path, options, fails=()):
+    """``run(options)`` in the winding class ``options.winding`` names; for 'best' on a path
+    round the base, in both classes ('path' and 'none'), keeping the loop of lower energy,
+    eq. (5).
+
+    ``run`` is a closed method on the robot, path and q(0) (Scheme 1, Scheme 2, the optimal
+    loop). A class whose loop fails (a LoopError or NewtonError, or one of ``fails``: it
+    cannot follow the path in that class) is left out;
+    when both fail, the error of the 'path' class is raised. The loop keeps
+    ``winding='best'`` in its options, and ``info['winding_classes']`` records each class
+    tried: its k and energy, or why it failed.
+    """
+    from .newton import NewtonError
+    from .result import LoopError
+
+    if options.winding != "best":
+        return run(options)
+    if not path_winding(robot, path).any():  # the paper's paths: one class, k = 0
+        loop = run(options.with_(winding="path"))
+        loop.options["winding"] = "best"
+        return loop
+    loops, tried, first_error = [], [], None
+    for winding in ("path", "none"):
+        try:
+            loop = run(options.with_(winding=winding))
+        except (LoopError, NewtonError, *fails) as exc:  # a NodeError is a NewtonError
+            first_error = first_error or exc
+            tried.append({"winding": winding, "error": str(exc)})
+            continue
+        loops.append(loop)
+        tried.append({"winding": winding, "k": list(loop.winding), "energy": loop.energy})
+    if not loops:
+        raise first_error
+    best = min(loops, key=lambda loop: loop.energy)
+    best.options["winding"] = "best"
+    best.info = {**best.info, "winding_classes": tried}
+    return best
 
 
 def winding_offset(k) -> np.ndarray:
