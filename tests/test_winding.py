@@ -92,6 +92,8 @@ def test_near_the_base_the_class_without_a_turn_is_shorter_and_best_takes_it(met
     assert kept.energy < turned.energy and kept.length_deg < 0.7 * turned.length_deg
     assert best.winding == (0, 0, 0) and np.array_equal(best.q, kept.q)
     assert [c["winding"] for c in best.info["winding_classes"]] == ["path", "none"]
+    # its time is the search's: both classes were computed
+    assert best.seconds >= sum(c["seconds"] for c in best.info["winding_classes"])
 
 
 @pytest.mark.parametrize("method", ["pinv", "rmp"])

@@ -24,6 +24,8 @@ revolute joint turns back as the arm goes round (:func:`loop_winding`).
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .paths import PathError
@@ -118,8 +120,9 @@ def least_energy_class(run, robot, path, options, fails=()):
     loop). A class whose loop fails (a LoopError or NewtonError, or one of ``fails``: it
     cannot follow the path in that class) is left out;
     when both fail, the error of the 'path' class is raised. The loop keeps
-    ``winding='best'`` in its options, and ``info['winding_classes']`` records each class
-    tried: its k and energy, or why it failed.
+    ``winding='best'`` in its options, its ``seconds`` are those of the whole search, and
+    ``info['winding_classes']`` records each class tried: its k, energy and seconds, or why
+    it failed.
     """
     from .newton import NewtonError
     from .result import LoopError
@@ -131,20 +134,25 @@ def least_energy_class(run, robot, path, options, fails=()):
         loop.options["winding"] = "best"
         return loop
     loops, tried, first_error = [], [], None
+    t0 = time.perf_counter()
     for winding in ("path", "none"):
+        t = time.perf_counter()
         try:
             loop = run(options.with_(winding=winding))
         except (LoopError, NewtonError, *fails) as exc:  # a NodeError is a NewtonError
             first_error = first_error or exc
-            tried.append({"winding": winding, "error": str(exc)})
+            tried.append({"winding": winding, "error": str(exc),
+                          "seconds": time.perf_counter() - t})
             continue
         loops.append(loop)
-        tried.append({"winding": winding, "k": list(loop.winding), "energy": loop.energy})
+        tried.append({"winding": winding, "k": list(loop.winding), "energy": loop.energy,
+                      "seconds": loop.seconds})
     if not loops:
         raise first_error
     best = min(loops, key=lambda loop: loop.energy)
     best.options["winding"] = "best"
     best.info = {**best.info, "winding_classes": tried}
+    best.seconds = time.perf_counter() - t0  # the search's: both classes were computed
     return best
 
 
