@@ -303,3 +303,33 @@ def test_a_singular_threshold_of_zero_is_refused():
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(OptionError, match="singular_threshold must be > 0"):
         rik.solve(st.robot, st.path, st.q0, "rmp", singular_threshold=0)
+
+
+@pytest.mark.parametrize("method, grid", [("pinv", {"grid": 300}), ("rmp", {"grid": 300}),
+                                          ("scheme1", {"grid": 300}),
+                                          ("optimal", {"intervals": 300})])
+def test_a_nan_at_a_node_no_check_sampled_is_a_path_error_naming_s(method, grid):
+    from rik.core.paths import PathError
+
+    def holed(s):  # NaN only at s = 1/300: a node of these grids, no sample of the checks
+        x = np.array(ST.path(s), dtype=float)
+        x[np.isclose(np.asarray(s), 1 / 300, rtol=0, atol=1e-13)] = np.nan
+        return x
+
+    with pytest.raises(PathError, match=r"not finite at s = 0.00333333 \(\[nan, nan\]\)"):
+        rik.solve(ST.robot, holed, ST.q0, method, **grid)
+
+
+def test_a_path_with_a_gap_is_refused_naming_where():
+    from rik.core.paths import PathError
+
+    def gapped(s):  # Path 1 with its second half moved 0.3 along x: no closed tool path
+        s = np.asarray(s, dtype=float)
+        return ST.path(s) + np.where(((s >= 0.5) & (s < 1))[..., None], [0.3, 0.0], 0.0)
+
+    with pytest.raises(PathError, match=r"the path jumps at s = (0.5|1), by 0.3 however close"):
+        rik.solve(ST.robot, gapped, ST.q0, "scheme2")
+    # a steep but continuous path is no jump: Path 1 run through s -> s**8 passes the check
+    loop = rik.solve(ST.robot, lambda s: ST.path(np.asarray(s, dtype=float) ** 8), ST.q0,
+                     "pinv", grid=50)
+    assert loop.max_node_error < 1e-3

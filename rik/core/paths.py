@@ -277,7 +277,8 @@ MIN_SIZE_IN_TOL = 10
 
 def check_path(robot, path, samples=200, tol=None) -> None:
     """Refuse a path rik cannot use: wrong dimension, NaN, infinite or huge points, open (not
-    the closed path of eq. (3), x(0) = x(1)), or tiny.
+    the closed path of eq. (3), x(0) = x(1)), tiny, or with a gap (a discontinuity: one of
+    the largest steps between samples that does not shrink as its interval is halved).
 
     Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
     its size (plus an absolute 1e-12). With the Newton tolerance ``tol``, a path less than
@@ -329,3 +330,54 @@ def check_path(robot, path, samples=200, tol=None) -> None:
         raise PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
                         f"the Newton tolerance {tol:g}: q(0) alone would meet it; scale the "
                         "path up (or, in Python, pass a smaller tol)")
+    jump = _jump(path, s, x, size)
+    if jump is not None:
+        raise PathError(f"the path jumps at s = {jump[0]:.6g}, by {jump[1]:.3g} however close "
+                        "two values of s are taken; the tool cannot follow a path with a gap")
+
+
+# the steps of check_path's sampling examined for a jump, and the halvings of each: a step of
+# a continuous path shrinks with its interval (to ~1e-15 of its speed after 40), a jump's does not
+JUMP_STEPS, JUMP_HALVINGS = 3, 40
+JUMP_SHARE = 1e-6  # of the path's size: a step still this long on the last interval is a gap
+
+
+def _jump(path, s, x, size):
+    """(s, gap) of a discontinuity of ``path`` within the largest steps of the samples x(s),
+    or None."""
+    steps = np.linalg.norm(np.diff(x, axis=0), axis=1)
+    for i in np.argsort(steps)[::-1][:JUMP_STEPS]:
+        a, b, xa, xb = s[i], s[i + 1], x[i], x[i + 1]
+        for _ in range(JUMP_HALVINGS):  # keep the half that holds the larger step
+            m = 0.5 * (a + b)
+            xm = np.asarray(path(m), dtype=float)
+            if np.linalg.norm(xm - xa) >= np.linalg.norm(xb - xm):
+                b, xb = m, xm
+            else:
+                a, xa = m, xm
+        gap = float(np.linalg.norm(xb - xa))
+        if gap > JUMP_SHARE * size:
+            return 0.5 * (a + b), gap
+    return None
+
+
+class FinitePath:
+    """``path``, with every point it gives checked: a NaN or infinite one is a PathError
+    naming s. :func:`check_path` samples a grid; the methods ask for points at their own
+    nodes, where a path may fail that passed it. Other attributes are the path's own."""
+
+    def __init__(self, path):
+        self._path = path
+
+    def __getattr__(self, name):
+        return getattr(self._path, name)
+
+    def __call__(self, s):
+        x = self._path(s)
+        finite = np.isfinite(np.asarray(x, dtype=float))
+        if not finite.all():
+            at = np.atleast_1d(np.asarray(s, dtype=float))
+            bad = np.flatnonzero(~finite.reshape(len(at), -1).all(-1))[0]
+            point = np.asarray(x, dtype=float).reshape(len(at), -1)[bad]
+            raise PathError(f"the path is not finite at s = {at[bad]:.6g} ({point.tolist()})")
+        return x

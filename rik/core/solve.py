@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .options import OPTIONS, MethodOptions, OptionError, PRESETS, preset
-from .paths import check_path
+from .paths import FinitePath, check_path
 from .rmp import rmp_tracker
 from .robots import check_robot
 from .scheme1 import scheme1
@@ -125,6 +125,7 @@ def solve(robot, path, q0, method="scheme2", variant=None, options=None, progres
     opts = options_for(method, variant, options, **changes)
     check_path(robot, path, tol=opts.newton.tol)
     check_reach(robot, path)
+    path = FinitePath(path)  # a NaN at a node check_path did not sample names its s
     loop = METHODS[method].run(robot, path, q0, opts, progress=progress)
     loop.variant = "custom" if options is not None else variant or DEFAULT_VARIANT
     return loop
