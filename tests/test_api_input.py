@@ -333,3 +333,20 @@ def test_a_path_with_a_gap_is_refused_naming_where():
     loop = rik.solve(ST.robot, lambda s: ST.path(np.asarray(s, dtype=float) ** 8), ST.q0,
                      "pinv", grid=50)
     assert loop.max_node_error < 1e-3
+
+
+def test_points_for_a_path_say_how_to_make_one():
+    from rik.core.paths import PathError
+
+    points = ST.path(np.linspace(0, 1, 20))
+    with pytest.raises(PathError, match=r"callable x\(s\), got ndarray; for waypoints use "
+                       r"rik.path_from_points"):
+        rik.solve(ST.robot, points, ST.q0, "scheme2")
+
+
+def test_a_start_off_the_path_names_the_function_that_moves_it_there():
+    # the paper's q(0) is printed to 0.01°: at a tighter tolerance it misses x(0)
+    with pytest.raises(StartError, match="start_on_path moves a start onto x"):
+        rik.solve(ST.robot, ST.path, ST.q0, "scheme2", tol=1e-6)
+    st = rik.core.setups.start_on_path(ST.robot, ST.path, ST.q0)
+    assert rik.solve(ST.robot, ST.path, st, "scheme2", tol=1e-6, levels=3).closed

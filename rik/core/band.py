@@ -48,7 +48,8 @@ def check_start(robot, path, q0, tol) -> np.ndarray:
     if not miss < tol:
         where = ", ".join(f"{v:.6g}" for v in np.ravel(x0))
         raise StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "
-                         f"by {miss:.3g} (tolerance {tol:g})")
+                         f"by {miss:.3g} (tolerance {tol:g}); rik.core.setups.start_on_path "
+                         "moves a start onto x(0) by Newton")
     return q0
 
 

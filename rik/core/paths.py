@@ -291,6 +291,9 @@ def check_path(robot, path, samples=200, tol=None) -> None:
     ...
     rik.core.paths.PathError: the path is open: x(1) is 1.41 from x(0); a closed path returns to its start
     """
+    if not callable(path):  # points, say: the methods evaluate x(s) wherever they need it
+        raise PathError(f"the path must be a callable x(s), got {type(path).__name__}; for "
+                        "waypoints use rik.path_from_points(points, close=True)")
     width = getattr(robot, "point_dim", robot.task_dim)
     dim = getattr(path, "dim", None)
     if dim is not None and dim != width:

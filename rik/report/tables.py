@@ -87,8 +87,9 @@ ROW_NAMES = {"pinv": row_label("pinv"),
                 for v in ("table", "described")}}
 
 
-def styled_table(df):
-    """:func:`table_comparison` laid out like the paper's tables, paper and ours side by side."""
+def styled_table(df, caption=None):
+    """:func:`table_comparison` laid out like the paper's tables, paper and ours side by side,
+    under ``caption`` (which table and path it is)."""
     cols = pd.MultiIndex.from_tuples([
         ("length [°]", "paper"), ("length [°]", "ours"), ("length [°]", "diff. [%]"),
         ("points", "paper"), ("points", "ours"), ("time [s]", "paper"), ("time [s]", "ours"),
@@ -101,7 +102,8 @@ def styled_table(df):
     fmt.update({("length [°]", "diff. [%]"): "{:+.2f}", ("points", "paper"): "{:.0f}",
                 ("points", "ours"): "{:.0f}", ("time [s]", "ours"): "{:.3f}",
                 ("time / pinv", "paper"): "{:.1f}", ("time / pinv", "ours"): "{:.1f}"})
-    return shown.style.format(fmt)
+    styler = shown.style.format(fmt)
+    return styler.set_caption(caption) if caption else styler
 
 
 def table_summary(tables) -> dict:
