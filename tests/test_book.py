@@ -32,6 +32,20 @@ PAPER_FIGURES = {"fig-1", "fig-2", "fig-3", "fig-4", "fig-5", "fig-6", "fig-7", 
                  "fig-9", "fig-10"}
 
 
+# the top level the design fixes: nothing else is committed there (a scratch script was, once)
+TOP_LEVEL = {"book", "rik", "tests", "_config.yml", "_toc.yml", "requirements.txt", "README.md",
+             "Makefile", "pyproject.toml", ".ci", ".gitignore"}
+
+
+def test_the_top_level_holds_what_the_design_fixes():
+    if not (ROOT / ".git").exists() or shutil.which("git") is None:
+        pytest.skip("not a git checkout")
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    extra = sorted({f.split("/")[0] for f in files} - TOP_LEVEL)
+    assert not extra, f"committed at the top level beyond the design: {extra}"
+
+
 def toc_files():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for c in toc.get("chapters", [])]
