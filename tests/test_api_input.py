@@ -350,3 +350,44 @@ def test_a_start_off_the_path_names_the_function_that_moves_it_there():
         rik.solve(ST.robot, ST.path, ST.q0, "scheme2", tol=1e-6)
     st = rik.core.setups.start_on_path(ST.robot, ST.path, ST.q0)
     assert rik.solve(ST.robot, ST.path, st, "scheme2", tol=1e-6, levels=3).closed
+
+
+def test_a_checked_path_pickles_copies_and_names_s_on_a_grid_of_s():
+    import copy
+    import pickle
+
+    from rik.core.paths import Circle, FinitePath, PathError
+
+    checked = FinitePath(Circle(dim=2))
+    for twin in (pickle.loads(pickle.dumps(checked)), copy.copy(checked), copy.deepcopy(checked)):
+        assert np.array_equal(twin(0.3), checked(0.3)) and twin.name == checked.name
+    holed = FinitePath(lambda s: np.where(np.isclose(s, 0.25)[..., None], np.nan, ST.path(s)))
+    with pytest.raises(PathError, match=r"not finite at s = 0.25 "):
+        holed(np.linspace(0, 1, 9).reshape(3, 3))  # a grid of s, as the segments' samples
+
+
+@pytest.mark.parametrize("name, reparametrise", [
+    ("steep at s = 0", lambda s: s ** 0.25),
+    ("rounded to float32", None),
+])
+def test_continuous_paths_that_are_not_smooth_are_no_gap(name, reparametrise):
+    from rik.core.paths import check_path
+
+    if reparametrise is not None:
+        path = lambda s: ST.path(reparametrise(np.asarray(s, dtype=float)))  # noqa: E731
+    else:  # far from the origin, float32 steps are rounding: no gap of the path
+        path = lambda s: (ST.path(s) + 100).astype(np.float32).astype(float) - 100  # noqa: E731
+    check_path(ST.robot, path, tol=1e-3)
+
+
+def test_a_gap_in_a_slow_stretch_of_the_path_is_found():
+    from rik.core.paths import PathError, check_path
+
+    st2 = rik.paper_setup("pendulum", 2)
+
+    def gapped(s):  # 0.03 (30 tolerances) from s = 0.2375 on, where the path moves slowly
+        s = np.asarray(s, dtype=float)
+        return st2.path(s) + np.where(((s >= 0.2375) & (s < 1))[..., None], [0.03, 0.0], 0.0)
+
+    with pytest.raises(PathError, match=r"jumps at s = (0.2375|1), by 0.03"):
+        check_path(st2.robot, gapped, tol=1e-3)

@@ -125,3 +125,31 @@ def test_a_robot_with_winding_axis_gets_no_such_hint():
     with pytest.raises(rik.LoopError) as err:
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6, winding="none")
     assert "winding_axis" not in str(err.value)
+
+
+def _small_ring():
+    robot = rik.PlanarPendulum()
+    path = rik.make_path(1, center=(0, 0, 0), radius=0.5, dim=2)
+    return robot, path, rik.user_setup(robot, path)[0].q0
+
+
+def test_a_warm_loop_starts_only_the_class_it_is_in():
+    from rik.beyond.optimal import OptimalOptions, optimal_loop
+
+    robot, path, q0 = _small_ring()
+    turned = rik.solve(robot, path, q0, "scheme2", winding="path", levels=6)
+    best = optimal_loop(robot, path, q0, OptimalOptions(levels=6), warm=turned)
+    # the class without the turn computes its own start, and wins as without warm=
+    assert best.winding == (0, 0, 0)
+    assert all("error" not in c for c in best.info["winding_classes"])
+    with pytest.raises(ValueError, match=r"warm is a loop of winding \[1, 0, 0\]; this loop's "
+                       r"class \(winding='none'\) is \[0, 0, 0\]"):
+        optimal_loop(robot, path, q0, OptimalOptions(levels=6, winding="none"), warm=turned)
+
+
+def test_an_option_error_of_one_class_does_not_end_the_search():
+    # delta = 50 passes the first loop of the class without a turn (q(0) alone, refused as an
+    # OptionError); the class with the turn fails as a LoopError, and that error is raised
+    st = around(rik.PlanarPendulum())
+    with pytest.raises(rik.LoopError, match="jumps by 360°"):
+        rik.solve(st.robot, st.path, st.q0, "scheme2", delta=50.0)

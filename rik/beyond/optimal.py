@@ -35,7 +35,7 @@ from ..core.result import energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
-from ..core.winding import least_energy_class, loop_winding, winding_offset
+from ..core.winding import joint_turns, least_energy_class, loop_winding, winding_offset
 
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
@@ -506,6 +506,8 @@ def cascade_warm_start(robot, path, q0, intervals, options=None, q_end=None):
     options = options or OptimalOptions()
     q_end = q0 if q_end is None else q_end
     levels, newton, winding = options.coarse_levels, options.newton, options.winding
+    if winding == "best":  # called on its own: the class of q_end, which the SQP keeps
+        winding = "none" if np.array_equal(q_end, q0) else "path"
     try:
         long_steps = newton.with_(step=max(options.coarse_step, newton.step))
         loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=long_steps,
@@ -543,8 +545,12 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     (True, True)
     """
     if options.winding == "best":  # the class of lower energy, on a path round the base
-        return least_energy_class(lambda o: optimal_loop(robot, path, q0, o, warm, progress),
-                                  robot, path, options, fails=(OptimalError,))
+        def run(o):  # a warm loop starts the class it is in; the other class computes its own
+            same = warm is not None and np.array_equal(
+                joint_turns(robot, warm.q[0], warm.q[-1]), loop_winding(robot, path, q0, o.winding))
+            return optimal_loop(robot, path, q0, o, warm if same else None, progress)
+
+        return least_energy_class(run, robot, path, options, fails=(OptimalError,))
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     N = options.n_intervals
@@ -552,6 +558,10 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     s = np.arange(N + 1) / N
     k = loop_winding(robot, path, q0, options.winding)
     q_end = q0 + winding_offset(k)
+    turns = None if warm is None else joint_turns(robot, warm.q[0], warm.q[-1])
+    if turns is not None and not np.array_equal(turns, k):
+        raise ValueError(f"warm is a loop of winding {turns.tolist()}; this loop's class "
+                         f"(winding={options.winding!r}) is {k.tolist()}")
 
     sqp_seconds = []
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
+from typing import ClassVar
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -35,6 +36,7 @@ class PosePath:
     only turns the tool still advances s. x(0) = x(1) = the first waypoint.
     """
 
+    continuous: ClassVar[bool] = True  # interpolated waypoints: check_path looks for no gap
     positions: np.ndarray
     quaternions: np.ndarray
     name: str = "pose path"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -38,6 +39,7 @@ def path_size(points) -> float:
 
 @dataclass(frozen=True)
 class _PaperPath:
+    continuous: ClassVar[bool] = True  # a closed formula: check_path looks for no gap
     center: tuple[float, ...] = paper.PATH_CENTER
     radius: float = paper.PATH_RADIUS
     dim: int = 3
@@ -97,6 +99,7 @@ class SplinePath:
     dropped); x(0) = x(1) = points[0].
     """
 
+    continuous: ClassVar[bool] = True  # a spline: check_path looks for no gap
     points: np.ndarray
     name: str = "user path"
     source: str = ""
@@ -277,8 +280,8 @@ MIN_SIZE_IN_TOL = 10
 
 def check_path(robot, path, samples=200, tol=None) -> None:
     """Refuse a path rik cannot use: wrong dimension, NaN, infinite or huge points, open (not
-    the closed path of eq. (3), x(0) = x(1)), tiny, or with a gap (a discontinuity: one of
-    the largest steps between samples that does not shrink as its interval is halved).
+    the closed path of eq. (3), x(0) = x(1)), tiny, or with a gap (a discontinuity: a step
+    that does not shrink as its interval is halved, longer than a tenth of ``tol``).
 
     Samples x(s) at s = j/``samples``; the path is closed when ‖x(1) − x(0)‖ is below 1e-9 of
     its size (plus an absolute 1e-12). With the Newton tolerance ``tol``, a path less than
@@ -333,35 +336,51 @@ def check_path(robot, path, samples=200, tol=None) -> None:
         raise PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
                         f"the Newton tolerance {tol:g}: q(0) alone would meet it; scale the "
                         "path up (or, in Python, pass a smaller tol)")
-    jump = _jump(path, s, x, size)
+    # a path of rik's own (a formula, a spline) is continuous; a callable is examined
+    jump = None if getattr(path, "continuous", False) is True else _jump(path, size, tol)
     if jump is not None:
         raise PathError(f"the path jumps at s = {jump[0]:.6g}, by {jump[1]:.3g} however close "
                         "two values of s are taken; the tool cannot follow a path with a gap")
 
 
-# the steps of check_path's sampling examined for a jump, and the halvings of each: a step of
-# a continuous path shrinks with its interval (to ~1e-15 of its speed after 40), a jump's does not
-JUMP_STEPS, JUMP_HALVINGS = 3, 40
-JUMP_SHARE = 1e-6  # of the path's size: a step still this long on the last interval is a gap
+# A gap is looked for on a fine grid (JUMP_GRID steps: every stretch of the path, slow or
+# fast), then in its JUMP_CANDIDATES longest steps by halving each JUMP_HALVINGS times, keeping
+# the half that holds the longer step. A continuous path's step shrinks as its interval does
+# (even a steep one, like s**(1/4): by 2**-2.5 over ten halvings); a gap's stays. rik's own
+# paths (formulas and splines, ``continuous = True``) are not examined. A gap is a
+# step that, after the halvings, is longer than JUMP_TOL_SHARE of the Newton tolerance (or
+# JUMP_SHARE of the path's size, without one) and no shorter than half of what it was ten
+# halvings before.
+JUMP_GRID, JUMP_CANDIDATES, JUMP_HALVINGS = 12800, 5, 24
+JUMP_TOL_SHARE, JUMP_SHARE = 0.1, 1e-6
 
 
-def _jump(path, s, x, size):
-    """(s, gap) of a discontinuity of ``path`` within the largest steps of the samples x(s),
-    or None."""
+def _jump(path, size, tol=None):
+    """(s, gap) of a discontinuity of ``path``, or None."""
+    s = np.arange(JUMP_GRID + 1) / JUMP_GRID
+    x = np.asarray(path(s), dtype=float).reshape(len(s), -1)
     steps = np.linalg.norm(np.diff(x, axis=0), axis=1)
-    for i in np.argsort(steps)[::-1][:JUMP_STEPS]:
-        a, b, xa, xb = s[i], s[i + 1], x[i], x[i + 1]
-        for _ in range(JUMP_HALVINGS):  # keep the half that holds the larger step
-            m = 0.5 * (a + b)
-            xm = np.asarray(path(m), dtype=float)
-            if np.linalg.norm(xm - xa) >= np.linalg.norm(xb - xm):
-                b, xb = m, xm
-            else:
-                a, xa = m, xm
-        gap = float(np.linalg.norm(xb - xa))
-        if gap > JUMP_SHARE * size:
-            return 0.5 * (a + b), gap
-    return None
+    least = JUMP_TOL_SHARE * tol if tol is not None else JUMP_SHARE * size
+    pick = np.argpartition(steps, -JUMP_CANDIDATES)[-JUMP_CANDIDATES:]
+    pick = pick[steps[pick] > least]
+    if not pick.size:
+        return None
+    a, b, xa, xb = s[pick], s[pick + 1], x[pick], x[pick + 1]
+    before = None
+    for k in range(JUMP_HALVINGS):  # all candidates at once: one call of the path per halving
+        m = 0.5 * (a + b)
+        xm = np.asarray(path(m), dtype=float).reshape(len(m), -1)
+        left = np.linalg.norm(xm - xa, axis=1) >= np.linalg.norm(xb - xm, axis=1)
+        b, xb = np.where(left, m, b), np.where(left[:, None], xm, xb)
+        a, xa = np.where(left, a, m), np.where(left[:, None], xa, xm)
+        if k == JUMP_HALVINGS - 11:
+            before = np.linalg.norm(xb - xa, axis=1)
+    gap = np.linalg.norm(xb - xa, axis=1)
+    found = np.flatnonzero((gap > least) & (gap >= 0.5 * before))
+    if not found.size:
+        return None
+    i = found[np.argmax(gap[found])]
+    return float(0.5 * (a[i] + b[i])), float(gap[i])
 
 
 class FinitePath:
@@ -373,14 +392,16 @@ class FinitePath:
         self._path = path
 
     def __getattr__(self, name):
+        if name.startswith("__") or name == "_path":  # pickling and copying look these up
+            raise AttributeError(name)
         return getattr(self._path, name)
 
     def __call__(self, s):
         x = self._path(s)
         finite = np.isfinite(np.asarray(x, dtype=float))
         if not finite.all():
-            at = np.atleast_1d(np.asarray(s, dtype=float))
+            at = np.asarray(s, dtype=float).ravel()  # s may come as a grid (a batch of segments)
+            rows = np.asarray(x, dtype=float).reshape(len(at), -1)
             bad = np.flatnonzero(~finite.reshape(len(at), -1).all(-1))[0]
-            point = np.asarray(x, dtype=float).reshape(len(at), -1)[bad]
-            raise PathError(f"the path is not finite at s = {at[bad]:.6g} ({point.tolist()})")
+            raise PathError(f"the path is not finite at s = {at[bad]:.6g} ({rows[bad].tolist()})")
         return x

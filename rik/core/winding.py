@@ -122,9 +122,12 @@ def least_energy_class(run, robot, path, options, fails=()):
     when both fail, the error of the 'path' class is raised. The loop keeps
     ``winding='best'`` in its options, its ``seconds`` are those of the whole search, and
     ``info['winding_classes']`` records each class tried: its k, energy and seconds, or why
-    it failed.
+    it failed. Only the joints' energy decides: terms of f (an obstacle penalty, say) are not
+    weighed, so a class that keeps clear of an obstacle may lose to a shorter one that does
+    not; pass ``winding='path'`` or ``'none'`` to choose.
     """
     from .newton import NewtonError
+    from .options import OptionError
     from .result import LoopError
 
     if options.winding != "best":
@@ -139,7 +142,9 @@ def least_energy_class(run, robot, path, options, fails=()):
         t = time.perf_counter()
         try:
             loop = run(options.with_(winding=winding))
-        except (LoopError, NewtonError, *fails) as exc:  # a NodeError is a NewtonError
+        # a NodeError is a NewtonError; an OptionError may hold for one class only (a delta
+        # that the first loop of the class without a turn, q(0) alone, already meets)
+        except (LoopError, NewtonError, OptionError, *fails) as exc:
             first_error = first_error or exc
             tried.append({"winding": winding, "error": str(exc),
                           "seconds": time.perf_counter() - t})
