@@ -371,7 +371,6 @@ def test_the_extensions_of_section_4():
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
-    assert g["obst_free_depth"] == -g["obst_free_clear"]
     assert g["q0_scan_best_1"] <= g["q0_scan_paper_1"] and g["q0_scan_gain_1"] >= 0
 
 

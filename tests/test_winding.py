@@ -153,3 +153,12 @@ def test_an_option_error_of_one_class_does_not_end_the_search():
     st = around(rik.PlanarPendulum())
     with pytest.raises(rik.LoopError, match="jumps by 360°"):
         rik.solve(st.robot, st.path, st.q0, "scheme2", delta=50.0)
+
+
+def test_the_search_shows_its_progress_as_one_run():
+    robot, path, q0 = _small_ring()
+    seen = []
+    rik.solve(robot, path, q0, "scheme2", levels=5, progress=lambda d, t: seen.append((d, t)))
+    # the class with the turn fills the first half, the class without it the second
+    assert len({t for _, t in seen}) == 1 and seen[-1][0] == seen[-1][1]
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)

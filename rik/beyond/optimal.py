@@ -545,12 +545,13 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     (True, True)
     """
     if options.winding == "best":  # the class of lower energy, on a path round the base
-        def run(o):  # a warm loop starts the class it is in; the other class computes its own
+        def run(o, p):  # a warm loop starts the class it is in; the other computes its own
             same = warm is not None and np.array_equal(
                 joint_turns(robot, warm.q[0], warm.q[-1]), loop_winding(robot, path, q0, o.winding))
-            return optimal_loop(robot, path, q0, o, warm if same else None, progress)
+            return optimal_loop(robot, path, q0, o, warm if same else None, p)
 
-        return least_energy_class(run, robot, path, options, fails=(OptimalError,))
+        return least_energy_class(run, robot, path, options, fails=(OptimalError,),
+                                  progress=progress)
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     N = options.n_intervals

@@ -35,8 +35,8 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     (9, True)
     """
     if options.winding == "best":  # the class of lower energy, on a path round the base
-        return least_energy_class(lambda o: scheme2(robot, path, q0, o, progress), robot, path,
-                                  options)
+        return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path,
+                                  options, progress=progress)
     t0 = time.perf_counter()
     q0 = check_start(robot, path, q0, options.newton.tol)
     k = loop_winding(robot, path, q0, options.winding)

@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from .paths import PathError
+from .robots import revolute_joints
 
 
 def path_winding(robot, path, samples=4096) -> np.ndarray:
@@ -100,7 +101,8 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
     j = getattr(robot, "winding_joint", 0)
-    after = [i for i in range(j + 1, robot.n_joints) if robot.revolute[i]]
+    turning = revolute_joints(robot)
+    after = [i for i in range(j + 1, robot.n_joints) if turning[i]]
     if not after:
         return k
     last = after[-1]
@@ -111,10 +113,11 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     return k
 
 
-def least_energy_class(run, robot, path, options, fails=()):
-    """``run(options)`` in the winding class ``options.winding`` names; for 'best' on a path
-    round the base, in both classes ('path' and 'none'), keeping the loop of lower energy,
-    eq. (5).
+def least_energy_class(run, robot, path, options, fails=(), progress=None):
+    """``run(options, progress)`` in the winding class ``options.winding`` names; for 'best'
+    on a path round the base, in both classes ('path' and 'none'), keeping the loop of lower
+    energy, eq. (5). ``progress(done, total)`` sees the two runs as one, the first half and
+    the second.
 
     ``run`` is a closed method on the robot, path and q(0) (Scheme 1, Scheme 2, the optimal
     loop). A class whose loop fails (a LoopError or NewtonError, or one of ``fails``: it
@@ -131,17 +134,20 @@ def least_energy_class(run, robot, path, options, fails=()):
     from .result import LoopError
 
     if options.winding != "best":
-        return run(options)
+        return run(options, progress)
     if not path_winding(robot, path).any():  # the paper's paths: one class, k = 0
-        loop = run(options.with_(winding="path"))
+        loop = run(options.with_(winding="path"), progress)
         loop.options["winding"] = "best"
         return loop
     loops, tried, first_error = [], [], None
     t0 = time.perf_counter()
-    for winding in ("path", "none"):
+    for half, winding in enumerate(("path", "none")):
         t = time.perf_counter()
+        # each run reports its own progress: shown as one half of the search's
+        part = (None if progress is None else
+                lambda done, total, half=half: progress(half * total + done, 2 * total))
         try:
-            loop = run(options.with_(winding=winding))
+            loop = run(options.with_(winding=winding), part)
         # a NodeError is a NewtonError; an OptionError may hold for one class only (a delta
         # that the first loop of the class without a turn, q(0) alone, already meets)
         except (LoopError, NewtonError, OptionError, *fails) as exc:
@@ -169,5 +175,4 @@ def winding_offset(k) -> np.ndarray:
 def joint_turns(robot, q_start, q_end) -> np.ndarray:
     """The whole turns k between two configurations of the same posture (revolute joints)."""
     turns = np.rint((np.asarray(q_end) - np.asarray(q_start)) / (2 * np.pi)).astype(int)
-    revolute = np.asarray(getattr(robot, "revolute", np.ones(robot.n_joints, bool)), bool)
-    return np.where(revolute, turns, 0)
+    return np.where(revolute_joints(robot), turns, 0)
