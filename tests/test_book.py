@@ -372,6 +372,9 @@ def test_the_extensions_of_section_4():
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
     assert g["q0_scan_best_1"] <= g["q0_scan_paper_1"] and g["q0_scan_gain_1"] >= 0
+    # "circles that enclose the base are the expensive ones", even with the class without a
+    # turn of joint 1 computed for them (winding='best')
+    assert g["place_enclosing_mean"] > g["place_other_mean"]
 
 
 @pytest.mark.slow
