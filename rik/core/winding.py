@@ -1,10 +1,11 @@
-"""Paths that go round the base: the winding a closed joint loop must have.
+"""Paths that go round the base: the winding classes of a closed joint loop.
 
 A revolute joint that turns once returns the arm to the same posture: a closed loop of such an
 arm may end at q(0) + 2πk, k an integer per joint. When the path winds w times round the axis
-of the first joint (fixed in the base), that joint must turn w times, and a loop forced back
-to q(0) exactly would put the whole turn into one segment. The paper's paths do not go round
-the base, so it never meets this (k = 0).
+of the first joint (fixed in the base), the loop the path suggests turns that joint w times;
+where the arm cannot carry its tool round the axis otherwise, a loop forced back to q(0)
+exactly would put the whole turn into one segment. The paper's paths do not go round the base,
+so it never meets this (k = 0).
 
 That turn is forced only when the arm cannot carry its tool round the axis otherwise. An arm
 that can bring its tool onto the axis (the planar pendulum, whose links reach its base) may
@@ -120,8 +121,8 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
     the second.
 
     ``run`` is a closed method on the robot, path and q(0) (Scheme 1, Scheme 2, the optimal
-    loop). A class whose loop fails (a LoopError or NewtonError, or one of ``fails``: it
-    cannot follow the path in that class) is left out;
+    loop). A class whose loop fails (a LoopError, NewtonError or OptionError, or one of
+    ``fails``: it cannot follow the path in that class) is left out;
     when both fail, the error of the 'path' class is raised. The loop keeps
     ``winding='best'`` in its options, its ``seconds`` are those of the whole search, and
     ``info['winding_classes']`` records each class tried: its k, energy and seconds, or why
