@@ -11,8 +11,8 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar
 from pathlib import Path as FilePath
+from typing import ClassVar
 
 import numpy as np
 
