@@ -380,6 +380,42 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
                               equal_nan=True)
 
 
+class _Starting:
+    """A client whose scheduler sees ``counts`` running workers, one count per question."""
+
+    def __init__(self, *counts):
+        self.counts, self.asked = list(counts), 0
+
+    def scheduler_info(self, n_workers):
+        assert n_workers == -1  # every worker, not the first few
+        running = self.counts[min(self.asked, len(self.counts) - 1)]
+        self.asked += 1
+        return {"workers": {f"w{k}": {"status": "running" if k < running else "init"}
+                            for k in range(2)}}
+
+
+def test_the_local_cluster_waits_for_its_workers_and_names_those_that_did_not_start():
+    from rik.beyond.sweep import _wait_for_workers
+
+    client = _Starting(0, 1, 2)
+    _wait_for_workers(client, 2, timeout=5.0, poll=0.001)
+    assert client.asked == 3  # asked until both ran, not once more
+    with pytest.raises(SweepError, match="1 of the local cluster's 2 workers started within "
+                                         "0.05 s"):
+        _wait_for_workers(_Starting(1), 2, timeout=0.05, poll=0.001)
+
+
+@pytest.mark.slow
+def test_a_local_cluster_returns_with_its_workers_running_single_threaded_and_deaf_to_ctrl_c():
+    from rik.beyond.sweep import local_cluster
+
+    with local_cluster(2) as client:
+        workers = client.scheduler_info(n_workers=-1)["workers"].values()
+        assert [(w["status"], w["nthreads"]) for w in workers] == [("running", 1)] * 2
+        ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+        assert list(ignored.values()) == [True, True]
+
+
 @pytest.mark.slow
 def test_the_sweep_bench_record_compares_the_same_map():
     from rik.bench import format_sweep, sweep_bench
