@@ -7,7 +7,7 @@ import pandas as pd
 from .. import paper
 from ..beyond.drift import repeat_path
 from ..beyond.optimal import OptimalOptions, optimal_loop
-from .tables import METHOD_NAMES, PRESET_LABELS, setup_runs_if_computed, solve_paper
+from .tables import METHOD_NAMES, PRESET_LABELS, setup_name, setup_runs_if_computed, solve_paper
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
 
@@ -36,7 +36,7 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
                                 warm=loops["described"])
             optima[(key, grid)] = best
             for variant, loop in loops.items():
-                rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+                rows.append({"set-up": setup_name(key), "method": METHOD_NAMES[method],
                              "preset": PRESET_LABELS[variant], "points": loop.n_points,
                              "length [°]": loop.length_deg, "optimum length [°]": best.length_deg,
                              "above optimum, length [%]": 100 * (loop.length_deg / best.length_deg - 1),
@@ -60,7 +60,7 @@ def ipopt_check(keys=paper.SETUP_KEYS, schemes=None):
             warm = solve_paper(st, "scheme2")
         ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
         q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
-        rows.append({"set-up": f"{key[0]}, Path {key[1]}", "rik length [°]": ours.length_deg,
+        rows.append({"set-up": setup_name(key), "rik length [°]": ours.length_deg,
                      "IPOPT length [°]": trajectory_length(q),
                      "difference [°]": trajectory_length(q) - ours.length_deg,
                      "KKT residual": ours.info["kkt_residual"],

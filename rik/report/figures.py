@@ -200,8 +200,13 @@ def node_phases(loops, path, max_labels=40):
         sc = ax.scatter(pts[:, 0], pts[:, 1], c=loop.phase, cmap="plasma", vmin=0, vmax=top,
                         s=18, zorder=3)
         if loop.n_points <= max_labels:
-            for p, ph in zip(pts[:-1], loop.phase[:-1]):
-                ax.annotate(str(ph), p, textcoords="offset points", xytext=(4, 4), fontsize=7)
+            # each label outside the path, away from its centre: neighbours' labels then
+            # spread apart as the points do, instead of piling up on one side
+            centre = xs[:, :2].mean(axis=0)
+            for p, ph in zip(pts[:-1, :2], loop.phase[:-1]):
+                out = (p - centre) / max(np.linalg.norm(p - centre), 1e-12)
+                ax.annotate(str(ph), p, textcoords="offset points", xytext=8 * out,
+                            ha="center", va="center", fontsize=7)
         ax.set_title(f"{tag}) {label(loop)}: {loop.n_points} points")
         ax.set_aspect("equal")
         ax.set_xlabel("x")

@@ -164,7 +164,7 @@ def reproduction_checks(loops_by_key) -> pd.DataFrame:
 
     for key, loops in loops_by_key.items():
         st = paper_setup(*key)
-        name = f"{key[0]}, Path {key[1]}"
+        name = setup_name(key)
         miss = float(np.linalg.norm(st.robot.fk(st.q0) - st.path(0.0)))
         add(name, "q(0) on x(0): ‖k(q(0)) − x(0)‖", 0.0, miss, miss, TOLERANCES["q0_miss"],
             "task units", "initial configurations", INPUT)
@@ -188,6 +188,11 @@ def reproduction_checks(loops_by_key) -> pd.DataFrame:
             add(name, f"pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°",
                 "tracker final configurations", BY_CONSTRUCTION if fixed else SUBSTANTIVE)
     return pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["set-up", "quantity"]))
+
+
+def setup_name(key) -> str:
+    """How the book names a paper set-up in its tables: 'pendulum, Path 1'."""
+    return f"{key[0]}, Path {key[1]}"
 
 
 def _robot_word(key):
@@ -394,7 +399,7 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=No
         for key in keys:
             loop = given(r, key)
             value = loop.length_deg if loop is not None else length[(i, key)]
-            row[f"{key[0]} P{key[1]}"] = value
+            row[setup_name(key)] = value
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -475,7 +480,7 @@ def puma_screen(known, within=SCREEN_WITHIN, scheduler=None, workers=None) -> pd
             rel = length / printed - 1  # NaN for a stall
             cells += bool(abs(rel) <= within)
             if key[0] == "puma" and method == "scheme2":
-                row[f"PUMA P{key[1]}, Scheme 2 [%]"] = 100 * rel
+                row[f"{setup_name(key)}, Scheme 2 [%]"] = 100 * rel
         row[f"of {SCREEN_LENGTHS} lengths within {100 * within:g} %"] = cells if counted else pd.NA
         rows.append(row)
     df = pd.DataFrame(rows)
@@ -565,7 +570,7 @@ def preset_comparison(loops_by_key) -> pd.DataFrame:
     for key, loops in loops_by_key.items():
         for method in ("scheme1", "scheme2"):
             t, d = loops[("table", method)], loops[("described", method)]
-            index.append((f"{key[0]}, Path {key[1]}", METHOD_NAMES[method]))
+            index.append((setup_name(key), METHOD_NAMES[method]))
             rows.append([t.length_deg, d.length_deg, 100 * (d.length_deg / t.length_deg - 1),
                          t.iterations, d.iterations, t.max_mid_error, d.max_mid_error])
     cols = pd.MultiIndex.from_tuples([
@@ -596,7 +601,7 @@ def timing_ratios(loops_by_key, seconds=None) -> pd.DataFrame:
         pinv = t[("table", "pinv")]
         printed = paper.TABLES[key]
         for method in ("scheme1", "scheme2"):
-            row = {"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+            row = {"set-up": setup_name(key), "method": METHOD_NAMES[method],
                    "paper ratio": printed[method].seconds / printed["pinv"].seconds}
             for variant in ("table", "described"):
                 row[f"ours, {variant}"] = t[(variant, method)] / pinv
@@ -621,7 +626,7 @@ def initial_configuration_checks() -> pd.DataFrame:
 
 def reading_summary(effects) -> dict:
     """The numbers the report quotes about :func:`reading_effects` (floats and ints)."""
-    cols = [f"{k[0]} P{k[1]}" for k in paper.SETUP_KEYS]
+    cols = [setup_name(k) for k in paper.SETUP_KEYS]
     by = effects.set_index("reading")[cols]
     search = by.loc[[PRESET_DECREASE, *(f"c = {c:g}" for c in OTHER_DECREASES),
                      "1-D search over 8 splits", "1-D search over 64 splits"]]
@@ -662,7 +667,7 @@ def reading_summary(effects) -> dict:
 
 def screen_summary(screen) -> dict:
     """The numbers the book quotes about :func:`puma_screen`."""
-    cells = [c for c in screen.columns if c.startswith("PUMA")]
+    cells = [c for c in screen.columns if c.endswith(", Scheme 2 [%]")]
     count = [c for c in screen.columns if c.startswith("of ")][0]
     by = screen.set_index("setting")
     preset = by.loc[SCREEN_PRESET]
@@ -696,7 +701,7 @@ def snapping_effects(loops_by_key, methods=("pinv", "scheme2")) -> pd.DataFrame:
         for method in methods:
             printed_q0 = loops[("table", method)]
             moved = solve(st.robot, st.path, snapped, method, "table", tol=st.tol)
-            rows.append({"set-up": f"{key[0]}, Path {key[1]}", "method": METHOD_NAMES[method],
+            rows.append({"set-up": setup_name(key), "method": METHOD_NAMES[method],
                          "q(0) moved [°]": float(np.rad2deg(np.abs(snapped - st.q0).max())),
                          "length change [°]": moved.length_deg - printed_q0.length_deg,
                          "length change [%]": 100 * (moved.length_deg / printed_q0.length_deg - 1)})
@@ -710,7 +715,7 @@ def batching_speedups(loops_by_key, cases) -> pd.DataFrame:
         st = paper_setup(*key)
         batched = loops_by_key[key][(variant, "scheme2")]
         single = solve_paper(st, "scheme2", variant, batch=False)
-        rows.append({"set-up": f"{key[0]}, Path {key[1]}", "preset": variant,
+        rows.append({"set-up": setup_name(key), "preset": variant,
                      "node by node [s]": single.seconds, "batched [s]": batched.seconds,
                      "speed-up": single.seconds / batched.seconds,
                      "same loop": bool(np.abs(single.q - batched.q).max() < 1e-9)})
