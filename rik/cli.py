@@ -192,17 +192,18 @@ def _setup(args):
 
 
 def _arm_path(args, arm, notes):
-    """The --path-file of a URDF arm, checked against its reach; a note when a pose file's
-    quaternions go unread (a position task)."""
+    """The --path-file of a URDF arm (user_setup checks it against the arm's reach); a note
+    when the file has columns the task leaves unread."""
     from .beyond.posepath import POSE_HEADER, read_arm_path
-    from .beyond.urdf import check_arm_reach
 
     path, header = read_arm_path(args.path_file, arm.task, close=args.close,
                                  length_scale=arm.length_scale)  # read once: a pipe will do
-    check_arm_reach(arm, path)
     if arm.task != "pose" and header == POSE_HEADER:
         notes.append(f"rik: {args.path_file} has quaternion columns; the {arm.task} task reads "
-                     "x,y,z only (--task pose follows the orientation too)")
+                     f"{'x,y' if arm.task == 'planar' else 'x,y,z'} only (--task pose follows "
+                     "the orientation too)")
+    elif arm.task == "planar" and "z" in header:
+        notes.append(f"rik: {args.path_file} has a z column; the planar task follows x,y only")
     return path
 
 
@@ -290,7 +291,7 @@ DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]
 
 
 def cmd_drift(args):
-    from .beyond.drift import CLOSED_METHODS, OPEN_METHODS, repeat_path
+    from .beyond.drift import CLOSED_METHODS, CYCLE_FAILURES, OPEN_METHODS, repeat_path
 
     setup, note = _setup(args)
     records = []
@@ -333,7 +334,7 @@ def cmd_drift(args):
                                        args.variant, **changes,
                                        progress=lambda d, t, k=k: progress(k * t + d,
                                                                            len(runs) * t))
-            except (LoopError, NewtonError, OptimalError, StartError, ReachError) as exc:
+            except CYCLE_FAILURES as exc:
                 finished = getattr(exc, "records", [])
                 records += finished
                 label = method if cost is None else f"{method} at posture cost {cost:g}"
@@ -373,7 +374,9 @@ def cmd_drift(args):
     for label, exc, done in failed:
         shown = (f"its {done} finished cycle{'s' * (done > 1)} {'are' if done > 1 else 'is'} "
                  "shown" if done else "no cycle of it finished")
-        print(f"rik: error: {label}: {exc} ({shown})", file=sys.stderr)
+        why = (f"numerical failure ({exc})" if isinstance(exc, RuntimeWarning) else
+               _error_text(exc))
+        print(f"rik: error: {label}: {why} ({shown})", file=sys.stderr)
     return 2 if failed else 0
 
 
@@ -573,8 +576,9 @@ def _robot_arguments(p):
                    help="the paper's pendulum or PUMA, or the shipped Panda (rik/data/panda.urdf)")
     p.add_argument("--urdf", metavar="FILE.urdf", help="a robot from its URDF file (needs --tip)")
     p.add_argument("--tip", metavar="FRAME", help="the URDF frame the task is about")
-    p.add_argument("--task", choices=("position", "pose"),
-                   help="URDF robots: the tip's position (x,y,z) or pose (x,y,z,qx,qy,qz,qw)")
+    p.add_argument("--task", choices=("position", "pose", "planar"),
+                   help="URDF robots: the tip's position (x,y,z), pose (x,y,z,qx,qy,qz,qw), or "
+                        "(x,y) for an arm that moves in the x-y plane")
 
 
 def build_parser():
@@ -672,6 +676,14 @@ def _join_q0(argv):
     return out
 
 
+def _error_text(exc) -> str:
+    """An error's message, with the command line's remedy where it names a Python one."""
+    text, hint = str(exc), getattr(exc, "hint", None)
+    if hint:  # a q0 off the path
+        text = text.replace(hint, "without --q0 a start on x(0) is found")
+    return text
+
+
 def main(argv=None) -> int:
     try:
         with warnings.catch_warnings():
@@ -683,7 +695,7 @@ def main(argv=None) -> int:
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
     except (UsageError, PathError, StartError, ReachError, NewtonError, OptimalError,
             LoopError, SweepError, ValueError) as exc:
-        print(f"rik: error: {exc}", file=sys.stderr)
+        print(f"rik: error: {_error_text(exc)}", file=sys.stderr)
         return 2
     except RuntimeWarning as exc:
         print(f"rik: error: numerical failure ({exc}); no result is given", file=sys.stderr)

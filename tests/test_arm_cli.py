@@ -126,3 +126,41 @@ def test_bad_input_is_one_line_status_2(run_cli, tmp_path):
         assert res.stdout == "" and res.stderr.count("\n") == 1, (args, res.stderr)
         assert words in res.stderr, (args, res.stderr)
         assert not (tmp_path / "loop.csv").exists()
+
+
+PLANAR4 = os.path.join(ROOT, "tests", "data", "planar4.urdf")  # 4 joints about z, links to 1 m
+
+
+def _ellipse_file(tmp_path):
+    s = np.linspace(0, 1, 65)  # the last row repeats the first: a closed path
+    xyz = np.column_stack([0.5 + 0.2 * np.cos(2 * np.pi * s), 0.3 + 0.1 * np.sin(2 * np.pi * s),
+                           np.zeros_like(s)])
+    out = tmp_path / "ellipse.csv"
+    np.savetxt(out, xyz, delimiter=",", header="x,y,z", comments="")
+    return str(out)
+
+
+def test_an_arm_in_a_plane_is_named_by_the_optimal_loop_and_runs_with_the_planar_task(
+        run_cli, tmp_path):
+    path = _ellipse_file(tmp_path)
+    # a position task: the z row of J is zero everywhere, the SQP's KKT matrix singular
+    res = run_cli("solve", "--urdf", PLANAR4, "--tip", "tool", "--path-file", path,
+                  "--method", "optimal")
+    assert res.returncode == 2 and res.stdout == ""
+    assert "the Jacobian has rank 2 < 3 at" in res.stderr and "--task planar" in res.stderr
+    # the planar task follows x, y (the file's z column goes unread, and a note says so)
+    d = _solve(run_cli, "--urdf", PLANAR4, "--tip", "tool", "--task", "planar",
+               "--path-file", path, "--method", "optimal")
+    assert d["closure_deg"] == 0.0 and d["max_node_error"] < TOL and d["info"]["task"] == "planar"
+    res = run_cli("solve", "--urdf", PLANAR4, "--tip", "tool", "--task", "planar",
+                  "--path-file", path, "--method", "pinv")
+    assert "has a z column; the planar task follows x,y only" in res.stderr
+
+
+def test_drift_shows_the_other_runs_when_the_optimal_loop_fails(run_cli, tmp_path):
+    res = run_cli("drift", "--urdf", PLANAR4, "--tip", "tool", "--path-file",
+                  _ellipse_file(tmp_path), "--methods", "pinv,optimal", "--cycles", "1")
+    assert res.returncode == 2
+    assert [line.split()[0] for line in res.stdout.splitlines()[1:]] == ["pinv"]
+    assert ("rik: error: optimal: the SQP's KKT matrix is singular" in res.stderr
+            and "(no cycle of it finished)" in res.stderr)

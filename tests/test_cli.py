@@ -51,6 +51,15 @@ def test_q0_with_a_negative_first_angle(run_cli):
     assert json.loads(res.stdout)["q0_deg"] == [-18.96, 37.93, 70.54]
 
 
+def test_a_q0_off_the_path_names_the_command_s_remedy_not_a_python_one(run_cli):
+    for command in (["solve", "--method", "pinv"], ["drift", "--methods", "pinv", "--cycles", "1"]):
+        res = run_cli(*command, "--robot", "pendulum", "--path", "1", "--q0", "0,0,0")
+        assert res.returncode == 2 and res.stdout == ""
+        assert "k(q0) misses x(0)" in res.stderr
+        assert "without --q0 a start on x(0) is found" in res.stderr
+        assert "start_on_path" not in res.stderr
+
+
 BAD = {
     "missing file": (["--path-file", "missing.csv"], "cannot read"),
     "unreadable file": (["--path-file", "binary.csv"], "not a text CSV"),

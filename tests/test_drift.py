@@ -149,3 +149,21 @@ def test_drift_command_shows_the_finished_cycles_and_the_other_runs(monkeypatch,
         "rik: error: pinv: cycle 3 (from where cycle 2 ended): no valid loop: made up for the "
         "test (its 2 finished cycles are shown)",
         "rik: error: rmp: no valid loop: made up for the test (no cycle of it finished)"]
+
+
+def test_a_numerical_failure_of_a_cycle_keeps_the_cycles_before_it(monkeypatch):
+    import rik.beyond.drift as drift
+
+    st = rik.paper_setup("pendulum", 1)
+    real, calls = drift.solve, []
+
+    def fails_second(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(drift, "solve", fails_second)
+    with pytest.raises(np.linalg.LinAlgError, match="cycle 2 .*Singular matrix") as err:
+        drift.repeat_path(st.robot, st.path, st.q0, "pinv", 3)
+    assert [r["cycle"] for r in err.value.records] == [1]

@@ -302,3 +302,46 @@ def test_a_pathlib_path_names_a_urdf_file():
     import pathlib
 
     assert UrdfRobot.from_urdf(pathlib.Path(ARM7), "tool").n_joints == 7
+
+
+def test_user_setup_checks_a_urdf_arm_s_reach_from_its_first_joint():
+    import rik
+    from rik.core.setups import ReachError
+
+    here = os.path.dirname(__file__)
+    arm = UrdfRobot.from_urdf(os.path.join(here, "data", "planar4.urdf"), "tool", "planar")
+    assert arm.reach_bound == pytest.approx(1.0)  # links of 0.4, 0.3, 0.2 and 0.1 m
+
+    def ellipse(s, x_radius):
+        s = np.asarray(s, dtype=float)
+        return np.stack([0.6 - x_radius * np.cos(2 * np.pi * s), 0.2 * np.sin(2 * np.pi * s)], -1)
+
+    rik.user_setup(arm, lambda s: ellipse(s, 0.35))  # within reach: 0.95 m at most
+    with pytest.raises(ReachError, match=r"planar4's reach at s = 0.425: .* from the first "
+                                         r"joint, the arm reaches at most 1 m"):
+        rik.user_setup(arm, lambda s: ellipse(s, 0.45))
+    # a spline through waypoints within reach (0.99 m at most) that bulges beyond it between
+    # two of them (to 1.019 m near s = 0.065, 1.028 m near 0.344): found with no samples but
+    # its two ends
+    from rik.beyond.urdf import check_arm_reach
+
+    points = np.array([[0.98, 0], [0.7, 0.7], [0, 0.98], [-0.3, 0.3], [0.98, 0]])
+    with pytest.raises(ReachError, match=r"at s = 0.0648\d*, near row 1: .* is 1.019 m"):
+        check_arm_reach(arm, rik.path_from_points(points), n=1)
+
+
+def test_the_automatic_start_draws_starts_within_the_limits_when_the_first_ones_stay_beyond(
+        monkeypatch):
+    import rik.beyond.urdf as urdf
+    from rik.beyond.posepath import read_arm_path_csv
+    from rik.core.robots import task_distance
+
+    here = os.path.join(os.path.dirname(__file__), "data")
+    arm = UrdfRobot.from_urdf(os.path.join(here, "spatial7.urdf"), "tool", "pose")  # j3 ±0.3
+    path = read_arm_path_csv(os.path.join(here, "spatial7_pose.csv"), "pose",
+                             length_scale=arm.length_scale)
+    q0 = urdf.arm_start(arm, path)
+    assert arm.joints_beyond_limits(q0) == ()
+    assert task_distance(arm, path(0.0), arm.fk(q0)) < 1e-6
+    monkeypatch.setattr(urdf, "START_SAMPLES", 0)  # the neutral posture and mid-range alone
+    assert arm.joints_beyond_limits(urdf.arm_start(arm, path)) == ("j6",)

@@ -16,6 +16,10 @@ OPEN_METHODS = ("pinv", "rmp")      # trackers: nothing closes their loop
 CLOSED_METHODS = ("scheme1", "scheme2", "optimal")  # closed by construction
 # records are kept in memory and every cycle solves at most once: a bound, not a hang
 MAX_CYCLES = 10_000
+# how a cycle fails: rik's own errors, and a numerical failure (a singular matrix; a NaN or an
+# overflow where warnings are errors, as on the command line)
+CYCLE_FAILURES = (LoopError, NewtonError, OptimalError, StartError, ReachError,
+                  np.linalg.LinAlgError, RuntimeWarning)
 
 
 def wrapped_gap_deg(q, q0, revolute=None) -> float:
@@ -65,9 +69,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     to exceed). length_deg counts a prismatic joint's metres as radians, as
     :attr:`rik.Loop.length_deg` does.
 
-    A cycle that fails raises its error (a LoopError, NewtonError, OptimalError, StartError or
-    ReachError; after cycle 1 its message begins "cycle k (from where cycle k-1 ended)"), and
-    the error's ``records`` holds the records of the cycles that finished before it.
+    A cycle that fails raises its error (one of :data:`CYCLE_FAILURES`: a LoopError,
+    NewtonError, OptimalError, StartError or ReachError, or a numerical failure; after cycle 1
+    its message begins "cycle k (from where cycle k-1 ended)"), and the error's ``records``
+    holds the records of the cycles that finished before it.
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
@@ -108,7 +113,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                 loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
             else:
                 loop = solve(robot, path, start, method, used, **changes, **extra)
-        except (LoopError, NewtonError, OptimalError, StartError, ReachError) as exc:
+        except CYCLE_FAILURES as exc:
             exc.records = records  # the cycles that finished are not lost with this one
             if k == 1:
                 raise

@@ -369,6 +369,20 @@ def full_kkt_step(robot, Q, J, lam, g, c):
     return step[:, :n], lam + step[:, n:]
 
 
+def singular_kkt_message(J, s, iteration) -> str:
+    """Why the SQP's KKT matrix is singular: the nodes (parameters ``s``) where J has lost rank."""
+    m = J.shape[1]
+    ranks = np.linalg.matrix_rank(J)
+    lost = np.flatnonzero(ranks < m)
+    if not lost.size:
+        return f"the SQP's KKT matrix is singular at iteration {iteration}"
+    return (f"the SQP's KKT matrix is singular: the Jacobian has rank {ranks[lost[0]]} < {m} at "
+            f"{lost.size} of {len(ranks)} nodes (the first at s = {s[lost[0]]:.4g}), where the "
+            f"arm cannot move its tool in every direction of the task; an arm that moves in "
+            f"the x-y plane needs the planar task (--task planar; task='planar' for a URDF "
+            f"arm)")
+
+
 def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None):
     """Newton's method on the KKT conditions of eq. (5) on the uniform grid s (s_i = i/N), from
     interior nodes Q.
@@ -400,8 +414,9 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
     E = energy(Q)
     basis = null_space(J)
     # least-squares multipliers to start: λ_i = −J_i⁺ᵀ ∇_i E
-    lam = (-(np.swapaxes(basis[0], 1, 2) @ g[:, :, None])[:, :, 0] if basis is not None else
-           -np.linalg.solve(J @ np.swapaxes(J, 1, 2), (J @ g[:, :, None]))[:, :, 0])
+    # (least squares too where a J_i has lost rank: J⁺ from the SVD)
+    lam = -(np.swapaxes(basis[0] if basis is not None else np.linalg.pinv(J), 1, 2)
+            @ g[:, :, None])[:, :, 0]
     fk_evals, kkt, fallbacks, mu = b, np.inf, 0, 0.0
     previous = None  # the basis of the previous iterate
     for it in range(1, max_iter + 1):
@@ -416,7 +431,10 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
                 raise LinAlgError("a constraint Jacobian lost rank")
             dQ, lam_new = reduced_step(robot, Q, J, lam, g, c, basis)
         except LinAlgError:
-            dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
+            try:
+                dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
+            except LinAlgError:
+                raise OptimalError(singular_kkt_message(J, s[1:-1], it)) from None
             fallbacks += 1
         # backtracking on the l1 merit function E + μ‖c‖₁ (μ above ‖λ‖∞, the exact-penalty
         # bound; never lowered, so that every step is judged by the same function or a stricter

@@ -494,6 +494,11 @@ class UrdfRobot:
         :func:`rik.core.setups.user_setup` uses when no q(0) is given."""
         return arm_start(self, path)
 
+    def check_reach(self, path) -> None:
+        """ReachError where the path leaves the arm's reach (:func:`check_arm_reach`); what
+        :func:`rik.core.setups.user_setup` checks a path with."""
+        check_arm_reach(self, path)
+
     def joints_beyond_limits(self, q) -> tuple:
         """Names of the joints that configurations q (..., n) take beyond their limits by more
         than LIMIT_SLACK (radians or metres), in the chain's order."""
@@ -753,12 +758,18 @@ def paper_urdf(robot: str) -> UrdfRobot:
 
 def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
     """Refuse a path whose position leaves the arm's reach (:attr:`UrdfRobot.reach_bound` from the
-    first joint's origin) at s = j/n, naming s and the nearest waypoint row."""
-    from ..core.setups import ReachError
+    first joint's origin), naming s and the nearest waypoint row: checked at s = j/n and, for a
+    spline path, at its knots and wherever its distance from that origin peaks inside a piece
+    (:func:`rik.core.setups.critical_points`)."""
+    from ..core.setups import ReachError, critical_points
 
-    s = np.arange(n + 1) / n
-    pts = path(s)[:, : min(3, robot.task_dim)]
-    dist = np.linalg.norm(pts - robot.base_point()[: pts.shape[1]], axis=1)
+    dims = min(3, robot.task_dim)
+    centre = robot.base_point()[:dims]
+    s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []),
+                        critical_points(path, centre, dims)])
+    s = np.unique(np.clip(s, 0.0, 1.0))
+    pts = path(s)[:, :dims]
+    dist = np.linalg.norm(pts - centre, axis=1)
     out = np.flatnonzero(dist > robot.reach_bound)
     if out.size:
         j = out[0]
@@ -796,18 +807,20 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
     the start keeps off the joint limits where it can. Should it land beyond them, Newton
     starts again (up to START_RETRIES times) from that posture pulled 10 % of each range
-    inside; from the neutral posture, it then tries the middle of every range too. A start
-    that stays beyond them is returned all the same (:meth:`UrdfRobot.joints_beyond_limits`
-    names the joints)."""
+    inside; from the neutral posture, it then tries the middle of every range too, and then
+    START_SAMPLES postures drawn within the ranges (the same ones on every run), keeping the
+    start least beyond them. A start that stays beyond them is returned all the same
+    (:meth:`UrdfRobot.joints_beyond_limits` names the joints)."""
     from ..core.newton import NewtonError, NewtonOptions, newton
     from ..core.setups import ReachError
     from .limits import JointLimitTerm, TermQuality
 
     quality = TermQuality([JointLimitTerm(robot, **({} if margin is None else {"margin": margin}))])
 
-    def start_from(q):
+    def start_from(q, step=None):
+        options = NewtonOptions(tol=1e-6, **({} if step is None else {"step": step}))
         try:
-            q = newton(robot, q, path(0.0), quality, NewtonOptions(tol=1e-6)).q
+            q = newton(robot, q, path(0.0), quality, options).q
         except NewtonError as err:
             raise ReachError(f"no start configuration found on x(0): {err}") from None
         # The null-space term pulls towards the limits' inside only as far as the task leaves
@@ -818,7 +831,7 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
                 break
             try:
                 again = newton(robot, np.clip(q, robot.lower + inside, robot.upper - inside),
-                               path(0.0), quality, NewtonOptions(tol=1e-6)).q
+                               path(0.0), quality, options).q
             except NewtonError:
                 break
             if _worst_excess(robot, again) >= _worst_excess(robot, q):
@@ -829,15 +842,27 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     span = np.where(np.isfinite(robot.upper - robot.lower), robot.upper - robot.lower, 0.0)
     inside = 0.1 * span
     q0 = start_from(np.asarray(robot.neutral if guess is None else guess, dtype=float))
-    if guess is None and robot.joints_beyond_limits(q0):  # from the middle of every range
-        with contextlib.suppress(ReachError):
-            q = start_from(np.where(span > 0, robot.lower + 0.5 * span, robot.neutral))
-            if _worst_excess(robot, q) < _worst_excess(robot, q0):
-                q0 = q
+    if guess is None and robot.joints_beyond_limits(q0):
+        # from the middle of every range, then from postures drawn within the ranges
+        rng = np.random.default_rng(0)
+        draws = [0.5 * np.ones(robot.n_joints)] + [0.1 + 0.8 * rng.random(robot.n_joints)
+                                                   for _ in range(START_SAMPLES)]
+        for k, fraction in enumerate(draws):
+            with contextlib.suppress(ReachError):
+                q = start_from(np.where(span > 0, robot.lower + fraction * span, robot.neutral),
+                               step=None if k == 0 else SAMPLE_STEP)
+                if _worst_excess(robot, q) < _worst_excess(robot, q0):
+                    q0 = q
+            if not robot.joints_beyond_limits(q0):
+                break
     return _room_for_the_turns(robot, path, q0)
 
 
 START_RETRIES = 3  # arm_start's new starts from inside the limits (one sufficed on the Panda)
+START_SAMPLES = 16  # arm_start's starts drawn within the limits, when the others stay beyond
+# Newton's largest step from a drawn start: such a start is far from x(0), and the paper's
+# 0.5° would take hundreds of steps to get there
+SAMPLE_STEP = float(np.deg2rad(5.0))
 
 
 def _worst_excess(robot, q) -> float:

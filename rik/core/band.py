@@ -47,10 +47,14 @@ def check_start(robot, path, q0, tol) -> np.ndarray:
     miss = float(task_distance(robot, x0, robot.fk(q0)))
     if not miss < tol:
         where = ", ".join(f"{v:.6g}" for v in np.ravel(x0))
-        raise StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "
-                         f"by {miss:.3g} (tolerance {tol:g}); rik.core.setups.start_on_path "
-                         "moves a start onto x(0) by Newton")
+        err = StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "
+                         f"by {miss:.3g} (tolerance {tol:g}); {START_HINT}")
+        err.hint = START_HINT  # the command line names its own remedy instead
+        raise err
     return q0
+
+
+START_HINT = "rik.core.setups.start_on_path moves a start onto x(0) by Newton"
 
 
 class NodeError(NewtonError):

@@ -81,12 +81,16 @@ REACH_REL = 1e-9
 PATH_SAMPLES = 1000
 
 
-def _critical_points(path):
-    """s where ‖x(s)‖ may have a local maximum inside a spline piece (roots of x·x′)."""
+def critical_points(path, centre=None, dims=None):
+    """s where ‖x(s) − centre‖ may have a local maximum inside a spline piece (the roots of
+    (x − centre)·x′), over the first ``dims`` coordinates (all by default); none for a path
+    that is not a spline."""
     spline = getattr(path, "_spline", None)
     if spline is None:
         return np.empty(0)
-    c = spline.c  # (4, pieces, dim), highest power first
+    c = np.array(spline.c[..., :dims])  # (4, pieces, dim), highest power first
+    if centre is not None:
+        c[3] -= np.asarray(centre, dtype=float)[: c.shape[-1]]  # each piece's constant term
     dc = c[:-1] * np.arange(3, 0, -1)[:, None, None]  # x′, degree 2
     prod = np.zeros((6,) + c.shape[1:2])
     for i in range(4):  # the coefficients of x·x′, degree 5
@@ -112,12 +116,18 @@ def check_reach(robot, path, n=PATH_SAMPLES):
 
     ‖x(s)‖ is checked at s = j/n and, for a spline path, at every knot and every critical
     point of ‖x(s)‖² inside its pieces (where the spline may bulge out between samples).
-    A point up to ``REACH_REL`` of the reach beyond it counts as rounding.
+    A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot with a
+    ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
+    its first joint) is checked by it instead.
     """
+    own = getattr(robot, "check_reach", None)
+    if own is not None:
+        own(path)
+        return
     reach = getattr(robot, "reach", None)
     if reach is None:
         return
-    s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []), _critical_points(path)])
+    s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []), critical_points(path)])
     s = np.unique(np.clip(s, 0.0, 1.0))
     dist = np.linalg.norm(path(s), axis=1)
     out = np.flatnonzero(dist > reach * (1 + REACH_REL))
