@@ -380,42 +380,6 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
                               equal_nan=True)
 
 
-class _Starting:
-    """A client whose scheduler sees ``counts`` running workers, one count per question."""
-
-    def __init__(self, *counts):
-        self.counts, self.asked = list(counts), 0
-
-    def scheduler_info(self, n_workers):
-        assert n_workers == -1  # every worker, not the first few
-        running = self.counts[min(self.asked, len(self.counts) - 1)]
-        self.asked += 1
-        return {"workers": {f"w{k}": {"status": "running" if k < running else "init"}
-                            for k in range(2)}}
-
-
-def test_the_local_cluster_waits_for_its_workers_and_names_those_that_did_not_start():
-    from rik.beyond.sweep import _wait_for_workers
-
-    client = _Starting(0, 1, 2)
-    _wait_for_workers(client, 2, timeout=5.0, poll=0.001)
-    assert client.asked == 3  # asked until both ran, not once more
-    with pytest.raises(SweepError, match="1 of the local cluster's 2 workers started within "
-                                         "0.05 s"):
-        _wait_for_workers(_Starting(1), 2, timeout=0.05, poll=0.001)
-
-
-@pytest.mark.slow
-def test_a_local_cluster_returns_with_its_workers_running_single_threaded_and_deaf_to_ctrl_c():
-    from rik.beyond.sweep import local_cluster
-
-    with local_cluster(2) as client:
-        workers = client.scheduler_info(n_workers=-1)["workers"].values()
-        assert [(w["status"], w["nthreads"]) for w in workers] == [("running", 1)] * 2
-        ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
-        assert list(ignored.values()) == [True, True]
-
-
 @pytest.mark.slow
 def test_the_sweep_bench_record_compares_the_same_map():
     from rik.bench import format_sweep, sweep_bench
@@ -534,6 +498,45 @@ def test_a_cell_that_kills_its_worker_is_lost_alone_and_named(tmp_path):
                 run_sweep(dying_task, grid, ("product", "half"), out=out, scheduler=client)
     keys = [int(r[0]) for r in rows_of(out)[1:]]
     assert sorted(keys) == [a for a in range(60) if a != 13]  # every other cell, once
+
+
+def dying_first_task(cell):
+    """a·b; the first cell (a = 0) kills its worker process."""
+    if cell.a == 0:
+        os._exit(3)
+    return {"product": cell.a * cell.b, "half": cell.b / 2}
+
+
+@pytest.mark.slow
+def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not_a_hang(tmp_path):
+    # the cell runs as soon as the cluster is up: its nanny must be ready to restart the worker
+    outcome = {}
+
+    def sweep():
+        try:
+            run_sweep(dying_first_task, [Cell(a, 1.0) for a in range(6)], ("product", "half"),
+                      out=tmp_path / "s.csv", workers=1)
+        except SweepError as exc:
+            outcome["error"] = str(exc)
+
+    runner = threading.Thread(target=sweep, daemon=True)
+    runner.start()
+    runner.join(timeout=120)
+    assert not runner.is_alive(), "the sweep hangs after its first cell killed the worker"
+    assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
+    assert [int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]] == [1, 2, 3, 4, 5]
+
+
+@pytest.mark.slow
+def test_a_local_cluster_s_workers_are_single_threaded_and_deaf_to_ctrl_c():
+    from rik.beyond.sweep import local_cluster
+
+    with local_cluster(2) as client:
+        client.wait_for_workers(2)
+        workers = client.scheduler_info(n_workers=-1)["workers"].values()
+        assert [(w["status"], w["nthreads"]) for w in workers] == [("running", 1)] * 2
+        ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+        assert list(ignored.values()) == [True, True]
 
 
 def _slow_task(cell):

@@ -244,7 +244,7 @@ def default_start_method() -> str:
     'spawn' (Dask's default).
 
     A forked worker starts as a copy of this process, with numpy, scipy and rik already
-    imported: a cluster starts in well under 0.1 s instead of about 1 s of imports in every
+    imported: a cluster starts in about 0.1 s instead of about 1 s of imports in every
     worker, which on a sweep of cheap cells is a large part of the difference between the
     runner and a plain process pool (``python -m rik bench --sweep``). Forking a process that
     has threads is safe only while none of them holds a lock the child needs. At the fork
@@ -371,44 +371,9 @@ def local_cluster(workers=None, quiet=True, start_method=None):
                 "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.multiprocessing-method": method}
     with dask.config.set(settings), _logging_held_across_forks():
-        # The scheduler first, then the workers by scaling: a worker takes tasks once it has
-        # registered with the scheduler, but a cluster started with n_workers returns only
-        # after each nanny's next poll of its worker's start, 50 ms apart (about 30 ms later)
-        client = Client(n_workers=0, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
-                        memory_limit=0, preload=[__name__])
-        try:
-            client.cluster.scale(n)
-            _wait_for_workers(client, n)  # within the settings: the nannies read them
-        except BaseException:
-            client.close()
-            raise
-    return client
-
-
-START_TIMEOUT = 60.0  # seconds for the workers of a local cluster to register
-
-
-def _wait_for_workers(client, n, timeout=START_TIMEOUT, poll=0.005):
-    """Return once ``n`` workers run on the client's scheduler; SweepError after ``timeout``.
-
-    Dask's own wait (``Client.wait_for_workers``) asks every 0.1 s; a forked worker registers
-    about 30 ms after it is started, a spawned one after a second or more: the questions
-    start ``poll`` seconds apart and grow with the time waited (a tenth of it, at most 0.1 s).
-    """
-    import time
-
-    start = time.monotonic()
-    while True:
-        workers = client.scheduler_info(n_workers=-1)["workers"].values()
-        running = sum(w.get("status") == "running" for w in workers)
-        if running >= n:
-            return
-        waited = time.monotonic() - start
-        if waited > timeout:
-            raise SweepError(f"{running} of the local cluster's {n} workers started within "
-                             f"{timeout:g} s")
-        time.sleep(min(0.1, max(poll, waited / 10)))
+        return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
+                      memory_limit=0, preload=[__name__])
 
 
 def dask_setup(worker):
