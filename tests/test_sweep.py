@@ -882,3 +882,36 @@ def test_a_fork_never_waits_forever_on_a_logging_handler(case):
     res = subprocess.run([sys.executable, "-c", FORK_HAZARDS, case], capture_output=True,
                          text=True, timeout=120)
     assert res.returncode == 0 and res.stdout.strip() == "ok", res.stderr[-2000:]
+
+
+def _start_method_and_profile():
+    import multiprocessing
+
+    import dask
+
+    return multiprocessing.get_start_method(), dask.config.get("distributed.worker.profile.enabled")
+
+
+@pytest.mark.slow
+def test_two_local_clusters_started_at_once_get_their_own_settings_and_leave_none_behind():
+    import dask
+    import distributed  # noqa: F401 -- its settings loaded before they are read below
+
+    from rik.beyond.sweep import local_cluster
+
+    before = dask.config.get("distributed.worker.multiprocessing-method")
+    seen = {}
+
+    def start(method):
+        with local_cluster(1, start_method=method) as client:
+            client.wait_for_workers(1)
+            seen[method] = list(client.run(_start_method_and_profile).values())
+
+    threads = [threading.Thread(target=start, args=(m,)) for m in ("fork", "spawn")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert seen == {"fork": [("fork", False)], "spawn": [("spawn", False)]}
+    assert dask.config.get("distributed.worker.multiprocessing-method") == before
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # Dask's default

@@ -338,6 +338,9 @@ if hasattr(os, "register_at_fork"):
                         after_in_child=_after_fork_in_child)
 
 
+_one_start = threading.Lock()
+
+
 def local_cluster(workers=None, quiet=True, start_method=None):
     """A Dask client with its own LocalCluster: ``workers`` single-threaded processes (default:
     one per core), listening on 127.0.0.1 only, without a dashboard.
@@ -370,7 +373,9 @@ def local_cluster(workers=None, quiet=True, start_method=None):
                 "distributed.admin.tick.interval": "1s",
                 "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.multiprocessing-method": method}
-    with dask.config.set(settings), _logging_held_across_forks():
+    # one start at a time: dask.config.set changes the process's settings, and two starts in
+    # two threads would undo each other's (a start method not honoured, settings left behind)
+    with _one_start, dask.config.set(settings), _logging_held_across_forks():
         return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
                       memory_limit=0, preload=[__name__])
