@@ -537,6 +537,9 @@ def test_a_local_cluster_s_workers_are_single_threaded_and_deaf_to_ctrl_c():
         assert [(w["status"], w["nthreads"]) for w in workers] == [("running", 1)] * 2
         ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
         assert list(ignored.values()) == [True, True]
+        # a worker forked while its cluster started is free to start one of its own
+        locked = client.run(lambda: sys.modules["rik.beyond.sweep"]._one_start.locked())
+        assert list(locked.values()) == [False, False]
 
 
 def _slow_task(cell):

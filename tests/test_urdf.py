@@ -345,3 +345,28 @@ def test_the_automatic_start_draws_starts_within_the_limits_when_the_first_ones_
     assert task_distance(arm, path(0.0), arm.fk(q0)) < 1e-6
     monkeypatch.setattr(urdf, "START_SAMPLES", 0)  # the neutral posture and mid-range alone
     assert arm.joints_beyond_limits(urdf.arm_start(arm, path)) == ("j6",)
+
+
+def test_a_pose_path_s_bulge_and_a_path_at_the_reach_are_judged_from_the_first_joint(tmp_path):
+    import rik
+    from rik.beyond.posepath import read_arm_path_csv
+    from rik.beyond.urdf import check_arm_reach
+    from rik.core.setups import ReachError, check_reach
+
+    # the spatial7's first joint sits 0.3 m above the base: the centre of its reach
+    arm = UrdfRobot.from_urdf(os.path.join(os.path.dirname(__file__), "data", "spatial7.urdf"),
+                              "tool", "pose")
+    reach, centre = arm.reach_bound, arm.base_point()
+    assert reach == pytest.approx(1.08198039) and np.allclose(centre, [0.0, 0.0, 0.3])
+    # waypoints within 0.99 of the reach around that point, whose spline bulges beyond it
+    xy = reach * np.array([[0.98, 0], [0.7, 0.7], [0, 0.98], [-0.3, 0.3], [0.98, 0]])
+    rows = ["x,y,z,qx,qy,qz,qw"] + [f"{x:.12g},{y:.12g},0.3,0,0,0,1" for x, y in xy]
+    (tmp_path / "bulge.csv").write_text("\n".join(rows) + "\n")
+    path = read_arm_path_csv(tmp_path / "bulge.csv", "pose", length_scale=arm.length_scale)
+    with pytest.raises(ReachError, match=r"at s = 0.0648\d*, near row 1: .* is 1.102 m from "
+                                         r"the first joint, the arm reaches at most 1.082 m"):
+        check_arm_reach(arm, path, n=1)
+    # a circle on the rim of the pendulum's reach is within it, from its URDF file as in eq. (18)
+    rim = rik.make_path(1, center=(0, 0, 0), radius=3.0, dim=2)
+    check_reach(rik.PlanarPendulum(), rim)
+    check_reach(paper_urdf("pendulum"), rim)

@@ -305,6 +305,10 @@ def _after_fork_in_parent():
 
 
 def _after_fork_in_child():
+    global _one_start
+    # a worker forked while its cluster starts: the lock of local_cluster's start is held by
+    # the parent's thread, never by the child's; the child starts clusters of its own freely
+    _one_start = threading.Lock()
     # logging's own hook has given the child new handler locks already; one it has not is
     # still held by this thread (the one that forked), and is released here
     for lock in reversed(_held.pop(threading.get_ident(), [])):

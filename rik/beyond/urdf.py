@@ -761,7 +761,7 @@ def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
     first joint's origin), naming s and the nearest waypoint row: checked at s = j/n and, for a
     spline path, at its knots and wherever its distance from that origin peaks inside a piece
     (:func:`rik.core.setups.critical_points`)."""
-    from ..core.setups import ReachError, critical_points
+    from ..core.setups import REACH_REL, ReachError, critical_points, digits_apart
 
     dims = min(3, robot.task_dim)
     centre = robot.base_point()[:dims]
@@ -770,16 +770,17 @@ def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
     s = np.unique(np.clip(s, 0.0, 1.0))
     pts = path(s)[:, :dims]
     dist = np.linalg.norm(pts - centre, axis=1)
-    out = np.flatnonzero(dist > robot.reach_bound)
+    out = np.flatnonzero(dist > robot.reach_bound * (1 + REACH_REL))  # beyond rounding
     if out.size:
         j = out[0]
         knots = getattr(path, "knots", None)
         near = "" if knots is None else (
             f", near row {int(np.argmin(np.abs(knots - s[j]))) % (len(knots) - 1) + 1}")
         point = ", ".join(f"{v:.4g}" for v in pts[j])
+        d_txt, r_txt = digits_apart(dist[j], robot.reach_bound)
         raise ReachError(f"the path leaves the {robot.name}'s reach at s = {s[j]:.4g}{near}: "
-                         f"({point}) is {dist[j]:.4g} m from the first joint, the arm reaches at "
-                         f"most {robot.reach_bound:.4g} m")
+                         f"({point}) is {d_txt} m from the first joint, the arm reaches at "
+                         f"most {r_txt} m")
 
 
 def arm_report(robot: UrdfRobot, path, loop) -> dict:

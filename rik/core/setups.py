@@ -85,7 +85,8 @@ def critical_points(path, centre=None, dims=None):
     """s where ‖x(s) − centre‖ may have a local maximum inside a spline piece (the roots of
     (x − centre)·x′), over the first ``dims`` coordinates (all by default); none for a path
     that is not a spline."""
-    spline = getattr(path, "_spline", None)
+    # a spline through waypoints; a pose path's spline of its positions
+    spline = getattr(path, "_spline", None) or getattr(path, "_pos", None)
     if spline is None:
         return np.empty(0)
     c = np.array(spline.c[..., :dims])  # (4, pieces, dim), highest power first
@@ -102,7 +103,7 @@ def critical_points(path, centre=None, dims=None):
     return roots[np.isfinite(roots)]
 
 
-def _digits(a, b):
+def digits_apart(a, b):
     """Format a and b with just enough digits to tell them apart."""
     for k in range(4, 18):
         ta, tb = f"{a:.{k}g}", f"{b:.{k}g}"
@@ -138,7 +139,7 @@ def check_reach(robot, path, n=PATH_SAMPLES):
         if knots is not None:
             near = f", near row {int(np.argmin(np.abs(knots - s[j]))) % (len(knots) - 1) + 1}"
         point = ", ".join(f"{v:.4g}" for v in path(s[j]))
-        d_txt, r_txt = _digits(dist[j], reach)
+        d_txt, r_txt = digits_apart(dist[j], reach)
         raise ReachError(f"the path leaves the {robot.name}'s reach at s = {s[j]:.4g}{near}: "
                          f"({point}) is {d_txt} from the base, the arm reaches {r_txt}")
 
