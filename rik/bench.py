@@ -357,9 +357,10 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
     import numpy as np
 
     from .beyond import placement
-    from .beyond.sweep import local_cluster, run_sweep
+    from .beyond.sweep import check_local_workers, local_cluster, run_sweep
     from .core.robots import PlanarPendulum
 
+    check_local_workers(workers)  # before the pool's run, not after it
     t0 = time.perf_counter()
     import dask.distributed  # noqa: F401  (loaded before timing: see the docstring)
     import pandas  # noqa: F401

@@ -44,6 +44,18 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+def _check_local_workers(n):
+    """UsageError for a --workers that a local cluster on this machine does not start."""
+    from .beyond.sweep import WORKERS_PER_CORE
+
+    cores = os.cpu_count() or 1
+    if n > WORKERS_PER_CORE * cores:
+        raise UsageError(f"--workers {n}: a local cluster starts at most "
+                         f"{WORKERS_PER_CORE * cores} processes on these {cores} cores "
+                         f"({WORKERS_PER_CORE} per core); for more, start a Dask cluster and "
+                         "give --scheduler its address")
+
+
 def _shown(robot, q) -> np.ndarray:
     """Joint values as the command line reads and writes them: degrees for a revolute joint,
     metres (as they are) for a prismatic one."""
@@ -114,8 +126,10 @@ def _check_args(args):
         raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
     if getattr(args, "repeat", None) is not None and args.repeat < 1:
         raise UsageError("--repeat must be at least 1")
-    if args.command == "bench" and args.workers is not None and args.workers < 1:
-        raise UsageError("--workers must be at least 1")
+    if args.command == "bench" and args.workers is not None:
+        if args.workers < 1:
+            raise UsageError("--workers must be at least 1")
+        _check_local_workers(args.workers)
     cycles = getattr(args, "cycles", 1)
     if cycles < 1 or cycles > MAX_CYCLES:
         raise UsageError(f"--cycles must lie in 1..{MAX_CYCLES}, got {cycles}")
@@ -436,6 +450,7 @@ def _check_sweep_args(args):
     if args.workers is not None:
         if args.workers < 1:
             raise UsageError("--workers must be at least 1")
+        _check_local_workers(args.workers)
         if args.scheduler == "inline":
             raise UsageError("--workers sizes the local cluster; --scheduler inline runs the "
                              "cells here, one after another")

@@ -229,6 +229,8 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
     (["placement", "--robot", "pendulum", "--workers", "2", "--scheduler", "inline"],
      "runs the cells here"),
     (["start", "--robot", "pendulum", "--grid", "100000"], "ask for at most"),
+    (["placement", "--robot", "pendulum", "--workers", "100000"],
+     "a local cluster starts at most"),
     (["placement", "--robot", "pendulum", "--out", "."], "cannot write the file (is a folder)"),
 ])
 def test_cli_sweep_usage_errors(args, message, capsys):
@@ -525,6 +527,37 @@ def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not
     assert not runner.is_alive(), "the sweep hangs after its first cell killed the worker"
     assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
     assert [int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]] == [1, 2, 3, 4, 5]
+
+
+def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before_it_starts(
+        counting, monkeypatch):
+    from rik.beyond import sweep
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    with pytest.raises(ValueError, match=r"9 worker processes on 2 cores: .* at most 8 "):
+        sweep.local_cluster(9)
+    with pytest.raises(ValueError, match="start a Dask cluster and give its scheduler's address"):
+        run_sweep(counting_task, GRID, ("product", "half"), workers=9)
+    assert CALLS == []
+    assert cli.main(["bench", "--sweep", "--workers", "9"]) == 2
+
+
+@pytest.mark.slow
+def test_a_local_cluster_starts_no_more_workers_than_cells_to_compute(monkeypatch, tmp_path):
+    from rik.beyond import sweep
+
+    started = []
+    real = sweep.local_cluster
+
+    def recording(workers=None, **kw):
+        started.append(workers)
+        return real(workers, **kw)
+
+    monkeypatch.setattr(sweep, "local_cluster", recording)
+    out = tmp_path / "s.csv"
+    run_sweep(counting_task, GRID[:9], ("product", "half"), out=out, scheduler="inline")
+    df = run_sweep(counting_task, GRID, ("product", "half"), out=out, workers=4)
+    assert started == [3] and df.attrs == {"computed": 3, "reused": 9}
 
 
 @pytest.mark.slow

@@ -344,6 +344,26 @@ if hasattr(os, "register_at_fork"):
 
 _one_start = threading.Lock()
 
+# A local cluster's processes share this machine's cores: beyond a few per core they only
+# add start-up time and memory (each ~100 MB), and a slip of the finger (500 for 5) would
+# take minutes to start; a larger cluster is one at an address (run_sweep(scheduler=...))
+WORKERS_PER_CORE = 4
+
+
+def check_local_workers(workers):
+    """ValueError unless ``workers`` (None: one per core) is a number of processes a local
+    cluster on this machine may start: a whole number from 1 to WORKERS_PER_CORE per core."""
+    if workers is None:
+        return
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers must be a whole number of processes, at least 1; got "
+                         f"{workers!r}")
+    cores = os.cpu_count() or 1
+    if workers > WORKERS_PER_CORE * cores:
+        raise ValueError(f"{workers} worker processes on {cores} cores: a local cluster starts "
+                         f"at most {WORKERS_PER_CORE * cores} ({WORKERS_PER_CORE} per core); "
+                         "for more, start a Dask cluster and give its scheduler's address")
+
 
 def local_cluster(workers=None, quiet=True, start_method=None):
     """A Dask client with its own LocalCluster: ``workers`` single-threaded processes (default:
@@ -360,6 +380,7 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     import dask
     from dask.distributed import Client
 
+    check_local_workers(workers)
     n = workers or os.cpu_count() or 1
     method = start_method or default_start_method()
     # shutting down after a Ctrl-C logs harmless errors; lost cells are reported by run_sweep
@@ -495,7 +516,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         such as ``"tcp://127.0.0.1:8786"``: an existing cluster; a ``distributed.Client``; or
         ``"inline"``: one by one in this process.
     workers : int, optional
-        Worker processes of the LocalCluster.
+        Worker processes of the LocalCluster (default: one per core; at most
+        ``WORKERS_PER_CORE`` per core, and never more than there are cells to compute).
     progress : callable, optional
         ``progress(done, total)``, counting cells found in ``out`` as done.
     connect_timeout : float
@@ -515,10 +537,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     import pandas as pd
 
     outputs, text = _names("outputs", outputs), _names("text", text)
-    if workers is not None and (isinstance(workers, bool)
-                                or not isinstance(workers, (int, np.integer)) or workers < 1):
-        raise ValueError(f"workers must be a whole number of processes, at least 1; got "
-                         f"{workers!r}")
+    check_local_workers(workers)
     if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
         raise TypeError(f"scheduler must be None, an address, 'inline' or a dask Client; got "
                         f"{scheduler!r}")
@@ -698,6 +717,8 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
     # a partial or a callable object has no __name__; the key only labels the tasks
     name = getattr(task, "__name__", type(task).__name__)
     groups = _Groups(todo)
+    if scheduler is None:  # a local cluster starts no process that would find no cell to run
+        workers = min(workers or os.cpu_count() or 1, len(todo))
     with _client(scheduler, workers, connect_timeout) as client:
         known = {"slots": 1, "at": -math.inf}
 
