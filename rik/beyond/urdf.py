@@ -494,10 +494,11 @@ class UrdfRobot:
         :func:`rik.core.setups.user_setup` uses when no q(0) is given."""
         return arm_start(self, path)
 
-    def check_reach(self, path) -> None:
-        """ReachError where the path leaves the arm's reach (:func:`check_arm_reach`); what
-        :func:`rik.core.setups.user_setup` checks a path with."""
-        check_arm_reach(self, path)
+    def check_reach(self, path, n=200) -> None:
+        """ReachError where the path leaves the arm's reach (:func:`check_arm_reach`, at
+        s = j/n and where the path may bulge); what :func:`rik.core.setups.user_setup` checks
+        a path with."""
+        check_arm_reach(self, path, n)
 
     def joints_beyond_limits(self, q) -> tuple:
         """Names of the joints that configurations q (..., n) take beyond their limits by more

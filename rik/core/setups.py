@@ -118,12 +118,12 @@ def check_reach(robot, path, n=PATH_SAMPLES):
     ‖x(s)‖ is checked at s = j/n and, for a spline path, at every knot and every critical
     point of ‖x(s)‖² inside its pieces (where the spline may bulge out between samples).
     A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot with a
-    ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
-    its first joint) is checked by it instead.
+    ``check_reach(path, n)`` method of its own (an arm from URDF, whose reach is measured from
+    its first joint) is checked by it instead, on the same samples.
     """
     own = getattr(robot, "check_reach", None)
     if own is not None:
-        own(path)
+        own(path, n)
         return
     reach = getattr(robot, "reach", None)
     if reach is None:
