@@ -575,6 +575,40 @@ def test_a_local_cluster_s_workers_are_single_threaded_and_deaf_to_ctrl_c():
         assert list(locked.values()) == [False, False]
 
 
+CTRL_C_AT_START = """
+import os, signal, sys, time
+from rik.beyond.sweep import local_cluster
+sent = []
+def ctrl_c():  # once, while the cluster forks its first worker: in the middle of its start
+    if not sent:
+        sent.append(os.kill(os.getpid(), signal.SIGINT))
+os.register_at_fork(after_in_parent=ctrl_c)
+t = time.monotonic()
+try:
+    with local_cluster(2):
+        print("the cluster was handed over")
+except KeyboardInterrupt:
+    print(f"interrupted in {time.monotonic() - t:.1f} s", file=sys.stderr)
+from distributed.core import Status
+from distributed.deploy.spec import SpecCluster
+print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,
+      [c.status for c in SpecCluster._instances] == [Status.closed])
+"""
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_a_local_cluster_starts_closes_it_without_tracebacks():
+    # before: the start went on in the background with Dask's settings undone (a worker
+    # spawned instead of forked failed with a SemLock error) and, at exit, Dask's clean-up
+    # of a cluster still starting raised AssertionError: Status.init
+    done = subprocess.run([sys.executable, "-c", CTRL_C_AT_START], capture_output=True,
+                          text=True, timeout=120, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr
+    assert re.fullmatch(r"interrupted in \d+\.\d s\n", done.stderr), done.stderr
+    # Python's own Ctrl-C handler is back, and the cluster is closed, not left starting
+    assert done.stdout == "True True\n"
+
+
 def _slow_task(cell):
     time.sleep(0.01)
     return {"product": cell.a * cell.b, "half": cell.b / 2}

@@ -309,6 +309,35 @@ def _after_fork_in_child():
     # a worker forked while its cluster starts: the lock of local_cluster's start is held by
     # the parent's thread, never by the child's; the child starts clusters of its own freely
     _one_start = threading.Lock()
+
+
+@contextlib.contextmanager
+def _ctrl_c_held():
+    """While the block runs, a Ctrl-C is held (yields the list it lands in), a second one not.
+
+    A Ctrl-C while a local cluster starts left the start running on Dask's event loop, out
+    of this thread's hands: its settings undone half-way (a worker spawned, not forked, and
+    failing) and, at exit, tracebacks from Dask's own clean-up of a cluster still starting.
+    Held, it is acted on once the start is over (a second Ctrl-C interrupts a start that
+    hangs). Only in the main thread, and only where Ctrl-C raises KeyboardInterrupt (Python's
+    own handler): a handler of the program's own is left alone.
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield []
+        return
+    held = []
+
+    def hold(signum, frame):
+        if held:
+            raise KeyboardInterrupt
+        held.append(signum)
+
+    signal.signal(signal.SIGINT, hold)
+    try:
+        yield held
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     # logging's own hook has given the child new handler locks already; one it has not is
     # still held by this thread (the one that forked), and is released here
     for lock in reversed(_held.pop(threading.get_ident(), [])):
@@ -375,7 +404,9 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     client stops the cluster's processes. A script that starts a local cluster must guard its
     top level with ``if __name__ == "__main__":``: spawned workers import the main module, and
     a worker that Dask restarts after a crash is always spawned (forking this process at an
-    arbitrary moment, with its threads holding locks, is not safe).
+    arbitrary moment, with its threads holding locks, is not safe). A Ctrl-C while the
+    cluster starts takes effect when the start is over: the cluster is closed and
+    KeyboardInterrupt raised (a second Ctrl-C raises it at once).
     """
     import dask
     from dask.distributed import Client
@@ -400,10 +431,15 @@ def local_cluster(workers=None, quiet=True, start_method=None):
                 "distributed.worker.multiprocessing-method": method}
     # one start at a time: dask.config.set changes the process's settings, and two starts in
     # two threads would undo each other's (a start method not honoured, settings left behind)
-    with _one_start, dask.config.set(settings), _logging_held_across_forks():
-        return Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
-                      memory_limit=0, preload=[__name__])
+    with _one_start, dask.config.set(settings), _logging_held_across_forks(), \
+            _ctrl_c_held() as ctrl_c:
+        client = Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
+                        memory_limit=0, preload=[__name__])
+    if ctrl_c:  # a Ctrl-C during the start: the cluster closes first
+        client.close()
+        raise KeyboardInterrupt
+    return client
 
 
 def dask_setup(worker):
