@@ -108,15 +108,16 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None
 OPTIMUM_MIN_REPEAT = 9
 
 
-def _optimum_records(st, warm, pinv_seconds, repeat):
-    """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start.
+def optimum_runs(st, warm, repeat):
+    """``repeat`` runs of rik's optimal loop and of IPOPT's (``ipopt_loop``: (q, info)) on the
+    same problem, from the same warm start; IPOPT's runs are None without CasADi.
 
     The two run in turns (rik, IPOPT, rik, ...): this machine's speed drifts by tens of per
-    cent within minutes, and a drift then falls on both sides of their ratio.
+    cent within minutes, and a drift then falls on both sides of their ratio. IPOPT runs once
+    more first, untimed: its first call in a process loads its libraries.
     """
     from .beyond.ipopt import ipopt_loop
     from .beyond.optimal import optimal_loop
-    from .core.result import trajectory_length
 
     try:
         ipopt_loop(st.robot, st.path, st.q0, warm)  # warm-up: CasADi's first-call costs
@@ -128,6 +129,15 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
         runs.append(optimal_loop(st.robot, st.path, st.q0, warm=warm))
         if run_ipopt is not None:
             ipopt_runs.append(run_ipopt())
+    return runs, (ipopt_runs if run_ipopt is not None else None)
+
+
+def _optimum_records(st, warm, pinv_seconds, repeat):
+    """rik's optimal loop and IPOPT's on the same problem, from the same Scheme 2 warm start
+    (:func:`optimum_runs`)."""
+    from .core.result import trajectory_length
+
+    runs, ipopt_runs = optimum_runs(st, warm, repeat)
     ours = statistics.median(r.seconds for r in runs)
     opt = runs[0]
     base = {"robot": st.robot.name, "path": st.path.name, "variant": "described", "batch": True,
@@ -136,7 +146,7 @@ def _optimum_records(st, warm, pinv_seconds, repeat):
            "iterations": opt.iterations, "fk_evals": opt.fk_evals, "length_deg": opt.length_deg,
            "kkt_residual": opt.info["kkt_residual"],
            **_end_to_end_fields(st, opt, pinv_seconds, repeat)}
-    if run_ipopt is None:
+    if ipopt_runs is None:
         return [rec]
     total = statistics.median(i["seconds"] + i["build_seconds"] for _, i in ipopt_runs)
     solve_only = statistics.median(i["seconds"] for _, i in ipopt_runs)

@@ -282,6 +282,11 @@ def test_reproduction_report_verdicts():
     # all but q(0) twice and the first node, s = 1/2, of the paper's 257-point Scheme 2 loop
     assert g["other_nodes"] == paper.TABLES[("pendulum", 1)]["scheme2"].n_points - 3
     assert g["n_claims_hold"] == g["n_claims"] == 5
+    # the paper's own spreads between its paths (Tables 1 and 2), which set the reading of
+    # "almost the same": 253.05 / 253.78, 241.41 / 254.48 and 344.26 / 237.84
+    assert g["pend_spread_pinv_paper"] == pytest.approx(0.288, abs=1e-3)
+    assert g["pend_spread_max_paper"] == pytest.approx(5.414, abs=1e-3)
+    assert g["puma_spread_min_paper"] == pytest.approx(44.745, abs=1e-3)
     # the described preset misses only the PUMA's Scheme 1 rows (open point 7), and the
     # tables' reading is the closer on every scheme row
     assert g["n_scheme_rows"] == g["n_table_closer"] == 2 * len(keys)

@@ -1,4 +1,4 @@
-"""The extensions of Section 4: obstacles, the choice of q(0), the placement of the path."""
+"""The extensions of Sections 3 and 4: obstacles, the choice of q(0), the placement of the path."""
 import numpy as np
 import pytest
 

@@ -317,7 +317,7 @@ def test_user_setup_checks_a_urdf_arm_s_reach_from_its_first_joint():
         return np.stack([0.6 - x_radius * np.cos(2 * np.pi * s), 0.2 * np.sin(2 * np.pi * s)], -1)
 
     rik.user_setup(arm, lambda s: ellipse(s, 0.35))  # within reach: 0.95 m at most
-    with pytest.raises(ReachError, match=r"planar4's reach at s = 0.425: .* from the first "
+    with pytest.raises(ReachError, match=r"planar4's reach at s = 0.421: .* from the first "
                                          r"joint, the arm reaches at most 1 m"):
         rik.user_setup(arm, lambda s: ellipse(s, 0.45))
     # a spline through waypoints within reach (0.99 m at most) that bulges beyond it between

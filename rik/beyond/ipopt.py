@@ -5,10 +5,10 @@ for CasADi; it supports the paper's two robots only. It is a check, not a method
 """
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
+from ..core.result import clock
 from ..core.robots import PlanarPendulum, Puma
 
 
@@ -36,11 +36,12 @@ def ipopt_loop(robot, path, q0, warm, tol=1e-10):
     """Minimise Σ‖q_{i+1} − q_i‖² subject to k(q_i) = x(s_i) with IPOPT, from ``warm``'s grid.
 
     Returns (q, info): q (N+1, n) on warm's grid s, info with 'seconds' (the IPOPT solve
-    alone), 'build_seconds' (building the symbolic problem), 'iterations' and 'status'.
+    alone, in CPU seconds as rik's loops: :func:`rik.core.result.clock`), 'build_seconds'
+    (building the symbolic problem), 'iterations' and 'status'.
     """
     import casadi as ca
 
-    t0 = time.perf_counter()
+    t0 = clock()
     s = warm.s
     N, n = len(s) - 1, robot.n_joints
     qs = ca.SX.sym("q", n)
@@ -54,11 +55,11 @@ def ipopt_loop(robot, path, q0, warm, tol=1e-10):
     opts = {"ipopt.tol": tol, "ipopt.print_level": 0, "print_time": False,
             "ipopt.sb": "yes", "ipopt.max_iter": 500}
     solver = ca.nlpsol("rik_optimal", "ipopt", nlp, opts)
-    build = time.perf_counter() - t0
+    build = clock() - t0
     x0 = warm.q[1:-1].T.ravel(order="F")
-    t1 = time.perf_counter()
+    t1 = clock()
     sol = solver(x0=x0, lbg=0, ubg=0)
-    seconds = time.perf_counter() - t1
+    seconds = clock() - t1
     stats = solver.stats()
     Qv = np.array(sol["x"]).reshape(N - 1, n)
     return np.vstack([q0, Qv, q0]), {"seconds": seconds, "build_seconds": build,

@@ -22,7 +22,6 @@ On a path round the base the loop ends at q(0) + 2πk, the same posture (:mod:`r
 from __future__ import annotations
 
 import functools
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +30,7 @@ from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 from ..core.band import check_start
 from ..core.options import (MAX_INTERVALS, MAX_LEVELS, WINDINGS, MethodOptions, Scheme2Options,
                              check_choice, check_number)
-from ..core.result import energy as loop_energy, make_loop, trajectory_length
+from ..core.result import clock, energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
@@ -570,7 +569,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
 
         return least_energy_class(run, robot, path, options, fails=(OptimalError,),
                                   progress=progress)
-    t0 = time.perf_counter()
+    t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)
     N = options.n_intervals
     tol, max_iter = options.kkt_tol, options.sqp_max_iter
@@ -586,16 +585,16 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
 
     def run(ws, wq):
         Q0 = interpolate(ws, wq, s)[1:-1]
-        t = time.perf_counter()
+        t = clock()
         try:
             return sqp(robot, path, q0, s, Q0, tol, max_iter, progress, q_end=q_end)
         finally:
-            sqp_seconds.append(time.perf_counter() - t)
+            sqp_seconds.append(clock() - t)
 
     if warm is None:
         try:
             (ws, wq), label = cascade_warm_start(robot, path, q0, N, options, q_end)
-            warm_seconds = time.perf_counter() - t0
+            warm_seconds = clock() - t0
             result = run(ws, wq)
         except OptimalError:  # the cheap start did not lead to an optimum: the full Scheme 2 start
             from ..core.scheme2 import scheme2
@@ -603,14 +602,14 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
             warm = scheme2(robot, path, q0, Scheme2Options(
                 levels=options.levels, newton=options.newton, winding=options.winding))
             (ws, wq), label = (warm.s, warm.q), "scheme2"
-            warm_seconds = time.perf_counter() - t0
+            warm_seconds = clock() - t0
             result = run(ws, wq)
     else:
         (ws, wq), label, warm_seconds = (warm.s, warm.q), warm.method, 0.0
         result = run(ws, wq)
     Q, kkt, iterations, fk_evals, fallbacks = result
     q = np.vstack([q0, Q, q_end])
-    loop = make_loop(robot, path, s, q, method="optimal", seconds=time.perf_counter() - t0,
+    loop = make_loop(robot, path, s, q, method="optimal", seconds=clock() - t0,
                      iterations=iterations, fk_evals=fk_evals, options=options.as_dict(),
                      winding=k)
     if loop.max_node_error > options.newton.tol:  # a loose kkt_tol let the nodes stay off

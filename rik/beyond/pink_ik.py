@@ -14,14 +14,13 @@ cost ``posture_cost`` per radian. The QP solver is daqp.
 from __future__ import annotations
 
 import inspect
-import time
 
 import numpy as np
 
 from .. import paper
 from ..core.band import joint_angles
 from ..core.options import MAX_INTERVALS, PINV_GRID, check_number
-from ..core.result import LoopError, make_loop
+from ..core.result import LoopError, clock, make_loop
 from ..core.robots import task_distance
 from ..core.winding import joint_turns
 
@@ -64,7 +63,7 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     check_number("pink", "grid", grid, low=2, high=MAX_INTERVALS, integer=True)
     check_number("pink", "tol", tol, low=0, low_open=True)
     check_number("pink", "max_steps", max_steps, low=1, integer=True)
-    t0 = time.perf_counter()
+    t0 = clock()
     robot = as_urdf_robot(robot)
     model = robot.model
     data = model.createData()
@@ -104,7 +103,7 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     q[:, cont] = np.unwrap(q[:, cont], axis=0)
     # its closure counts whole turns as closed, as the trackers' does (a path round the base)
     try:
-        loop = make_loop(robot, path, s, q, method="pink", seconds=time.perf_counter() - t0,
+        loop = make_loop(robot, path, s, q, method="pink", seconds=clock() - t0,
                          iterations=steps, fk_evals=0, winding=joint_turns(robot, q[0], q[-1]),
                          options={"grid": grid, "tol": tol, "max_steps": max_steps,
                                   "posture_cost": posture_cost or 0.0, "solver": "daqp"})

@@ -7,6 +7,7 @@ import json
 import os
 import stat
 import tempfile
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,7 +126,7 @@ class Loop:
     max_mid_error : float
         d of eq. (12): the largest midpoint distance between consecutive nodes.
     seconds : float
-        Wall time of the solve.
+        CPU time of the solve (this process's: :func:`clock`).
     iterations : int
         Newton iterations summed over all nodes.
     fk_evals : int
@@ -322,6 +323,14 @@ def write_atomic(filename, text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def clock() -> float:
+    """The clock every method reads its :attr:`Loop.seconds` from: this process's CPU time
+    (``time.process_time``), not the wall's, so that what else runs on the machine meanwhile
+    (the other chapters of a book built in parallel, a sweep's workers) does not count in it.
+    """
+    return time.process_time()
 
 
 def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=0, fk_evals=0,

@@ -1,13 +1,12 @@
 """Scheme 1, the sequential elastic band (Section 2, Fig. 1a)."""
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
 from .band import CurrentLoop, check_start, segment_quality
 from .options import Scheme1Options
-from .result import make_loop
+from .result import clock, make_loop
 from .winding import least_energy_class, loop_winding, winding_offset
 
 
@@ -55,7 +54,7 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     if options.winding == "best":  # the class of lower energy, on a path round the base
         return least_energy_class(lambda o, p: scheme1(robot, path, q0, o, p), robot, path,
                                   options, progress=progress)
-    t0 = time.perf_counter()
+    t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)
     n = options.grid
     k = loop_winding(robot, path, q0, options.winding)
@@ -89,5 +88,5 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
                                  if seg in failing else (seg,))]
     s, q, phases = loop.nodes()
     return make_loop(robot, path, s, q, method="scheme1", phase=phases,
-                     seconds=time.perf_counter() - t0, iterations=loop.iterations,
+                     seconds=clock() - t0, iterations=loop.iterations,
                      fk_evals=loop.fk_evals, options=options.as_dict(), winding=k)

@@ -1,13 +1,12 @@
 """Scheme 2, the parallel elastic band (Section 2, Fig. 1b)."""
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
 from .band import CurrentLoop, check_start, coupled_quality
 from .options import Scheme2Options
-from .result import make_loop
+from .result import clock, make_loop
 from .winding import least_energy_class, loop_winding, winding_offset
 
 
@@ -37,7 +36,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     if options.winding == "best":  # the class of lower energy, on a path round the base
         return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path,
                                   options, progress=progress)
-    t0 = time.perf_counter()
+    t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)
     k = loop_winding(robot, path, q0, options.winding)
     loop = CurrentLoop(robot, path, q0, 2 ** options.levels, q_end=q0 + winding_offset(k))
@@ -47,7 +46,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
         _level_by_level(loop, q0, options, progress)
     s, q, phases = loop.nodes()
     return make_loop(robot, path, s, q, method="scheme2", phase=phases,
-                     seconds=time.perf_counter() - t0, iterations=loop.iterations,
+                     seconds=clock() - t0, iterations=loop.iterations,
                      fk_evals=loop.fk_evals, options=options.as_dict(), winding=k)
 
 

@@ -2,13 +2,12 @@
 (the paper's baseline) and the machinery the repetitive-motion tracker (rik.core.rmp) shares."""
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
 from .band import check_start, solve_node_points
 from .options import TrackerOptions
-from .result import make_loop
+from .result import clock, make_loop
 from .winding import joint_turns
 
 
@@ -19,7 +18,7 @@ def track(robot, path, q0, options, method, predictor=None, progress=None):
     (the repetitive-motion tracker's step); the Newton run then starts from its result. The
     loop is open: its ``winding`` is the whole turns between q(0) and q(1), if any.
     """
-    t0 = time.perf_counter()
+    t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)
     n = options.grid
     s = np.arange(n + 1) / n
@@ -35,7 +34,7 @@ def track(robot, path, q0, options, method, predictor=None, progress=None):
         fk_evals += r.fk_evals
         if progress and (i % 10 == 0 or i == n):
             progress(i, n)
-    return make_loop(robot, path, s, q, method=method, seconds=time.perf_counter() - t0,
+    return make_loop(robot, path, s, q, method=method, seconds=clock() - t0,
                      iterations=iterations, fk_evals=fk_evals, options=options.as_dict(),
                      winding=joint_turns(robot, q[0], q[-1]))
 

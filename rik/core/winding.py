@@ -25,7 +25,6 @@ revolute joint turns back as the arm goes round (:func:`loop_winding`).
 """
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
@@ -132,7 +131,7 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
     """
     from .newton import NewtonError
     from .options import OptionError
-    from .result import LoopError
+    from .result import LoopError, clock
 
     if options.winding != "best":
         return run(options, progress)
@@ -141,9 +140,9 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
         loop.options["winding"] = "best"
         return loop
     loops, tried, first_error = [], [], None
-    t0 = time.perf_counter()
+    t0 = clock()
     for half, winding in enumerate(("path", "none")):
-        t = time.perf_counter()
+        t = clock()
         # each run reports its own progress: shown as one half of the search's
         part = (None if progress is None else
                 lambda done, total, half=half: progress(half * total + done, 2 * total))
@@ -154,7 +153,7 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
         except (LoopError, NewtonError, OptionError, *fails) as exc:
             first_error = first_error or exc
             tried.append({"winding": winding, "error": str(exc),
-                          "seconds": time.perf_counter() - t})
+                          "seconds": clock() - t})
             continue
         loops.append(loop)
         tried.append({"winding": winding, "k": list(loop.winding), "energy": loop.energy,
@@ -164,7 +163,7 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
     best = min(loops, key=lambda loop: loop.energy)
     best.options["winding"] = "best"
     best.info = {**best.info, "winding_classes": tried}
-    best.seconds = time.perf_counter() - t0  # the search's: both classes were computed
+    best.seconds = clock() - t0  # the search's: both classes were computed
     return best
 
 

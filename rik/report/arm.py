@@ -149,6 +149,7 @@ def stroboscopic_3d(robot, loops, path, frames=12, titles=None):
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_zlabel("z [m]")
+        ax.set_box_aspect(None, zoom=0.85)  # room in the panel for the z label
     return fig
 
 
@@ -181,11 +182,15 @@ def side_by_side_figure(records):
                              squeeze=False, layout="constrained")
     runs = list(dict.fromkeys(run_label(r) for r in records))
     floor = 1e-4
+    # runs that coincide (every closed loop at the floor) stay visible: each has a marker of
+    # its own, drawn a little beside the cycle it belongs to, run by run
+    markers, dodge = "os^Dv<>ph", 0.8 / max(len(runs) - 1, 1)
     for ax, tag, setup in zip(axes[0], PANEL, setups):
         for k, run in enumerate(runs):
             rows = [r for r in records if r["setup"] == setup and run_label(r) == run]
-            ax.plot([r["cycle"] for r in rows], [max(r["gap_deg"], floor) for r in rows], "o-",
-                    ms=2.5, lw=1.2, color=f"C{k}", label=run)
+            shift = (k - (len(runs) - 1) / 2) * dodge
+            ax.plot([r["cycle"] + shift for r in rows], [max(r["gap_deg"], floor) for r in rows],
+                    marker=markers[k % len(markers)], ms=4, lw=1.0, color=f"C{k}", label=run)
         ax.set_yscale("log")
         ax.set_title(f"{tag}) {setup}")
         ax.set_xlabel("cycle")

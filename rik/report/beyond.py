@@ -44,13 +44,16 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
     return pd.DataFrame(rows), optima
 
 
-def ipopt_check(keys=paper.SETUP_KEYS, schemes=None):
+def ipopt_check(keys=paper.SETUP_KEYS, schemes=None, repeat=3):
     """rik's optimal loops (257 points) against IPOPT's from the same warm start, with times.
 
     The warm start is the described Scheme 2 loop, taken from ``schemes`` (as filled by
-    :func:`optimum_comparison`) when it holds one.
+    :func:`optimum_comparison`) when it holds one. The times are medians of ``repeat`` runs
+    of each, in turns (:func:`rik.bench.optimum_runs`).
     """
-    from ..beyond.ipopt import ipopt_loop
+    import statistics
+
+    from ..bench import optimum_runs
 
     rows, schemes = [], schemes or {}
     for key in keys:
@@ -58,16 +61,18 @@ def ipopt_check(keys=paper.SETUP_KEYS, schemes=None):
         warm = schemes.get((key, "scheme2", "described"))
         if warm is None:
             warm = solve_paper(st, "scheme2")
-        ours = optimal_loop(st.robot, st.path, st.q0, warm=warm)  # timed from the same start
-        q, info = ipopt_loop(st.robot, st.path, st.q0, warm)
+        runs, solves = optimum_runs(st, warm, repeat)  # from the same start
+        ours, ours_s = runs[0], statistics.median(r.seconds for r in runs)
+        (q, info), median = solves[0], {k: statistics.median(i[k] for _, i in solves)
+                                        for k in ("seconds", "build_seconds")}
         rows.append({"set-up": setup_name(key), "rik length [°]": ours.length_deg,
                      "IPOPT length [°]": trajectory_length(q),
                      "difference [°]": trajectory_length(q) - ours.length_deg,
                      "KKT residual": ours.info["kkt_residual"],
                      "rik iterations": ours.info["sqp_iterations"],
                      "IPOPT iterations": info["iterations"],
-                     "rik [s]": ours.seconds, "IPOPT solve [s]": info["seconds"],
-                     "IPOPT build + solve [s]": info["seconds"] + info["build_seconds"]})
+                     "rik [s]": ours_s, "IPOPT solve [s]": median["seconds"],
+                     "IPOPT build + solve [s]": median["seconds"] + median["build_seconds"]})
     return pd.DataFrame(rows)
 
 

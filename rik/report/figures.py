@@ -237,7 +237,7 @@ def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None)
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
-    ax.legend(loc="lower left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=7)  # the arm's base is at the lower left
     ax.set_title("a) task space")
     deg = np.rad2deg(iterates)
     for j in range(deg.shape[1]):
@@ -266,8 +266,10 @@ def start_and_end(robot, loops, path=None):
         ax.set_title(f"{tag}) {label(loop)}: gap {loop.closure_deg:.2f}°")
         ax.set_aspect("equal")
         ax.set_xlabel("x")
-        ax.legend(loc="lower left", fontsize=7)
     axes[0, 0].set_ylabel("y")
+    # one legend below the panels: inside, it would cover the arm's base or the path
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper center", ncol=3,
+               bbox_to_anchor=(0.5, 0.02), frameon=False)
     return fig
 
 
@@ -348,6 +350,7 @@ def placement_map(df, marker=None, label=None):
 def scaling_figure(records, exponents):
     """Time against the number of node points, log-log, per set-up and method (rik.bench
     scaling records), with each series' fitted growth exponent in the legend."""
+    from .tables import setup_name
     robots = list(dict.fromkeys((r["robot"], r["path"]) for r in records))
     fig, axes = plt.subplots(1, len(robots), figsize=(3.6 * len(robots), 3.2), sharey=True,
                              squeeze=False)
@@ -359,7 +362,8 @@ def scaling_figure(records, exponents):
             n = [r["n_points"] for r in rows]
             ax.loglog(n, [r["seconds"] for r in rows], "o-", ms=3, color=f"C{k}",
                       label=f"{names.get(m, m)}: N^{exponents[(robot, path, m)]:.2f}")
-        ax.set_title(f"{robot}, {path}")
+        number = str(path).removeprefix("path")  # a paper path's records hold "path1"
+        ax.set_title(setup_name((robot, int(number))) if number.isdigit() else f"{robot}, {path}")
         ax.set_xlabel("node points N")
         ax.legend(fontsize=7)
     axes[0][0].set_ylabel("time [s]")

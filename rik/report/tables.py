@@ -250,16 +250,20 @@ class Reading:
 # the iteration cap of the c = 0 reading; reaching it counts as a stall
 MAX_ITER_C0 = 1000
 _NEWTON = NewtonOptions()  # the presets' Newton settings, which the labels quote
-PRESET_DECREASE = f"sufficient decrease c = {_NEWTON.decrease:g} (both presets)"
+# a reading that is both presets' setting runs in one of them, which its label names
+TABLE_RUN, DESCRIBED_RUN = "both presets; run in the tables' reading", "both presets; run as described"
+PRESET_DECREASE = f"sufficient decrease c = {_NEWTON.decrease:g} ({TABLE_RUN})"
+FULL_STEP = f"full Newton step once shorter than Δ ({TABLE_RUN})"
+WEIGHTS_CORRECTED = f"eq. (8) weights corrected ({DESCRIBED_RUN})"
 OTHER_DECREASES = (0.25, 0.75)  # the factors c that open point 1 tries besides the presets'
 READINGS = [
     Reading("1", PRESET_DECREASE, "scheme2", "table"),
     *(Reading("1", f"c = {c:g}", "scheme2", "table", {"decrease": c}) for c in OTHER_DECREASES),
     Reading("1", "c = 0, (17) as printed", "scheme2", "table",
             {"decrease": 0.0, "max_iter": MAX_ITER_C0}),
-    Reading("2", "full Newton step once shorter than Δ (both presets)", "pinv", "table"),
+    Reading("2", FULL_STEP, "pinv", "table"),
     Reading("2", "always a step of Δ", "pinv", "table", {"full_step": False}),
-    Reading("4", "eq. (8) weights corrected (both presets)", "scheme1", "described"),
+    Reading("4", WEIGHTS_CORRECTED, "scheme1", "described"),
     Reading("4", "eq. (8) weights as printed", "scheme1", "described", {"weights": "printed"}),
     Reading("5", "eq. (11) neighbours i−1, i+1 (all at once)", "scheme2", "table", {"schedule": "all"}),
     Reading("5", "eq. (11) as printed: own iterate, i+1 (all at once)", "scheme2", "table",
@@ -281,7 +285,7 @@ READINGS = [
     Reading("11", f"Scheme 2, tolerance {paper.NEWTON_TOL:g} in metres", "scheme2", "table",
             {"tol": paper.NEWTON_TOL}),
     Reading("12", "1-D search over 8 splits", "scheme2", "table", {"n_search": 8}),
-    Reading("12", f"1-D search over {_NEWTON.n_search} splits (both presets)", "scheme2",
+    Reading("12", f"1-D search over {_NEWTON.n_search} splits ({TABLE_RUN})", "scheme2",
             "table"),
     Reading("12", "1-D search over 64 splits", "scheme2", "table", {"n_search": 64}),
 ]
@@ -651,11 +655,9 @@ def reading_summary(effects) -> dict:
             "Scheme 1: plain Newton from q(0) (tables' reading)", "scheme1"))),
         "c0_max_iter": MAX_ITER_C0,
         "full_step_off_max_deg": float((by.loc["always a step of Δ"]
-                                        - by.loc["full Newton step once shorter than Δ "
-                                                 "(both presets)"]).abs().max()),
+                                        - by.loc[FULL_STEP]).abs().max()),
         "weights_printed_max_pct": float(100 * (by.loc["eq. (8) weights as printed"]
-                                                / by.loc["eq. (8) weights corrected "
-                                                         "(both presets)"] - 1).abs().max()),
+                                                / by.loc[WEIGHTS_CORRECTED] - 1).abs().max()),
         "coupling_printed_min_pct": float(100 * (
             by.loc["eq. (11) as printed: own iterate, i+1 (all at once)"]
             / by.loc["eq. (11) neighbours i−1, i+1 (all at once)"] - 1).min()),
@@ -725,7 +727,27 @@ def batching_speedups(loops_by_key, cases) -> pd.DataFrame:
 # what "about the same length" and "much faster" mean in the verdicts on Section 3's claims
 SAME_LENGTH_REL = 0.005   # as long as the scheme tolerance of the tables
 MUCH_FASTER = 2.0         # at least twice as fast
-BARELY_PCT, SIGNIFICANTLY_PCT = 1.0, 10.0  # lengths' spread between the two paths
+# "almost the same" and "significantly different" lengths on the two paths: a spread under and
+# over this, for every method (the paper calls its own pendulum spreads of up to 5.4 % with the
+# schemes almost the same, against at least 44.7 % for the PUMA)
+SIGNIFICANTLY_PCT = 10.0
+SPREAD_METHODS = ("pinv", "scheme1", "scheme2")
+
+
+def path_spreads(length=None) -> dict:
+    """{robot: {method: how much longer one path's loop is than the other's [%]}}, for the
+    tracker and both schemes, from ``length(key, method)`` (default: the paper's printed
+    lengths of Tables 1 and 2)."""
+    if length is None:
+        def length(key, method):
+            return paper.TABLES[key][method].length_deg
+    out = {}
+    for robot in ("pendulum", "puma"):
+        out[robot] = {}
+        for m in SPREAD_METHODS:
+            a, b = length((robot, 1), m), length((robot, 2), m)
+            out[robot][m] = 100 * (max(a, b) / min(a, b) - 1)
+    return out
 
 
 def section3_claims(loops_by_key) -> pd.DataFrame:
@@ -753,13 +775,9 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
     order_puma = all(seconds(k, "pinv") < seconds(k, "scheme2") < seconds(k, "scheme1")
                      for k in puma)
 
-    def spread(keys):
-        lengths = [length(k, "pinv") for k in keys]
-        return 100 * (max(lengths) / min(lengths) - 1)
-
-    def printed_spread(keys):
-        lengths = [paper.TABLES[k]["pinv"].length_deg for k in keys]
-        return 100 * (max(lengths) / min(lengths) - 1)
+    ours, printed = path_spreads(length), path_spreads()
+    pend_ours, puma_ours = ours["pendulum"].values(), ours["puma"].values()
+    pend_paper, puma_paper = printed["pendulum"].values(), printed["puma"].values()
 
     rows = [
         ("pendulum: the closed loops are shorter than the tracker's, or about as long",
@@ -775,10 +793,11 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
         ("the PUMA keeps the ordering tracker < Scheme 2 < Scheme 1 in time",
          "ordering holds on both paths", "yes" if order_puma else "no", "yes", order_puma),
         ("the pendulum's lengths barely depend on the path, the PUMA's do",
-         "tracker: pendulum / PUMA spread between paths [%]",
-         f"{spread(pend):.1f} / {spread(puma):.1f}",
-         f"{printed_spread(pend):.1f} / {printed_spread(puma):.1f}",
-         spread(pend) < BARELY_PCT and spread(puma) > SIGNIFICANTLY_PCT),
+         "spread between the paths [%]: the pendulum's largest / the PUMA's least (tracker, "
+         "Scheme 1, Scheme 2)",
+         f"{max(pend_ours):.1f} / {min(puma_ours):.1f}",
+         f"{max(pend_paper):.1f} / {min(puma_paper):.1f}",
+         max(pend_ours) < SIGNIFICANTLY_PCT < min(puma_ours)),
     ]
 
     def text(v):
