@@ -23,7 +23,7 @@ from .beyond.optimal import OptimalError
 from .beyond.sweep import SweepError
 from .core.options import MAX_LEVELS, RmpOptions
 from .core.options import VARIANTS
-from .core.paths import PathError, path_from_csv_rows, read_csv_rows
+from .core.paths import PathError, parse_number, path_from_csv_rows, read_csv_rows
 from .core.result import LoopError
 from .progress import Progress
 from .core.robots import ROBOTS, make_robot, revolute_joints
@@ -77,13 +77,11 @@ def _parse_q0(text, robot):
     n, turning = robot.n_joints, revolute_joints(robot).all()
     what, unit = (("angles", "degrees") if turning else
                   ("values", "numbers (degrees for revolute joints, metres for prismatic ones)"))
-    fields = text.replace(" ", "").split(",")
-    if "_" in text:  # Python's float() reads '1_0' as 10; a typo should not pass for a number
-        raise UsageError(f"--q0 must be comma-separated {unit}, got {text!r}")
+    fields = [f.strip() for f in text.split(",")]
     if "" in fields:
         raise UsageError(f"--q0 has an empty field: {text!r}; give {n} comma-separated {what}")
-    try:
-        values = np.array([float(v) for v in fields])
+    try:  # not '1_0' (10 to float) nor '37.9 3': typos, not numbers
+        values = np.array([parse_number(v) for v in fields])
     except ValueError:
         raise UsageError(f"--q0 must be comma-separated {unit}, got {text!r}") from None
     if len(values) != n:
@@ -97,7 +95,7 @@ def _finite(name, minimum=None):
     """An argparse type: a finite float (not NaN or inf), at least ``minimum``."""
     def parse(text):
         try:
-            value = float(text)
+            value = parse_number(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
         if not math.isfinite(value):
@@ -187,11 +185,11 @@ def _setup(args):
     q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
     origin = f"the {robot.name}'s neutral posture"
     if arm is not None and q0 is None:
-        setup, _ = user_setup(robot, path)  # the arm's own start, kept off its limits
+        setup, _ = user_setup(robot, path)  # the arm's own start, off its limits if it can
         beyond = arm.joints_beyond_limits(setup.q0)
         # arm_start starts again from within the limits when the neutral posture leads beyond
         origin += " (and from within the limits where that start lands beyond them)"
-        how = (", kept off the joint limits" if not beyond else
+        how = (_within_limits(arm, setup.q0) if not beyond else
                f"; it is beyond the limits of {', '.join(beyond)}, and no start within them was "
                "found (give one with --q0)")
     else:
@@ -203,6 +201,19 @@ def _setup(args):
         notes.insert(0, f"rik: no --q0 given; q0 = ({q}){unit} "
                         f"found on x(0) by Newton from {origin}{how}")
     return setup, "\n".join(notes) or None
+
+
+def _within_limits(arm, q0) -> str:
+    """What the start note says of a start within an arm's limits: that it is (naming the
+    joints that sit on one), or nothing for an arm without limits."""
+    from .beyond.urdf import LIMIT_SLACK
+
+    lower, upper = np.asarray(arm.lower), np.asarray(arm.upper)
+    if not (np.isfinite(lower) | np.isfinite(upper)).any():
+        return ""
+    on = [name for name, q, lo, hi in zip(arm.joint_names, q0, lower, upper)
+          if min(q - lo, hi - q) <= LIMIT_SLACK]
+    return ", within the joint limits" + (f" ({', '.join(on)} on a limit)" if on else "")
 
 
 def _arm_path(args, arm, notes):
@@ -222,6 +233,8 @@ def _arm_path(args, arm, notes):
 
 
 def cmd_solve(args):
+    if args.gain is not None and args.method != "rmp":  # before the set-up's work
+        raise UsageError("--gain is an option of the method rmp (--method rmp)")
     setup, note = _setup(args)
     with Progress(f"{args.method} on {setup.label}") as progress:
         changes = {} if args.gain is None else {"gain": args.gain}
@@ -400,7 +413,7 @@ def _posture_costs(text):
     if not all(v.strip() for v in text.split(",")):
         raise UsageError(f"--posture-cost has an empty value: {text!r}")
     try:
-        costs = [float(v) for v in text.split(",")]
+        costs = [parse_number(v) for v in text.split(",")]
     except ValueError:
         raise UsageError(f"--posture-cost must be comma-separated numbers, got {text!r}") from None
     if not costs or not all(np.isfinite(c) and c >= 0 for c in costs):

@@ -391,3 +391,14 @@ def test_a_gap_in_a_slow_stretch_of_the_path_is_found():
 
     with pytest.raises(PathError, match=r"jumps at s = (0.2375|1), by 0.03"):
         check_path(st2.robot, gapped, tol=1e-3)
+
+
+def test_user_setup_keeps_its_tolerance_and_refuses_a_bad_one():
+    path = rik.make_path(1, dim=2)
+    st, found = rik.user_setup(rik.PlanarPendulum(), path, tol=1e-4)
+    assert found and st.tol == 1e-4  # it was used for the path check only, then dropped
+    loop = st.solve("scheme2")
+    assert loop.options["newton"]["tol"] == 1e-4 and loop.max_node_error <= 1e-4
+    for bad, why in ((-1, "must be > 0"), ("a", "must be a number"), (np.nan, "must be finite")):
+        with pytest.raises(OptionError, match=f"user_setup: tol {why}"):
+            rik.user_setup(rik.PlanarPendulum(), path, tol=bad)

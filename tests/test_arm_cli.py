@@ -2,6 +2,7 @@
 one-line refusals (status 2, nothing written) for bad URDF, frame and path input."""
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -54,7 +55,7 @@ def test_text_summary_names_task_tip_and_limits(run_cli):
     assert res.returncode == 0, res.stderr
     for words in ("task  position", "tip  panda_hand_tcp", "limit excess [deg]"):
         assert words in res.stdout
-    assert "kept off the joint limits" in res.stderr
+    assert re.search(r"found on x\(0\) by Newton .*, within the joint limits\n", res.stderr)
     # arm_start may start again from within the limits: the note names both origins
     assert ("from the panda's neutral posture (and from within the limits where that start "
             "lands beyond them)") in res.stderr
@@ -164,3 +165,16 @@ def test_drift_shows_the_other_runs_when_the_optimal_loop_fails(run_cli, tmp_pat
     assert [line.split()[0] for line in res.stdout.splitlines()[1:]] == ["pinv"]
     assert ("rik: error: optimal: the SQP's KKT matrix is singular" in res.stderr
             and "(no cycle of it finished)" in res.stderr)
+
+
+def test_the_start_note_says_within_the_limits_and_names_a_joint_on_one():
+    from rik import cli
+    from rik.beyond.urdf import UrdfRobot, paper_urdf
+
+    here = os.path.dirname(__file__)
+    arm = UrdfRobot.from_urdf(os.path.join(here, "data", "planar4.urdf"), "tool", "planar")
+    assert cli._within_limits(arm, np.zeros(4)) == ", within the joint limits"
+    # a neutral posture already on x(0) is kept as it is, on a limit if it lies on one
+    assert cli._within_limits(arm, [0, 2.5, 0, -2.5]) == (", within the joint limits "
+                                                         "(j2, j4 on a limit)")
+    assert cli._within_limits(paper_urdf("pendulum"), np.zeros(3)) == ""  # it has none

@@ -72,6 +72,12 @@ BAD = {
     "out of reach": (["--path-file", "far.csv"], r"reach at s = .*near row"),
     "q0 wrong length": (["--path", "1", "--q0", "1,2"], "needs 3 angles"),
     "q0 not numbers": (["--path", "1", "--q0", "a,b,c"], "comma-separated"),
+    # the options of a Python method are not the command line's
+    "gain without rmp": (["--path", "1", "--gain", "1"],
+                         r"--gain is an option of the method rmp \(--method rmp\)$"),
+    # a space inside a number was deleted (37.9 3 ran as 37.93), '1_0' read as 10
+    "q0 space inside": (["--path", "1", "--q0", "-18.96,37.9 3,70.54"], "comma-separated"),
+    "q0 digit grouping": (["--path", "1", "--q0", "-18.96,37_93,70.54"], "comma-separated"),
     "q0 off x(0)": (["--path", "1", "--q0", "0,0,0"], r"misses x\(0\)"),
     "unknown method": (["--path", "1", "--method", "magic"], "invalid choice: 'magic'"),
     # '--path 1' is the default's value: refused all the same

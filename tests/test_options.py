@@ -295,3 +295,12 @@ def test_huge_integers_and_long_doubles_are_read_as_numbers():
     loop = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3, delta=np.longdouble(0.5))
     assert type(loop.options["delta"]) is float
     assert json.loads(loop.to_json())["options"]["delta"] == 0.5
+
+
+def test_newton_options_and_a_newton_setting_beside_them_are_refused():
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(opt.OptionError, match=r"newton=NewtonOptions\(...\) or one by one \(tol=\), "
+                                          r"not both"):
+        st.solve("scheme2", tol=0.01, newton=rik.NewtonOptions(tol=0.002))
+    loop = st.solve("scheme2", newton=rik.NewtonOptions(tol=0.002))
+    assert loop.options["newton"]["tol"] == 0.002

@@ -51,6 +51,9 @@ def test_csv_with_z_for_a_planar_arm_drops_z(tmp_path):
     ("a,b\n1,2\n", "header"),
     ("x,y\n", "no waypoints"),
     ("x,y\n1,0\n0,one\n1,0\n", "row 2: not a number"),
+    # float() reads '1_5' as 15 and refuses nothing around a space inside: typos, refused
+    ("x,y\n1,0\n0,1_5\n-1,0\n1,0\n", "row 2: not a number in '0,1_5'"),
+    ("x,y\n1,0\n0,1 5\n-1,0\n1,0\n", "row 2: not a number"),
     ("x,y\n1,0\n0,nan\n-1,0\n1,0\n", "row 2: y is nan"),
     ("x,y\n1,0\ninf,1\n-1,0\n1,0\n", "row 2: x is inf"),
     ("x,y\n1,0\n0,1\n1,0\n", "at least 3 distinct waypoints, got 2$"),
@@ -97,3 +100,9 @@ def test_a_path_callable_must_give_arrays_of_points():
     with pytest.raises(PathError, match=r"the path gives shape \(1, 2\) for one s"):
         rik.solve(st.robot, lambda s: np.atleast_2d(st.path(s)) if np.ndim(s) == 0
                   else st.path(s), st.q0, "pinv")
+
+
+@pytest.mark.parametrize("dim", [4, 1, "2", True])
+def test_a_dimension_other_than_2_or_3_is_refused_by_name(tmp_path, dim):
+    with pytest.raises(PathError, match=r"dim must be 2 \(x, y\) or 3 \(x, y, z\), got "):
+        rik.read_path_csv(write(tmp_path, square()), dim=dim)

@@ -50,3 +50,12 @@ def test_a_fine_grid_is_not_refused_for_node_errors_within_the_tolerance():
     assert loop.max_mid_error > chords.max()  # the bound without node errors would refuse it
     assert loop.max_node_error < rik.paper.NEWTON_TOL
     assert loop.max_mid_error < 2 * rik.paper.NEWTON_TOL
+
+
+def test_loop_at_refuses_s_beyond_one_cycle():
+    st = rik.paper_setup("pendulum", 1)
+    loop = st.solve("pinv")  # open: q(1) is not q(0), so q(1.5) would be a guess
+    assert np.allclose(loop.at([0.0, 1.0]), loop.q[[0, -1]])
+    for bad in (1.5, -0.1, np.nan):
+        with pytest.raises(ValueError, match=r"Loop.at: s must lie in \[0, 1\], got "):
+            loop.at([0.5, bad])

@@ -86,6 +86,29 @@ def test_an_interrupted_sweep_reruns_only_the_missing_cells(counting, tmp_path):
     assert len(counting(out)) == len(GRID) and CALLS == []  # a third run computes nothing
 
 
+def test_a_file_saved_again_with_numbers_written_otherwise_still_matches_its_cells(
+        counting, tmp_path):
+    # as a spreadsheet saves it: '0' for 0.0 and 0, '2.50' for 2.5, '3.0' for 3
+    out = tmp_path / "s.csv"
+    first = counting(out)
+    rows = rows_of(out)
+    for row in rows[1:]:
+        row[0] = f"{int(row[0]):.1f}"
+        row[1] = {"2.5": "2.50", "0.1": "1e-1"}.get(row[1], row[1])
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    before = out.read_bytes()
+    again = counting(out)
+    assert CALLS == [] and again.attrs == {"computed": 0, "reused": len(GRID)}
+    assert out.read_bytes() == before  # nothing appended: every cell was found
+    pd.testing.assert_frame_equal(again, first)
+    # a value that differs is another cell: 1/3 written to six digits is not 1/3
+    third = [r[:1] + ["0.333333"] + r[2:] if r[1] == repr(1 / 3) else r for r in rows]
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(third)
+    assert counting(out).attrs == {"computed": 4, "reused": len(GRID) - 4}
+
+
 def test_progress_counts_the_cells_found_in_the_file_as_done(counting, tmp_path):
     out = tmp_path / "s.csv"
     with pytest.raises(KeyboardInterrupt):

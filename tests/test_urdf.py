@@ -376,3 +376,24 @@ def test_a_pose_path_s_bulge_and_a_path_at_the_reach_are_judged_from_the_first_j
     with pytest.raises(ReachError, match="near row 1"):
         check_reach(arm, path, n=1)
     assert seen == [1]
+
+
+def test_a_planar_arm_too_short_for_a_position_task_is_told_of_the_planar_task():
+    planar4 = os.path.join(os.path.dirname(__file__), "data", "planar4.urdf")
+    # three joints of the x-y plane: no redundancy in x, y, z, one in x, y
+    with pytest.raises(UrdfError, match=r"has 3 joints; a position task of dimension 3 needs "
+                                        r"more \(a redundant arm\); this arm moves its tip in "
+                                        r"the x-y plane only: .*--task planar"):
+        UrdfRobot.from_urdf(planar4, "l3", "position")
+    assert UrdfRobot.from_urdf(planar4, "l3", "planar").n_joints == 3
+    # a spatial arm that is too short is not told so
+    with pytest.raises(UrdfError, match=r"needs more \(a redundant arm\)$"):
+        UrdfRobot.from_urdf(os.path.join(os.path.dirname(__file__), "data", "spatial7.urdf"),
+                            "l3", "position")
+
+
+def test_joints_beyond_limits_names_a_wrong_shape():
+    arm = panda()
+    with pytest.raises(ValueError, match=r"configurations of 7 joints .*got shape \(5,\)"):
+        arm.joints_beyond_limits(np.zeros(5))
+    assert arm.joints_beyond_limits(np.zeros((2, 7))) == ("panda_joint4",)

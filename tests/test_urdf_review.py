@@ -747,6 +747,6 @@ def test_a_start_that_stays_beyond_the_limits_is_said_so(run_cli, tmp_path):
                   "--method", "pinv")
     assert res.returncode == 0, res.stderr
     note = res.stderr.splitlines()[0]
-    assert "kept off the joint limits" not in note
+    assert "within the joint limits" not in note
     assert note.endswith(f"; it is beyond the limits of {', '.join(beyond)}, and no start "
                          "within them was found (give one with --q0)")

@@ -143,6 +143,16 @@ class _Layout:
         self.others = [j for j in range(self.n_in) if j not in self.input_numbers]
         self.own = set(own)  # the other inputs' texts of this sweep's cells
 
+    def match(self, key) -> tuple:
+        """The inputs of a row (texts) as a cell's are compared with them: a number input by its
+        value, so that a file saved again by a spreadsheet ('0' for '0.0') still matches."""
+        key = list(key)
+        for j in self.input_numbers:
+            if key[j] != "":
+                with contextlib.suppress(ValueError, OverflowError):
+                    key[j] = repr(float(key[j]))
+        return tuple(key)
+
     def damage(self, row) -> str:
         """What is wrong with a row of texts ('' when nothing): its length, or text where a
         number belongs."""
@@ -167,7 +177,7 @@ class _ResultFile:
         if self.path.is_dir():
             raise SweepError(f"the result file {str(path)!r} is a folder, not a file")
         self.columns, self.n_in = layout.columns, layout.n_in
-        self.done = {}  # key (input texts) -> output texts
+        self.done = {}  # inputs as compared (_Layout.match) -> output texts
         self._fh = None
         if self.path.exists() and self.path.stat().st_size:
             self._read()
@@ -198,7 +208,7 @@ class _ResultFile:
             why = self.layout.damage(row)
             if why:
                 raise SweepError(f"{self.path}: line {n} {why}; the file is damaged")
-            self.done.setdefault(tuple(row[: self.n_in]), row[self.n_in:])
+            self.done.setdefault(self.layout.match(row[: self.n_in]), row[self.n_in:])
         if cut:  # only once every whole row has been read: a refused file is left as it was
             self.path.write_bytes(raw[: raw.rfind(b"\n") + 1])
 
@@ -231,7 +241,7 @@ class _ResultFile:
         self.open()
         csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
         self._fh.flush()  # a row on disk is a cell that is never computed again
-        self.done[key] = outputs
+        self.done[self.layout.match(key)] = outputs
 
     def close(self):
         if self._fh is not None:
@@ -593,8 +603,6 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
                          f"{', '.join(STATUS)} the runner writes; name it otherwise")
     out_cols = list(outputs) + list(STATUS)
     keys = [tuple(_text(v) for v in row.values()) for row in inputs]
-    if len(set(keys)) != len(keys):
-        raise ValueError("two cells of the sweep have the same inputs")
     unknown = [c for c in text if c not in outputs]
     if unknown:
         raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
@@ -604,9 +612,12 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     others = [k for k, c in enumerate(names) if c not in numeric]
     layout = _Layout(names, out_cols, [c for c in outputs if c not in text], numeric,
                      own={tuple(key[k] for k in others) for key in keys})
+    match = [layout.match(key) for key in keys]  # as the file's rows are compared with them
+    if len(set(match)) != len(match):
+        raise ValueError("two cells of the sweep have the same inputs")
     store = _ResultFile(out, layout) if out is not None else None
     done = dict(store.done) if store is not None else {}
-    todo = [k for k, key in enumerate(keys) if key not in done]
+    todo = [k for k, key in enumerate(match) if key not in done]
     if store is not None and todo:
         store.check_writable()
     total, reused = len(cells), len(cells) - len(todo)
@@ -620,7 +631,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         if why:  # the task gave text for a number output: its cell fails, with the reason
             texts = row_texts(_failed(TypeError(f"the row {why}; name text outputs in "
                                                 "run_sweep(text=...)")), out_cols)
-        done[keys[k]] = texts
+        done[match[k]] = texts
         if store is not None:
             store.append(keys[k], texts)
         finished[0] += 1
@@ -644,7 +655,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
                          f"(first: {inputs[k]}: {why}); the others are "
                          f"{'in ' + str(out) if out else 'lost'}; rerun to compute the rest")
     rows = [{**row, **{c: (t if c in STATUS else _value(t)) for c, t in zip(out_cols, done[key])}}
-            for row, key in zip(inputs, keys)]
+            for row, key in zip(inputs, match)]
     df = pd.DataFrame(rows, columns=names + out_cols)
     df.attrs.update(computed=len(todo), reused=reused)
     return df

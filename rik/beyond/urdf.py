@@ -144,9 +144,13 @@ class UrdfRobot:
         model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
         robot = cls._from_model(pin, model, tip, task, length_scale, str(path),
                                 name or model.name or "urdf robot")
-        if robot.n_joints < TASKS[task] or robot.n_joints == TASKS[task]:
+        if robot.n_joints <= TASKS[task]:
+            planar = (task == "position" and robot.n_joints > TASKS["planar"]
+                      and _moves_in_plane(robot))
             raise UrdfError(f"{path}: the chain to {tip!r} has {robot.n_joints} joints; a "
-                            f"{task} task of dimension {TASKS[task]} needs more (a redundant arm)")
+                            f"{task} task of dimension {TASKS[task]} needs more (a redundant arm)"
+                            + ("; this arm moves its tip in the x-y plane only: for x, y, the "
+                               "planar task (--task planar; task='planar')" if planar else ""))
         if neutral is not None:
             robot.neutral = np.array(neutral, dtype=float)
             if robot.neutral.shape != (robot.n_joints,):
@@ -475,6 +479,14 @@ class UrdfRobot:
         J = pin.computeFrameJacobian(self.model, data, qp, fid, pin.LOCAL_WORLD_ALIGNED)
         return np.array(M.rotation), np.array(M.translation), np.array(J)
 
+    def _configurations(self, q, who) -> np.ndarray:
+        """q as an array of configurations (..., n); ValueError naming ``who`` otherwise."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 0 or q.shape[-1] != self.n_joints:
+            raise ValueError(f"{who}: configurations of {self.n_joints} joints (shape (..., "
+                             f"{self.n_joints})), got shape {q.shape}")
+        return q
+
     def limit_violation(self, q) -> dict:
         """Largest excursion beyond the joint limits over configurations q (..., n).
 
@@ -482,6 +494,7 @@ class UrdfRobot:
         the chain has none}; 0 inside the limits, and for an excess within LIMIT_SLACK
         (rounding at a limit, as :meth:`joints_beyond_limits` reads it).
         """
+        q = self._configurations(q, "limit_violation")
         over = limit_excess(q, self.lower, self.upper).reshape(-1, self.n_joints).max(0)
         over = np.where(over > LIMIT_SLACK, over, 0.0)
         rev = np.array([k == REVOLUTE for k in self.joint_kinds])
@@ -503,8 +516,19 @@ class UrdfRobot:
     def joints_beyond_limits(self, q) -> tuple:
         """Names of the joints that configurations q (..., n) take beyond their limits by more
         than LIMIT_SLACK (radians or metres), in the chain's order."""
+        q = self._configurations(q, "joints_beyond_limits")
         over = limit_excess(q, self.lower, self.upper).reshape(-1, self.n_joints).max(0)
         return tuple(name for name, x in zip(self.joint_names, over) if x > LIMIT_SLACK)
+
+
+def _moves_in_plane(robot, samples=8) -> bool:
+    """Whether the arm's tip never moves along z (its Jacobian's z row is zero at ``samples``
+    configurations drawn within the limits): an arm of the x-y plane."""
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    J = robot.jacobian(rng.uniform(lo, hi, (samples, robot.n_joints)))
+    return bool(np.abs(J[:, 2, :]).max() <= 1e-9 * max(np.abs(J).max(), 1e-300))
 
 
 def _rotation_onto_z(a) -> np.ndarray:

@@ -240,6 +240,9 @@ class MethodOptions:
                 f"settings {', '.join(n for n in NEWTON_FIELDS if self.reads(n))}")
         own = {k: v for k, v in changes.items() if k in own_names}
         newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
+        if newton and "newton" in own:  # which tol would it be: newton's or the one named?
+            raise OptionError(f"give the Newton settings as newton=NewtonOptions(...) or one by "
+                              f"one ({', '.join(f'{k}=' for k in newton)}), not both")
         if newton:
             own["newton"] = own.get("newton", self.newton).with_(**newton)
         return replace(self, **own)

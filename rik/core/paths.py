@@ -208,6 +208,16 @@ def read_csv_rows(filename) -> list[list[str]]:
     return rows
 
 
+def parse_number(text) -> float:
+    """``float(text)`` for a number as a file or a command line writes it: spaces around it
+    are allowed, but not Python's digit grouping ('1_5' is 15 to float) nor a space inside
+    ('37.9 3'): both are typos far more often than numbers. ValueError otherwise."""
+    s = str(text).strip()
+    if "_" in s or any(c.isspace() for c in s):
+        raise ValueError(f"not a number: {text!r}")
+    return float(s)
+
+
 def numeric_rows(name, rows, width) -> list[list[float]]:
     """The data rows below the header as numbers, each of ``width`` values; errors name the row."""
     data = []
@@ -215,7 +225,7 @@ def numeric_rows(name, rows, width) -> list[list[float]]:
         if len(row) != width:
             raise PathError(f"{name}: row {i}: expected {width} values, got {len(row)}")
         try:
-            data.append([float(v) for v in row])
+            data.append([parse_number(v) for v in row])
         except ValueError:
             raise PathError(f"{name}: row {i}: not a number in {','.join(row)!r}") from None
     if not data:
@@ -238,6 +248,8 @@ def read_path_csv(filename, *, dim=None, close=False, tol=None) -> SplinePath:
 
 def path_from_csv_rows(name, rows, *, dim=None, close=False, tol=None) -> SplinePath:
     """:func:`read_path_csv` on the rows of a file already read (:func:`read_csv_rows`)."""
+    if dim is not None and (isinstance(dim, bool) or dim not in (2, 3)):
+        raise PathError(f"{name}: dim must be 2 (x, y) or 3 (x, y, z), got {dim!r}")
     header = [h.strip().lower() for h in rows[0]]
     if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
         raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")

@@ -191,8 +191,16 @@ class Loop:
         return energy(self.s, self.q)
 
     def at(self, s) -> np.ndarray:
-        """q(s) of the loop, radians: linear interpolation between the node configurations."""
+        """q(s) of the loop, radians: linear interpolation between the node configurations.
+
+        s must lie in [0, 1] (ValueError otherwise, NaN included): a path's s wraps round
+        (x(1.5) is x(0.5)), but a loop's q(1) may differ from q(0) (an open loop, or whole
+        turns of a joint), so q(s) is not extended beyond one cycle.
+        """
         s = np.asarray(s, dtype=float)
+        outside = ~((s >= 0) & (s <= 1))
+        if outside.any():
+            raise ValueError(f"Loop.at: s must lie in [0, 1], got {float(s[outside].flat[0])!r}")
         return np.stack([np.interp(s, self.s, self.q[:, j]) for j in range(self.q.shape[1])], -1)
 
     def summary(self) -> dict:

@@ -43,10 +43,10 @@ class Setup:
 
     def solve(self, method="scheme2", variant=None, **changes):
         """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given
-        (as ``tol=``, or inside ``options=``, whose Newton tolerance is the caller's)."""
+        (as ``tol=``, or inside ``options=`` or ``newton=``, whose tolerance is the caller's)."""
         from .solve import solve  # solve imports the methods, which import nothing from here
 
-        if self.tol is not None and changes.get("options") is None:
+        if self.tol is not None and changes.get("options") is None and "newton" not in changes:
             changes = {"tol": self.tol, **changes}
         return solve(self.robot, self.path, self.q0, method, variant, **changes)
 
@@ -171,12 +171,18 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     The path is checked first (:func:`rik.core.paths.check_path`, with the Newton tolerance
     ``tol`` if given, and :func:`check_reach`). Returns (setup, found) where found says whether
     q0 was computed here: by the robot's own ``start_on(path)`` where it has one (an arm from
-    URDF keeps it off its joint limits), else by :func:`start_on_path`.
+    URDF keeps it off its joint limits), else by :func:`start_on_path`. The set-up keeps
+    ``tol`` (:attr:`Setup.tol`): its :meth:`Setup.solve` runs with it.
     """
+    if tol is not None:
+        from .options import check_number
+
+        check_number("user_setup", "tol", tol, low=0, low_open=True)
+        tol = float(tol)
     check_path(robot, path, tol=tol)
     check_reach(robot, path)
     found = q0 is None
     if found:
         start_on = getattr(robot, "start_on", None)
         q0 = start_on(path) if start_on is not None else start_on_path(robot, path)
-    return Setup(robot, path, np.asarray(q0, dtype=float)), found
+    return Setup(robot, path, np.asarray(q0, dtype=float), tol=tol), found

@@ -106,8 +106,10 @@ def solve(robot, path, q0, method="scheme2", variant=None, options=None, progres
     progress : callable, optional
         ``progress(done, total)``, called as the run advances.
     **changes
-        Single options of the method, e.g. ``levels=4`` or a Newton setting ``decrease=0.25``;
-        one the method does not read raises :class:`rik.core.options.OptionError`.
+        Single options of the method, e.g. ``levels=4`` or a Newton setting ``decrease=0.25``,
+        applied on top of the preset or of ``options``; one the method does not read raises
+        :class:`rik.core.options.OptionError`, as does a Newton setting named beside
+        ``newton=``.
 
     Returns
     -------
