@@ -136,6 +136,18 @@ def test_a_failing_cell_is_a_row_with_its_reason(counting, tmp_path):
     assert (df[df["a"] != 2]["status"] == "ok").all() and (df[df["a"] != 2]["reason"] == "").all()
 
 
+def _chatty_task(cell):
+    return {"product": cell.a * cell.b, "half": cell.b / 2, "note": "more", "x": 1}
+
+
+def test_a_result_with_a_value_the_file_has_no_column_for_fails_its_cell(tmp_path):
+    df = run_sweep(_chatty_task, GRID[:2], ("product", "half"), out=tmp_path / "s.csv",
+                   scheduler="inline")
+    assert (df["status"] == "failed").all() and df["product"].isna().all()
+    assert (df["reason"] == "TypeError: the task returned 'note', 'x', not among the sweep's "
+                            "outputs (product, half); name them in run_sweep(outputs=...)").all()
+
+
 def test_placement_failures_are_rows_unreachable_and_stalled(tmp_path, monkeypatch):
     arm = rik.PlanarPendulum()
     real_solve = placement.solve
@@ -510,6 +522,9 @@ def test_a_cell_that_kills_its_worker_is_lost_alone_and_named(tmp_path):
     from rik.beyond.sweep import local_cluster
 
     import dask
+    # distributed's settings loaded first: a dask.config.set of one of them before that would,
+    # on its exit, remove them all from this process (the tests after it then fail)
+    import distributed  # noqa: F401
 
     grid = [Cell(a, 1.0) for a in range(60)]
     out = tmp_path / "s.csv"

@@ -113,7 +113,14 @@ def _failed(exc) -> dict:
 
 
 def row_texts(result, columns) -> list:
-    """A task's result as the texts of its row in the result file, in ``columns`` order."""
+    """A task's result as the texts of its row in the result file, in ``columns`` order; a
+    result with a value the row has no column for fails its cell (it would be lost unseen)."""
+    extra = [k for k in result if k not in columns]
+    if extra:
+        return row_texts(_failed(TypeError(
+            f"the task returned {', '.join(map(repr, extra))}, not among the sweep's outputs "
+            f"({', '.join(c for c in columns if c not in STATUS)}); name "
+            f"{'it' if len(extra) == 1 else 'them'} in run_sweep(outputs=...)")), columns)
     try:
         return [_text(result.get(c, float("nan"))) for c in columns]
     except Exception as exc:  # noqa: BLE001 - an output that cannot be written fails its cell
