@@ -463,13 +463,13 @@ def _check_sweep_args(args):
     if args.workers is not None:
         if args.workers < 1:
             raise UsageError("--workers must be at least 1")
-        _check_local_workers(args.workers)
         if args.scheduler == "inline":
             raise UsageError("--workers sizes the local cluster; --scheduler inline runs the "
                              "cells here, one after another")
         if args.scheduler is not None:
             raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
                              "its own workers")
+        _check_local_workers(args.workers)
     if args.scheduler is not None and not args.scheduler.strip():
         raise UsageError("--scheduler needs an address (host:port, tcp://host:port) or 'inline'")
     args.grid = _sweep_grid(args.kind, grid if args.grid is None else args.grid) if grid else None

@@ -109,6 +109,33 @@ def test_a_file_saved_again_with_numbers_written_otherwise_still_matches_its_cel
     assert counting(out).attrs == {"computed": 4, "reused": len(GRID) - 4}
 
 
+@dataclass(frozen=True)
+class Kinds:
+    n: int
+    flag: bool
+    x: float
+
+
+def _kinds_task(cell):
+    return {"y": float(cell.n % 7) + cell.x}
+
+
+def test_whole_numbers_stay_exact_and_yes_no_inputs_match_by_their_word(tmp_path):
+    big = 2 ** 53
+    cells = [Kinds(big, True, -0.0), Kinds(big + 1, False, 0.5)]  # distinct as floats are not
+    out = tmp_path / "s.csv"
+    first = run_sweep(_kinds_task, cells, ("y",), out=out, scheduler="inline")
+    assert first.attrs["computed"] == 2
+    rows = rows_of(out)
+    for row in rows[1:]:  # as a spreadsheet writes them back
+        row[1] = row[1].upper()
+        row[2] = {"-0.0": "0"}.get(row[2], row[2])
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    again = run_sweep(_kinds_task, cells, ("y",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 2} and len(rows_of(out)) == 3
+
+
 def test_progress_counts_the_cells_found_in_the_file_as_done(counting, tmp_path):
     out = tmp_path / "s.csv"
     with pytest.raises(KeyboardInterrupt):
@@ -266,6 +293,8 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
     (["start", "--robot", "pendulum", "--grid", "100000"], "ask for at most"),
     (["placement", "--robot", "pendulum", "--workers", "100000"],
      "a local cluster starts at most"),
+    (["placement", "--robot", "pendulum", "--workers", "100000", "--scheduler", "tcp://h:1"],
+     "has its own workers"),
     (["placement", "--robot", "pendulum", "--out", "."], "cannot write the file (is a folder)"),
 ])
 def test_cli_sweep_usage_errors(args, message, capsys):
@@ -578,6 +607,9 @@ def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before
         run_sweep(counting_task, GRID, ("product", "half"), workers=9)
     assert CALLS == []
     assert cli.main(["bench", "--sweep", "--workers", "9"]) == 2
+    # no local cluster, no cap: the cells run here
+    df = run_sweep(counting_task, GRID, ("product", "half"), scheduler="inline", workers=9)
+    assert df.attrs["computed"] == len(GRID)
 
 
 @pytest.mark.slow
@@ -971,6 +1003,21 @@ elif case == "threads":
     logger.start()
     logger.join(5)
     assert not logger.is_alive(), "a handler lock was left held"
+elif case == "own-lock":  # a lock logging's own at-fork hook does not renew: rik's frees it
+    class OwnLock(logging.Handler):
+        def createLock(self):
+            self.lock = threading.Lock()
+        def emit(self, record):
+            pass
+    handler = OwnLock()
+    logging.getLogger("own").addHandler(handler)
+    for _ in range(3):
+        pid = os.fork()
+        if pid == 0:
+            os._exit(0 if handler.lock.acquire(timeout=2) else 1)
+        _, status = os.waitpid(pid, 0)
+        assert os.waitstatus_to_exitcode(status) == 0, "the child found the handler locked"
+    assert handler.lock.acquire(timeout=2), "the parent's handler lock was left held"
 else:  # a handler stuck writing to a pipe nobody reads
     r, w = os.pipe()
     logging.getLogger("stuck").addHandler(logging.StreamHandler(os.fdopen(w, "w")))
@@ -985,7 +1032,7 @@ os._exit(0)
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
-@pytest.mark.parametrize("case", ["memory", "threads", "stuck"])
+@pytest.mark.parametrize("case", ["memory", "threads", "stuck", "own-lock"])
 def test_a_fork_never_waits_forever_on_a_logging_handler(case):
     res = subprocess.run([sys.executable, "-c", FORK_HAZARDS, case], capture_output=True,
                          text=True, timeout=120)

@@ -370,12 +370,15 @@ def test_a_pose_path_s_bulge_and_a_path_at_the_reach_are_judged_from_the_first_j
     rim = rik.make_path(1, center=(0, 0, 0), radius=3.0, dim=2)
     check_reach(rik.PlanarPendulum(), rim)
     check_reach(paper_urdf("pendulum"), rim)
-    # check_reach hands its number of samples on to the arm's own check
+    # check_reach hands its number of samples on to the arm's own check, where it takes one
     seen = []
     arm.check_reach = lambda p, n: seen.append(n) or check_arm_reach(arm, p, n)
     with pytest.raises(ReachError, match="near row 1"):
         check_reach(arm, path, n=1)
     assert seen == [1]
+    arm.check_reach = lambda p: seen.append("path only")  # a check written for the path alone
+    check_reach(arm, path, n=1)
+    assert seen == [1, "path only"]
 
 
 def test_a_planar_arm_too_short_for_a_position_task_is_told_of_the_planar_task():

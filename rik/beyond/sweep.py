@@ -127,6 +127,24 @@ def row_texts(result, columns) -> list:
         return row_texts(_failed(exc), columns)
 
 
+def _number_key(text: str) -> str:
+    """A number's text as cells and rows are matched by: a whole number as its digits (exact,
+    however large: 6, 6.0 and 6e0 alike), any other by its float; other text as it is."""
+    if text == "" or "_" in text:  # NaN, or no number ('1_0' is 10 to int and float)
+        return text
+    try:
+        return str(int(text))
+    except ValueError:
+        pass
+    try:
+        value = float(text)
+    except (ValueError, OverflowError):
+        return text
+    if value.is_integer() and abs(value) < 2 ** 53:  # -0.0 is 0
+        return str(int(value))
+    return repr(value)
+
+
 def _is_number(value) -> bool:
     """Whether a cell's input is a number (written as one by :func:`_text`; a bool is not)."""
     return (isinstance(value, (int, float, np.integer, np.floating))
@@ -143,21 +161,23 @@ class _Layout:
     sweep kept in the same file may hold anything there.
     """
 
-    def __init__(self, inputs, outputs, numbers=(), input_numbers=(), own=()):
+    def __init__(self, inputs, outputs, numbers=(), input_numbers=(), own=(), input_bools=()):
         self.columns, self.n_in = list(inputs) + list(outputs), len(inputs)
         self.numbers = [self.columns.index(c) for c in numbers]
         self.input_numbers = [self.columns.index(c) for c in input_numbers]
+        self.input_bools = [self.columns.index(c) for c in input_bools]
         self.others = [j for j in range(self.n_in) if j not in self.input_numbers]
         self.own = set(own)  # the other inputs' texts of this sweep's cells
 
     def match(self, key) -> tuple:
         """The inputs of a row (texts) as a cell's are compared with them: a number input by its
-        value, so that a file saved again by a spreadsheet ('0' for '0.0') still matches."""
+        value and a yes/no one by its word, so that a file saved again by a spreadsheet ('0'
+        for 0.0, 'TRUE' for True) still matches."""
         key = list(key)
         for j in self.input_numbers:
-            if key[j] != "":
-                with contextlib.suppress(ValueError, OverflowError):
-                    key[j] = repr(float(key[j]))
+            key[j] = _number_key(key[j])
+        for j in self.input_bools:
+            key[j] = key[j].strip().lower()
         return tuple(key)
 
     def damage(self, row) -> str:
@@ -326,35 +346,6 @@ def _after_fork_in_child():
     # a worker forked while its cluster starts: the lock of local_cluster's start is held by
     # the parent's thread, never by the child's; the child starts clusters of its own freely
     _one_start = threading.Lock()
-
-
-@contextlib.contextmanager
-def _ctrl_c_held():
-    """While the block runs, a Ctrl-C is held (yields the list it lands in), a second one not.
-
-    A Ctrl-C while a local cluster starts left the start running on Dask's event loop, out
-    of this thread's hands: its settings undone half-way (a worker spawned, not forked, and
-    failing) and, at exit, tracebacks from Dask's own clean-up of a cluster still starting.
-    Held, it is acted on once the start is over (a second Ctrl-C interrupts a start that
-    hangs). Only in the main thread, and only where Ctrl-C raises KeyboardInterrupt (Python's
-    own handler): a handler of the program's own is left alone.
-    """
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
-        yield []
-        return
-    held = []
-
-    def hold(signum, frame):
-        if held:
-            raise KeyboardInterrupt
-        held.append(signum)
-
-    signal.signal(signal.SIGINT, hold)
-    try:
-        yield held
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
     # logging's own hook has given the child new handler locks already; one it has not is
     # still held by this thread (the one that forked), and is released here
     for lock in reversed(_held.pop(threading.get_ident(), [])):
@@ -390,20 +381,55 @@ if hasattr(os, "register_at_fork"):
 
 _one_start = threading.Lock()
 
+
+@contextlib.contextmanager
+def _ctrl_c_held():
+    """While the block runs, a Ctrl-C is held (yields the list it lands in), a second one not.
+
+    A Ctrl-C while a local cluster starts left the start running on Dask's event loop, out
+    of this thread's hands: its settings undone half-way (a worker spawned, not forked, and
+    failing) and, at exit, tracebacks from Dask's own clean-up of a cluster still starting.
+    Held, it is acted on once the start is over (a second Ctrl-C interrupts a start that
+    hangs). Only in the main thread, and only where Ctrl-C raises KeyboardInterrupt (Python's
+    own handler): a handler of the program's own is left alone.
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield []
+        return
+    held = []
+
+    def hold(signum, frame):
+        if held:
+            raise KeyboardInterrupt
+        held.append(signum)
+
+    signal.signal(signal.SIGINT, hold)
+    try:
+        yield held
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 # A local cluster's processes share this machine's cores: beyond a few per core they only
 # add start-up time and memory (each ~100 MB), and a slip of the finger (500 for 5) would
 # take minutes to start; a larger cluster is one at an address (run_sweep(scheduler=...))
 WORKERS_PER_CORE = 4
 
 
+def _check_workers(workers):
+    if workers is not None and (isinstance(workers, bool)
+                                or not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise ValueError(f"workers must be a whole number of processes, at least 1; got "
+                         f"{workers!r}")
+
+
 def check_local_workers(workers):
     """ValueError unless ``workers`` (None: one per core) is a number of processes a local
     cluster on this machine may start: a whole number from 1 to WORKERS_PER_CORE per core."""
+    _check_workers(workers)
     if workers is None:
         return
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise ValueError(f"workers must be a whole number of processes, at least 1; got "
-                         f"{workers!r}")
     cores = os.cpu_count() or 1
     if workers > WORKERS_PER_CORE * cores:
         raise ValueError(f"{workers} worker processes on {cores} cores: a local cluster starts "
@@ -590,7 +616,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     import pandas as pd
 
     outputs, text = _names("outputs", outputs), _names("text", text)
-    check_local_workers(workers)
+    # workers size a local cluster only: elsewhere they are only checked to be a number
+    (check_local_workers if scheduler is None else _check_workers)(workers)
     if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
         raise TypeError(f"scheduler must be None, an address, 'inline' or a dask Client; got "
                         f"{scheduler!r}")
@@ -616,9 +643,10 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     # an input that is a number in every cell is one in every row of this sweep in the file
     # too (a row edited by hand would otherwise match no cell and stay there, unnoticed)
     numeric = [c for c in names if all(_is_number(row[c]) for row in inputs)]
+    bools = [c for c in names if all(isinstance(row[c], (bool, np.bool_)) for row in inputs)]
     others = [k for k, c in enumerate(names) if c not in numeric]
     layout = _Layout(names, out_cols, [c for c in outputs if c not in text], numeric,
-                     own={tuple(key[k] for k in others) for key in keys})
+                     own={tuple(key[k] for k in others) for key in keys}, input_bools=bools)
     match = [layout.match(key) for key in keys]  # as the file's rows are compared with them
     if len(set(match)) != len(match):
         raise ValueError("two cells of the sweep have the same inputs")

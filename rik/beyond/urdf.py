@@ -507,7 +507,7 @@ class UrdfRobot:
         :func:`rik.core.setups.user_setup` uses when no q(0) is given."""
         return arm_start(self, path)
 
-    def check_reach(self, path, n=200) -> None:
+    def check_reach(self, path, n=None) -> None:
         """ReachError where the path leaves the arm's reach (:func:`check_arm_reach`, at
         s = j/n and where the path may bulge); what :func:`rik.core.setups.user_setup` checks
         a path with."""
@@ -781,13 +781,15 @@ def paper_urdf(robot: str) -> UrdfRobot:
     raise ValueError(f"no URDF file for {robot!r}; the paper's robots are pendulum and puma")
 
 
-def check_arm_reach(robot: UrdfRobot, path, n=200) -> None:
+def check_arm_reach(robot: UrdfRobot, path, n=None) -> None:
     """Refuse a path whose position leaves the arm's reach (:attr:`UrdfRobot.reach_bound` from the
-    first joint's origin), naming s and the nearest waypoint row: checked at s = j/n and, for a
-    spline path, at its knots and wherever its distance from that origin peaks inside a piece
+    first joint's origin), naming s and the nearest waypoint row: checked at s = j/n (n: by
+    default ``PATH_SAMPLES``, as :func:`rik.core.setups.check_reach`) and, for a spline path, at
+    its knots and wherever its distance from that origin peaks inside a piece
     (:func:`rik.core.setups.critical_points`)."""
-    from ..core.setups import REACH_REL, ReachError, critical_points, digits_apart
+    from ..core.setups import PATH_SAMPLES, REACH_REL, ReachError, critical_points, digits_apart
 
+    n = PATH_SAMPLES if n is None else n
     dims = min(3, robot.task_dim)
     centre = robot.base_point()[:dims]
     s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []),

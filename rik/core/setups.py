@@ -118,12 +118,20 @@ def check_reach(robot, path, n=PATH_SAMPLES):
     ‖x(s)‖ is checked at s = j/n and, for a spline path, at every knot and every critical
     point of ‖x(s)‖² inside its pieces (where the spline may bulge out between samples).
     A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot with a
-    ``check_reach(path, n)`` method of its own (an arm from URDF, whose reach is measured from
-    its first joint) is checked by it instead, on the same samples.
+    ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
+    its first joint) is checked by it instead, given ``n`` too where it takes it
+    (``check_reach(path, n)``).
     """
     own = getattr(robot, "check_reach", None)
     if own is not None:
-        own(path, n)
+        import inspect
+
+        try:  # a check of one's own may take the path only
+            inspect.signature(own).bind(path, n)
+        except TypeError:
+            own(path)
+        else:
+            own(path, n)
         return
     reach = getattr(robot, "reach", None)
     if reach is None:
@@ -172,7 +180,7 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     ``tol`` if given, and :func:`check_reach`). Returns (setup, found) where found says whether
     q0 was computed here: by the robot's own ``start_on(path)`` where it has one (an arm from
     URDF keeps it off its joint limits), else by :func:`start_on_path`. The set-up keeps
-    ``tol`` (:attr:`Setup.tol`): its :meth:`Setup.solve` runs with it.
+    ``tol`` (``setup.tol``), and its ``solve`` runs with it.
     """
     if tol is not None:
         from .options import check_number

@@ -51,9 +51,13 @@ def ipopt_check(keys=paper.SETUP_KEYS, schemes=None, repeat=3):
     :func:`optimum_comparison`) when it holds one. The times are medians of ``repeat`` runs
     of each, in turns (:func:`rik.bench.optimum_runs`).
     """
+    import importlib.util
     import statistics
 
     from ..bench import optimum_runs
+
+    if importlib.util.find_spec("casadi") is None:  # before any run, not after them
+        raise ModuleNotFoundError("the IPOPT check needs casadi (pinned in requirements.txt)")
 
     rows, schemes = [], schemes or {}
     for key in keys:

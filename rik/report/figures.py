@@ -253,8 +253,8 @@ def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None)
 
 def start_and_end(robot, loops, path=None):
     """The arm at s = 0 and at s = 1 for each loop: the same tool point, the same posture?"""
-    fig, axes = plt.subplots(1, len(loops), figsize=(3.3 * len(loops), 3.2), sharex=True,
-                             sharey=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(loops), figsize=(3.3 * len(loops), 3.4), sharex=True,
+                             sharey=True, squeeze=False, layout="constrained")
     for ax, tag, loop in zip(axes[0], PANEL, loops):
         if path is not None:
             xs = path(np.linspace(0, 1, 300))
@@ -268,8 +268,8 @@ def start_and_end(robot, loops, path=None):
         ax.set_xlabel("x")
     axes[0, 0].set_ylabel("y")
     # one legend below the panels: inside, it would cover the arm's base or the path
-    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper center", ncol=3,
-               bbox_to_anchor=(0.5, 0.02), frameon=False)
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=3,
+               frameon=False)
     return fig
 
 
