@@ -460,6 +460,8 @@ def _check_sweep_args(args):
                              f"{robot.n_joints - robot.task_dim}")
     if args.levels is not None and not 1 <= args.levels <= MAX_LEVELS:
         raise UsageError(f"--levels must be between 1 and {MAX_LEVELS}, got {args.levels}")
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise UsageError("--scheduler needs an address (host:port, tcp://host:port) or 'inline'")
     if args.workers is not None:
         if args.workers < 1:
             raise UsageError("--workers must be at least 1")
@@ -470,8 +472,6 @@ def _check_sweep_args(args):
             raise UsageError("--workers sizes the local cluster; a cluster at --scheduler has "
                              "its own workers")
         _check_local_workers(args.workers)
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise UsageError("--scheduler needs an address (host:port, tcp://host:port) or 'inline'")
     args.grid = _sweep_grid(args.kind, grid if args.grid is None else args.grid) if grid else None
     args.levels = args.levels or levels
     if args.grid and math.prod(args.grid) > MAX_SWEEP_CELLS:

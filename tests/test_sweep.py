@@ -122,18 +122,28 @@ def _kinds_task(cell):
 
 def test_whole_numbers_stay_exact_and_yes_no_inputs_match_by_their_word(tmp_path):
     big = 2 ** 53
-    cells = [Kinds(big, True, -0.0), Kinds(big + 1, False, 0.5)]  # distinct as floats are not
+    # the first two differ only in n, which as floats would be one number
+    cells = [Kinds(big, True, -0.0), Kinds(big + 1, True, -0.0), Kinds(5, False, 1e16)]
     out = tmp_path / "s.csv"
     first = run_sweep(_kinds_task, cells, ("y",), out=out, scheduler="inline")
-    assert first.attrs["computed"] == 2
+    assert first.attrs["computed"] == 3
     rows = rows_of(out)
     for row in rows[1:]:  # as a spreadsheet writes them back
         row[1] = row[1].upper()
-        row[2] = {"-0.0": "0"}.get(row[2], row[2])
+        row[2] = {"-0.0": "0", "1e+16": "10000000000000000"}.get(row[2], row[2])
     with open(out, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
     again = run_sweep(_kinds_task, cells, ("y",), out=out, scheduler="inline")
-    assert again.attrs == {"computed": 0, "reused": 2} and len(rows_of(out)) == 3
+    assert again.attrs == {"computed": 0, "reused": 3} and len(rows_of(out)) == 4
+    # a row of this sweep ('TRUE' is its True) with text in a number input is damage
+    rows[1][2] = "0.5x"
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    with pytest.raises(SweepError, match="has x = '0.5x', not a number; the file is damaged"):
+        run_sweep(_kinds_task, cells, ("y",), out=out, scheduler="inline")
+    with pytest.raises(ValueError, match="two cells of the sweep have the same inputs"):
+        run_sweep(_kinds_task, [Kinds(big, True, 0.0), Kinds(big, True, -0.0)], ("y",),
+                  scheduler="inline")
 
 
 def test_progress_counts_the_cells_found_in_the_file_as_done(counting, tmp_path):

@@ -378,7 +378,12 @@ def test_a_pose_path_s_bulge_and_a_path_at_the_reach_are_judged_from_the_first_j
     assert seen == [1]
     arm.check_reach = lambda p: seen.append("path only")  # a check written for the path alone
     check_reach(arm, path, n=1)
-    assert seen == [1, "path only"]
+    arm.check_reach = lambda p, *, n=3: seen.append(n)  # n by keyword only
+    check_reach(arm, path, n=1)
+    arm.check_reach = max  # a callable without a signature to read: given the path only
+    with pytest.raises(TypeError, match="object is not iterable"):  # max(path), not max(path, n)
+        check_reach(arm, path, n=1)
+    assert seen == [1, "path only", 1]
 
 
 def test_a_planar_arm_too_short_for_a_position_task_is_told_of_the_planar_task():

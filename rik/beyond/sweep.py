@@ -140,8 +140,8 @@ def _number_key(text: str) -> str:
         value = float(text)
     except (ValueError, OverflowError):
         return text
-    if value.is_integer() and abs(value) < 2 ** 53:  # -0.0 is 0
-        return str(int(value))
+    if value.is_integer():  # a whole float is an exact integer: 1e+16 is 10000000000000000
+        return str(int(value))  # (and -0.0 is 0)
     return repr(value)
 
 
@@ -167,7 +167,10 @@ class _Layout:
         self.input_numbers = [self.columns.index(c) for c in input_numbers]
         self.input_bools = [self.columns.index(c) for c in input_bools]
         self.others = [j for j in range(self.n_in) if j not in self.input_numbers]
-        self.own = set(own)  # the other inputs' texts of this sweep's cells
+        # the other inputs' texts of this sweep's cells, as rows are matched (match)
+        words = [k for k, j in enumerate(self.others) if j in self.input_bools]
+        self.own = {tuple(t.strip().lower() if k in words else t for k, t in enumerate(o))
+                    for o in own}
 
     def match(self, key) -> tuple:
         """The inputs of a row (texts) as a cell's are compared with them: a number input by its
@@ -186,10 +189,12 @@ class _Layout:
         if len(row) != len(self.columns):
             return f"has {len(row)} fields, not {len(self.columns)}"
         # with no text input, a row of this sweep cannot be told from another's: none is
-        mine = bool(self.others) and tuple(row[j] for j in self.others) in self.own
+        key = self.match(row[: self.n_in])
+        mine = bool(self.others) and tuple(key[j] for j in self.others) in self.own
         for j in self.numbers + (self.input_numbers if mine else []):
             value = _value(row[j])
-            if not isinstance(value, float) or (j < self.n_in and row[j].strip() == "nan"):
+            if not isinstance(value, float) or (j < self.n_in
+                                                and row[j].strip().lower() == "nan"):
                 return f"has {self.columns[j]} = {row[j]!r}, not a number"
         return ""
 

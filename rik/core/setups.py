@@ -120,18 +120,18 @@ def check_reach(robot, path, n=PATH_SAMPLES):
     A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot with a
     ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
     its first joint) is checked by it instead, given ``n`` too where it takes it
-    (``check_reach(path, n)``).
+    (``check_reach(path, n=...)``).
     """
     own = getattr(robot, "check_reach", None)
     if own is not None:
         import inspect
 
-        try:  # a check of one's own may take the path only
-            inspect.signature(own).bind(path, n)
-        except TypeError:
+        try:  # a check of one's own may take the path only (or have no signature to read)
+            inspect.signature(own).bind(path, n=n)
+        except (TypeError, ValueError):
             own(path)
         else:
-            own(path, n)
+            own(path, n=n)
         return
     reach = getattr(robot, "reach", None)
     if reach is None:
