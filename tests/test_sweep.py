@@ -655,6 +655,41 @@ def test_a_local_cluster_s_workers_are_single_threaded_and_deaf_to_ctrl_c():
         assert list(locked.values()) == [False, False]
 
 
+def test_nannies_poll_their_starting_workers_quickly_during_a_start_only(monkeypatch):
+    from distributed.nanny import WorkerProcess
+
+    from rik.beyond import sweep
+
+    dask_s = WorkerProcess.__dict__["_init_msg_interval"]
+    assert dask_s == 0.05  # Dask's own pace, which this setting is measured against
+    with pytest.raises(RuntimeError), sweep._nannies_poll_quickly():
+        assert WorkerProcess._init_msg_interval == sweep.START_POLL_SECONDS == 0.005
+        raise RuntimeError  # a start that fails restores Dask's pace too
+    assert WorkerProcess.__dict__["_init_msg_interval"] == dask_s
+    # a Dask without the setting is left without it
+    monkeypatch.delattr(WorkerProcess, "_init_msg_interval")
+    with sweep._nannies_poll_quickly():
+        assert not hasattr(WorkerProcess, "_init_msg_interval")
+    assert not hasattr(WorkerProcess, "_init_msg_interval")
+
+
+def test_a_local_cluster_starts_its_nannies_with_the_quick_poll(monkeypatch):
+    from distributed.nanny import WorkerProcess
+
+    from rik.beyond import sweep
+
+    seen = []
+
+    class Client:  # records the pace the nannies would poll at, starts nothing
+        def __init__(self, **kw):
+            seen.append(WorkerProcess._init_msg_interval)
+
+    monkeypatch.setattr("dask.distributed.Client", Client)
+    sweep.local_cluster(1)
+    assert seen == [sweep.START_POLL_SECONDS]
+    assert WorkerProcess._init_msg_interval == 0.05
+
+
 CTRL_C_AT_START = """
 import os, signal, sys, time
 from rik.beyond.sweep import local_cluster

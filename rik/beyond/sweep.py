@@ -286,7 +286,7 @@ def default_start_method() -> str:
     'spawn' (Dask's default).
 
     A forked worker starts as a copy of this process, with numpy, scipy and rik already
-    imported: a cluster starts in about 0.1 s instead of about 1 s of imports in every
+    imported: a cluster starts in well under 0.1 s instead of about 1 s of imports in every
     worker, which on a sweep of cheap cells is a large part of the difference between the
     runner and a plain process pool (``python -m rik bench --sweep``). Forking a process that
     has threads is safe only while none of them holds a lock the child needs. At the fork
@@ -386,6 +386,31 @@ if hasattr(os, "register_at_fork"):
 
 _one_start = threading.Lock()
 
+# How often a starting nanny looks for its worker's "I am up" message. Dask's nanny looks
+# every 50 ms (distributed.nanny.WorkerProcess._init_msg_interval), a sleep that was ~35 ms
+# of a local cluster's ~90 ms start on 2 cores (``python -m rik bench --sweep``)
+START_POLL_SECONDS = 0.005
+
+
+@contextlib.contextmanager
+def _nannies_poll_quickly():
+    """While the block runs, Dask's nannies poll their starting workers every
+    START_POLL_SECONDS instead of every 50 ms; the setting is Dask's own class attribute,
+    restored after (a worker Dask restarts later is polled at its pace: its start takes a
+    second or more). A Dask without the attribute is left as it is."""
+    from distributed.nanny import WorkerProcess
+
+    name = "_init_msg_interval"
+    old = WorkerProcess.__dict__.get(name)
+    if not isinstance(old, (int, float)):
+        yield
+        return
+    setattr(WorkerProcess, name, min(old, START_POLL_SECONDS))
+    try:
+        yield
+    finally:
+        setattr(WorkerProcess, name, old)
+
 
 @contextlib.contextmanager
 def _ctrl_c_held():
@@ -480,7 +505,7 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     # one start at a time: dask.config.set changes the process's settings, and two starts in
     # two threads would undo each other's (a start method not honoured, settings left behind)
     with _one_start, dask.config.set(settings), _logging_held_across_forks(), \
-            _ctrl_c_held() as ctrl_c:
+            _nannies_poll_quickly(), _ctrl_c_held() as ctrl_c:
         client = Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                         dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
                         memory_limit=0, preload=[__name__])
