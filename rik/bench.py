@@ -432,6 +432,16 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
              "load_before": list(load), "load_after": list(os.getloadavg())}]
 
 
+def _ratio_text(ratio, target=SWEEP_TARGET) -> str:
+    """A ratio to three decimals, or to as many more as it takes to tell it from the target
+    (1.0004 is not met, and does not print as 1.000)."""
+    for digits in range(3, 8):
+        text = f"{ratio:.{digits}f}"
+        if ratio == target or float(text) != target:
+            return text
+    return repr(ratio)
+
+
 def format_sweep(records) -> str:
     """The sweep bench's records as text, with the target."""
     lines = []
@@ -453,13 +463,13 @@ def format_sweep(records) -> str:
         lines.append("runner / pool, run by run: "
                      + " ".join(f"{x:.3f}" for x in r["paired_ratios"]))
         lines.append(f"on the same work ({r['work_seconds']:.2f} s of cells per worker), "
-                     f"runner / pool {r['same_work_ratio']:.3f}")
+                     f"runner / pool {_ratio_text(r['same_work_ratio'])}")
         noise = ""
         if (r["ratio"] <= SWEEP_TARGET) != (r["same_work_ratio"] <= SWEEP_TARGET):
             noise = (", but not on the same work" if verdict == "met" else
                      ", but met on the same work") + ": the cells' time moved between runs"
-        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({r['ratio']:.3f}, median of "
-                     f"{r['repeat']}{noise}; load average before {r['load_before'][0]:.2f}, "
+        lines.append(f"runner / pool <= {SWEEP_TARGET:g}: {verdict} ({_ratio_text(r['ratio'])}, "
+                     f"median of {r['repeat']}{noise}; load average before {r['load_before'][0]:.2f}, "
                      f"after {r['load_after'][0]:.2f})")
     return "\n".join(lines)
 

@@ -483,6 +483,30 @@ def test_the_sweep_bench_record_compares_the_same_map():
     assert f"on the same work ({rec['work_seconds']:.2f} s" in text
 
 
+def _sweep_record(ratio, same_work_ratio):
+    """A sweep bench record with the given ratios (the other fields plausible, unread here)."""
+    return {"cells": 225, "workers": 2, "repeat": 5, "pool_seconds": 4.6,
+            "runner_seconds": 4.6 * ratio, "runner_startup_seconds": 0.06, "same_map": True,
+            "pool_cpu_seconds": 8.9, "runner_cpu_seconds": 9.0, "cpu_ratio": 9.0 / 8.9,
+            "pool_cell_cpu_seconds": 8.6, "runner_cell_cpu_seconds": 8.5,
+            "pool_overhead_seconds": 0.23, "runner_overhead_seconds": 0.37,
+            "dask_import_seconds": 0.2, "paired_ratios": [ratio], "work_seconds": 4.28,
+            "ratio": ratio, "same_work_ratio": same_work_ratio, "load_before": [0.5] * 3,
+            "load_after": [1.2] * 3}
+
+
+@pytest.mark.parametrize("ratio, shown, verdict", [
+    (1.0004, "1.0004", "not met"), (0.99996, "0.99996", "met"), (1.0, "1.000", "met"),
+    (1.0449, "1.045", "not met"), (0.988, "0.988", "met")])
+def test_the_sweep_verdict_shows_a_ratio_near_the_target_with_the_digits_that_decide_it(
+        ratio, shown, verdict):
+    from rik.bench import format_sweep
+
+    last = format_sweep([_sweep_record(ratio, ratio)]).splitlines()[-1]
+    assert last.startswith(f"runner / pool <= 1: {verdict} ({shown}, median of 5;")
+    assert f"runner / pool {shown}" in format_sweep([_sweep_record(1.0, ratio)])
+
+
 def _group_sizes(n_cells, slots, seconds_per_cell):
     """The groups _Groups cuts n_cells into, each coming back before the next is cut."""
     from rik.beyond.sweep import _Groups

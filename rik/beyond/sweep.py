@@ -817,6 +817,12 @@ class _Groups:
         return group
 
 
+# The groups go as Dask tasks, not as calls to an actor per worker: on 2 cores a call straight
+# to a worker's actor cost ~2.5 ms of CPU against ~10 ms for a task (the scheduler is not in
+# the way), and took the 15 x 15 bench's same-work ratio from ~1.04 to ~1.02, but an actor's
+# calls run one at a time per worker and Dask does not run them again when the worker dies:
+# the runner would be a pool of its own on Dask, and still not level with the plain pool
+# (the cluster's start and close alone cost it ~0.08 s more)
 def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect_timeout):
     """Submit the missing cells in groups, record each cell as its group comes back; return
     the cells the cluster lost, with the reasons."""
