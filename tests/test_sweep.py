@@ -221,6 +221,76 @@ def test_a_file_of_another_sweep_is_refused(counting, tmp_path):
     with pytest.raises(SweepError, match="holds another sweep"):
         counting(out)
     assert out.read_text() == "x,y,length_deg,status,reason\n1,2,3,ok,\n"
+    out.unlink()  # refused, the file was not left locked: the sweep now has it to itself
+    assert counting(out).attrs == {"computed": len(GRID), "reused": 0}
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_a_second_sweep_on_a_file_in_use_is_refused_and_each_cell_is_written_once(
+        counting, tmp_path, monkeypatch, existing):
+    out = tmp_path / "s.csv"
+    if existing:  # a file with a few cells already, as after a Ctrl-C
+        with pytest.raises(KeyboardInterrupt):
+            counting(out, stop_after=3)
+        monkeypatch.setattr(sys.modules[__name__], "STOP_AFTER", None)
+    refused = []
+
+    def task(cell):  # the same sweep started again while this one runs, on the same file
+        if not refused:
+            with pytest.raises(SweepError, match="another sweep is writing") as err:
+                run_sweep(counting_task, GRID, ("product", "half"), out=out, scheduler="inline")
+            refused.append(str(err.value))
+        return counting_task(cell)
+
+    CALLS.clear()
+    run_sweep(task, GRID, ("product", "half"), out=out, scheduler="inline")
+    assert len(refused) == 1 and str(out) in refused[0]
+    assert len(CALLS) == len(GRID) - 3 * existing  # the refused sweep computed nothing
+    keys = [tuple(r[:2]) for r in rows_of(out)[1:]]
+    assert rows_of(out)[0] == ["a", "b", "product", "half", "status", "reason"]
+    assert len(keys) == len(set(keys)) == len(GRID)  # each cell once, under one header
+    # the sweep over, its lock is released: a rerun finds every cell in the file
+    assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+
+
+def test_a_new_file_is_left_absent_when_its_sweep_stops_before_a_cell_finishes(
+        counting, tmp_path):
+    out = tmp_path / "s.csv"
+    with pytest.raises(KeyboardInterrupt):
+        counting(out, stop_after=0)
+    assert not out.exists()
+    assert counting(out).attrs == {"computed": len(GRID), "reused": 0}
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+def test_a_process_forked_during_a_sweep_does_not_keep_its_file_locked(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    child = []
+
+    def task(cell):  # as a local cluster forks its workers while the file is locked
+        if not child:
+            r, w = os.pipe()
+            up_r, up_w = os.pipe()
+            pid = os.fork()
+            if pid == 0:  # the child lives on until the test has run the sweep again
+                os.write(up_w, b"u")  # up: its at-fork handlers have run (as a worker's
+                os.read(r, 1)  # have before it computes a cell)
+                os._exit(0)
+            os.close(r)
+            os.close(up_w)
+            os.read(up_r, 1)
+            os.close(up_r)
+            child.append((pid, w))
+        return counting_task(cell)
+
+    run_sweep(task, GRID, ("product", "half"), out=out, scheduler="inline")
+    pid, w = child[0]
+    try:
+        assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+    finally:
+        os.write(w, b"x")
+        os.close(w)
+        os.waitpid(pid, 0)
 
 
 def test_cell_inputs_need_scalars_or_an_inputs_method():

@@ -199,8 +199,22 @@ class _Layout:
         return ""
 
 
+# descriptors of the result files locked by this process's sweeps: a forked child closes its
+# copies as it starts, before any code of its own (a worker of a local cluster, forked while
+# the file is locked, would otherwise keep the lock for as long as it lives; closing a copy
+# leaves the parent's lock as it is)
+_locked = set()
+
+
 class _ResultFile:
-    """The append-only CSV of one sweep: header once, one flushed row per finished cell."""
+    """The append-only CSV of one sweep: header once, one flushed row per finished cell.
+
+    From its opening to :meth:`close` the sweep holds the file's lock (an exclusive
+    ``flock``): a second sweep on the same file meanwhile is refused (it would compute the
+    same cells again and write each twice, and two new files' headers could interleave).
+    Where the system has no such locks (Windows, some network file systems) the file is used
+    without one.
+    """
 
     def __init__(self, path, layout):
         self.path, self.layout = Path(path), layout
@@ -211,8 +225,73 @@ class _ResultFile:
         self.columns, self.n_in = layout.columns, layout.n_in
         self.done = {}  # inputs as compared (_Layout.match) -> output texts
         self._fh = None
-        if self.path.exists() and self.path.stat().st_size:
-            self._read()
+        self._lock, self._created = None, False
+        try:
+            self._take_lock()
+            if self.path.exists() and self.path.stat().st_size:
+                self._read()
+        except BaseException:
+            self.close()
+            raise
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _take_lock(self):
+        try:
+            import fcntl
+        except ImportError:  # no advisory locks on this system: the file is used without one
+            return
+        for _ in range(10):  # again if the file was removed or replaced while it was locked
+            fd = self._open_for_lock()
+            if fd is None:  # cannot be opened: check_writable or the reading says why
+                return
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise SweepError(f"another sweep is writing {self.path} now; wait until it "
+                                 "ends (a rerun then computes only the cells it has not), or "
+                                 "choose another file") from None
+            except OSError:  # a file system without locks
+                os.close(fd)
+                return
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except OSError:
+                same = False
+            if same:
+                self._lock = fd
+                _locked.add(fd)
+                return
+            os.close(fd)  # the sweep before this one removed the empty file it had created
+            self._created = False
+
+    def _open_for_lock(self):
+        """A descriptor of the file to lock (the file created if new), or None."""
+        try:
+            return os.open(self.path, os.O_RDWR)
+        except FileNotFoundError:
+            pass
+        except OSError:  # a file that can only be read takes the lock all the same
+            try:
+                return os.open(self.path, os.O_RDONLY)
+            except OSError:
+                return None
+        try:  # a new file, created now so that it can be locked; removed if left empty
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:  # another sweep created it a moment ago (or a dangling link)
+            try:
+                return os.open(self.path, os.O_RDWR)
+            except OSError:
+                return None
+        except OSError:  # a folder that cannot be written (or is missing)
+            return None
+        self._created = True
+        return fd
 
     def _read(self):
         raw = self.path.read_bytes()
@@ -276,9 +355,20 @@ class _ResultFile:
         self.done[self.layout.match(key)] = outputs
 
     def close(self):
+        """Close the file and release its lock; a file this sweep created and left empty (no
+        cell finished) is removed."""
         if self._fh is not None:
             self._fh.close()
             self._fh = None
+        if self._lock is not None:
+            with contextlib.suppress(OSError):
+                mine = os.fstat(self._lock)  # unless the name now holds another file
+                if (self._created and mine.st_size == 0
+                        and os.path.samestat(mine, os.stat(self.path))):
+                    self.path.unlink()
+            _locked.discard(self._lock)
+            os.close(self._lock)
+            self._lock = None
 
 
 def default_start_method() -> str:
@@ -357,6 +447,10 @@ def _after_fork_in_child():
         with contextlib.suppress(RuntimeError):
             lock.release()
     _held.clear()
+    for fd in list(_locked):  # the parent's sweeps' result files: their locks stay the parent's
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _locked.clear()
 
 
 @contextlib.contextmanager
@@ -619,7 +713,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     outputs : sequence of str
         The task's output columns.
     out : path, optional
-        The result CSV. Cells already in it (same inputs) are not computed again.
+        The result CSV. Cells already in it (same inputs) are not computed again. The sweep
+        holds the file's lock while it runs: another sweep on the same file meanwhile raises
+        SweepError (where the system has file locks).
     scheduler : None, str or Client
         None: a LocalCluster with ``workers`` processes (default: one per core); an address
         such as ``"tcp://127.0.0.1:8786"``: an existing cluster; a ``distributed.Client``; or
@@ -680,40 +776,38 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     match = [layout.match(key) for key in keys]  # as the file's rows are compared with them
     if len(set(match)) != len(match):
         raise ValueError("two cells of the sweep have the same inputs")
-    store = _ResultFile(out, layout) if out is not None else None
-    done = dict(store.done) if store is not None else {}
-    todo = [k for k, key in enumerate(match) if key not in done]
-    if store is not None and todo:
-        store.check_writable()
-    total, reused = len(cells), len(cells) - len(todo)
-    if progress:
-        progress(reused, total)
-
-    finished = [reused]  # cells of this sweep with a row, for the progress display
-
-    def record(k, texts):
-        why = layout.damage(list(keys[k]) + texts)
-        if why:  # the task gave text for a number output: its cell fails, with the reason
-            texts = row_texts(_failed(TypeError(f"the row {why}; name text outputs in "
-                                                "run_sweep(text=...)")), out_cols)
-        done[match[k]] = texts
-        if store is not None:
-            store.append(keys[k], texts)
-        finished[0] += 1
+    # the result file is this sweep's alone until it ends (closed, its lock released)
+    with contextlib.ExitStack() as stack:
+        store = stack.enter_context(_ResultFile(out, layout)) if out is not None else None
+        done = dict(store.done) if store is not None else {}
+        todo = [k for k, key in enumerate(match) if key not in done]
+        if store is not None and todo:
+            store.check_writable()
+        total, reused = len(cells), len(cells) - len(todo)
         if progress:
-            progress(finished[0], total)
+            progress(reused, total)
 
-    lost = []
-    try:
+        finished = [reused]  # cells of this sweep with a row, for the progress display
+
+        def record(k, texts):
+            why = layout.damage(list(keys[k]) + texts)
+            if why:  # the task gave text for a number output: its cell fails, with the reason
+                texts = row_texts(_failed(TypeError(f"the row {why}; name text outputs in "
+                                                    "run_sweep(text=...)")), out_cols)
+            done[match[k]] = texts
+            if store is not None:
+                store.append(keys[k], texts)
+            finished[0] += 1
+            if progress:
+                progress(finished[0], total)
+
+        lost = []
         if todo and scheduler == INLINE:
             for k in todo:
                 record(k, row_texts(run_cell(task, cells[k]), out_cols))
         elif todo:
             lost = _run_on_dask(task, cells, todo, out_cols, record, scheduler, workers,
                                 connect_timeout)
-    finally:
-        if store is not None:
-            store.close()
     if lost:
         k, why = min(lost)  # the first lost cell in grid order
         raise SweepError(f"{len(lost)} of {len(todo)} cells could not run on the cluster "
