@@ -293,6 +293,51 @@ def test_a_process_forked_during_a_sweep_does_not_keep_its_file_locked(counting,
         os.waitpid(pid, 0)
 
 
+class _ChildLeaves(BaseException):  # not a failed cell: run_cell lets it through
+    pass
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+def test_a_forked_child_that_leaves_through_the_sweep_leaves_the_parent_s_file_alone(
+        counting, tmp_path):
+    out = tmp_path / "s.csv"
+    status = []
+
+    def task(cell):
+        if not status:
+            pid = os.fork()
+            if pid == 0:  # the child unwinds through run_sweep, which closes the file there
+                raise _ChildLeaves
+            status.append(os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]))
+        return counting_task(cell)
+
+    try:
+        run_sweep(task, GRID, ("product", "half"), out=out, scheduler="inline")
+    except BaseException as exc:
+        if isinstance(exc, _ChildLeaves):  # in the child: the parent's new file (still empty)
+            os._exit(0 if out.exists() else 3)  # must be there, under the parent's lock
+        raise
+    assert status == [0]
+    assert len(rows_of(out)) == 1 + len(GRID)
+    assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+
+
+def test_a_new_file_on_a_file_system_without_locks_is_still_left_absent_when_no_cell_ends(
+        counting, tmp_path, monkeypatch):
+    import errno
+    import fcntl
+
+    def no_locks(fd, operation):
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    out = tmp_path / "s.csv"
+    with pytest.raises(KeyboardInterrupt):
+        counting(out, stop_after=0)
+    assert not out.exists()
+    assert counting(out).attrs == {"computed": len(GRID), "reused": 0}
+
+
 def test_cell_inputs_need_scalars_or_an_inputs_method():
     assert cell_inputs(Cell(1, 0.5)) == {"a": 1, "b": 0.5}
     job = placement.Placement(rik.PlanarPendulum(), 1, (1.0, 2.0, 0.0), 0.9, 4)

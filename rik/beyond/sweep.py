@@ -28,8 +28,10 @@ import logging
 import math
 import os
 import signal
+import stat
 import threading
 import uuid
+import weakref
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -199,21 +201,23 @@ class _Layout:
         return ""
 
 
-# descriptors of the result files locked by this process's sweeps: a forked child closes its
-# copies as it starts, before any code of its own (a worker of a local cluster, forked while
-# the file is locked, would otherwise keep the lock for as long as it lives; closing a copy
-# leaves the parent's lock as it is)
-_locked = set()
+# the result files this process's sweeps hold locked: a forked child closes its copies as
+# it starts, before any code of its own (a worker of a local cluster, forked while the file
+# is locked, would otherwise keep the lock for as long as it lives; closing a copy leaves the
+# parent's lock as it is). A fork waits while a sweep opens and registers its file, so that
+# no child gets a copy that is not registered yet
+_tracked = weakref.WeakSet()
+_tracking = threading.Lock()
 
 
 class _ResultFile:
     """The append-only CSV of one sweep: header once, one flushed row per finished cell.
 
-    From its opening to :meth:`close` the sweep holds the file's lock (an exclusive
+    From :meth:`start` to :meth:`close` the sweep holds the file's lock (an exclusive
     ``flock``): a second sweep on the same file meanwhile is refused (it would compute the
     same cells again and write each twice, and two new files' headers could interleave).
-    Where the system has no such locks (Windows, some network file systems) the file is used
-    without one.
+    Where the system has no such locks (Windows, some network file systems), and for what is
+    not a regular file, the file is used without one.
     """
 
     def __init__(self, path, layout):
@@ -225,20 +229,13 @@ class _ResultFile:
         self.columns, self.n_in = layout.columns, layout.n_in
         self.done = {}  # inputs as compared (_Layout.match) -> output texts
         self._fh = None
-        self._lock, self._created = None, False
-        try:
-            self._take_lock()
-            if self.path.exists() and self.path.stat().st_size:
-                self._read()
-        except BaseException:
-            self.close()
-            raise
+        self._lock, self._created = None, False  # a file object: closed if dropped unclosed
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
+    def start(self):
+        """Take the file's lock and read the cells it holds (call :meth:`close` after)."""
+        self._take_lock()
+        if self.path.exists() and self.path.stat().st_size:
+            self._read()
 
     def _take_lock(self):
         try:
@@ -246,52 +243,92 @@ class _ResultFile:
         except ImportError:  # no advisory locks on this system: the file is used without one
             return
         for _ in range(10):  # again if the file was removed or replaced while it was locked
-            fd = self._open_for_lock()
-            if fd is None:  # cannot be opened: check_writable or the reading says why
-                return
+            with _tracking:
+                self._lock = self._open_for_lock()
+                if self._lock is None:  # cannot be opened: check_writable or _read says why
+                    return
+                _tracked.add(self)
             try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                os.close(fd)
+                self._release()
                 raise SweepError(f"another sweep is writing {self.path} now; wait until it "
                                  "ends (a rerun then computes only the cells it has not), or "
                                  "choose another file") from None
-            except OSError:  # a file system without locks
-                os.close(fd)
+            except OSError:  # a file system without locks: as if there were none
+                self._release(remove=True)
                 return
-            try:
-                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
-            except OSError:
-                same = False
-            if same:
-                self._lock = fd
-                _locked.add(fd)
+            if self._names(self._lock):
                 return
-            os.close(fd)  # the sweep before this one removed the empty file it had created
-            self._created = False
+            self._release()  # the sweep before this one removed the empty file it had made
+
+    def _open(self, flags):
+        """The file as an unbuffered file object on a descriptor opened with ``flags``, never
+        waiting (a FIFO's open would wait for its other end); ValueError for what is not a
+        regular file (a FIFO, a device). The descriptor is a file object's at once: one left
+        behind by a Ctrl-C is closed with it."""
+        fh = open(self.path, "rb", buffering=0,  # noqa: SIM115 -- closed by _release
+                  opener=lambda path, _: os.open(path, flags | os.O_NONBLOCK))
+        if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+            fh.close()
+            raise ValueError(f"{self.path} is not a regular file")
+        return fh
 
     def _open_for_lock(self):
-        """A descriptor of the file to lock (the file created if new), or None."""
+        """The file to lock (created if new), or None where it cannot be opened or is not a
+        regular file: check_writable or the reading then say what is wrong, as without a
+        lock."""
         try:
-            return os.open(self.path, os.O_RDWR)
+            return self._open(os.O_RDWR)
         except FileNotFoundError:
             pass
-        except OSError:  # a file that can only be read takes the lock all the same
-            try:
-                return os.open(self.path, os.O_RDONLY)
-            except OSError:
-                return None
+        except PermissionError:  # a file that can only be read takes the lock all the same
+            with contextlib.suppress(OSError, ValueError):
+                return self._open(os.O_RDONLY)
+            return None
+        except (OSError, ValueError):
+            return None
         try:  # a new file, created now so that it can be locked; removed if left empty
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+            fh = self._open(os.O_RDWR | os.O_CREAT | os.O_EXCL)
         except FileExistsError:  # another sweep created it a moment ago (or a dangling link)
-            try:
-                return os.open(self.path, os.O_RDWR)
-            except OSError:
-                return None
-        except OSError:  # a folder that cannot be written (or is missing)
+            with contextlib.suppress(OSError, ValueError):
+                return self._open(os.O_RDWR)
+            return None
+        except (OSError, ValueError):  # a folder that cannot be written (or is missing)
             return None
         self._created = True
-        return fd
+        return fh
+
+    def _names(self, fh) -> bool:
+        """Whether the file's name still names the file ``fh`` is open on."""
+        try:
+            return os.path.samestat(os.fstat(fh.fileno()), os.stat(self.path))
+        except OSError:
+            return False
+
+    def _release(self, remove=False):
+        """Release the lock; with ``remove``, the file this sweep created if it is empty."""
+        fh, self._lock = self._lock, None
+        if fh is None:
+            return
+        try:
+            if (remove and self._created and self._names(fh)
+                    and os.fstat(fh.fileno()).st_size == 0):
+                self.path.unlink()
+        except OSError:
+            pass
+        finally:
+            try:
+                fh.close()  # first: a Ctrl-C here would leave the lock to the garbage collector
+            finally:
+                self._created = False
+                _tracked.discard(self)
+
+    def _forget_in_child(self):
+        """In a forked child: close its copy of the lock, which stays the parent's."""
+        fh, self._lock = self._lock, None
+        if fh is not None:
+            fh.close()
 
     def _read(self):
         raw = self.path.read_bytes()
@@ -357,18 +394,12 @@ class _ResultFile:
     def close(self):
         """Close the file and release its lock; a file this sweep created and left empty (no
         cell finished) is removed."""
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
-        if self._lock is not None:
-            with contextlib.suppress(OSError):
-                mine = os.fstat(self._lock)  # unless the name now holds another file
-                if (self._created and mine.st_size == 0
-                        and os.path.samestat(mine, os.stat(self.path))):
-                    self.path.unlink()
-            _locked.discard(self._lock)
-            os.close(self._lock)
-            self._lock = None
+        try:
+            if self._fh is not None:
+                fh, self._fh = self._fh, None
+                fh.close()
+        finally:
+            self._release(remove=True)
 
 
 def default_start_method() -> str:
@@ -416,6 +447,7 @@ _held = {}  # thread ident -> the handler locks that thread took before its fork
 
 
 def _before_fork():
+    _tracking.acquire()  # no sweep is halfway through locking its result file at the fork
     if not _starting[0]:
         return
     taken = []
@@ -434,10 +466,11 @@ def _before_fork():
 def _after_fork_in_parent():
     for lock in reversed(_held.pop(threading.get_ident(), [])):
         lock.release()
+    _tracking.release()
 
 
 def _after_fork_in_child():
-    global _one_start
+    global _one_start, _tracking
     # a worker forked while its cluster starts: the lock of local_cluster's start is held by
     # the parent's thread, never by the child's; the child starts clusters of its own freely
     _one_start = threading.Lock()
@@ -447,10 +480,9 @@ def _after_fork_in_child():
         with contextlib.suppress(RuntimeError):
             lock.release()
     _held.clear()
-    for fd in list(_locked):  # the parent's sweeps' result files: their locks stay the parent's
-        with contextlib.suppress(OSError):
-            os.close(fd)
-    _locked.clear()
+    _tracking = threading.Lock()  # held by the parent's thread at the fork
+    for store in list(_tracked):  # the parent's sweeps' result files: their locks stay theirs
+        store._forget_in_child()
 
 
 @contextlib.contextmanager
@@ -778,7 +810,10 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         raise ValueError("two cells of the sweep have the same inputs")
     # the result file is this sweep's alone until it ends (closed, its lock released)
     with contextlib.ExitStack() as stack:
-        store = stack.enter_context(_ResultFile(out, layout)) if out is not None else None
+        store = _ResultFile(out, layout) if out is not None else None
+        if store is not None:
+            stack.callback(store.close)
+            store.start()
         done = dict(store.done) if store is not None else {}
         todo = [k for k, key in enumerate(match) if key not in done]
         if store is not None and todo:
