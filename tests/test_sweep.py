@@ -9,6 +9,7 @@ import re
 import os
 import signal
 import socket
+import stat
 import subprocess
 import sys
 import threading
@@ -320,6 +321,92 @@ def test_a_forked_child_that_leaves_through_the_sweep_leaves_the_parent_s_file_a
     assert status == [0]
     assert len(rows_of(out)) == 1 + len(GRID)
     assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+def test_a_fork_from_another_thread_while_a_sweep_releases_its_file_leaves_no_lock_behind(
+        counting, tmp_path, monkeypatch):
+    from rik.beyond import sweep
+
+    out = tmp_path / "s.csv"
+    releasing, forked, child, state = threading.Event(), threading.Event(), [], {}
+    release, names = sweep._ResultFile._release, sweep._ResultFile._names
+
+    def slow_release(self, remove=False):
+        state["releasing"] = True
+        try:
+            return release(self, remove)
+        finally:
+            state["releasing"] = False
+
+    def slow_names(self, fh):  # the release checks the file's name: a fork comes meanwhile
+        if state.get("releasing"):
+            releasing.set()
+            forked.wait(0.5)  # (it waits for the release to end, and comes only after it)
+        return names(self, fh)
+
+    def fork():
+        releasing.wait(30)
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # lives on until the test has run the sweep again
+            os.read(r, 1)
+            os._exit(0)
+        os.close(r)
+        child.append((pid, w))
+        forked.set()
+
+    monkeypatch.setattr(sweep._ResultFile, "_release", slow_release)
+    monkeypatch.setattr(sweep._ResultFile, "_names", slow_names)
+    forker = threading.Thread(target=fork)
+    forker.start()
+    counting(out)
+    forker.join(30)
+    monkeypatch.undo()
+    pid, w = child[0]
+    try:
+        assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+    finally:
+        os.write(w, b"x")
+        os.close(w)
+        os.waitpid(pid, 0)
+
+
+SIGNAL_FORK = """
+import dataclasses, os, sys
+from rik.beyond import sweep
+@dataclasses.dataclass(frozen=True)
+class C:
+    k: int
+opened = sweep._ResultFile._open
+def open_and_fork(self, flags):  # as a signal handler of this thread that forks, right then
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    os.waitpid(pid, 0)
+    return opened(self, flags)
+sweep._ResultFile._open = open_and_fork
+df = sweep.run_sweep(lambda c: {"y": c.k}, [C(1), C(2)], ("y",), out=sys.argv[1],
+                     scheduler="inline")
+print(len(df))
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
+def test_a_fork_by_the_thread_that_is_locking_its_file_does_not_wait_on_itself(tmp_path):
+    res = subprocess.run([sys.executable, "-c", SIGNAL_FORK, str(tmp_path / "s.csv")],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and res.stdout.strip() == "2", res.stderr[-2000:]
+
+
+def test_a_new_result_file_gets_the_usual_permissions(counting, tmp_path):
+    out = tmp_path / "s.csv"
+    umask = os.umask(0o022)
+    try:
+        counting(out)
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o644  # not executable
 
 
 def test_a_new_file_on_a_file_system_without_locks_is_still_left_absent_when_no_cell_ends(

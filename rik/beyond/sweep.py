@@ -204,10 +204,12 @@ class _Layout:
 # the result files this process's sweeps hold locked: a forked child closes its copies as
 # it starts, before any code of its own (a worker of a local cluster, forked while the file
 # is locked, would otherwise keep the lock for as long as it lives; closing a copy leaves the
-# parent's lock as it is). A fork waits while a sweep opens and registers its file, so that
-# no child gets a copy that is not registered yet
+# parent's lock as it is). A fork waits while a sweep opens and registers its file, or
+# closes it, so that no child gets a copy that is not registered; re-entrant, for a fork
+# from a signal handler of the thread that holds it
 _tracked = weakref.WeakSet()
-_tracking = threading.Lock()
+_tracking = threading.RLock()
+_fork_waits = set()  # threads whose fork has (or is taking) _tracking
 
 
 class _ResultFile:
@@ -268,7 +270,7 @@ class _ResultFile:
         regular file (a FIFO, a device). The descriptor is a file object's at once: one left
         behind by a Ctrl-C is closed with it."""
         fh = open(self.path, "rb", buffering=0,  # noqa: SIM115 -- closed by _release
-                  opener=lambda path, _: os.open(path, flags | os.O_NONBLOCK))
+                  opener=lambda path, _: os.open(path, flags | os.O_NONBLOCK, 0o666))
         if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
             fh.close()
             raise ValueError(f"{self.path} is not a regular file")
@@ -308,21 +310,22 @@ class _ResultFile:
 
     def _release(self, remove=False):
         """Release the lock; with ``remove``, the file this sweep created if it is empty."""
-        fh, self._lock = self._lock, None
-        if fh is None:
-            return
-        try:
-            if (remove and self._created and self._names(fh)
-                    and os.fstat(fh.fileno()).st_size == 0):
-                self.path.unlink()
-        except OSError:
-            pass
-        finally:
+        with _tracking:  # no fork while the descriptor is being closed: a child would keep it
+            fh = self._lock
+            if fh is None:
+                return
             try:
-                fh.close()  # first: a Ctrl-C here would leave the lock to the garbage collector
+                if (remove and self._created and self._names(fh)
+                        and os.fstat(fh.fileno()).st_size == 0):
+                    self.path.unlink()
+            except OSError:
+                pass
             finally:
-                self._created = False
-                _tracked.discard(self)
+                try:
+                    fh.close()  # first: after a Ctrl-C here the garbage collector closes it
+                finally:
+                    self._lock, self._created = None, False
+                    _tracked.discard(self)
 
     def _forget_in_child(self):
         """In a forked child: close its copy of the lock, which stays the parent's."""
@@ -447,6 +450,7 @@ _held = {}  # thread ident -> the handler locks that thread took before its fork
 
 
 def _before_fork():
+    _fork_waits.add(threading.get_ident())  # first: a Ctrl-C may end the wait below
     _tracking.acquire()  # no sweep is halfway through locking its result file at the fork
     if not _starting[0]:
         return
@@ -466,7 +470,10 @@ def _before_fork():
 def _after_fork_in_parent():
     for lock in reversed(_held.pop(threading.get_ident(), [])):
         lock.release()
-    _tracking.release()
+    if threading.get_ident() in _fork_waits:
+        _fork_waits.discard(threading.get_ident())
+        with contextlib.suppress(RuntimeError):  # not taken: its wait was interrupted
+            _tracking.release()
 
 
 def _after_fork_in_child():
@@ -480,7 +487,8 @@ def _after_fork_in_child():
         with contextlib.suppress(RuntimeError):
             lock.release()
     _held.clear()
-    _tracking = threading.Lock()  # held by the parent's thread at the fork
+    _tracking = threading.RLock()  # held by the parent's thread at the fork
+    _fork_waits.clear()
     for store in list(_tracked):  # the parent's sweeps' result files: their locks stay theirs
         store._forget_in_child()
 
