@@ -263,6 +263,17 @@ def test_a_new_file_is_left_absent_when_its_sweep_stops_before_a_cell_finishes(
     assert counting(out).attrs == {"computed": len(GRID), "reused": 0}
 
 
+def _every_cell_found_while_the_child_lives(counting, out, pid, w):
+    """A rerun of the sweep finds every cell in ``out`` (so the file is not locked) while the
+    forked child ``pid`` still lives; then the child is let go (a byte on its pipe ``w``)."""
+    try:
+        assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
+    finally:
+        os.write(w, b"x")
+        os.close(w)
+        os.waitpid(pid, 0)
+
+
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
 def test_a_process_forked_during_a_sweep_does_not_keep_its_file_locked(counting, tmp_path):
     out = tmp_path / "s.csv"
@@ -274,6 +285,7 @@ def test_a_process_forked_during_a_sweep_does_not_keep_its_file_locked(counting,
             up_r, up_w = os.pipe()
             pid = os.fork()
             if pid == 0:  # the child lives on until the test has run the sweep again
+                os.close(w)  # (or until the test's process ends)
                 os.write(up_w, b"u")  # up: its at-fork handlers have run (as a worker's
                 os.read(r, 1)  # have before it computes a cell)
                 os._exit(0)
@@ -285,13 +297,7 @@ def test_a_process_forked_during_a_sweep_does_not_keep_its_file_locked(counting,
         return counting_task(cell)
 
     run_sweep(task, GRID, ("product", "half"), out=out, scheduler="inline")
-    pid, w = child[0]
-    try:
-        assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
-    finally:
-        os.write(w, b"x")
-        os.close(w)
-        os.waitpid(pid, 0)
+    _every_cell_found_while_the_child_lives(counting, out, *child[0])
 
 
 class _ChildLeaves(BaseException):  # not a failed cell: run_cell lets it through
@@ -349,7 +355,8 @@ def test_a_fork_from_another_thread_while_a_sweep_releases_its_file_leaves_no_lo
         releasing.wait(30)
         r, w = os.pipe()
         pid = os.fork()
-        if pid == 0:  # lives on until the test has run the sweep again
+        if pid == 0:  # lives on until the test has run the sweep again (or its process ends)
+            os.close(w)
             os.read(r, 1)
             os._exit(0)
         os.close(r)
@@ -363,13 +370,7 @@ def test_a_fork_from_another_thread_while_a_sweep_releases_its_file_leaves_no_lo
     counting(out)
     forker.join(30)
     monkeypatch.undo()
-    pid, w = child[0]
-    try:
-        assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
-    finally:
-        os.write(w, b"x")
-        os.close(w)
-        os.waitpid(pid, 0)
+    _every_cell_found_while_the_child_lives(counting, out, *child[0])
 
 
 SIGNAL_FORK = """
