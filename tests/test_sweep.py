@@ -332,7 +332,7 @@ def test_a_forked_child_that_leaves_through_the_sweep_leaves_the_parent_s_file_a
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork here")
 def test_a_fork_from_another_thread_while_a_sweep_releases_its_file_leaves_no_lock_behind(
         counting, tmp_path, monkeypatch):
-    from rik.beyond import sweep
+    from rik.beyond.sweep import result_file as sweep
 
     out = tmp_path / "s.csv"
     releasing, forked, child, state = threading.Event(), threading.Event(), [], {}
@@ -375,20 +375,20 @@ def test_a_fork_from_another_thread_while_a_sweep_releases_its_file_leaves_no_lo
 
 SIGNAL_FORK = """
 import dataclasses, os, sys
-from rik.beyond import sweep
+from rik.beyond.sweep import result_file, run_sweep
 @dataclasses.dataclass(frozen=True)
 class C:
     k: int
-opened = sweep._ResultFile._open
+opened = result_file._ResultFile._open
 def open_and_fork(self, flags):  # as a signal handler of this thread that forks, right then
     pid = os.fork()
     if pid == 0:
         os._exit(0)
     os.waitpid(pid, 0)
     return opened(self, flags)
-sweep._ResultFile._open = open_and_fork
-df = sweep.run_sweep(lambda c: {"y": c.k}, [C(1), C(2)], ("y",), out=sys.argv[1],
-                     scheduler="inline")
+result_file._ResultFile._open = open_and_fork
+df = run_sweep(lambda c: {"y": c.k}, [C(1), C(2)], ("y",), out=sys.argv[1],
+               scheduler="inline")
 print(len(df))
 """
 
@@ -712,7 +712,7 @@ def test_the_sweep_verdict_shows_a_ratio_near_the_target_with_the_digits_that_de
 
 def _group_sizes(n_cells, slots, seconds_per_cell):
     """The groups _Groups cuts n_cells into, each coming back before the next is cut."""
-    from rik.beyond.sweep import _Groups
+    from rik.beyond.sweep.runner import _Groups
 
     groups, cut = _Groups(range(n_cells)), []
     while group := groups.next(slots):
@@ -722,7 +722,7 @@ def _group_sizes(n_cells, slots, seconds_per_cell):
 
 
 def test_groups_cover_every_cell_once_in_order_and_start_one_by_one():
-    from rik.beyond.sweep import GROUP_SECONDS
+    from rik.beyond.sweep.runner import GROUP_SECONDS
 
     cut = _group_sizes(225, 2, lambda k: 0.026)
     assert [k for g in cut for k in g] == list(range(225))
@@ -733,7 +733,7 @@ def test_groups_cover_every_cell_once_in_order_and_start_one_by_one():
 
 
 def test_groups_stay_short_when_cells_get_dearer_after_a_cheap_start():
-    from rik.beyond.sweep import GROUP_SECONDS, MAX_GROUP
+    from rik.beyond.sweep.runner import GROUP_SECONDS, MAX_GROUP
 
     # 600 cells out of reach (0.3 ms), then 3,000 at 60 ms: a 60 x 60 map on 16 threads
     cost = lambda k: 3e-4 if k < 600 else 0.06  # noqa: E731
@@ -747,7 +747,7 @@ def test_groups_stay_short_when_cells_get_dearer_after_a_cheap_start():
 
 
 def test_a_failed_group_comes_back_one_cell_at_a_time_before_the_rest():
-    from rik.beyond.sweep import _Groups
+    from rik.beyond.sweep.runner import _Groups
 
     groups = _Groups(range(100))
     first = groups.next(2)
@@ -762,7 +762,7 @@ def test_a_failed_group_comes_back_one_cell_at_a_time_before_the_rest():
 
 
 def test_groups_grow_by_at_most_the_ramp_and_leave_work_for_every_worker():
-    from rik.beyond.sweep import RAMP
+    from rik.beyond.sweep.runner import RAMP
 
     # the first cells cost nothing (out of reach), the rest 50 ms: no giant group at the start
     cut = _group_sizes(400, 2, lambda k: 1e-4 if k < 20 else 0.05)
@@ -851,7 +851,7 @@ def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before
 
 @pytest.mark.slow
 def test_a_local_cluster_starts_no_more_workers_than_cells_to_compute(monkeypatch, tmp_path):
-    from rik.beyond import sweep
+    from rik.beyond.sweep import runner as sweep
 
     started = []
     real = sweep.local_cluster
@@ -878,14 +878,14 @@ def test_a_local_cluster_s_workers_are_single_threaded_and_deaf_to_ctrl_c():
         ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
         assert list(ignored.values()) == [True, True]
         # a worker forked while its cluster started is free to start one of its own
-        locked = client.run(lambda: sys.modules["rik.beyond.sweep"]._one_start.locked())
+        locked = client.run(lambda: sys.modules["rik.beyond.sweep.cluster"]._one_start.locked())
         assert list(locked.values()) == [False, False]
 
 
 def test_nannies_poll_their_starting_workers_quickly_during_a_start_only(monkeypatch):
     from distributed.nanny import WorkerProcess
 
-    from rik.beyond import sweep
+    from rik.beyond.sweep import cluster as sweep
 
     dask_s = WorkerProcess.__dict__["_init_msg_interval"]
     assert dask_s == 0.05  # Dask's own pace, which this setting is measured against
@@ -903,7 +903,7 @@ def test_nannies_poll_their_starting_workers_quickly_during_a_start_only(monkeyp
 def test_a_local_cluster_starts_its_nannies_with_the_quick_poll(monkeypatch):
     from distributed.nanny import WorkerProcess
 
-    from rik.beyond import sweep
+    from rik.beyond.sweep import cluster as sweep
 
     seen = []
 
@@ -1192,7 +1192,7 @@ def test_an_address_dask_cannot_use_is_named(address, message):
 
 FORK_WHILE_LOGGING = r"""
 import logging, os, threading, time
-from rik.beyond.sweep import _logging_held_across_forks
+from rik.beyond.sweep.cluster import _logging_held_across_forks
 guard = _logging_held_across_forks()  # as while a local cluster starts its workers
 guard.__enter__()
 handler = logging.FileHandler(os.devnull)
@@ -1238,7 +1238,7 @@ def test_a_process_forked_while_threads_log_does_not_hang():
 # against root's), several threads forking at once, and a handler stuck on a full pipe
 FORK_HAZARDS = r"""
 import logging, logging.handlers, os, sys, threading, time
-from rik.beyond.sweep import _logging_held_across_forks
+from rik.beyond.sweep.cluster import _logging_held_across_forks
 guard = _logging_held_across_forks()  # kept: the guard ends when it is collected
 guard.__enter__()
 case = sys.argv[1]

@@ -1,0 +1,242 @@
+"""A sweep's result file: an append-only CSV, locked while its sweep runs."""
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import os
+import stat
+import threading
+import weakref
+from pathlib import Path
+
+from .errors import SweepError
+
+
+# the result files this process's sweeps hold locked: a forked child closes its copies as
+# it starts, before any code of its own (a worker of a local cluster, forked while the file
+# is locked, would otherwise keep the lock for as long as it lives; closing a copy leaves the
+# parent's lock as it is). A fork waits while a sweep opens and registers its file, or
+# closes it, so that no child gets a copy that is not registered; re-entrant, for a fork
+# from a signal handler of the thread that holds it
+_tracked = weakref.WeakSet()
+_tracking = threading.RLock()
+_fork_waits = set()  # threads whose fork has (or is taking) _tracking
+
+
+class _ResultFile:
+    """The append-only CSV of one sweep: header once, one flushed row per finished cell.
+
+    From :meth:`start` to :meth:`close` the sweep holds the file's lock (an exclusive
+    ``flock``): a second sweep on the same file meanwhile is refused (it would compute the
+    same cells again and write each twice, and two new files' headers could interleave).
+    Where the system has no such locks (Windows, some network file systems), and for what is
+    not a regular file, the file is used without one.
+    """
+
+    def __init__(self, path, layout):
+        self.path, self.layout = Path(path), layout
+        if str(path) == "":
+            raise SweepError("the result file's name is empty")
+        if self.path.is_dir():
+            raise SweepError(f"the result file {str(path)!r} is a folder, not a file")
+        self.columns, self.n_in = layout.columns, layout.n_in
+        self.done = {}  # inputs as compared (_Layout.match) -> output texts
+        self._fh = None
+        self._lock, self._created = None, False  # a file object: closed if dropped unclosed
+
+    def start(self):
+        """Take the file's lock and read the cells it holds (call :meth:`close` after)."""
+        self._take_lock()
+        if self.path.exists() and self.path.stat().st_size:
+            self._read()
+
+    def _take_lock(self):
+        try:
+            import fcntl
+        except ImportError:  # no advisory locks on this system: the file is used without one
+            return
+        for _ in range(10):  # again if the file was removed or replaced while it was locked
+            with _tracking:
+                self._lock = self._open_for_lock()
+                if self._lock is None:  # cannot be opened: check_writable or _read says why
+                    return
+                _tracked.add(self)
+            try:
+                fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                self._release()
+                raise SweepError(f"another sweep is writing {self.path} now; wait until it "
+                                 "ends (a rerun then computes only the cells it has not), or "
+                                 "choose another file") from None
+            except OSError:  # a file system without locks: as if there were none
+                self._release(remove=True)
+                return
+            if self._names(self._lock):
+                return
+            self._release()  # the sweep before this one removed the empty file it had made
+
+    def _open(self, flags):
+        """The file as an unbuffered file object on a descriptor opened with ``flags``, never
+        waiting (a FIFO's open would wait for its other end); ValueError for what is not a
+        regular file (a FIFO, a device). The descriptor is a file object's at once: one left
+        behind by a Ctrl-C is closed with it."""
+        fh = open(self.path, "rb", buffering=0,  # noqa: SIM115 -- closed by _release
+                  opener=lambda path, _: os.open(path, flags | os.O_NONBLOCK, 0o666))
+        if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+            fh.close()
+            raise ValueError(f"{self.path} is not a regular file")
+        return fh
+
+    def _open_for_lock(self):
+        """The file to lock (created if new), or None where it cannot be opened or is not a
+        regular file: check_writable or the reading then say what is wrong, as without a
+        lock."""
+        try:
+            return self._open(os.O_RDWR)
+        except FileNotFoundError:
+            pass
+        except PermissionError:  # a file that can only be read takes the lock all the same
+            with contextlib.suppress(OSError, ValueError):
+                return self._open(os.O_RDONLY)
+            return None
+        except (OSError, ValueError):
+            return None
+        try:  # a new file, created now so that it can be locked; removed if left empty
+            fh = self._open(os.O_RDWR | os.O_CREAT | os.O_EXCL)
+        except FileExistsError:  # another sweep created it a moment ago (or a dangling link)
+            with contextlib.suppress(OSError, ValueError):
+                return self._open(os.O_RDWR)
+            return None
+        except (OSError, ValueError):  # a folder that cannot be written (or is missing)
+            return None
+        self._created = True
+        return fh
+
+    def _names(self, fh) -> bool:
+        """Whether the file's name still names the file ``fh`` is open on."""
+        try:
+            return os.path.samestat(os.fstat(fh.fileno()), os.stat(self.path))
+        except OSError:
+            return False
+
+    def _release(self, remove=False):
+        """Release the lock; with ``remove``, the file this sweep created if it is empty."""
+        with _tracking:  # no fork while the descriptor is being closed: a child would keep it
+            fh = self._lock
+            if fh is None:
+                return
+            try:
+                if (remove and self._created and self._names(fh)
+                        and os.fstat(fh.fileno()).st_size == 0):
+                    self.path.unlink()
+            except OSError:
+                pass
+            finally:
+                try:
+                    fh.close()  # first: after a Ctrl-C here the garbage collector closes it
+                finally:
+                    self._lock, self._created = None, False
+                    _tracked.discard(self)
+
+    def _forget_in_child(self):
+        """In a forked child: close its copy of the lock, which stays the parent's."""
+        fh, self._lock = self._lock, None
+        if fh is not None:
+            fh.close()
+
+    def _read(self):
+        raw = self.path.read_bytes()
+        try:
+            text = raw.decode("utf-8-sig")  # a BOM from a spreadsheet is not part of a name
+        except UnicodeDecodeError:
+            raise SweepError(f"{self.path} is not a text file (not UTF-8), so not a result "
+                             "file of rik's; choose another file") from None
+        header = self._header()
+        if "\n" not in text:  # no whole line: this sweep's header cut off mid-write, or not ours
+            if not header.startswith(text):
+                raise SweepError(f"{self.path} is not a result file of this sweep (it does not "
+                                 f"start with the header {header.strip()}); choose another file")
+            self.path.write_bytes(b"")
+            return
+        first = next(csv.reader([text[: text.index("\n")]]), [])
+        if first != self.columns:  # checked before anything is changed in the file
+            raise SweepError(f"{self.path} holds another sweep (columns {', '.join(first)}; "
+                             f"this one writes {', '.join(self.columns)}); choose another file")
+        cut = not text.endswith("\n")  # the last row was cut off mid-write
+        rows = list(csv.reader(io.StringIO(text[: text.rfind("\n") + 1], newline="")))
+        for n, row in enumerate(rows[1:], 2):
+            if not row:  # a blank line, as an editor may leave at the end
+                continue
+            why = self.layout.damage(row)
+            if why:
+                raise SweepError(f"{self.path}: line {n} {why}; the file is damaged")
+            self.done.setdefault(self.layout.match(row[: self.n_in]), row[self.n_in:])
+        if cut:  # only once every whole row has been read: a refused file is left as it was
+            self.path.write_bytes(raw[: raw.rfind(b"\n") + 1])
+
+    def _header(self) -> str:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(self.columns)
+        return buf.getvalue()
+
+    def check_writable(self):
+        """Refuse, before any cell runs, a file that cannot be written; leave nothing behind."""
+        try:
+            if self.path.exists():
+                open(self.path, "a").close()  # noqa: SIM115 -- appending nothing changes nothing
+            else:
+                open(self.path, "x").close()  # noqa: SIM115
+                self.path.unlink()
+        except OSError as exc:
+            raise SweepError(f"cannot write the result file {self.path}: "
+                             f"{exc.strerror or exc}") from None
+
+    def open(self):
+        """Open the file for appending, with the header first if it is new."""
+        if self._fh is None:
+            new = not self.path.exists() or self.path.stat().st_size == 0
+            self._fh = open(self.path, "a", newline="")  # noqa: SIM115 -- open across appends
+            if new:
+                self._fh.write(self._header())
+
+    def append(self, key, outputs):
+        self.open()
+        csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
+        self._fh.flush()  # a row on disk is a cell that is never computed again
+        self.done[self.layout.match(key)] = outputs
+
+    def close(self):
+        """Close the file and release its lock; a file this sweep created and left empty (no
+        cell finished) is removed."""
+        try:
+            if self._fh is not None:
+                fh, self._fh = self._fh, None
+                fh.close()
+        finally:
+            self._release(remove=True)
+
+
+def _before_fork():
+    _fork_waits.add(threading.get_ident())  # first: a Ctrl-C may end the wait below
+    _tracking.acquire()  # no sweep is halfway through locking its result file at the fork
+
+
+def _after_fork_in_parent():
+    if threading.get_ident() in _fork_waits:
+        _fork_waits.discard(threading.get_ident())
+        with contextlib.suppress(RuntimeError):  # not taken: its wait was interrupted
+            _tracking.release()
+
+
+def _after_fork_in_child():
+    global _tracking
+    _tracking = threading.RLock()  # held by the parent's thread at the fork
+    _fork_waits.clear()
+    for store in list(_tracked):  # the parent's sweeps' result files: their locks stay theirs
+        store._forget_in_child()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(before=_before_fork, after_in_parent=_after_fork_in_parent,
+                        after_in_child=_after_fork_in_child)

@@ -1,0 +1,336 @@
+"""The runner: the cells not yet in the result file, in groups, on Dask or here; each row
+recorded as it comes back."""
+from __future__ import annotations
+
+import collections
+import contextlib
+import math
+import os
+import uuid
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .cluster import CONNECT_TIMEOUT, _check_workers, check_local_workers, connect, local_cluster
+from .errors import SweepError
+from .result_file import _ResultFile
+from .rows import (STATUS, _failed, _is_number, _Layout, _names, _text, _value, cell_inputs,
+                   row_texts, run_cell)
+
+if TYPE_CHECKING:  # pandas is imported where a sweep runs: a command that never sweeps
+    import pandas as pd  # need not load it
+
+INLINE = "inline"  # scheduler value: run the cells here, one after another, without Dask
+
+
+@contextlib.contextmanager
+def _client(scheduler, workers, connect_timeout):
+    if scheduler is None:
+        try:
+            with local_cluster(workers) as client:
+                yield client
+        except ImportError:
+            raise SweepError("sweeps on Dask need dask and distributed "
+                             "(pip install rik[sweep]); or use scheduler='inline'") from None
+    elif isinstance(scheduler, str):
+        with connect(scheduler, connect_timeout) as client:
+            yield client
+    else:  # a dask.distributed.Client the caller opened and closes
+        yield scheduler
+
+
+def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, progress=None,
+              connect_timeout=CONNECT_TIMEOUT, text=()) -> pd.DataFrame:
+    """``task(cell)`` for every cell, on Dask, each row appended to ``out`` as it comes back.
+
+    Parameters
+    ----------
+    task : callable
+        A module-level function ``cell -> dict`` with the ``outputs`` (missing ones are NaN) and
+        optionally ``status`` (default 'ok') and ``reason`` (default '').
+    cells : sequence of frozen dataclasses
+        The grid, in order; :func:`cell_inputs` says which values identify each.
+    outputs : sequence of str
+        The task's output columns.
+    out : path, optional
+        The result CSV. Cells already in it (same inputs) are not computed again. The sweep
+        holds the file's lock while it runs: another sweep on the same file meanwhile raises
+        SweepError (where the system has file locks).
+    scheduler : None, str or Client
+        None: a LocalCluster with ``workers`` processes (default: one per core); an address
+        such as ``"tcp://127.0.0.1:8786"``: an existing cluster; a ``distributed.Client``; or
+        ``"inline"``: one by one in this process.
+    workers : int, optional
+        Worker processes of the LocalCluster (default: one per core; at most
+        ``WORKERS_PER_CORE`` per core, and never more than there are cells to compute).
+    progress : callable, optional
+        ``progress(done, total)``, counting cells found in ``out`` as done.
+    connect_timeout : float
+        Seconds to wait for the scheduler at an address.
+    text : sequence of str
+        The outputs that hold text; every other output is a number (or empty) in each row of
+        ``out``, and a row that has text there makes the file damaged (edited by hand), as
+        does one with text or 'nan' in an input that is a number in every cell (an empty
+        field there is a NaN input, as the file writes one).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per cell in grid order: inputs, outputs, status, reason. ``attrs`` holds
+        ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
+    """
+    import pandas as pd
+
+    outputs, text = _names("outputs", outputs), _names("text", text)
+    # workers size a local cluster only: elsewhere they are only checked to be a number
+    (check_local_workers if scheduler is None else _check_workers)(workers)
+    if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
+        raise TypeError(f"scheduler must be None, an address, 'inline' or a dask Client; got "
+                        f"{scheduler!r}")
+    cells = list(cells)
+    if not cells:
+        empty = pd.DataFrame(columns=list(outputs) + list(STATUS))
+        empty.attrs.update(computed=0, reused=0)
+        return empty
+    inputs = [cell_inputs(c) for c in cells]
+    names = list(inputs[0]) if inputs else []
+    for cell, row in zip(cells, inputs):
+        if list(row) != names:
+            raise ValueError(f"cells of one sweep share their inputs; {cell!r} has {list(row)}")
+    clash = [c for c in outputs if c in names or c in STATUS]
+    if clash:
+        raise ValueError(f"output {clash[0]!r} has the name of a cell input or of the columns "
+                         f"{', '.join(STATUS)} the runner writes; name it otherwise")
+    out_cols = list(outputs) + list(STATUS)
+    keys = [tuple(_text(v) for v in row.values()) for row in inputs]
+    unknown = [c for c in text if c not in outputs]
+    if unknown:
+        raise ValueError(f"text names {unknown[0]!r}, which is not one of the outputs")
+    # an input that is a number in every cell is one in every row of this sweep in the file
+    # too (a row edited by hand would otherwise match no cell and stay there, unnoticed)
+    numeric = [c for c in names if all(_is_number(row[c]) for row in inputs)]
+    bools = [c for c in names if all(isinstance(row[c], (bool, np.bool_)) for row in inputs)]
+    others = [k for k, c in enumerate(names) if c not in numeric]
+    layout = _Layout(names, out_cols, [c for c in outputs if c not in text], numeric,
+                     own={tuple(key[k] for k in others) for key in keys}, input_bools=bools)
+    match = [layout.match(key) for key in keys]  # as the file's rows are compared with them
+    if len(set(match)) != len(match):
+        raise ValueError("two cells of the sweep have the same inputs")
+    # the result file is this sweep's alone until it ends (closed, its lock released)
+    with contextlib.ExitStack() as stack:
+        store = _ResultFile(out, layout) if out is not None else None
+        if store is not None:
+            stack.callback(store.close)
+            store.start()
+        done = dict(store.done) if store is not None else {}
+        todo = [k for k, key in enumerate(match) if key not in done]
+        if store is not None and todo:
+            store.check_writable()
+        total, reused = len(cells), len(cells) - len(todo)
+        if progress:
+            progress(reused, total)
+
+        finished = [reused]  # cells of this sweep with a row, for the progress display
+
+        def record(k, texts):
+            why = layout.damage(list(keys[k]) + texts)
+            if why:  # the task gave text for a number output: its cell fails, with the reason
+                texts = row_texts(_failed(TypeError(f"the row {why}; name text outputs in "
+                                                    "run_sweep(text=...)")), out_cols)
+            done[match[k]] = texts
+            if store is not None:
+                store.append(keys[k], texts)
+            finished[0] += 1
+            if progress:
+                progress(finished[0], total)
+
+        lost = []
+        if todo and scheduler == INLINE:
+            for k in todo:
+                record(k, row_texts(run_cell(task, cells[k]), out_cols))
+        elif todo:
+            lost = _run_on_dask(task, cells, todo, out_cols, record, scheduler, workers,
+                                connect_timeout)
+    if lost:
+        k, why = min(lost)  # the first lost cell in grid order
+        raise SweepError(f"{len(lost)} of {len(todo)} cells could not run on the cluster "
+                         f"(first: {inputs[k]}: {why}); the others are "
+                         f"{'in ' + str(out) if out else 'lost'}; rerun to compute the rest")
+    rows = [{**row, **{c: (t if c in STATUS else _value(t)) for c, t in zip(out_cols, done[key])}}
+            for row, key in zip(inputs, match)]
+    df = pd.DataFrame(rows, columns=names + out_cols)
+    df.attrs.update(computed=len(todo), reused=reused)
+    return df
+
+
+# Dask pays a few milliseconds of scheduling and messaging per task, on the cores the cells
+# run on: cheap cells go to the cluster in groups of about this many seconds of work (the
+# cost per cell measured on the cells that came back), and the first cells one by one. A
+# cell's row reaches the file when its group comes back; a Ctrl-C loses the rows of the
+# groups in flight (two per worker thread). ``python -m rik bench --sweep`` measured 0.25,
+# 0.5 and 1 s.
+GROUP_SECONDS = 0.5
+# a group holds at most RAMP times the cells of the largest group that came back, and at most
+# MAX_GROUP cells: the cost is estimated from cells already run, and a cheap start (cells out
+# of reach) must not send much of a grid in one group
+RAMP = 4
+MAX_GROUP = 32
+SLOTS_SECONDS = 1.0  # how often the runner asks the scheduler how many worker threads it has
+
+
+def run_group(task, cells, columns) -> list:
+    """[(texts, seconds)] for the cells of one Dask task, in order: each cell's row as the
+    texts the result file holds (:func:`row_texts`), so that any result can be sent back.
+
+    A task that raises SystemExit or KeyboardInterrupt fails its cell here, as any other
+    exception does: on a worker neither can come from outside (a signal reaches the main
+    thread, and the cells run in the executor's), and letting them through would kill the
+    worker, again at every retry.
+    """
+    import time
+
+    rows = []
+    for cell in cells:
+        t0 = time.perf_counter()
+        try:
+            result = run_cell(task, cell)
+        except (SystemExit, KeyboardInterrupt) as exc:
+            result = _failed(exc)
+        rows.append((row_texts(result, columns), time.perf_counter() - t0))
+    return rows
+
+
+class _Groups:
+    """The cells still to submit, cut into groups of about GROUP_SECONDS of work each.
+
+    A cell's cost is the larger of the mean over all cells that came back and the mean over
+    the last group (a sweep whose cells get dearer is not judged by its cheap start). A group
+    holds at most 1/(2 · slots) of the cells not yet submitted, so that the last groups of a
+    sweep are small and the workers finish together (guided self-scheduling). The cells of a
+    group the cluster failed come back (:meth:`retry`) and go out one at a time, before the
+    rest; the runner runs each alone on the cluster, so that a cell that kills its worker is
+    lost alone, not with its group or a cell that shared its worker.
+    """
+
+    def __init__(self, todo):
+        self.todo, self.start = list(todo), 0
+        self.singles = collections.deque()
+        self.cells, self.seconds, self.last = 0, 0.0, 0.0
+        self.largest = 0  # the largest group that came back
+
+    def finished(self, seconds):
+        """A group came back: the seconds each of its cells took."""
+        self.cells += len(seconds)
+        self.seconds += sum(seconds)
+        self.last = sum(seconds) / len(seconds)
+        self.largest = max(self.largest, len(seconds))
+
+    def retry(self, group):
+        """The cells of a failed group, to run again one at a time."""
+        self.singles.extend(group)
+
+    def rest(self) -> list:
+        """Every cell not handed out yet; none is handed out after this."""
+        rest = list(self.singles) + self.todo[self.start:]
+        self.singles.clear()
+        self.start = len(self.todo)
+        return rest
+
+    def next(self, slots) -> list:
+        """The next group (a list of cell indices; empty when none is left)."""
+        if self.singles:
+            return [self.singles.popleft()]
+        left = len(self.todo) - self.start
+        if not left:
+            return []
+        size = 1  # nothing measured yet: one cell, whatever it costs
+        if self.cells:
+            per_cell = max(self.seconds / self.cells, self.last, 1e-6)
+            size = min(int(GROUP_SECONDS / per_cell), RAMP * self.largest, MAX_GROUP,
+                       left // (2 * slots))
+        size = max(1, size)
+        group = self.todo[self.start:self.start + size]
+        self.start += size
+        return group
+
+
+# The groups go as Dask tasks, not as calls to an actor per worker: on 2 cores a call straight
+# to a worker's actor cost ~2.5 ms of CPU against ~10 ms for a task (the scheduler is not in
+# the way), and took the 15 x 15 bench's same-work ratio from ~1.04 to ~1.02, but an actor's
+# calls run one at a time per worker and Dask does not run them again when the worker dies:
+# the runner would be a pool of its own on Dask, and still not level with the plain pool
+# (the cluster's start and close alone cost it ~0.08 s more)
+def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect_timeout):
+    """Submit the missing cells in groups, record each cell as its group comes back; return
+    the cells the cluster lost, with the reasons."""
+    import time
+
+    from dask.distributed import as_completed
+
+    lost = []
+    tag = uuid.uuid4().hex[:8]
+    # a partial or a callable object has no __name__; the key only labels the tasks
+    name = getattr(task, "__name__", type(task).__name__)
+    groups = _Groups(todo)
+    if scheduler is None:  # a local cluster starts no process that would find no cell to run
+        workers = min(workers or os.cpu_count() or 1, len(todo))
+    with _client(scheduler, workers, connect_timeout) as client:
+        known = {"slots": 1, "at": -math.inf}
+
+        def slots():  # worker threads of the cluster (an external one may still be starting)
+            if time.monotonic() - known["at"] > SLOTS_SECONDS:
+                info = client.scheduler_info(n_workers=0)
+                known.update(slots=max(1, int(info.get("total_threads", 1))),
+                             at=time.monotonic())
+            return known["slots"]
+
+        futures = {}  # future -> the cells of its group
+        alone = set()  # futures of retried cells, each the only task of this sweep running
+
+        def submit():  # two groups per worker thread in flight: none waits for the client
+            if client.status != "running":  # the scheduler went away: nothing more can run
+                return
+            n = slots()
+            while len(futures) < 2 * n and not alone:
+                if groups.singles and futures:  # a retried cell runs alone: once the groups
+                    return  # in flight are back, no other cell shares a worker with it
+                retried = bool(groups.singles)
+                group = groups.next(n)
+                if not group:
+                    return
+                key = f"rik-{name}-{tag}-{group[0]}-{len(group)}"
+                fut = client.submit(run_group, task, [cells[k] for k in group], columns,
+                                    key=key, pure=False)
+                futures[fut] = group
+                pending.add(fut)
+                if retried:
+                    alone.add(fut)
+
+        pending = as_completed([], with_results=True, raise_errors=False, loop=client.loop)
+        try:
+            submit()
+            for batch in pending.batches():
+                for fut, result in batch:
+                    group = futures.pop(fut)
+                    if fut.status == "finished":
+                        groups.finished([seconds for _, seconds in result])
+                        for k, (row, _) in zip(group, result, strict=True):
+                            record(k, row)
+                    elif client.status == "running" and fut not in alone:
+                        # run_group turns a cell's exception into a row, so the cluster failed
+                        # or dropped the task itself (after Dask's own retries): a cell killed
+                        # its worker, or the task shared a worker with one that did. Its cells
+                        # run again one at a time, alone, so that only the culprit is lost
+                        groups.retry(group)
+                    else:  # a cell that the cluster failed while it ran alone, or no scheduler
+                        why = result[1] if isinstance(result, tuple) else result
+                        lost += [(k, repr(why)) for k in group]
+                    alone.discard(fut)
+                    fut.release()
+                submit()
+            lost += [(k, "not run: the connection to the scheduler was lost")
+                     for k in groups.rest()]
+        finally:
+            for fut in futures:  # interrupted: leave nothing queued on a shared cluster
+                fut.cancel()
+    return lost
