@@ -21,7 +21,11 @@ PATH_CENTER = (1.0, 1.0, 0.0)   # printed for both robots (the PUMA runs use 0.1
 PATH_RADIUS = 0.9
 COMPUTER = "2×3.3 GHz"   # what Tables 1-2 were timed on, in Mathematica (Section 3)
 
-# Section 3: initial configurations q(0), as printed (rounded to 0.01°)
+# the precision of the printed angles: q(0) of Section 3, the final configurations and the
+# lengths of Tables 1-2 have two decimals
+PRINTED_DEG = 0.01
+
+# Section 3: initial configurations q(0), as printed (rounded to PRINTED_DEG)
 Q0_DEG = {
     ("pendulum", 1): (-18.96, 37.93, 70.54),
     ("pendulum", 2): (-26.05, 58.80, 104.92),

@@ -7,6 +7,7 @@ import functools
 import http.server
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -53,6 +54,9 @@ f.onload = () => setTimeout(async () => {
     // code cells that need a horizontal scroll bar at this width
     wide_code: [...d.querySelectorAll('div.cell_input pre')]
       .filter(p => p.scrollWidth > p.clientWidth + 1).map(p => p.textContent.slice(0, 60)),
+    // the animations' buttons: each icon drawn by the theme's own (local) Font Awesome
+    bare_buttons: [...d.querySelectorAll('.anim-buttons button')]
+      .filter(b => !b.querySelector('svg')).map(b => b.title),
     notebook: notebook});
 }, 4000);
 document.body.appendChild(f);
@@ -97,11 +101,22 @@ def test_page_typesets_math_and_loads_figures(server, page):
         assert result["math"] > 0, "formulas left as raw TeX: MathJax did not run"
     assert result["broken"] == []
     assert result["wide_code"] == [], "code wider than the page at 1280 px"
+    assert result["bare_buttons"] == [], "animation buttons without their icons"
     if page not in NOT_NOTEBOOKS:
         # the page links its executed notebook, the link resolves, the notebook has outputs
         nb = result["notebook"]
         assert nb is not None, "no link to the executed .ipynb"
         assert nb["status"] == 200 and nb["code_cells"] > 0 and nb["outputs"] > 0
+
+
+def test_no_page_loads_anything_from_the_network():
+    # the book is read offline: scripts, stylesheets and images come from the build itself
+    # (a link to read elsewhere, an <a href>, is fine)
+    remote = re.compile(r"<(?:script|img|iframe)\b[^>]*\bsrc=[\"']?(?:https?:)?//"
+                        r"|<link\b[^>]*\bhref=[\"']?(?:https?:)?//", re.I)
+    found = {p.relative_to(HTML).as_posix(): m.group(0)
+             for p in HTML.rglob("*.html") for m in [remote.search(p.read_text())] if m}
+    assert found == {}
 
 
 def test_mathjax_is_served_locally():

@@ -194,3 +194,33 @@ def test_out_to_stdout_into_a_closed_pipe_ends_quietly(tmp_path):
     proc.stdout.close()
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=600) == 1 and "error" not in err, err
+
+
+def test_the_readme_s_own_path_example_does_what_the_readme_says(run_cli, tmp_path):
+    # README.md, "Your own path": the example file's rows, the nodes of each scheme and the
+    # start configuration the first command prints are stated there; they are checked here
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    section = readme[readme.index("### Your own path"):readme.index("### A real arm")]
+    example = root / "book" / "data" / "ellipse.csv"
+    rows = int(re.search(r"ellipse\.csv` \(a wavy ellipse, (\d+) rows\)", section).group(1))
+    assert len(example.read_text().splitlines()) - 1 == rows  # rows below the header
+    nodes1 = int(re.search(r"Scheme 1 \(sequential\): (\d+) nodes", section).group(1))
+    nodes2 = int(re.search(r"Scheme 2 \(parallel\): (\d+) nodes", section).group(1))
+    printed = re.search(r"first command prints q0 = \(([-\d., ]+)\)°", section).group(1)
+    given = re.search(r'--q0 "([-\d.,]+)"', section).group(1)
+    assert given.split(",") == printed.split(", ")  # the second command starts from it
+
+    first = run_cli("solve", "--robot", "pendulum", "--path-file", str(example), "--method",
+                    "scheme1", "--json")
+    assert first.returncode == 0, first.stderr
+    d = json.loads(first.stdout)
+    assert d["n_points"] == nodes1
+    assert [f"{v:.2f}" for v in d["q0_deg"]] == printed.split(", ")
+    assert "q0" in first.stderr  # found by Newton, and said so
+    second = run_cli("solve", "--robot", "pendulum", "--path-file", str(example), "--method",
+                     "scheme2", "--q0", given, "--json")
+    assert second.returncode == 0, second.stderr
+    assert json.loads(second.stdout)["n_points"] == nodes2

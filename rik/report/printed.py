@@ -41,6 +41,7 @@ def printed_values() -> dict[str, str]:
         "puma_tol_m": _num(TOL_SCALE["puma"] * paper.NEWTON_TOL),
         "paper_q6_deg": _num(paper.Q0_DEG[("puma", 1)][5]),     # the same in every run
         "paper_computer": paper.COMPUTER,
+        "paper_printed_deg": _num(paper.PRINTED_DEG),           # two decimals of a degree
     }
     if len(links) == 1:  # "all link lengths a_i = 1"
         values["paper_pendulum_link"] = _num(links.pop())

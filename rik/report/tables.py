@@ -1,6 +1,7 @@
 """Tables that set our results beside the paper's (used by the book and the tests)."""
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,6 +88,12 @@ ROW_NAMES = {"pinv": row_label("pinv"),
                 for v in ("table", "described")}}
 
 
+def stable_ids(styler):
+    """``styler`` with its table's HTML id drawn from the table's content instead of at
+    random (pandas' default), so that two builds of the book write the same page."""
+    return styler.set_uuid(hashlib.sha1(styler.data.to_csv().encode()).hexdigest()[:10])
+
+
 def styled_table(df, caption=None):
     """:func:`table_comparison` laid out like the paper's tables, paper and ours side by side,
     under ``caption`` (which table and path it is)."""
@@ -102,7 +109,7 @@ def styled_table(df, caption=None):
     fmt.update({("length [°]", "diff. [%]"): "{:+.2f}", ("points", "paper"): "{:.0f}",
                 ("points", "ours"): "{:.0f}", ("time [s]", "ours"): "{:.3f}",
                 ("time / pinv", "paper"): "{:.1f}", ("time / pinv", "ours"): "{:.1f}"})
-    styler = shown.style.format(fmt)
+    styler = stable_ids(shown.style.format(fmt))
     return styler.set_caption(caption) if caption else styler
 
 
@@ -233,7 +240,7 @@ def styled_checks(df):
         "kind": df["kind"].replace({INPUT: "input check"})}, index=df.index)
     shown.index = shown.index.set_levels(
         [lvl.str.replace(": ‖k(q(0)) − x(0)‖", "", regex=False) for lvl in shown.index.levels])
-    return shown.style.set_table_attributes('class="rik-checks"')
+    return stable_ids(shown.style.set_table_attributes('class="rik-checks"'))
 
 
 @dataclass(frozen=True)
@@ -563,7 +570,7 @@ def styled(df, precision=2, small=(), missing=None):
     fmt.update({c: "{:+.2f}" for c in df.columns if "difference" in c})
     fmt.update({c: "{:.1e}" for c in small})
     fmt.update({c: "{:d}" for c in df.select_dtypes("integer").columns})
-    styler = df.style.format(fmt, na_rep="stalls")
+    styler = stable_ids(df.style.format(fmt, na_rep="stalls"))
     for column, text in (missing or {}).items():
         styler = styler.format(fmt.get(column), subset=[column], na_rep=text)
     return styler.hide(axis="index")
@@ -591,7 +598,7 @@ def styled_presets(df):
     fmt.update({("length [°]", "diff. [%]"): "{:+.2f}",
                 ("Newton iterations", "table"): "{:.0f}", ("Newton iterations", "described"): "{:.0f}",
                 ("d, eq. (12)", "table"): "{:.1e}", ("d, eq. (12)", "described"): "{:.1e}"})
-    return df.style.format(fmt)
+    return stable_ids(df.style.format(fmt))
 
 
 def timing_ratios(loops_by_key, seconds=None) -> pd.DataFrame:
