@@ -4,7 +4,8 @@ import pytest
 
 import rik
 from rik import NewtonError, NewtonOptions, newton
-from rik.core.quality import AnchorDistance
+from rik.core.newton import admissible
+from rik.core.quality import AnchorDistance, NeighbourCoupling
 
 PEND = rik.PlanarPendulum()
 Q = np.deg2rad([10.0, 40.0, 60.0])
@@ -60,7 +61,11 @@ def test_step_norm_is_delta_with_optimisation():
 def test_unreachable_goal_raises_and_names_the_goal():
     with pytest.raises(NewtonError, match=r"goal \(3.5, 0\).*residual") as exc:
         newton(PEND, Q, [3.5, 0.0])
-    assert exc.value.residual > 0.4  # it stopped about 0.5 short of the goal
+    # the reach is 3, so no configuration comes closer than 0.5 (1e-12: rounding only); the
+    # stall rule bounds the gain per step, not the distance from that floor (it stops at 0.69,
+    # creeping by the stretched arm's singular direction), but every move passes (17) with the
+    # pure Newton step lowering the error, so the residual never exceeds the start's error
+    assert 0.5 - 1e-12 <= exc.value.residual < np.linalg.norm(PEND.fk(Q) - [3.5, 0.0])
 
 
 def test_iteration_cap_raises():
@@ -78,6 +83,89 @@ def test_damped_pseudo_inverse_near_a_singular_configuration():
     # the run from a singular start still reaches a reachable goal
     r = newton(PEND, stretched, [1.5, 1.5])
     assert r.error[0] < 1e-3 and r.damped[0] >= 1
+
+
+@pytest.mark.parametrize("bend_deg, damped", [(0.01, True), (0.5, False), (1.0, False)])
+def test_damping_starts_near_a_singular_configuration_at_the_default_threshold(bend_deg, damped):
+    # the smallest singular value of J at q = (30°, bend, 0) is 0.0104·bend/° (to 1 % up to
+    # 1°): 1.04e-4 at 0.01°, below the default threshold 1e-3 although det(JJᵀ) = 1.5e-7 > 0;
+    # 5.2e-3 at 0.5° and 1.04e-2 at 1°, above it (0.5° is below ten times it, 1° just above)
+    q = np.deg2rad([30.0, bend_deg, 0.0])
+    J = PEND.jacobian(q)
+    sigma = np.linalg.svd(J, compute_uv=False)[-1]
+    assert np.isclose(sigma, 0.0104 * bend_deg, rtol=0.01)
+    assert (sigma < NewtonOptions().singular_threshold) == damped
+    # a goal 2e-3 from k(q) along J's range: one Newton step, damped or not, reaches it
+    u = np.linalg.svd(J)[0][:, 0]
+    out = newton(PEND, q, PEND.fk(q) + 2e-3 * u)
+    assert out.iterations[0] == 1 and out.error[0] < 1e-3
+    assert out.damped[0] == int(damped)
+
+
+def test_condition_17_separates_c_from_half_of_it():
+    # e = 1 and the Newton step's e_0 = 0.5: with c = 0.5 a candidate must beat
+    # 1 − 0.5·(1 − 0.5) = 0.75 (c/2 would let anything below 0.875 pass); all exact in binary
+    got = admissible(np.array(1.0), np.array([0.5, 0.74, 0.75, 0.8, 0.875]), 0.5)
+    assert got.tolist() == [True, True, False, False, False]
+    # with c = 0.25 the bar is 1 − 0.25·0.5 = 0.875
+    got = admissible(np.array(1.0), np.array([0.5, 0.74, 0.75, 0.8, 0.875]), 0.25)
+    assert got.tolist() == [True, True, True, True, False]
+    # batched over goals: e = (1, 2), e_0 = (0.6, 1.0); bars 0.8 and 1.5 with c = 0.5
+    got = admissible(np.array([1.0, 2.0]), np.array([[0.6, 1.0], [0.79, 1.49], [0.85, 1.6]]), 0.5)
+    assert got.tolist() == [[True, True], [True, True], [False, False]]
+
+
+def test_condition_17_refuses_every_candidate_when_the_newton_step_raises_the_error():
+    # e_0 = 1.05 > e = 1: the bar e − c(e − e_0) = 1.025 would admit 0.9 and 0.95, but with
+    # c > 0 the Newton step must itself lower the error, so nothing moves (Δ is halved)
+    assert admissible(np.array(1.0), np.array([1.05, 0.9, 0.95]), 0.5).tolist() == [False] * 3
+    # c = 0 is (17) as printed: each candidate on its own
+    assert admissible(np.array(1.0), np.array([1.05, 0.9, 0.95]), 0.0).tolist() == [
+        False, True, True]
+
+
+def _central_difference(f, Q, rows, state, h=1e-6):
+    cols = []
+    for j in range(Q.shape[-1]):
+        e = np.zeros(Q.shape[-1])
+        e[j] = h
+        cols.append((f.value((Q + e)[None], rows, state) - f.value((Q - e)[None], rows, state))[0]
+                    / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+def _qualities():
+    rng = np.random.default_rng(7)
+    anchors = rng.uniform(-2, 2, (6, 2, 3))
+    state = rng.uniform(-2, 2, (6, 3))
+    left, right = np.array([-1, 0, 1, 2, 3, 4]), np.array([1, 2, 3, 4, 5, -1])
+    out = []
+    for squared in (False, True):
+        out.append((AnchorDistance(anchors, squared), anchors, state))
+        f = NeighbourCoupling(left, right, anchors[:, 0], anchors[:, 1], squared)
+        # the anchors of eq. (11): the neighbours' current iterates, or the fixed ends
+        a = np.stack([np.where((left >= 0)[:, None], state[np.maximum(left, 0)], anchors[:, 0]),
+                      np.where((right >= 0)[:, None], state[np.maximum(right, 0)], anchors[:, 1])],
+                     axis=1)
+        out.append((f, a, state))
+    return out
+
+
+@pytest.mark.parametrize("f, anchors, state", _qualities(),
+                         ids=["eq10", "eq11", "eq10-squared", "eq11-squared"])
+def test_quality_value_and_gradient_are_eqs_10_11_and_its_central_difference(f, anchors, state):
+    rng = np.random.default_rng(8)
+    Q = rng.uniform(-2, 2, (6, 3))
+    rows = np.arange(6)
+    d = np.linalg.norm(Q[:, None] - anchors, axis=-1)
+    assert d.min() > 0.1  # away from the anchors, where ‖q − q_a‖ is not differentiable
+    want = (d ** 2 if f.squared else d).sum(-1)
+    assert np.allclose(f.value(Q[None], rows, state)[0], want, rtol=1e-14, atol=0)
+    G = f.gradient(Q, rows, state)
+    # h = 1e-6: truncation ~h²/d² < 1e-10 and rounding ~1e-16·f/h ~ 1e-9 with f of order 10
+    assert np.abs(_central_difference(f, Q, rows, state) - G).max() < 1e-6
+    if not f.squared:  # a sum of two unit vectors
+        assert (np.linalg.norm(G, axis=-1) <= 2 + 1e-12).all()
 
 
 def test_pseudo_inverse_is_moore_penrose_off_singularities():

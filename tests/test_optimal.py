@@ -195,7 +195,9 @@ def test_agrees_with_ipopt(solved, key):
     assert info["status"] == "Solve_Succeeded"
     # the claim: the same optimum to 0.01° of length (we see 1e-7°)
     assert abs(trajectory_length(q) - best.length_deg) < 0.01
-    assert np.abs(q - best.q).max() < 1e-5
+    # the same nodes to 1e-6 rad, as for two SQP runs above: both solvers stop at KKT
+    # tolerances that leave the nodes at most ~2e-8 apart (the PUMA's Path 2; 1e-13 elsewhere)
+    assert np.abs(q - best.q).max() < 1e-6
 
 
 def test_kkt_matrix_is_banded_and_symmetric(solved):

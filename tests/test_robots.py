@@ -7,6 +7,7 @@ from hypothesis.extra.numpy import arrays
 
 import rik
 from rik import paper
+from rik.core.setups import TOL_SCALE
 from rik.tolerances import TOLERANCES
 
 ROBOTS = [rik.PlanarPendulum(), rik.PlanarPendulum((0.5, 1.2, 0.7)), rik.Puma()]
@@ -88,8 +89,10 @@ def test_paper_initial_configurations_lie_on_x0(setups, key):
     st_ = setups[key]
     miss = np.linalg.norm(st_.robot.fk(st_.q0) - st_.path(0.0))
     # q0 is printed to 0.01°; that rounding moves the tool by less than the reproduction's
-    # q0_miss on these arms, which is below the Newton tolerance 0.001
-    assert miss < TOLERANCES["q0_miss"] < paper.NEWTON_TOL
+    # q0_miss, in the printed units (the PUMA's are decimetres: 5e-5 m against a measured
+    # 3.3e-5 m), which is below the set-up's own Newton tolerance, the printed 0.001
+    scale = TOL_SCALE[key[0]]
+    assert miss < scale * TOLERANCES["q0_miss"] < st_.tol == scale * paper.NEWTON_TOL
 
 
 def test_puma_paths_are_the_printed_ones_scaled_by_a_tenth(setups):

@@ -399,7 +399,12 @@ def test_an_unreachable_goal_is_reported_as_such_early():
     # before: "no convergence in 20000 iterations" after 4 s of creeping to the error's floor
     with pytest.raises(NewtonError, match="the error stopped decreasing") as exc:
         newton(PEND, np.array(PEND.neutral), [3.5, 0.0])
-    assert exc.value.residual == pytest.approx(0.5, abs=0.2)
+    # the floor: the reach is 3, so the goal stays at least 0.5 away (1e-12: rounding only).
+    # The stall rule bounds the gain per step, not the distance from that floor (here it stops
+    # at 0.63, the stretched arm creeping along its singular direction); what bounds the
+    # residual from above is (17): every move lowers the error, so it ends below the start's
+    assert (0.5 - 1e-12 <= exc.value.residual
+            < np.linalg.norm(PEND.fk(np.array(PEND.neutral)) - [3.5, 0.0]))
 
 
 def test_a_tiny_path_is_judged_by_its_own_size():

@@ -57,8 +57,54 @@ def test_the_path_error_of_eq_7_of_the_finished_loops(key):
 
 @pytest.mark.parametrize("method", SCHEMES)
 @pytest.mark.parametrize("key", [k for k in KEYS if k[0] == "pendulum"])
-def test_described_loops_are_no_longer_than_the_table_loops(key, method):
-    assert loop(key, method, "described").length_deg <= loop(key, method, "table").length_deg
+def test_described_loops_are_shorter_than_the_table_loops_by_more_than_the_print(key, method):
+    # strictly, by more than the printed precision 0.01°: the readings differ (in Scheme 2 the
+    # starts of eq. (8) against q(0)), and the smallest gap, Scheme 2 on Path 1, is 0.05°
+    gap = loop(key, method, "table").length_deg - loop(key, method, "described").length_deg
+    assert gap > paper.PRINTED_DEG
+
+
+def test_scheme2_starts_each_new_node_at_its_neighbours_midpoint(monkeypatch):
+    # eq. (8) with λ = 1/2 of eq. (9): a node of level l starts halfway between its two
+    # neighbours of earlier levels (finished, so the final loop still holds them)
+    from rik.core.band import CurrentLoop
+
+    seen, solve = [], CurrentLoop.solve
+
+    def recording(self, j, starts, *args, **kw):
+        seen.append((np.array(j), np.array(starts)))
+        return solve(self, j, starts, *args, **kw)
+
+    monkeypatch.setattr(CurrentLoop, "solve", recording)
+    st = rik.paper_setup("pendulum", 1)
+    levels = 5
+    got = st.solve("scheme2", "described", levels=levels)
+    assert got.n_points == 2 ** levels + 1 and len(seen) == levels  # one batch per level
+    for level, (j, starts) in enumerate(seen, 1):
+        half = 2 ** (levels - level)  # the grid's spacing to the neighbours at this level
+        assert np.array_equal(j, np.arange(half, 2 ** levels, 2 * half))
+        # (1 − λ)q_a + λq_b against (q_a + q_b)/2: equal but for rounding
+        assert np.allclose(starts, 0.5 * (got.q[j - half] + got.q[j + half]), rtol=0, atol=1e-12)
+    # and the starts leave q(0) from the second level on (the table reading starts there)
+    assert np.abs(seen[1][1] - st.q0).max() > 0.1
+
+
+def test_scheme1_quality_is_the_sum_of_distances_to_the_segment_ends():
+    # eq. (10), f(q) = ‖q − q(s_a)‖ + ‖q − q(s_b)‖, by hand on two segments of a small grid:
+    # ends 0 and (6, 0, 8), 10 apart; at (3, 0, 4) f = 5 + 5, at (9, 0, 12) f = 5 + 15
+    from rik.core.band import CurrentLoop, segment_quality
+
+    st = rik.paper_setup("pendulum", 1)
+    band = CurrentLoop(st.robot, st.path, np.zeros(3), 4)
+    band.q[2] = [6.0, 0.0, 8.0]
+    a, b = np.array([0, 2]), np.array([2, 4])
+    q = np.array([[[3.0, 0.0, 4.0], [9.0, 0.0, 12.0]]])  # (K = 1, two nodes, n)
+    rows = np.arange(2)
+    f = segment_quality(band, a, b, rik.Scheme1Options())(rows)
+    assert f.value(q, rows, None).tolist() == [[10.0, 20.0]]
+    # the squared form of open point 9 only when asked: 25 + 25 and 25 + 225
+    f = segment_quality(band, a, b, rik.Scheme1Options(squared=True))(rows)
+    assert f.value(q, rows, None).tolist() == [[50.0, 250.0]]
 
 
 @pytest.mark.parametrize("variant", ["described", pytest.param("table", marks=pytest.mark.slow)])

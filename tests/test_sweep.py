@@ -213,7 +213,28 @@ def test_a_cut_off_last_row_is_computed_again(counting, tmp_path):
     out.write_text(text[: len(text) - 4])  # the machine died while writing the last row
     df = counting(out)
     assert CALLS == [GRID[-1]] and len(rows_of(out)) == 1 + len(GRID)
-    pd.testing.assert_frame_equal(df, counting(tmp_path / "whole.csv"))
+    whole = tmp_path / "whole.csv"
+    pd.testing.assert_frame_equal(df, counting(whole))
+    # the cut-off part is gone, not glued to the row written again: the file is byte for byte
+    # that of a sweep never interrupted, and a third run finds every cell
+    assert out.read_bytes() == whole.read_bytes()
+    assert counting(out).attrs == {"computed": 0, "reused": len(GRID)} and CALLS == []
+
+
+def test_each_finished_cell_is_on_disk_before_the_next_one_runs(counting, tmp_path):
+    # a row on disk is a cell never computed again: one held in a buffer would be lost (and
+    # computed again) if the machine died during a later cell
+    out = tmp_path / "s.csv"
+    seen = []
+
+    def task(cell):
+        seen.append([tuple(r[:2]) for r in rows_of(out)[1:]] if out.exists() else [])
+        return counting_task(cell)
+
+    run_sweep(task, GRID, ("product", "half"), out=out, scheduler="inline")
+    written = [(str(c.a), repr(c.b)) for c in GRID]
+    assert [tuple(r[:2]) for r in rows_of(out)[1:]] == written
+    assert seen == [written[:k] for k in range(len(GRID))]
 
 
 def test_a_file_of_another_sweep_is_refused(counting, tmp_path):
@@ -830,7 +851,8 @@ def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not
     runner.join(timeout=120)
     assert not runner.is_alive(), "the sweep hangs after its first cell killed the worker"
     assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
-    assert [int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]] == [1, 2, 3, 4, 5]
+    # every other cell once (in the order they came back: after the restarts, not the grid's)
+    assert sorted(int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]) == [1, 2, 3, 4, 5]
 
 
 def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before_it_starts(
