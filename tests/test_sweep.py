@@ -855,6 +855,33 @@ def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not
     assert sorted(int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]) == [1, 2, 3, 4, 5]
 
 
+@pytest.mark.slow
+def test_a_worker_that_dies_again_and_again_is_not_dropped_from_the_local_cluster(tmp_path):
+    # Dask closes a nanny whose worker is not back when its lost-worker timeout (15 s) comes:
+    # a worker that a retried cell kills again and again is then often being restarted, and
+    # a sweep on one worker waited for ever (seen on a loaded machine). With the timeout at
+    # 0.1 s it comes in every restart: the sweep still ends, with the culprit named
+    import dask
+    import distributed  # noqa: F401  (its settings loaded before they are changed)
+
+    outcome = {}
+
+    def sweep():
+        try:
+            run_sweep(dying_first_task, [Cell(a, 1.0) for a in range(6)], ("product", "half"),
+                      out=tmp_path / "s.csv", workers=1)
+        except SweepError as exc:
+            outcome["error"] = str(exc)
+
+    with dask.config.set({"distributed.deploy.lost-worker-timeout": "0.1s"}):
+        runner = threading.Thread(target=sweep, daemon=True)
+        runner.start()
+        runner.join(timeout=120)
+    assert not runner.is_alive(), "the sweep hangs: the cluster dropped its only worker"
+    assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
+    assert sorted(int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]) == [1, 2, 3, 4, 5]
+
+
 def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before_it_starts(
         counting, monkeypatch):
     from rik.beyond import sweep

@@ -3,6 +3,7 @@ without a dashboard) or an existing one at an address, asked first whether it an
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import os
 import signal
@@ -243,10 +244,31 @@ def local_cluster(workers=None, quiet=True, start_method=None):
         client = Client(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                         dashboard_address=None, scheduler_kwargs=http, silence_logs=level,
                         memory_limit=0, preload=[__name__])
+    _keep_restarting_workers(getattr(client, "cluster", None))
     if ctrl_c:  # a Ctrl-C during the start: the cluster closes first
         client.close()
         raise KeyboardInterrupt
     return client
+
+
+def _keep_restarting_workers(cluster):
+    """Keep every worker of the local ``cluster`` for its whole life, however often it dies.
+
+    Dask's SpecCluster closes a worker's nanny when, some time after the worker left the
+    scheduler (``distributed.deploy.lost-worker-timeout``, 15 s), none of that name is there,
+    a rule meant for a lost machine. A local nanny restarts its worker, and a worker that
+    dies again and again (a cell that kills it, run once more) is often between two lives at
+    that moment: its nanny was closed, the cluster was left without it, and a sweep on one
+    worker waited for ever. Here only the scheduler's bookkeeping is kept (Dask's own base
+    class); a Dask without these methods is left as it is.
+    """
+    from distributed.deploy.cluster import Cluster
+    from distributed.deploy.spec import SpecCluster
+
+    if (isinstance(cluster, SpecCluster) and "_update_worker_status" in vars(SpecCluster)
+            and "_update_worker_status" in vars(Cluster)):
+        cluster._update_worker_status = functools.partial(Cluster._update_worker_status,
+                                                          cluster)
 
 
 def dask_setup(worker):
