@@ -216,7 +216,9 @@ def run_scaling(levels=SCALING_LEVELS, keys=SCALING_SETUPS, repeat=3, ipopt=True
     records, done, total = [], 0, len(keys) * len(levels)
     for key in keys:
         st = paper_setup(*key)
-        solve(st.robot, st.path, st.q0, "scheme2", levels=min(levels))  # warm-up
+        # warm-ups: a first run pays for loading and caching, and would tilt the slopes
+        solve(st.robot, st.path, st.q0, "scheme2", levels=min(levels))
+        solve(st.robot, st.path, st.q0, "optimal", levels=min(levels))
         for lv in levels:
             runs = [solve(st.robot, st.path, st.q0, "scheme2", levels=lv) for _ in range(repeat)]
             warm = runs[0]

@@ -116,6 +116,10 @@ def test_no_page_loads_anything_from_the_network():
                         r"|<link\b[^>]*\bhref=[\"']?(?:https?:)?//", re.I)
     found = {p.relative_to(HTML).as_posix(): m.group(0)
              for p in HTML.rglob("*.html") for m in [remote.search(p.read_text())] if m}
+    # nor do the stylesheets (a font or a sheet imported from elsewhere)
+    css = re.compile(r"url\(\s*[\"']?(?:https?:)?//|@import\s+(?:url\()?\s*[\"']?(?:https?:)?//", re.I)
+    found.update({p.relative_to(HTML).as_posix(): m.group(0) for p in HTML.rglob("*.css")
+                  for m in [css.search(p.read_text(errors="replace"))] if m})
     assert found == {}
 
 

@@ -5,6 +5,7 @@ matplotlib is imported here only, so the numerical library does not depend on it
 from __future__ import annotations
 
 import hashlib
+import itertools
 import re
 
 import matplotlib as mpl
@@ -192,14 +193,18 @@ def animation_html(robot, loops, path=None, frames=60, interval=80):
     return _offline_and_stable(html)
 
 
+_ANIMATIONS = itertools.count()
+
+
 def _offline_and_stable(html: str) -> str:
     """Matplotlib's animation HTML without its stylesheet from a CDN (the book is read
     offline; its theme draws the buttons' icons) and with its random element ids (uuid4)
     replaced by a digest of the animation itself, so that two builds write the same page."""
     html = re.sub(r"<link\s[^>]*font-awesome[^>]*>\s*", "", html)
     ids = set(re.findall(r"_anim_img([0-9a-f]{32})", html))
-    for old in ids:
-        new = hashlib.sha1(html.replace(old, "").encode()).hexdigest()[:32]
+    for old in ids:  # the process's count of animations too: two alike differ on one page
+        seed = f"{next(_ANIMATIONS)}:{html.replace(old, '')}"
+        new = hashlib.sha1(seed.encode()).hexdigest()[:32]
         html = html.replace(old, new)
     return html
 

@@ -5,8 +5,8 @@ dataclasses that carry everything a cell needs (robot, path, settings) and say w
 values identify them (:func:`cell_inputs`). The cells run on ``dask.distributed``: by default
 a :class:`~distributed.LocalCluster` of one single-threaded worker process per core, or an
 existing cluster given by its scheduler's address. Dask pays a few milliseconds per task, so
-cheap cells travel in groups: one Dask task runs about ``GROUP_SECONDS`` of cells, at most
-``MAX_GROUP`` (their cost measured on the cells that came back; the first cells go one by
+cheap cells travel in groups: one Dask task runs about ``runner.GROUP_SECONDS`` of cells, at
+most ``runner.MAX_GROUP`` (their cost measured on the cells that came back; the first cells go one by
 one). Every finished cell is appended to the result file (CSV: the cell's inputs, the task's
 outputs, ``status`` and ``reason``) as its group comes back, so a rerun with the same file
 computes only the cells that are not in it yet. A task that fails gives a row with its reason

@@ -3,7 +3,6 @@ without a dashboard) or an existing one at an address, asked first whether it an
 from __future__ import annotations
 
 import contextlib
-import functools
 import logging
 import os
 import signal
@@ -252,23 +251,43 @@ def local_cluster(workers=None, quiet=True, start_method=None):
 
 
 def _keep_restarting_workers(cluster):
-    """Keep every worker of the local ``cluster`` for its whole life, however often it dies.
+    """Keep every worker of the local ``cluster`` while its nanny runs, however often it dies.
 
     Dask's SpecCluster closes a worker's nanny when, some time after the worker left the
     scheduler (``distributed.deploy.lost-worker-timeout``, 15 s), none of that name is there,
     a rule meant for a lost machine. A local nanny restarts its worker, and a worker that
     dies again and again (a cell that kills it, run once more) is often between two lives at
     that moment: its nanny was closed, the cluster was left without it, and a sweep on one
-    worker waited for ever. Here only the scheduler's bookkeeping is kept (Dask's own base
-    class); a Dask without these methods is left as it is.
+    worker waited for ever. Here a nanny is only forgotten, as Dask would, once it is closing
+    by itself (retired, say; ``cluster.scale`` then replaces it); a Dask without these
+    methods is left as it is.
     """
+    import asyncio
+
+    import dask
+    from dask.utils import parse_timedelta
+    from distributed.core import Status
     from distributed.deploy.cluster import Cluster
     from distributed.deploy.spec import SpecCluster
 
-    if (isinstance(cluster, SpecCluster) and "_update_worker_status" in vars(SpecCluster)
+    if not (isinstance(cluster, SpecCluster) and "_update_worker_status" in vars(SpecCluster)
             and "_update_worker_status" in vars(Cluster)):
-        cluster._update_worker_status = functools.partial(Cluster._update_worker_status,
-                                                          cluster)
+        return
+    def update_worker_status(op, msg):
+        if op == "remove":
+            name = cluster.scheduler_info["workers"][msg]["name"]
+
+            def forget():  # Dask's rule, but for a nanny still running (restarting its worker)
+                nanny = cluster.workers.get(name)
+                back = any(w["name"] == name for w in cluster.scheduler_info["workers"].values())
+                if nanny is not None and not back and nanny.status != Status.running:
+                    del cluster.workers[name]  # it closes by itself
+
+            delay = parse_timedelta(dask.config.get("distributed.deploy.lost-worker-timeout"))
+            asyncio.get_running_loop().call_later(delay, forget)
+        Cluster._update_worker_status(cluster, op, msg)
+
+    cluster._update_worker_status = update_worker_status
 
 
 def dask_setup(worker):
