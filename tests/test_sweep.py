@@ -834,9 +834,10 @@ def dying_first_task(cell):
     return {"product": cell.a * cell.b, "half": cell.b / 2}
 
 
-@pytest.mark.slow
-def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not_a_hang(tmp_path):
-    # the cell runs as soon as the cluster is up: its nanny must be ready to restart the worker
+def _first_cell_kills_the_only_worker(tmp_path, hang):
+    """Six cells on a 1-worker local cluster, the first killing its worker every time: the
+    sweep ends with that cell named and every other cell in the file once (``hang`` is the
+    message should it not end)."""
     outcome = {}
 
     def sweep():
@@ -849,10 +850,17 @@ def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not
     runner = threading.Thread(target=sweep, daemon=True)
     runner.start()
     runner.join(timeout=120)
-    assert not runner.is_alive(), "the sweep hangs after its first cell killed the worker"
+    assert not runner.is_alive(), hang
     assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
     # every other cell once (in the order they came back: after the restarts, not the grid's)
     assert sorted(int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]) == [1, 2, 3, 4, 5]
+
+
+@pytest.mark.slow
+def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not_a_hang(tmp_path):
+    # the cell runs as soon as the cluster is up: its nanny must be ready to restart the worker
+    _first_cell_kills_the_only_worker(
+        tmp_path, "the sweep hangs after its first cell killed the worker")
 
 
 @pytest.mark.slow
@@ -864,22 +872,9 @@ def test_a_worker_that_dies_again_and_again_is_not_dropped_from_the_local_cluste
     import dask
     import distributed  # noqa: F401  (its settings loaded before they are changed)
 
-    outcome = {}
-
-    def sweep():
-        try:
-            run_sweep(dying_first_task, [Cell(a, 1.0) for a in range(6)], ("product", "half"),
-                      out=tmp_path / "s.csv", workers=1)
-        except SweepError as exc:
-            outcome["error"] = str(exc)
-
     with dask.config.set({"distributed.deploy.lost-worker-timeout": "0.1s"}):
-        runner = threading.Thread(target=sweep, daemon=True)
-        runner.start()
-        runner.join(timeout=120)
-    assert not runner.is_alive(), "the sweep hangs: the cluster dropped its only worker"
-    assert re.search(r"1 of 6 cells .*\(first: \{'a': 0, 'b': 1.0\}", outcome["error"])
-    assert sorted(int(r[0]) for r in rows_of(tmp_path / "s.csv")[1:]) == [1, 2, 3, 4, 5]
+        _first_cell_kills_the_only_worker(
+            tmp_path, "the sweep hangs: the cluster dropped its only worker")
 
 
 def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before_it_starts(
