@@ -273,6 +273,7 @@ def _keep_restarting_workers(cluster):
     if not (isinstance(cluster, SpecCluster) and "_update_worker_status" in vars(SpecCluster)
             and "_update_worker_status" in vars(Cluster)):
         return
+
     def update_worker_status(op, msg):
         if op == "remove":
             name = cluster.scheduler_info["workers"][msg]["name"]
