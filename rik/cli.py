@@ -20,7 +20,7 @@ from .beyond.drift import MAX_CYCLES
 from .core.band import StartError
 from .core.newton import NewtonError, NewtonOptions
 from .beyond.optimal import OptimalError
-from .beyond.sweep import SweepError
+from .beyond.sweep import SweepError, SweepWarning
 from .core.options import MAX_LEVELS, RmpOptions
 from .core.options import VARIANTS
 from .core.paths import PathError, parse_number, path_from_csv_rows, read_csv_rows
@@ -539,13 +539,30 @@ def _quiet_dask():
             logging.getLogger(n).setLevel(level)
 
 
+@contextlib.contextmanager
+def _sweep_warnings_on_one_line(progress):
+    """While the block runs, a SweepWarning prints as one line, ``rik: warning: ...``, on
+    a line of its own (the progress line, drawn again at the next cell, is cleared first)."""
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if not issubclass(category, SweepWarning):
+                return shown(message, category, filename, lineno, file, line)
+            progress.close()
+            print(f"rik: warning: {message}", file=sys.stderr, flush=True)
+
+        warnings.showwarning = show
+        yield
+
+
 def cmd_sweep(args):
     _check_sweep_args(args)
     runner = {"placement": _run_placement, "start": _run_start, "readings": _run_readings}
     # a local cluster is quiet already (rik.beyond.sweep.local_cluster); inline has no Dask
     external = args.scheduler not in (None, "inline")
     with _quiet_dask() if external else contextlib.nullcontext(), \
-            Progress(f"sweep {args.kind}") as progress:
+            Progress(f"sweep {args.kind}") as progress, _sweep_warnings_on_one_line(progress):
         run = {"out": args.out, "scheduler": args.scheduler, "workers": args.workers,
                "progress": progress}
         try:

@@ -54,7 +54,7 @@ f.onload = () => setTimeout(async () => {
     // code cells that need a horizontal scroll bar at this width
     wide_code: [...d.querySelectorAll('div.cell_input pre')]
       .filter(p => p.scrollWidth > p.clientWidth + 1).map(p => p.textContent.slice(0, 60)),
-    // the animations' buttons: each icon drawn by the theme's own (local) Font Awesome
+    // the animations' buttons: each with its icon, drawn inline (rik.report.figures._ICONS)
     bare_buttons: [...d.querySelectorAll('.anim-buttons button')]
       .filter(b => !b.querySelector('svg')).map(b => b.title),
     notebook: notebook});

@@ -508,6 +508,29 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_a_cluster_without_workers_is_said_in_one_line_and_the_sweep_waits_for_one(
+        tmp_path, capsys):
+    from dask.distributed import LocalCluster
+
+    out = tmp_path / "map.csv"
+    with LocalCluster(n_workers=0, processes=False, host="127.0.0.1", protocol="tcp",
+                      dashboard_address=None) as cluster:
+        def join_later():  # a worker joins once the sweep's client has connected
+            wait_for(lambda: len(cluster.scheduler.clients) > 1, what="the sweep's client")
+            time.sleep(0.5)
+            cluster.scale(1)
+
+        joiner = threading.Thread(target=join_later, daemon=True)
+        joiner.start()
+        code = cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "2x2",
+                         "--scheduler", cluster.scheduler_address, "--out", str(out)])
+        joiner.join(timeout=60)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 0 and len(rows_of(out)) == 5
+    assert err == [f"rik: warning: the cluster at {cluster.scheduler_address} has no workers "
+                   "yet: the sweep waits until one joins (Ctrl-C stops it)"]
+
+
 @pytest.mark.parametrize("args,message", [
     (["placement", "--robot", "pendulum", "--grid", "8"], "must be NxM"),
     (["placement", "--robot", "pendulum", "--grid", "0x3"], "must be NxM"),

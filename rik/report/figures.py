@@ -195,12 +195,44 @@ def animation_html(robot, loops, path=None, frames=60, interval=80):
 
 _ANIMATIONS = itertools.count()
 
+# The animation buttons' icons as small drawings of their own (16 x 16, in the text's colour
+# and size): matplotlib's HTML takes them from Font Awesome on a CDN, which an offline reader
+# has not got, in the book or in Jupyter. Each is polygons (x,y pairs) and bars (x, width).
+_BAR = "<rect x='{}' y='2' width='{}' height='12'/>"
+_ICON_SHAPES = {
+    "fa-minus": ([], [], "<rect x='2' y='7' width='12' height='2'/>"),
+    "fa-plus": ([], [], "<rect x='2' y='7' width='12' height='2'/>"
+                        "<rect x='7' y='2' width='2' height='12'/>"),
+    "fa-fast-backward": (["15,2 9,8 15,14", "9,2 3,8 9,14"], [(1, 2)], ""),
+    "fa-step-backward": (["14,2 5,8 14,14"], [(2, 3)], ""),
+    "fa-play fa-flip-horizontal": (["12,2 3,8 12,14"], [], ""),
+    "fa-pause": ([], [(3, 4), (9, 4)], ""),
+    "fa-play": (["4,2 13,8 4,14"], [], ""),
+    "fa-step-forward": (["2,2 11,8 2,14"], [(11, 3)], ""),
+    "fa-fast-forward": (["1,2 7,8 1,14", "7,2 13,8 7,14"], [(13, 2)], ""),
+}
+
+
+def _icon_svg(polygons, bars, extra) -> str:
+    body = "".join(f"<polygon points='{p}'/>" for p in polygons)
+    body += "".join(_BAR.format(x, w) for x, w in bars) + extra
+    return ("<svg viewBox='0 0 16 16' width='1em' height='1em' fill='currentColor' "
+            f"aria-hidden='true' style='vertical-align: -0.125em'>{body}</svg>")
+
+
+_ICONS = {name: _icon_svg(*shape) for name, shape in _ICON_SHAPES.items()}
+
 
 def _offline_and_stable(html: str) -> str:
     """Matplotlib's animation HTML without its stylesheet from a CDN (the book is read
-    offline; its theme draws the buttons' icons) and with its random element ids (uuid4)
-    replaced by a digest of the animation itself, so that two builds write the same page."""
+    offline), its buttons' Font Awesome icons drawn inline instead (:data:`_ICONS`, so that
+    they show wherever the HTML is read: the book, Jupyter, a saved page; an icon not in
+    the table is left to a Font Awesome the page may have), and its random element ids
+    (uuid4) replaced by a digest of the animation itself, so that two builds write the same
+    page."""
     html = re.sub(r"<link\s[^>]*font-awesome[^>]*>\s*", "", html)
+    html = re.sub(r'<i class="fa ([^"]+)"></i>',
+                  lambda m: _ICONS.get(m.group(1), m.group(0)), html)
     ids = set(re.findall(r"_anim_img([0-9a-f]{32})", html))
     for old in ids:  # the process's count of animations too: two alike differ on one page
         seed = f"{next(_ANIMATIONS)}:{html.replace(old, '')}"

@@ -1,6 +1,7 @@
 """Tables that set our results beside the paper's (used by the book and the tests)."""
 from __future__ import annotations
 
+import functools
 import hashlib
 from dataclasses import dataclass, field
 
@@ -88,9 +89,22 @@ ROW_NAMES = {"pinv": row_label("pinv"),
                 for v in ("table", "described")}}
 
 
+@functools.cache
+def _text_styler(cls):
+    """``cls`` (pandas' Styler) whose text form is its table: IPython's plain-text display
+    asks the class for ``_repr_pretty_``."""
+    def _repr_pretty_(self, printer, cycle):
+        printer.text(self.data.to_string())
+
+    return type("Table", (cls,), {"_repr_pretty_": _repr_pretty_, "__module__": __name__})
+
+
 def stable_ids(styler):
     """``styler`` with its table's HTML id drawn from the table's content instead of at
-    random (pandas' default), so that two builds of the book write the same page."""
+    random (pandas' default), so that two builds of the book write the same page; and with
+    the table's numbers as its text form (an executed notebook keeps it beside the HTML),
+    not pandas' ``<Styler at 0x...>``, whose address differs from build to build."""
+    styler.__class__ = _text_styler(type(styler))
     return styler.set_uuid(hashlib.sha1(styler.data.to_csv().encode()).hexdigest()[:10])
 
 

@@ -7,12 +7,13 @@ import contextlib
 import math
 import os
 import uuid
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .cluster import CONNECT_TIMEOUT, _check_workers, check_local_workers, connect, local_cluster
-from .errors import SweepError
+from .errors import SweepError, SweepWarning
 from .result_file import _ResultFile
 from .rows import (STATUS, _failed, _is_number, _Layout, _names, _text, _value, cell_inputs,
                    row_texts, run_cell)
@@ -59,7 +60,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     scheduler : None, str or Client
         None: a LocalCluster with ``workers`` processes (default: one per core); an address
         such as ``"tcp://127.0.0.1:8786"``: an existing cluster; a ``distributed.Client``; or
-        ``"inline"``: one by one in this process.
+        ``"inline"``: one by one in this process. A cluster of the caller's (address or
+        Client) that has no worker yet gets a :class:`SweepWarning`, and the sweep waits for
+        one.
     workers : int, optional
         Worker processes of the LocalCluster (default: one per core; at most
         ``WORKERS_PER_CORE`` per core, and never more than there are cells to compute).
@@ -254,6 +257,15 @@ class _Groups:
         return group
 
 
+def _warn_if_no_workers(client):
+    """SweepWarning if the cluster has no worker: its cells wait, unseen, for one to join
+    (workers not started yet, or started on another scheduler's address)."""
+    if not client.scheduler_info(n_workers=0).get("total_threads"):
+        address = getattr(client.scheduler, "address", None) or "the scheduler"
+        warnings.warn(f"the cluster at {address} has no workers yet: the sweep waits until "
+                      "one joins (Ctrl-C stops it)", SweepWarning, stacklevel=4)
+
+
 # The groups go as Dask tasks, not as calls to an actor per worker: on 2 cores a call straight
 # to a worker's actor cost ~2.5 ms of CPU against ~10 ms for a task (the scheduler is not in
 # the way), and took the 15 x 15 bench's same-work ratio from ~1.04 to ~1.02, but an actor's
@@ -275,6 +287,8 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
     if scheduler is None:  # a local cluster starts no process that would find no cell to run
         workers = min(workers or os.cpu_count() or 1, len(todo))
     with _client(scheduler, workers, connect_timeout) as client:
+        if scheduler is not None:  # a cluster of the caller's: its workers may be elsewhere
+            _warn_if_no_workers(client)
         known = {"slots": 1, "at": -math.inf}
 
         def slots():  # worker threads of the cluster (an external one may still be starting)

@@ -1,0 +1,41 @@
+"""The book's figures and tables as a notebook shows them: read offline, and alike in two
+builds."""
+import re
+
+import matplotlib
+import pandas as pd
+import pytest
+
+import rik
+from rik.report import figures, tables
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="module")
+def animation():
+    st = rik.paper_setup("pendulum", 1)
+    loop = rik.solve(st.robot, st.path, st.q0, "pinv")
+    return lambda: figures.animation_html(st.robot, [loop], st.path, frames=3)
+
+
+def test_animation_buttons_draw_their_own_icons(animation):
+    html = animation()
+    buttons = re.findall(r"<button[^>]*>(.*?)</button>", html, re.S)
+    assert len(buttons) == 9  # matplotlib's player: speed, frames, directions
+    assert all("<svg" in b and "<i " not in b for b in buttons)
+    assert "font-awesome" not in html and "https://" not in html
+
+
+def test_two_alike_animations_have_distinct_ids(animation):
+    ids = [set(re.findall(r"_anim_img([0-9a-f]{32})", animation())) for _ in range(2)]
+    assert all(len(i) == 1 for i in ids) and ids[0] != ids[1]
+
+
+def test_a_table_s_text_form_is_its_numbers_not_an_address():
+    from IPython.core.formatters import DisplayFormatter
+
+    df = pd.DataFrame({"length": [12.5, 7.25]}, index=["pinv", "scheme2"])
+    shown, _ = DisplayFormatter().format(tables.stable_ids(df.style.format("{:.1f}")))
+    assert shown["text/plain"] == df.to_string() and "0x" not in shown["text/plain"]
+    assert 'id="T_' in shown["text/html"] and "12.5" in shown["text/html"]
