@@ -120,6 +120,11 @@ def _check_args(args):
                None if os.path.isdir(os.path.dirname(out) or ".") else "No such file or directory")
         if why:
             raise UsageError(f"--out {out}: cannot write the file ({why})")
+        for name in ("path_file", "urdf"):  # the loop written over its own input
+            given = getattr(args, name, None)
+            if given and _same_regular_file(out, given):
+                raise UsageError(f"--out {out} is the --{name.replace('_', '-')} it reads; "
+                                 "write the loop to another file")
     if getattr(args, "close", False) and not args.path_file:
         raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
     if getattr(args, "repeat", None) is not None and args.repeat < 1:
@@ -131,6 +136,18 @@ def _check_args(args):
     cycles = getattr(args, "cycles", 1)
     if cycles < 1 or cycles > MAX_CYCLES:
         raise UsageError(f"--cycles must lie in 1..{MAX_CYCLES}, got {cycles}")
+
+
+def _same_regular_file(a, b) -> bool:
+    """Whether a and b name one regular file (not a terminal both /dev/stdin and /dev/stdout
+    may be)."""
+    import stat
+
+    try:
+        sa, sb = os.stat(a), os.stat(b)
+    except OSError:
+        return False
+    return stat.S_ISREG(sa.st_mode) and os.path.samestat(sa, sb)
 
 
 ARM_ROBOTS = ("panda",)  # shipped URDF models (rik/data)
@@ -246,10 +263,7 @@ def cmd_solve(args):
         from .beyond.urdf import arm_report
 
         loop.info.update(arm_report(setup.robot, setup.path, loop))
-    if note:  # after the solve, so that a failing run still prints one line only
-        print(note, file=sys.stderr)
-    if loop.info.get("joints_beyond_limits"):
-        _warn_beyond_limits(setup.robot, "the loop", [loop.info])
+    document = loop.to_json() if args.json else None  # strict JSON: may refuse, as --out may
     if args.out:
         try:
             loop.to_csv(args.out)  # never half-written (a descriptor: written through)
@@ -258,8 +272,12 @@ def cmd_solve(args):
         except OSError as exc:
             raise UsageError(f"--out {args.out}: cannot write the file "
                              f"({exc.strerror or exc})") from None
+    if note:  # after the solve and --out, so that a failing run still prints one line only
+        print(note, file=sys.stderr)
+    if loop.info.get("joints_beyond_limits"):
+        _warn_beyond_limits(setup.robot, "the loop", [loop.info])
     if args.json:
-        print(loop.to_json())
+        print(document)
     else:
         info = loop.summary()
         rows = [("robot", info["robot"]), ("path", info["path"]), ("method", info["method"]),
@@ -350,12 +368,15 @@ def cmd_drift(args):
     runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
                                                else [None])]
     failed = []  # (label, error, cycles finished): a run that fails keeps those; the rest run
+    # the paper's tolerance in the robot's units (1e-4 for the PUMA), as solve runs with it
+    tol = {} if getattr(setup, "tol", None) is None else {"tol": setup.tol}
     with Progress(f"drift on {setup.label}") as progress:
         for k, (method, cost) in enumerate(runs):
             if method == "pink":
-                changes = {"posture_cost": cost}
+                changes = {"posture_cost": cost, **tol}
             else:
                 changes = {"gain": args.gain} if method == "rmp" and args.gain is not None else {}
+                changes.update(tol)
             try:
                 records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
                                        args.variant, **changes,
@@ -366,7 +387,9 @@ def cmd_drift(args):
                 records += finished
                 label = method if cost is None else f"{method} at posture cost {cost:g}"
                 failed.append((label, exc, len(finished)))
-    if not records and len(failed) == 1:  # one run, and nothing of it: the error alone
+    if not records and len({_error_text(exc) for _, exc, _ in failed}) == 1:
+        # one run, or every run failed alike before a cycle finished (a --q0 off the path):
+        # the error alone, once
         raise failed[0][1]
     if note:
         print(note, file=sys.stderr)
@@ -626,6 +649,12 @@ def _robot_arguments(p):
                         "(x,y) for an arm that moves in the x-y plane")
 
 
+PATH_FILE_HELP = ("your closed path: CSV with header x,y[,z] (a pose task: x,y,z,qx,qy,qz,qw), "
+                  "rows in order, the last repeating the first (or --close)")
+VARIANT_HELP = ("described: the algorithms as Section 2 describes them (default); table: the "
+                "readings that reproduce Tables 1-2 (pinv, scheme1, scheme2)")
+
+
 def build_parser():
     p = _Parser(prog="python -m rik", description="Repeatable inverse kinematics by the "
                 "elastic band method (Duleba & Opałka, 2013).")
@@ -636,27 +665,32 @@ def build_parser():
     where = s.add_mutually_exclusive_group()
     where.add_argument("--path", type=int, choices=(1, 2),
                        help="the paper's Path 1 (circle, the default) or Path 2 (Lissajous-like)")
-    where.add_argument("--path-file", metavar="FILE.csv",
-                       help="your closed path: CSV with header x,y[,z], rows in order")
+    where.add_argument("--path-file", metavar="FILE.csv", help=PATH_FILE_HELP)
     s.add_argument("--close", action="store_true",
                    help="accept an open path from --path-file by joining its ends")
     s.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration: degrees for "
                    "revolute joints, metres for prismatic ones")
-    s.add_argument("--method", choices=sorted(METHODS), default="scheme2")
-    s.add_argument("--variant", choices=VARIANTS, default="described")
+    s.add_argument("--method", choices=sorted(METHODS), default="scheme2",
+                   help="pinv: the paper's pseudo-inverse tracker (open); scheme1, scheme2: the "
+                        "elastic band (closed); optimal: the closed loop of least energy, eq. "
+                        "(5); rmp: a repetitive-motion tracker (default: scheme2)")
+    s.add_argument("--variant", choices=VARIANTS, default="described", help=VARIANT_HELP)
     s.add_argument("--gain", type=_finite("gain", 0.0),
                    help="gain c of the repetitive-motion tracker (rmp), finite and >= 0")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--out", metavar="FILE.csv", help="write s, joint angles [deg] (a prismatic "
-                   "joint's column q<j>_m in metres) and k(q)")
+    s.add_argument("--out", metavar="FILE.csv", help="write the nodes: s, joint angles [deg] (a "
+                   "prismatic joint's column q<j>_m in metres), k(q) (x,y[,z]; a pose adds the "
+                   "rotation r11..r33) and phase (the Scheme 1 phase or Scheme 2 level that "
+                   "added the node; 0 for q(0) and for the methods without phases)")
     s.set_defaults(func=cmd_solve)
 
     d = sub.add_parser("drift", help="repeat the path and watch the configuration drift")
     _robot_arguments(d)
     where = d.add_mutually_exclusive_group()
     where.add_argument("--path", type=int, choices=(1, 2), help="the paper's path (default 1)")
-    where.add_argument("--path-file", metavar="FILE.csv")
-    d.add_argument("--close", action="store_true")
+    where.add_argument("--path-file", metavar="FILE.csv", help=PATH_FILE_HELP)
+    d.add_argument("--close", action="store_true",
+                   help="accept an open path from --path-file by joining its ends")
     d.add_argument("--q0", metavar="DEG,DEG,...", help="start configuration: degrees for "
                    "revolute joints, metres for prismatic ones")
     d.add_argument("--cycles", type=int, default=10,
@@ -665,7 +699,7 @@ def build_parser():
                    help="default: pinv,rmp,scheme1,scheme2,optimal; also pink (needs rik[urdf])")
     d.add_argument("--posture-cost", metavar="C,C,...",
                    help="pink: cost of its posture task towards q(0), per radian; 0 = none")
-    d.add_argument("--variant", choices=VARIANTS, default="described")
+    d.add_argument("--variant", choices=VARIANTS, default="described", help=VARIANT_HELP)
     d.add_argument("--gain", type=_finite("gain", 0.0),
                    help=f"gain c of the repetitive-motion tracker (rmp; default "
                         f"{RmpOptions().gain:g})")
@@ -729,7 +763,46 @@ def _error_text(exc) -> str:
     return text
 
 
+class _Stdout:
+    """sys.stdout while :func:`main` runs: the stream itself, noting a write to it that fails
+    (a file on a full disk), so that only that failure is reported as the output's."""
+
+    def __init__(self, stream):
+        self.stream, self.failure = stream, None
+
+    def _call(self, name, *args):
+        try:
+            return getattr(self.stream, name)(*args)
+        except BrokenPipeError:  # the reader left: main's own handler ends quietly
+            raise
+        except OSError as exc:
+            self.failure = exc
+            raise
+
+    def write(self, text):
+        return self._call("write", text)
+
+    def flush(self):
+        return self._call("flush")
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
 def main(argv=None) -> int:
+    if sys.stdout is None:  # started with its standard output closed (>&-)
+        print("rik: error: the standard output is closed; give the command somewhere to print",
+              file=sys.stderr)
+        return 2
+    stdout = sys.stdout = _Stdout(sys.stdout)
+    try:
+        return _main(argv, stdout)
+    finally:
+        if sys.stdout is stdout:
+            sys.stdout = stdout.stream
+
+
+def _main(argv, stdout) -> int:
     try:
         with warnings.catch_warnings():
             # a numerical warning means a NaN or an overflow somewhere: an error, not a note
@@ -752,4 +825,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("rik: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:
+        if exc is not stdout.failure:
+            raise
+        # stdout is a file on a full disk (``> loop.json``), over its quota, ...: one line,
+        # and keep Python's exit flush from failing (and printing) once more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        print(f"rik: error: cannot write the standard output ({exc.strerror or exc}); what "
+              "it holds is incomplete", file=sys.stderr)
+        return 2
     return status

@@ -402,3 +402,25 @@ def test_user_setup_keeps_its_tolerance_and_refuses_a_bad_one():
     for bad, why in ((-1, "must be > 0"), ("a", "must be a number"), (np.nan, "must be finite")):
         with pytest.raises(OptionError, match=f"user_setup: tol {why}"):
             rik.user_setup(rik.PlanarPendulum(), path, tol=bad)
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"tol": 10 ** 400}, "tol must be finite, got a whole number of 401 digits"),
+    ({"singular_threshold": 1e300}, r"singular_threshold must be <= 1e\+150"),
+])
+def test_settings_beyond_a_float_are_refused_by_name(change, words):
+    with pytest.raises(OptionError, match=words):
+        rik.solve(ST.robot, ST.path, ST.q0, "pinv", **change)
+
+
+def test_a_method_that_is_not_a_name_is_refused_as_unknown():
+    with pytest.raises(OptionError, match=r"unknown method \['pinv'\]; choose one of pinv"):
+        rik.solve(ST.robot, ST.path, ST.q0, ["pinv"])
+
+
+@pytest.mark.parametrize("q0, words", [([np.nan] * 3, "finite numbers"),
+                                       ("abc", "real numbers in radians"),
+                                       ([0.1, 0.2], "got 2")])
+def test_a_user_setup_checks_the_q0_it_is_given(q0, words):
+    with pytest.raises(StartError, match=words):
+        rik.user_setup(ST.robot, ST.path, q0=q0)

@@ -2,6 +2,10 @@
 import json
 import re
 
+import os
+import shutil
+import subprocess
+import sys
 import numpy as np
 import pytest
 
@@ -224,3 +228,78 @@ def test_the_readme_s_own_path_example_does_what_the_readme_says(run_cli, tmp_pa
                      "scheme2", "--q0", given, "--json")
     assert second.returncode == 0, second.stderr
     assert json.loads(second.stdout)["n_points"] == nodes2
+
+
+def test_solve_help_names_the_default_method_and_every_column_of_out(capsys):
+    from rik.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "(default: scheme2)" in text  # the method run without --method
+    assert "x,y,z,qx,qy,qz,qw" in text.rsplit("--path-file FILE.csv", 1)[1]  # a pose file's header
+    out = text.rsplit("--out FILE.csv", 1)[1]
+    assert "phase" in out and "r11..r33" in out  # the columns --out writes besides q and k(q)
+    for option in ("--method", "--variant"):  # every option says what it does
+        assert not re.search(rf"{option} {{[a-z0-9,]+}} --", text)
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ELLIPSE = os.path.join(ROOT, "book", "data", "ellipse.csv")
+POSITION = os.path.join(ROOT, "book", "data", "panda_loop.csv")
+
+
+@pytest.mark.parametrize("out", ["ellipse.csv", "./ellipse.csv", "link.csv"])
+def test_out_is_the_path_file(run_cli, tmp_path, out):
+    shutil.copy(ELLIPSE, tmp_path / "ellipse.csv")
+    os.symlink("ellipse.csv", tmp_path / "link.csv")
+    before = (tmp_path / "ellipse.csv").read_bytes()
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", "ellipse.csv",
+                  "--method", "pinv", "--out", out)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and "is the --path-file it reads" in res.stderr
+    assert (tmp_path / "ellipse.csv").read_bytes() == before
+
+
+def test_out_is_the_urdf(run_cli, tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    shutil.copy(os.path.join(ROOT, "tests", "data", "arm7.urdf"), urdf)
+    before = urdf.read_bytes()
+    res = run_cli("solve", "--urdf", "arm.urdf", "--tip", "tool", "--path-file", POSITION,
+                  "--method", "pinv", "--out", "arm.urdf")
+    assert res.returncode == 2, res.stderr
+    assert "is the --urdf it reads" in res.stderr and urdf.read_bytes() == before
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
+@pytest.mark.parametrize("json", [[], ["--json"]])
+def test_out_on_a_full_disk_is_one_line(run_cli, json):
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", ELLIPSE, "--method", "pinv",
+                  "--out", "/dev/full", *json)
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith("rik: error: --out /dev/full: cannot write the file")
+
+
+SOLVE = ["solve", "--robot", "pendulum", "--path", "1", "--method", "pinv", "--json"]
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
+@pytest.mark.parametrize("args", [SOLVE, ["sweep", "placement", "--robot", "pendulum", "--grid",
+                                          "2x1", "--levels", "2", "--scheduler", "inline"]])
+def test_stdout_on_a_full_disk(args):
+    with open("/dev/full", "w") as full:
+        res = subprocess.run([sys.executable, "-m", "rik", *args], stdout=full,
+                             stderr=subprocess.PIPE, text=True, timeout=300)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert res.stderr.startswith("rik: error: cannot write the standard output (No space")
+
+
+def test_stdout_closed():
+    res = subprocess.run([sys.executable, "-m", "rik", *SOLVE], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE, text=True, timeout=300,
+                         preexec_fn=lambda: os.close(1))
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert "standard output is closed" in res.stderr

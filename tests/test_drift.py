@@ -1,4 +1,5 @@
 """Repeating the path: the tracker drifts, the loops do not, the repetitive-motion tracker settles."""
+import json
 import numpy as np
 import pytest
 
@@ -167,3 +168,30 @@ def test_a_numerical_failure_of_a_cycle_keeps_the_cycles_before_it(monkeypatch):
     with pytest.raises(np.linalg.LinAlgError, match="cycle 2 .*Singular matrix") as err:
         drift.repeat_path(st.robot, st.path, st.q0, "pinv", 3)
     assert [r["cycle"] for r in err.value.records] == [1]
+
+
+@pytest.mark.parametrize("method", ["pinv", "scheme2"])
+def test_drift_puma_uses_the_setup_tolerance(run_cli, method):
+    solve = run_cli("solve", "--robot", "puma", "--path", "1", "--method", method, "--json")
+    drift = run_cli("drift", "--robot", "puma", "--path", "1", "--methods", method,
+                    "--cycles", "1", "--json")
+    assert solve.returncode == 0 and drift.returncode == 0, solve.stderr + drift.stderr
+    loop, (cycle,) = json.loads(solve.stdout), json.loads(drift.stdout)
+    # the loop solve gives, at the PUMA set-up's tolerance st.tol = 1e-4 (not rik's 1e-3)
+    assert cycle["max_error"] == max(loop["max_node_error"], loop["max_mid_error"])
+    assert cycle["length_deg"] == pytest.approx(loop["length_deg"], abs=1e-9)
+
+
+def test_q0_off_the_path_is_one_line(run_cli):
+    res = run_cli("drift", "--robot", "pendulum", "--path", "1", "--q0", "0,0,0", "--cycles", "2")
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith("rik: error: q0 is not on the start of the path")
+
+
+def test_different_failures_keep_their_lines(run_cli):
+    # --gain 1e308 fails rmp alone: pinv's cycles are shown, and rmp's error on its own line
+    res = run_cli("drift", "--robot", "pendulum", "--path", "1", "--methods", "pinv,rmp",
+                  "--gain", "1e308", "--cycles", "1")
+    assert res.returncode == 2 and "pinv" in res.stdout
+    assert res.stderr.count("\n") == 1 and res.stderr.startswith("rik: error: rmp: ")

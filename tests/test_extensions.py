@@ -26,6 +26,14 @@ def test_obstacle_penalty_gives_a_closed_loop_that_avoids_the_disc():
     assert avoid.max_node_error < rik.paper.NEWTON_TOL and avoid.length_deg > free.length_deg
 
 
+def test_obstacle_term_refuses_a_spatial_arm():
+    # a disc is in the plane of a planar arm; the PUMA's links would be kept off a vertical
+    # cylinder through it, silently
+    with pytest.raises(ValueError, match="needs a planar arm.*3-D task"):
+        ObstacleTerm(rik.Puma(), [Disc(center=(0.3, 0.1), radius=0.05)])
+    ObstacleTerm(rik.PlanarPendulum(), [Disc(center=(0.3, 0.1), radius=0.05)])  # planar: fine
+
+
 def test_self_motion_curve_stays_over_x0_and_closes():
     st = rik.paper_setup("pendulum", 1)
     curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=10.0)

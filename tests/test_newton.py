@@ -179,3 +179,47 @@ def test_options_are_checked():
         NewtonOptions(decrease=1.0)
     with pytest.raises(ValueError, match="step"):
         NewtonOptions(step=0)
+
+
+def test_damped_pseudo_inverse_of_an_exactly_singular_pose_jacobian():
+    # a 6 x 7 Jacobian whose JJᵀ is exactly singular (four aligned z axes, as in a straight
+    # arm's pose task): m > 3 leaves the closed forms, and numpy's inverse raised
+    # LinAlgError("Singular matrix") instead of handing the row to the damped inverse
+    J = np.zeros((6, 7))
+    J[5, [0, 2, 4, 6]] = 1.0  # the z rotations, all about one axis
+    J[0, [1, 3, 5]] = [0.5, 0.3, 0.1]  # y rotations move the tip along x ...
+    J[4, [1, 3, 5]] = 1.0  # ... and turn it about y: rank 3, JJᵀ singular
+    Jp, damped = rik.pseudo_inverse(J)
+    assert damped and np.isfinite(Jp).all()
+    assert np.allclose(Jp, J.T @ np.linalg.inv(J @ J.T + 1e-4 * np.eye(6)))
+    # in a batch, the regular rows keep the exact J# = Jᵀ(JJᵀ)⁻¹
+    regular = np.eye(6, 7)
+    Jp2, damped2 = rik.pseudo_inverse(np.stack([regular, J]))
+    assert damped2.tolist() == [False, True]
+    assert np.allclose(Jp2[0], np.linalg.pinv(regular)) and np.isfinite(Jp2).all()
+
+
+def test_pose_start_from_a_straight_arm(tmp_path):
+    pytest.importorskip("pinocchio")
+    from rik.beyond.posepath import read_arm_path_csv
+    links = "".join(f'<link name="a{i}"/>' for i in range(1, 8))
+    axes = ["0 0 1", "0 1 0"] * 3 + ["0 0 1"]
+    joints = "".join(
+        f'<joint name="q{i}" type="revolute"><parent link="{"base" if i == 1 else f"a{i - 1}"}"/>'
+        f'<child link="a{i}"/><origin xyz="0 0 0.2"/><axis xyz="{axes[i - 1]}"/>'
+        f'<limit lower="-2.8" upper="2.8" effort="1" velocity="1"/></joint>' for i in range(1, 8))
+    urdf = tmp_path / "straight7.urdf"
+    urdf.write_text(f'<robot name="straight7"><link name="base"/>{links}<link name="flange"/>'
+                    f'{joints}<joint name="f" type="fixed"><parent link="a7"/>'
+                    f'<child link="flange"/><origin xyz="0 0 0.08"/></joint></robot>')
+    arm = rik.UrdfRobot.from_urdf(str(urdf), "flange", "pose")  # neutral q = 0: straight up
+    J = arm.jacobian(arm.neutral)
+    assert np.linalg.matrix_rank(J @ J.T) < 6
+    csv = tmp_path / "pose.csv"
+    t = np.linspace(0, 2 * np.pi, 13)
+    rows = [f"0.5,{0.15 * np.cos(a):.6f},{0.6 + 0.15 * np.sin(a):.6f},0,0.7071068,0,0.7071068"
+            for a in t]
+    csv.write_text("x,y,z,qx,qy,qz,qw\n" + "\n".join(rows) + "\n")
+    path = read_arm_path_csv(str(csv), "pose")
+    st, found = rik.user_setup(arm, path)  # raised LinAlgError: Singular matrix
+    assert found and np.linalg.norm(arm.task_error(path(0.0), arm.fk(st.q0))) < 1e-3

@@ -108,3 +108,18 @@ def test_the_cli_solves_a_urdf_arm_path_piped_to_dev_stdin(file, note, tmp_path)
     assert done.returncode == 0, done.stderr
     assert "max position error" in done.stdout
     assert ("has quaternion columns" in done.stderr) == note
+
+
+def test_a_pose_file_read_as_a_plain_path_is_told_where_pose_paths_are_read(tmp_path):
+    import rik
+
+    file = tmp_path / "pose.csv"
+    file.write_text("x,y,z,qx,qy,qz,qw\n0.5,0,0.5,0,0,0,1\n0.5,0.1,0.5,0,0,0,1\n"
+                    "0.5,0.1,0.6,0,0,0,1\n0.5,0,0.5,0,0,0,1\n")
+    with pytest.raises(rik.PathError, match=r"read_arm_path_csv\(file, 'pose'\)"):
+        rik.read_path_csv(file)
+    other = tmp_path / "other.csv"  # another header gets no such hint
+    other.write_text("x,y,label\n0,0,a\n1,0,b\n0,1,c\n0,0,a\n")
+    with pytest.raises(rik.PathError) as err:
+        rik.read_path_csv(other)
+    assert "read_arm_path_csv" not in str(err.value)

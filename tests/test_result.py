@@ -1,11 +1,16 @@
 """The Loop result type and its exports."""
 import json
 
+import os
+import shutil
+import tempfile
+from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
 
 import rik
+from rik.core.result import write_atomic
 
 
 @pytest.fixture(scope="module")
@@ -59,3 +64,53 @@ def test_loop_at_refuses_s_beyond_one_cycle():
     for bad in (1.5, -0.1, np.nan):
         with pytest.raises(ValueError, match=r"Loop.at: s must lie in \[0, 1\], got "):
             loop.at([0.5, bad])
+
+
+def _as_user(fn):
+    """fn() as an unprivileged user (root may write any file): its outcome, as text."""
+    if os.geteuid() != 0:
+        return fn()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: drop root, run, report
+        os.close(r)
+        try:
+            os.setgid(65534)
+            os.setuid(65534)
+            out = fn()
+        except BaseException as exc:  # noqa: BLE001
+            out = f"{type(exc).__name__}"
+        os.write(w, out.encode())
+        os._exit(0)
+    os.close(w)
+    with os.fdopen(r) as fh:
+        out = fh.read()
+    os.waitpid(pid, 0)
+    return out
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+def test_read_only_file_is_not_replaced():
+    # pytest's folders are its user's alone: the other user works in a folder of /tmp
+    folder = Path(tempfile.mkdtemp(prefix="rik-ro-", dir="/tmp" if os.path.isdir("/tmp")
+                                   else None))
+    try:
+        folder.chmod(0o777)
+        target = folder / "keep.csv"
+        target.write_text("precious\n")
+        target.chmod(0o444)
+        if os.geteuid() == 0:
+            os.chown(target, 65534, 65534)
+
+        def write():
+            try:
+                write_atomic(target, "s,q1_deg\n0.0,1.0\n")
+            except PermissionError:
+                return "refused"
+            return "written"
+
+        assert _as_user(write) == "refused"
+        assert target.read_text() == "precious\n"
+        assert sorted(p.name for p in folder.iterdir()) == ["keep.csv"]  # no temporary file
+    finally:
+        shutil.rmtree(folder)

@@ -1409,3 +1409,19 @@ def test_two_local_clusters_started_at_once_get_their_own_settings_and_leave_non
     assert seen == {"fork": [("fork", False)], "spawn": [("spawn", False)]}
     assert dask.config.get("distributed.worker.multiprocessing-method") == before
     assert dask.config.get("distributed.worker.profile.enabled") is True  # Dask's default
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
+def test_full_disk_is_a_sweep_error():
+    with pytest.raises(SweepError, match="cannot write the result file /dev/full: No space"):
+        placement.sweep(rik.PlanarPendulum(), 1, [0.0], [0.0], radius=0.9, levels=2,
+                        out="/dev/full", scheduler="inline")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
+def test_full_disk_on_the_command_line(run_cli):
+    res = run_cli("sweep", "placement", "--robot", "pendulum", "--grid", "1x1", "--levels", "2",
+                  "--scheduler", "inline", "--out", "/dev/full")
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert res.stderr.startswith("rik: error: cannot write the result file /dev/full")

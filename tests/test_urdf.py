@@ -405,3 +405,41 @@ def test_joints_beyond_limits_names_a_wrong_shape():
     with pytest.raises(ValueError, match=r"configurations of 7 joints .*got shape \(5,\)"):
         arm.joints_beyond_limits(np.zeros(5))
     assert arm.joints_beyond_limits(np.zeros((2, 7))) == ("panda_joint4",)
+
+
+def test_the_planar_task_refuses_an_arm_that_moves_its_tip_along_z(tmp_path):
+    # a spatial arm (a pitch joint after the base's yaw) would leave the tip's z free
+    file = tmp_path / "spatial4.urdf"  # 4 joints: z, y, z, z
+    file.write_text(
+        '<robot name="spatial4"><link name="base"/><link name="l1"/><link name="l2"/>'
+        '<link name="l3"/><link name="l4"/><link name="l5"/>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>'
+        '<origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>'
+        '<origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>'
+        '<origin xyz="0.2 0 0"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="j5" type="fixed"><parent link="l4"/><child link="l5"/>'
+        '<origin xyz="0.1 0 0"/></joint></robot>')
+    with pytest.raises(UrdfError, match="also moves its tip along z; the planar task"):
+        UrdfRobot.from_urdf(str(file), "l5", "planar")
+    assert UrdfRobot.from_urdf(str(file), "l5", "position").n_joints == 4  # x, y, z: fine
+    planar4 = os.path.join(os.path.dirname(__file__), "data", "planar4.urdf")
+    assert UrdfRobot.from_urdf(planar4, "tool", "planar").task == "planar"
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"length_scale": "1"}, "length scale must be a positive number"),
+    ({"length_scale": True}, "length scale must be a positive number"),
+    ({"neutral": "abcd"}, "neutral needs 7 joint angles .*real numbers"),
+    ({"neutral": [np.nan] * 7}, "neutral needs 7 joint angles .*finite"),
+    ({"neutral": [0.0] * 6}, "neutral needs 7 joint angles .*got 6"),
+])
+def test_from_urdf_names_a_bad_length_scale_or_neutral_posture(kwargs, words):
+    with pytest.raises(UrdfError, match=words):
+        UrdfRobot.from_urdf(ARM7, "tool", "position", **kwargs)

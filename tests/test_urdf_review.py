@@ -109,6 +109,36 @@ def test_the_automatic_start_makes_room_for_the_turn_or_leaves_q0(tmp_path):
     assert -3 <= q[0] <= 3
 
 
+def test_the_automatic_start_finds_another_posture_when_no_whole_turn_makes_room(tmp_path):
+    # joint 1 spans 1.05 turns (±3.3 rad); the path starts behind the base, where Newton from
+    # the straight-up neutral posture reaches over the top with joint 1 at 0: no whole turn
+    # of it then leaves room for the loop's turn (0 .. 360° goes 171° beyond). Facing the
+    # start (joint 1 at -180°) the same turn fits, -180° .. 180°.
+    axes = ["0 0 1", "0 1 0"] * 3 + ["0 0 1"]
+    joints = "".join(
+        f'<joint name="q{i}" type="revolute"><parent link="{"base" if i == 1 else f"a{i - 1}"}"/>'
+        f'<child link="a{i}"/><origin xyz="0 0 {(0.1, 0.2, 0.25, 0.25, 0.2, 0.2, 0.1)[i - 1]}"/>'
+        f'<axis xyz="{axes[i - 1]}"/><limit lower="{-3.3 if i == 1 else -2.8}" '
+        f'upper="{3.3 if i == 1 else 2.8}" effort="1" velocity="1"/></joint>'
+        for i in range(1, 8))
+    file = tmp_path / "wide7.urdf"
+    file.write_text('<robot name="wide7"><link name="base"/>'
+                    + "".join(f'<link name="a{i}"/>' for i in range(1, 8))
+                    + f'<link name="flange"/>{joints}<joint name="f" type="fixed">'
+                    '<parent link="a7"/><child link="flange"/><origin xyz="0 0 0.08"/>'
+                    '</joint></robot>')
+    robot = UrdfRobot.from_urdf(str(file), "flange")
+    t = np.pi + np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    path = rik.path_from_points(np.c_[0.6 * np.cos(t), 0.6 * np.sin(t), np.full(24, 0.5)],
+                                close=True)
+    q0 = arm_start(robot, path)
+    assert np.allclose(robot.fk(q0), path(0.0), atol=1e-6)
+    assert not robot.joints_beyond_limits(q0)
+    assert robot.lower[0] <= q0[0] and q0[0] + 2 * np.pi <= robot.upper[0]
+    loop = rik.solve(robot, path, q0, "scheme2")
+    assert loop.closed and loop.winding[0] == 1 and not robot.joints_beyond_limits(loop.q)
+
+
 LIFT_PAN = """<?xml version="1.0"?>
 <robot name="liftpan">
   <link name="base"/><link name="torso"/><link name="l1"/><link name="l2"/><link name="l3"/>

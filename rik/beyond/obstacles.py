@@ -62,6 +62,12 @@ class ObstacleTerm:
         self.weight, self.margin, self.h = float(weight), float(margin), h
         if not self.discs or not all(isinstance(d, Disc) for d in self.discs):
             raise ValueError(f"ObstacleTerm needs at least one Disc, got {discs!r}")
+        if getattr(robot, "task_dim", None) != 2 or not hasattr(robot, "link_points"):
+            # a disc is in the arm's plane: for a spatial arm its links' x, y alone would be
+            # kept off it, as if the disc were an endless vertical cylinder
+            raise ValueError(f"ObstacleTerm needs a planar arm (a task x, y and link_points); "
+                             f"the {getattr(robot, 'name', robot)!r} has a "
+                             f"{getattr(robot, 'task_dim', '?')}-D task")
         finite = np.isfinite([self.weight, self.margin, h]).all()
         if not (finite and self.weight > 0 and self.margin >= 0 and h > 0):
             raise ValueError(f"ObstacleTerm: the weight and the difference step h must be "

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 
 import numpy as np
@@ -125,8 +125,10 @@ class UrdfRobot:
         pin = _pinocchio()
         if not isinstance(task, str) or task not in TASKS:
             raise UrdfError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
-        if not (length_scale > 0 and np.isfinite(length_scale)):
-            raise UrdfError(f"the length scale must be positive, got {length_scale}")
+        if (isinstance(length_scale, bool) or not isinstance(length_scale, (int, float, np.number))
+                or not (length_scale > 0 and np.isfinite(length_scale))):
+            raise UrdfError(f"the length scale must be a positive number (metres), got "
+                            f"{length_scale!r}")
         full, problems = _read_model(pin, path)
         if not full.existFrame(tip):
             names = sorted({f.name for f in full.frames if f.name != "universe"})
@@ -151,10 +153,16 @@ class UrdfRobot:
                             f"{task} task of dimension {TASKS[task]} needs more (a redundant arm)"
                             + ("; this arm moves its tip in the x-y plane only: for x, y, the "
                                "planar task (--task planar; task='planar')" if planar else ""))
-        if neutral is not None:
-            robot.neutral = np.array(neutral, dtype=float)
-            if robot.neutral.shape != (robot.n_joints,):
-                raise UrdfError(f"neutral needs {robot.n_joints} values")
+        if task == "planar" and not _moves_in_plane(replace(robot, task="position")):
+            # the planar task reads x, y only: a tip that also moves along z would wander in
+            # z unseen, a loop on the path's x, y but not on the path
+            raise UrdfError(f"{path}: the chain to {tip!r} also moves its tip along z; the "
+                            f"planar task is for an arm that moves in the x-y plane (x, y; z "
+                            f"would be left free): use the position task (x, y, z)")
+        if neutral is not None:  # n finite numbers: the start of every search for q0
+            from ..core.band import joint_angles
+
+            robot.neutral = joint_angles(neutral, robot, UrdfError, name="neutral")
         return robot
 
     @classmethod
@@ -838,7 +846,29 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     inside; from the neutral posture, it then tries the middle of every range too, and then
     START_SAMPLES postures drawn within the ranges (the same ones on every run), keeping the
     start least beyond them. A start that stays beyond them is returned all the same
-    (:meth:`UrdfRobot.joints_beyond_limits` names the joints)."""
+    (:meth:`UrdfRobot.joints_beyond_limits` names the joints). On a path round the base, the
+    joints the loop turns are moved by whole turns to leave the loop room for them; where no
+    whole turn does, the search runs again with those joints' limits narrowed by their turns
+    (another posture on x(0)), and its start is kept if its loop goes less far beyond them."""
+    from ..core.setups import ReachError
+
+    q0 = _room_for_the_turns(robot, path, _start_on_x0(robot, path, guess, margin))
+    if guess is None and _turns_excess(robot, path, q0) > 0:
+        # No whole turn of the winding joint makes room for the loop's turn from this start,
+        # but another posture on x(0) may (the arm reaching over from the other side, say):
+        # look for a start again with that joint's limits narrowed by the turn it makes.
+        narrowed = _narrowed_for_the_turns(robot, path, q0)
+        if narrowed is not None:
+            with contextlib.suppress(ReachError):
+                q = _room_for_the_turns(robot, path, _start_on_x0(narrowed, path, None, margin))
+                if (_worst_excess(robot, q) <= _worst_excess(robot, q0)
+                        and _turns_excess(robot, path, q) < _turns_excess(robot, path, q0)):
+                    q0 = q
+    return q0
+
+
+def _start_on_x0(robot, path, guess, margin):
+    """arm_start's search on x(0), before the room for the turns."""
     from ..core.newton import NewtonError, NewtonOptions, newton
     from ..core.setups import ReachError
     from .limits import JointLimitTerm, TermQuality
@@ -883,7 +913,7 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
                     q0 = q
             if not robot.joints_beyond_limits(q0):
                 break
-    return _room_for_the_turns(robot, path, q0)
+    return q0
 
 
 START_RETRIES = 3  # arm_start's new starts from inside the limits (one sufficed on the Panda)
@@ -895,6 +925,35 @@ SAMPLE_STEP = float(np.deg2rad(5.0))
 
 def _worst_excess(robot, q) -> float:
     return float(limit_excess(q, robot.lower, robot.upper).max())
+
+
+def _turn_spans(robot, path, q0):
+    """(j, lowest, highest) per joint j that the loop from q0 turns: the values it covers."""
+    from ..core.winding import loop_winding
+
+    if not robot.winding_axis:
+        return []
+    k = loop_winding(robot, path, q0)
+    return [(j, q0[j] + min(0.0, 2 * np.pi * k[j]), q0[j] + max(0.0, 2 * np.pi * k[j]))
+            for j in np.flatnonzero(k)]
+
+
+def _turns_excess(robot, path, q0) -> float:
+    """How far the turns of the loop from q0 go beyond their joints' limits (0: within)."""
+    return max([max(robot.lower[j] - low, high - robot.upper[j], 0.0)
+                for j, low, high in _turn_spans(robot, path, q0)], default=0.0)
+
+
+def _narrowed_for_the_turns(robot, path, q0):
+    """The robot with each turning joint's limits narrowed by its turn, so that a start within
+    them leaves the loop room for the turn; None when some range cannot hold its turn."""
+    lower, upper = robot.lower.copy(), robot.upper.copy()
+    for j, low, high in _turn_spans(robot, path, q0):
+        lower[j] += q0[j] - low
+        upper[j] -= high - q0[j]
+        if not lower[j] < upper[j]:
+            return None
+    return replace(robot, lower=lower, upper=upper)
 
 
 def _room_for_the_turns(robot, path, q0):

@@ -48,6 +48,12 @@ def check_number(owner, name, value, *, low=None, high=None, integer=False, low_
         raise OptionError(f"{owner}: {name} must be a number, got {value!r}")
     if not isinstance(value, (int, np.integer)) and not math.isfinite(value):
         raise OptionError(f"{owner}: {name} must be finite, got {value!r}")
+    if not integer:  # a whole number beyond any float (10**400) is not a finite setting
+        try:
+            float(value)
+        except OverflowError:
+            raise OptionError(f"{owner}: {name} must be finite, got a whole number of "
+                              f"{len(str(abs(int(value))))} digits") from None
     if integer and int(value) != value:
         raise OptionError(f"{owner}: {name} must be a whole number, got {value!r}")
     if integer and not isinstance(value, (int, np.integer)):
@@ -130,7 +136,9 @@ class NewtonOptions:
         if not self.decrease < 1:
             raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
         check_number(who, "n_search", self.n_search, low=2, high=MAX_SEARCH, integer=True)
-        check_number(who, "singular_threshold", self.singular_threshold, low=0, low_open=True)
+        # squared against λ_min(JJᵀ): beyond 1e150 its square is no longer a float
+        check_number(who, "singular_threshold", self.singular_threshold, low=0, low_open=True,
+                     high=1e150)
         check_number(who, "damping", self.damping, low=0, low_open=True)
         check_number(who, "max_iter", self.max_iter, low=1, integer=True)
         check_number(who, "min_step", self.min_step, low=0, low_open=True)

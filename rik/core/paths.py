@@ -252,7 +252,11 @@ def path_from_csv_rows(name, rows, *, dim=None, close=False, tol=None) -> Spline
         raise PathError(f"{name}: dim must be 2 (x, y) or 3 (x, y, z), got {dim!r}")
     header = [h.strip().lower() for h in rows[0]]
     if header[:2] != ["x", "y"] or header[2:] not in ([], ["z"]):
-        raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got {','.join(rows[0])!r}")
+        hint = ("; a pose path is for an arm from URDF with the pose task (--urdf ... --task "
+                "pose; in Python rik.beyond.posepath.read_arm_path_csv(file, 'pose'))"
+                if header == ["x", "y", "z", "qx", "qy", "qz", "qw"] else "")
+        raise PathError(f"{name}: the header must be 'x,y' or 'x,y,z', got "
+                        f"{','.join(rows[0])!r}{hint}")
     width = len(header)
     points = np.array(numeric_rows(name, rows, width))
     if dim is not None:

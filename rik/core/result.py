@@ -281,7 +281,8 @@ def write_atomic(filename, text: str) -> None:
 
     * A regular file (or a new name) is written as a temporary file in the same folder,
       flushed to disk and renamed over the target: a failure (disk full, no permission)
-      leaves the old file as it was and no temporary file behind. The new file gets the mode
+      leaves the old file as it was and no temporary file behind. A file this user may not
+      write (read-only) is refused as ``open`` would refuse it, not replaced. The new file gets the mode
       an existing file had, else the one the umask gives (0666 & ~umask), as ``open`` would.
     * A symbolic link is followed: its target is replaced as above and the link stays.
     * A name for one of this process's open descriptors (/dev/stdout, /dev/fd/N) is written
@@ -315,6 +316,10 @@ def write_atomic(filename, text: str) -> None:
         with open(target, "w", newline="") as fh:  # a device or FIFO: write through
             fh.write(text)
         return
+    if info is not None and not os.access(target, os.W_OK):
+        # a file one may not write (chmod a-w): open() would refuse it, so a rename over it
+        # (the folder is writable) must not replace it
+        raise PermissionError(errno.EACCES, "Permission denied", os.fspath(filename))
     mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
     try:
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=".rik-", suffix=".tmp")

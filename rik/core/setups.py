@@ -193,4 +193,8 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     if found:
         start_on = getattr(robot, "start_on", None)
         q0 = start_on(path) if start_on is not None else start_on_path(robot, path)
+    else:  # n finite angles, as solve will want them (whether on x(0) is solve's to say)
+        from .band import StartError, joint_angles
+
+        q0 = joint_angles(q0, robot, StartError)
     return Setup(robot, path, np.asarray(q0, dtype=float), tol=tol), found

@@ -42,7 +42,14 @@ def _inverse_and_det(G):
         det = a * A + b * B + c * C
         adj = np.stack([A, B, C, B, D, E, C, E, F], -1).reshape(G.shape)
         return adj / det[..., None, None], det
-    return np.linalg.inv(G), np.linalg.det(G)
+    det = np.linalg.det(G)
+    try:
+        return np.linalg.inv(G), det
+    except np.linalg.LinAlgError:  # an exactly singular matrix in the batch (m > 3)
+        inv = np.full(G.shape, np.nan)
+        regular = det != 0  # LAPACK's LU met no zero pivot: those matrices invert
+        inv[regular] = np.linalg.inv(G[regular])
+        return inv, det
 
 
 def smallest_eigenvalue(G):

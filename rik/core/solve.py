@@ -49,7 +49,7 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
     >>> options_for("scheme2", "table", levels=4).start, options_for("scheme2").levels
     ('q0', 8)
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     cls = METHODS[method].options
     if options is None:

@@ -85,7 +85,7 @@ def rmp_gains(key, gains, cycles=6):
     st = paper_setup(*key)
     rows = []
     for c in gains:
-        rec = repeat_path(st.robot, st.path, st.q0, "rmp", cycles, gain=c)
+        rec = repeat_path(st.robot, st.path, st.q0, "rmp", cycles, gain=c, tol=st.tol)
         rows.append({"gain κ": c, "gap after 1 cycle [°]": rec[0]["gap_deg"],
                      f"gap after {cycles} cycles [°]": rec[-1]["gap_deg"],
                      "length of the last cycle [°]": rec[-1]["length_deg"]})

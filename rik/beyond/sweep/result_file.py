@@ -201,10 +201,24 @@ class _ResultFile:
                 self._fh.write(self._header())
 
     def append(self, key, outputs):
-        self.open()
-        csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
-        self._fh.flush()  # a row on disk is a cell that is never computed again
+        try:
+            self.open()
+            csv.writer(self._fh, lineterminator="\n").writerow(list(key) + outputs)
+            self._fh.flush()  # a row on disk is a cell that is never computed again
+        except OSError as exc:  # a full disk, a quota, a lost network file system
+            self._drop()
+            raise SweepError(f"cannot write the result file {self.path}: "
+                             f"{exc.strerror or exc}; the rows written before are in it (a "
+                             "row cut off is dropped), and a rerun computes the rest") from None
         self.done[self.layout.match(key)] = outputs
+
+    def _drop(self):
+        """Close the appending file after a failed write: what its buffer still holds is lost
+        (its cell is computed again by a rerun), and the close's own failure is not raised."""
+        fh, self._fh = self._fh, None
+        if fh is not None:
+            with contextlib.suppress(OSError):
+                fh.close()
 
     def close(self):
         """Close the file and release its lock; a file this sweep created and left empty (no
@@ -212,7 +226,11 @@ class _ResultFile:
         try:
             if self._fh is not None:
                 fh, self._fh = self._fh, None
-                fh.close()
+                try:
+                    fh.close()
+                except OSError as exc:
+                    raise SweepError(f"cannot write the result file {self.path}: "
+                                     f"{exc.strerror or exc}") from None
         finally:
             self._release(remove=True)
 
