@@ -63,8 +63,9 @@ def _shown(robot, q) -> np.ndarray:
 
 
 def _format_q(robot, q) -> str:
-    """'1.00, 2.00' (degrees), with ' m' after a prismatic joint's metres."""
-    return ", ".join(f"{v:.2f}" if rev else f"{v:.4f} m"
+    """'1.00, 2.00' (degrees), with ' m' after a prismatic joint's metres; a value that
+    rounds to zero prints as 0.00, not -0.00."""
+    return ", ".join(f"{round(v, 2) + 0.0:.2f}" if rev else f"{round(v, 4) + 0.0:.4f} m"
                      for v, rev in zip(_shown(robot, q), revolute_joints(robot)))
 
 
@@ -127,8 +128,9 @@ def _check_args(args):
                                  "write the loop to another file")
     if getattr(args, "close", False) and not args.path_file:
         raise UsageError("--close joins the ends of a --path-file; the paper's paths are closed")
-    if getattr(args, "repeat", None) is not None and args.repeat < 1:
-        raise UsageError("--repeat must be at least 1")
+    repeat = getattr(args, "repeat", None)
+    if repeat is not None and not 1 <= repeat <= MAX_REPEAT:
+        raise UsageError(f"--repeat must lie in 1..{MAX_REPEAT}, got {repeat}")
     if args.command == "bench" and args.workers is not None:
         if args.workers < 1:
             raise UsageError("--workers must be at least 1")
@@ -149,6 +151,10 @@ def _same_regular_file(a, b) -> bool:
         return False
     return stat.S_ISREG(sa.st_mode) and os.path.samestat(sa, sb)
 
+
+# bench --repeat: a median of more runs moves by less than the machine's noise; a slip
+# (1000 for 10) would run for hours
+MAX_REPEAT = 100
 
 ARM_ROBOTS = ("panda",)  # shipped URDF models (rik/data)
 
@@ -200,12 +206,14 @@ def _setup(args):
             notes.append(f"rik: {args.path_file} has a z column; the {robot.name} is planar and "
                          "follows x,y only")
     q0 = _parse_q0(args.q0, robot) if args.q0 is not None else None
-    origin = f"the {robot.name}'s neutral posture"
+    # a paper robot's name is a noun (the pendulum), an arm's from URDF a name (my_arm)
+    origin = (f"the neutral posture of {robot.name}" if arm is not None
+              else f"the {robot.name}'s neutral posture")
     if arm is not None and q0 is None:
         setup, _ = user_setup(robot, path)  # the arm's own start, off its limits if it can
         beyond = arm.joints_beyond_limits(setup.q0)
         # arm_start starts again from within the limits when the neutral posture leads beyond
-        origin += " (and from within the limits where that start lands beyond them)"
+        origin += " (or from inside the limits, should that start land beyond them)"
         how = (_within_limits(arm, setup.q0) if not beyond else
                f"; it is beyond the limits of {', '.join(beyond)}, and no start within them was "
                "found (give one with --q0)")

@@ -57,8 +57,8 @@ def test_text_summary_names_task_tip_and_limits(run_cli):
         assert words in res.stdout
     assert re.search(r"found on x\(0\) by Newton .*, within the joint limits\n", res.stderr)
     # arm_start may start again from within the limits: the note names both origins
-    assert ("from the panda's neutral posture (and from within the limits where that start "
-            "lands beyond them)") in res.stderr
+    assert ("from the neutral posture of panda (or from inside the limits, should that start "
+            "land beyond them)") in res.stderr
     assert "warning" not in res.stderr  # within the limits: nothing to warn of
 
 

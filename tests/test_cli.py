@@ -303,3 +303,11 @@ def test_stdout_closed():
     assert res.returncode == 2, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
     assert "standard output is closed" in res.stderr
+
+
+@pytest.mark.parametrize("repeat", ["0", "101"])
+def test_bench_repeat_has_bounds(repeat, capsys):
+    from rik.cli import main
+
+    assert main(["bench", "--repeat", repeat]) == 2
+    assert capsys.readouterr().err == f"rik: error: --repeat must lie in 1..100, got {repeat}\n"

@@ -1024,6 +1024,8 @@ def _slow_task(cell):
 
 
 @pytest.mark.slow
+# the sweep may start before the worker has joined: it is told so (SweepWarning), and waits
+@pytest.mark.filterwarnings("ignore::rik.beyond.sweep.SweepWarning")
 def test_a_scheduler_that_goes_away_ends_the_sweep_with_an_error_not_a_hang(tmp_path):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(
         [str(ROOT / "tests"), str(ROOT)]
