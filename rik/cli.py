@@ -573,14 +573,14 @@ def _quiet_dask():
 @contextlib.contextmanager
 def _sweep_warnings_on_one_line(progress):
     """While the block runs, a SweepWarning prints as one line, ``rik: warning: ...``, on
-    a line of its own (the progress line, drawn again at the next cell, is cleared first)."""
+    a line of its own (the progress line is cleared first; its clock draws it again)."""
     with warnings.catch_warnings():
         shown = warnings.showwarning
 
         def show(message, category, filename, lineno, file=None, line=None):
             if not issubclass(category, SweepWarning):
                 return shown(message, category, filename, lineno, file, line)
-            progress.close()
+            progress.clear()
             print(f"rik: warning: {message}", file=sys.stderr, flush=True)
 
         warnings.showwarning = show
@@ -599,6 +599,7 @@ def cmd_sweep(args):
         try:
             df = runner[args.kind](args, run)
         except KeyboardInterrupt:
+            progress.close()  # the line off the terminal, its clock stopped, before the words
             if args.out and os.path.exists(args.out):
                 print(f"rik: the finished cells are in {args.out}; run the same command again "
                       "to compute the rest", file=sys.stderr)
