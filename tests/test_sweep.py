@@ -5,6 +5,7 @@ logic); the ones marked slow start Dask clusters: a LocalCluster, one whose work
 mid-sweep, and an external ``dask scheduler`` with two ``dask worker`` processes.
 """
 import csv
+import errno
 import re
 import os
 import signal
@@ -1413,17 +1414,72 @@ def test_two_local_clusters_started_at_once_get_their_own_settings_and_leave_non
     assert dask.config.get("distributed.worker.profile.enabled") is True  # Dask's default
 
 
-@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
-def test_full_disk_is_a_sweep_error():
-    with pytest.raises(SweepError, match="cannot write the result file /dev/full: No space"):
-        placement.sweep(rik.PlanarPendulum(), 1, [0.0], [0.0], radius=0.9, levels=2,
-                        out="/dev/full", scheduler="inline")
+@pytest.fixture
+def disk_full_after(monkeypatch):
+    """The result file's disk fills up after ``rows`` more rows (an OSError, ENOSPC)."""
+    from rik.beyond.sweep.result_file import _ResultFile
+
+    budget = [0]
+    opened = _ResultFile.open
+
+    class FillingUp:
+        def __init__(self, fh):
+            self.fh = fh
+
+        def write(self, text):
+            if budget[0] <= 0:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            budget[0] -= 1
+            return self.fh.write(text)
+
+        def __getattr__(self, name):
+            return getattr(self.fh, name)
+
+    def open_filling_up(self):
+        if self._fh is None:
+            opened(self)
+            self._fh = FillingUp(self._fh)
+
+    def fill_after(rows):
+        budget[0] = rows
+        monkeypatch.setattr(_ResultFile, "open", open_filling_up)
+
+    return fill_after
 
 
-@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
-def test_full_disk_on_the_command_line(run_cli):
-    res = run_cli("sweep", "placement", "--robot", "pendulum", "--grid", "1x1", "--levels", "2",
-                  "--scheduler", "inline", "--out", "/dev/full")
-    assert res.returncode == 2, res.stderr
-    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
-    assert res.stderr.startswith("rik: error: cannot write the result file /dev/full")
+def test_a_disk_that_fills_up_mid_sweep_is_one_error_and_a_rerun_computes_the_rest(
+        counting, disk_full_after, tmp_path, monkeypatch):
+    out = tmp_path / "sweep.csv"
+    disk_full_after(5)
+    with pytest.raises(SweepError, match=r"cannot write the result file .*sweep.csv: No space "
+                                         r"left on device; the rows written before are in it"):
+        counting(out)
+    assert len(rows_of(out)) == 1 + 5  # the header and the rows the disk took
+    monkeypatch.undo()  # room again: the rerun computes only the cells not in the file
+    df = counting(out)
+    assert len(CALLS) == len(GRID) - 5 and df.attrs["reused"] == 5
+    assert len(rows_of(out)) == 1 + len(GRID)
+
+
+def test_a_disk_that_fills_up_is_one_line_on_the_command_line(disk_full_after, tmp_path,
+                                                                capsys):
+    out = tmp_path / "map.csv"
+    disk_full_after(0)
+    code = cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "1x1", "--levels",
+                     "2", "--scheduler", "inline", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith(f"rik: error: cannot write the result file {out}: No space left")
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+def test_a_result_file_that_is_not_a_regular_file_is_refused_at_once(kind, tmp_path):
+    if kind == "fifo":
+        out = tmp_path / "pipe"
+        os.mkfifo(out)  # nobody reads it: opening it to write would wait for ever
+    else:
+        out = Path(os.devnull)
+    exc = raised_before_hanging(lambda: run_sweep(counting_task, GRID, ("product", "half"),
+                                                  out=out, scheduler="inline"))
+    assert isinstance(exc, SweepError)
+    assert f"the result file {out} is not a regular file" in str(exc)

@@ -40,6 +40,11 @@ class _ResultFile:
             raise SweepError("the result file's name is empty")
         if self.path.is_dir():
             raise SweepError(f"the result file {str(path)!r} is a folder, not a file")
+        if self.path.exists() and not self.path.is_file():
+            # a FIFO would wait for a reader (and lose its rows to it), a device keeps nothing
+            raise SweepError(f"the result file {path} is not a regular file (a FIFO or a "
+                             "device): a sweep reads its file back to resume; give a file's "
+                             "name, or no file to have the rows printed")
         self.columns, self.n_in = layout.columns, layout.n_in
         self.done = {}  # inputs as compared (_Layout.match) -> output texts
         self._fh = None
