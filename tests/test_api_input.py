@@ -406,6 +406,7 @@ def test_user_setup_keeps_its_tolerance_and_refuses_a_bad_one():
 
 @pytest.mark.parametrize("change, words", [
     ({"tol": 10 ** 400}, "tol must be finite, got a whole number of 401 digits"),
+    ({"tol": 10 ** 5000}, "tol must be finite, got a whole number of more digits than"),
     ({"singular_threshold": 1e300}, r"singular_threshold must be <= 1e\+150"),
 ])
 def test_settings_beyond_a_float_are_refused_by_name(change, words):

@@ -39,3 +39,5 @@ def test_a_table_s_text_form_is_its_numbers_not_an_address():
     shown, _ = DisplayFormatter().format(tables.stable_ids(df.style.format("{:.1f}")))
     assert shown["text/plain"] == df.to_string() and "0x" not in shown["text/plain"]
     assert 'id="T_' in shown["text/html"] and "12.5" in shown["text/html"]
+    again = tables.stable_ids(tables.stable_ids(df.style))  # a table, not a table of a table
+    assert type(again).__mro__[1] is type(df.style)

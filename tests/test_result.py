@@ -75,9 +75,13 @@ def _as_user(fn):
     if pid == 0:  # the child: drop root, run, report
         os.close(r)
         try:
-            os.setgid(65534)
-            os.setuid(65534)
-            out = fn()
+            try:
+                os.setgid(65534)
+                os.setuid(65534)
+            except OSError:  # a user namespace without that user (rootless containers)
+                out = "no other user"
+            else:
+                out = fn()
         except BaseException as exc:  # noqa: BLE001
             out = f"{type(exc).__name__}"
         os.write(w, out.encode())
@@ -86,6 +90,8 @@ def _as_user(fn):
     with os.fdopen(r) as fh:
         out = fh.read()
     os.waitpid(pid, 0)
+    if out == "no other user":
+        pytest.skip("root cannot become another user here")
     return out
 
 
@@ -100,7 +106,10 @@ def test_read_only_file_is_not_replaced():
         target.write_text("precious\n")
         target.chmod(0o444)
         if os.geteuid() == 0:
-            os.chown(target, 65534, 65534)
+            try:
+                os.chown(target, 65534, 65534)
+            except OSError:  # a user namespace without that user (rootless containers)
+                pytest.skip("root cannot give a file to another user here")
 
         def write():
             try:

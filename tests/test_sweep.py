@@ -510,15 +510,26 @@ def test_cli_unreachable_scheduler_is_one_line_and_status_2(tmp_path, capsys):
 
 
 def test_a_cluster_without_workers_is_said_in_one_line_and_the_sweep_waits_for_one(
-        tmp_path, capsys):
+        tmp_path, capsys, monkeypatch):
     from dask.distributed import LocalCluster
 
+    from rik.beyond.sweep import runner
+
+    asked = threading.Event()  # the sweep has asked the scheduler for its workers
+    check = runner._warn_if_no_workers
+
+    def checked(client):
+        try:
+            check(client)
+        finally:
+            asked.set()
+
+    monkeypatch.setattr(runner, "_warn_if_no_workers", checked)
     out = tmp_path / "map.csv"
     with LocalCluster(n_workers=0, processes=False, host="127.0.0.1", protocol="tcp",
                       dashboard_address=None) as cluster:
-        def join_later():  # a worker joins once the sweep's client has connected
-            wait_for(lambda: len(cluster.scheduler.clients) > 1, what="the sweep's client")
-            time.sleep(0.5)
+        def join_later():  # a worker joins once the sweep has found none (not after a sleep:
+            assert asked.wait(120)  # a loaded machine may take longer than it to ask)
             cluster.scale(1)
 
         joiner = threading.Thread(target=join_later, daemon=True)

@@ -443,3 +443,20 @@ def test_the_planar_task_refuses_an_arm_that_moves_its_tip_along_z(tmp_path):
 def test_from_urdf_names_a_bad_length_scale_or_neutral_posture(kwargs, words):
     with pytest.raises(UrdfError, match=words):
         UrdfRobot.from_urdf(ARM7, "tool", "position", **kwargs)
+
+
+@pytest.mark.parametrize("rpy, axis", [("3.14159 0 0", "0 0 1"),  # upside down, pi to 6 digits
+                                       ("1.5708 0 0", "0 1 0")])  # y turned onto z, 4 digits
+def test_the_planar_task_takes_a_planar_arm_whose_urdf_rounds_its_angles(tmp_path, rpy, axis):
+    # the angles in the URDF's own digits: each axis is off ±z by a few µrad
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+        f'<origin xyz="{0 if i == 1 else 0.3} 0 0" rpy="{rpy if i == 1 else "0 0 0"}"/>'
+        f'<axis xyz="{axis}"/><limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>'
+        for i in range(1, 4))
+    file = tmp_path / "rounded3.urdf"
+    file.write_text('<robot name="rounded3">' + "".join(f'<link name="l{i}"/>' for i in range(4))
+                    + '<link name="tip"/>' + joints + '<joint name="t" type="fixed"><parent '
+                    'link="l3"/><child link="tip"/><origin xyz="0.3 0 0"/></joint></robot>')
+    arm = UrdfRobot.from_urdf(str(file), "tip", "planar")  # was: 'also moves its tip along z'
+    assert arm.task == "planar" and arm.n_joints == 3

@@ -139,6 +139,34 @@ def test_the_automatic_start_finds_another_posture_when_no_whole_turn_makes_room
     assert loop.closed and loop.winding[0] == 1 and not robot.joints_beyond_limits(loop.q)
 
 
+def test_the_second_search_starts_within_its_narrowed_limits(tmp_path):
+    # joint 1 spans ±220° and the neutral posture is bent (joint 1 at 0): the loop's turn
+    # fits only from joint 1 in [-220°, -140°]. Newton from the neutral posture, 140° outside
+    # that window, failed in the narrowed search, and the start left the turn 140° beyond
+    axes = ["0 0 1", "0 1 0"] * 3 + ["0 0 1"]
+    joints = "".join(
+        f'<joint name="q{i}" type="revolute"><parent link="{"base" if i == 1 else f"a{i - 1}"}"/>'
+        f'<child link="a{i}"/><origin xyz="0 0 {(0.1, 0.2, 0.25, 0.25, 0.2, 0.2, 0.1)[i - 1]}"/>'
+        f'<axis xyz="{axes[i - 1]}"/><limit lower="{-3.84 if i == 1 else -2.8}" '
+        f'upper="{3.84 if i == 1 else 2.8}" effort="1" velocity="1"/></joint>'
+        for i in range(1, 8))
+    file = tmp_path / "wide7.urdf"
+    file.write_text('<robot name="wide7"><link name="base"/>'
+                    + "".join(f'<link name="a{i}"/>' for i in range(1, 8))
+                    + f'<link name="flange"/>{joints}<joint name="f" type="fixed">'
+                    '<parent link="a7"/><child link="flange"/><origin xyz="0 0 0.08"/>'
+                    '</joint></robot>')
+    robot = UrdfRobot.from_urdf(str(file), "flange", neutral=(0, -0.8, 0, -2.0, 0, 1.5, 0))
+    t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    path = rik.path_from_points(np.c_[0.3 * np.cos(t), 0.3 * np.sin(t), np.full(24, 0.3)],
+                                close=True)
+    q0 = arm_start(robot, path)
+    assert np.allclose(robot.fk(q0), path(0.0), atol=1e-6)
+    assert not robot.joints_beyond_limits(q0)
+    assert robot.lower[0] <= q0[0] and q0[0] + 2 * np.pi <= robot.upper[0]
+    assert robot.neutral[0] == 0.0  # the robot's own neutral posture is left as it was
+
+
 LIFT_PAN = """<?xml version="1.0"?>
 <robot name="liftpan">
   <link name="base"/><link name="torso"/><link name="l1"/><link name="l2"/><link name="l3"/>

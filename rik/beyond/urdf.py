@@ -530,13 +530,20 @@ class UrdfRobot:
 
 
 def _moves_in_plane(robot, samples=8) -> bool:
-    """Whether the arm's tip never moves along z (its Jacobian's z row is zero at ``samples``
-    configurations drawn within the limits): an arm of the x-y plane."""
+    """Whether the arm's tip never moves along z (its Jacobian's z row is zero, to
+    PLANE_TOL of the largest entry, at ``samples`` configurations drawn within the limits):
+    an arm of the x-y plane."""
     rng = np.random.default_rng(0)
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
     J = robot.jacobian(rng.uniform(lo, hi, (samples, robot.n_joints)))
-    return bool(np.abs(J[:, 2, :]).max() <= 1e-9 * max(np.abs(J).max(), 1e-300))
+    return bool(np.abs(J[:, 2, :]).max() <= PLANE_TOL * max(np.abs(J).max(), 1e-300))
+
+
+# a planar arm's URDF often writes its angles to a few digits (rpy="1.5708 0 0", "3.14159"):
+# axes off z by ~4e-6 rad, a tip that moves along z by 4 µm per metre; a spatial arm's z row
+# is of the order of its others
+PLANE_TOL = 1e-4
 
 
 def _rotation_onto_z(a) -> np.ndarray:
@@ -946,14 +953,17 @@ def _turns_excess(robot, path, q0) -> float:
 
 def _narrowed_for_the_turns(robot, path, q0):
     """The robot with each turning joint's limits narrowed by its turn, so that a start within
-    them leaves the loop room for the turn; None when some range cannot hold its turn."""
+    them leaves the loop room for the turn; None when some range cannot hold its turn. Its
+    neutral posture, where the search starts, is brought within the narrowed limits (as
+    from_urdf clips it to the limits): from outside them, the limit term's steep pull made
+    Newton fail, and the search with it."""
     lower, upper = robot.lower.copy(), robot.upper.copy()
     for j, low, high in _turn_spans(robot, path, q0):
         lower[j] += q0[j] - low
         upper[j] -= high - q0[j]
         if not lower[j] < upper[j]:
             return None
-    return replace(robot, lower=lower, upper=upper)
+    return replace(robot, lower=lower, upper=upper, neutral=np.clip(robot.neutral, lower, upper))
 
 
 def _room_for_the_turns(robot, path, q0):

@@ -52,8 +52,12 @@ def check_number(owner, name, value, *, low=None, high=None, integer=False, low_
         try:
             float(value)
         except OverflowError:
+            try:
+                digits = f"{len(str(abs(int(value))))} digits"
+            except ValueError:  # beyond Python's int-to-text limit (4300 digits by default)
+                digits = "more digits than Python prints"
             raise OptionError(f"{owner}: {name} must be finite, got a whole number of "
-                              f"{len(str(abs(int(value))))} digits") from None
+                              f"{digits}") from None
     if integer and int(value) != value:
         raise OptionError(f"{owner}: {name} must be a whole number, got {value!r}")
     if integer and not isinstance(value, (int, np.integer)):

@@ -93,6 +93,9 @@ ROW_NAMES = {"pinv": row_label("pinv"),
 def _text_styler(cls):
     """``cls`` (pandas' Styler) whose text form is its table: IPython's plain-text display
     asks the class for ``_repr_pretty_``."""
+    if "_repr_pretty_" in cls.__dict__:  # one of these already (stable_ids called twice)
+        return cls
+
     def _repr_pretty_(self, printer, cycle):
         printer.text(self.data.to_string())
 
