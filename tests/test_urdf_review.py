@@ -109,32 +109,47 @@ def test_the_automatic_start_makes_room_for_the_turn_or_leaves_q0(tmp_path):
     assert -3 <= q[0] <= 3
 
 
-def test_the_automatic_start_finds_another_posture_when_no_whole_turn_makes_room(tmp_path):
-    # joint 1 spans 1.05 turns (±3.3 rad); the path starts behind the base, where Newton from
-    # the straight-up neutral posture reaches over the top with joint 1 at 0: no whole turn
-    # of it then leaves room for the loop's turn (0 .. 360° goes 171° beyond). Facing the
-    # start (joint 1 at -180°) the same turn fits, -180° .. 180°.
+def _wide7(tmp_path, joint1, **kwargs):
+    """A 7-joint arm (yaw, pitch, ... about z and y, straight up at q = 0) whose joint 1 spans
+    ±``joint1`` rad, the others ±2.8 rad."""
     axes = ["0 0 1", "0 1 0"] * 3 + ["0 0 1"]
+    lengths = (0.1, 0.2, 0.25, 0.25, 0.2, 0.2, 0.1)
     joints = "".join(
         f'<joint name="q{i}" type="revolute"><parent link="{"base" if i == 1 else f"a{i - 1}"}"/>'
-        f'<child link="a{i}"/><origin xyz="0 0 {(0.1, 0.2, 0.25, 0.25, 0.2, 0.2, 0.1)[i - 1]}"/>'
-        f'<axis xyz="{axes[i - 1]}"/><limit lower="{-3.3 if i == 1 else -2.8}" '
-        f'upper="{3.3 if i == 1 else 2.8}" effort="1" velocity="1"/></joint>'
-        for i in range(1, 8))
+        f'<child link="a{i}"/><origin xyz="0 0 {lengths[i - 1]}"/><axis xyz="{axes[i - 1]}"/>'
+        f'<limit lower="{-(joint1 if i == 1 else 2.8)}" upper="{joint1 if i == 1 else 2.8}" '
+        'effort="1" velocity="1"/></joint>' for i in range(1, 8))
     file = tmp_path / "wide7.urdf"
     file.write_text('<robot name="wide7"><link name="base"/>'
                     + "".join(f'<link name="a{i}"/>' for i in range(1, 8))
                     + f'<link name="flange"/>{joints}<joint name="f" type="fixed">'
                     '<parent link="a7"/><child link="flange"/><origin xyz="0 0 0.08"/>'
                     '</joint></robot>')
-    robot = UrdfRobot.from_urdf(str(file), "flange")
-    t = np.pi + np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    path = rik.path_from_points(np.c_[0.6 * np.cos(t), 0.6 * np.sin(t), np.full(24, 0.5)],
+    return UrdfRobot.from_urdf(str(file), "flange", **kwargs)
+
+
+def _round_the_base(radius, z, phase=0.0):
+    t = phase + np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    return rik.path_from_points(np.c_[radius * np.cos(t), radius * np.sin(t), np.full(24, z)],
                                 close=True)
+
+
+def _starts_with_room_for_the_turn(robot, path):
     q0 = arm_start(robot, path)
     assert np.allclose(robot.fk(q0), path(0.0), atol=1e-6)
     assert not robot.joints_beyond_limits(q0)
     assert robot.lower[0] <= q0[0] and q0[0] + 2 * np.pi <= robot.upper[0]
+    return q0
+
+
+def test_the_automatic_start_finds_another_posture_when_no_whole_turn_makes_room(tmp_path):
+    # joint 1 spans 1.05 turns (±3.3 rad); the path starts behind the base, where Newton from
+    # the straight-up neutral posture reaches over the top with joint 1 at 0: no whole turn
+    # of it then leaves room for the loop's turn (0 .. 360° goes 171° beyond). Facing the
+    # start (joint 1 at -180°) the same turn fits, -180° .. 180°.
+    robot = _wide7(tmp_path, 3.3)
+    path = _round_the_base(0.6, 0.5, phase=np.pi)
+    q0 = _starts_with_room_for_the_turn(robot, path)
     loop = rik.solve(robot, path, q0, "scheme2")
     assert loop.closed and loop.winding[0] == 1 and not robot.joints_beyond_limits(loop.q)
 
@@ -143,27 +158,8 @@ def test_the_second_search_starts_within_its_narrowed_limits(tmp_path):
     # joint 1 spans ±220° and the neutral posture is bent (joint 1 at 0): the loop's turn
     # fits only from joint 1 in [-220°, -140°]. Newton from the neutral posture, 140° outside
     # that window, failed in the narrowed search, and the start left the turn 140° beyond
-    axes = ["0 0 1", "0 1 0"] * 3 + ["0 0 1"]
-    joints = "".join(
-        f'<joint name="q{i}" type="revolute"><parent link="{"base" if i == 1 else f"a{i - 1}"}"/>'
-        f'<child link="a{i}"/><origin xyz="0 0 {(0.1, 0.2, 0.25, 0.25, 0.2, 0.2, 0.1)[i - 1]}"/>'
-        f'<axis xyz="{axes[i - 1]}"/><limit lower="{-3.84 if i == 1 else -2.8}" '
-        f'upper="{3.84 if i == 1 else 2.8}" effort="1" velocity="1"/></joint>'
-        for i in range(1, 8))
-    file = tmp_path / "wide7.urdf"
-    file.write_text('<robot name="wide7"><link name="base"/>'
-                    + "".join(f'<link name="a{i}"/>' for i in range(1, 8))
-                    + f'<link name="flange"/>{joints}<joint name="f" type="fixed">'
-                    '<parent link="a7"/><child link="flange"/><origin xyz="0 0 0.08"/>'
-                    '</joint></robot>')
-    robot = UrdfRobot.from_urdf(str(file), "flange", neutral=(0, -0.8, 0, -2.0, 0, 1.5, 0))
-    t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    path = rik.path_from_points(np.c_[0.3 * np.cos(t), 0.3 * np.sin(t), np.full(24, 0.3)],
-                                close=True)
-    q0 = arm_start(robot, path)
-    assert np.allclose(robot.fk(q0), path(0.0), atol=1e-6)
-    assert not robot.joints_beyond_limits(q0)
-    assert robot.lower[0] <= q0[0] and q0[0] + 2 * np.pi <= robot.upper[0]
+    robot = _wide7(tmp_path, 3.84, neutral=(0, -0.8, 0, -2.0, 0, 1.5, 0))
+    _starts_with_room_for_the_turn(robot, _round_the_base(0.3, 0.3))
     assert robot.neutral[0] == 0.0  # the robot's own neutral posture is left as it was
 
 
