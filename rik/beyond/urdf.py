@@ -529,6 +529,12 @@ class UrdfRobot:
         return tuple(name for name, x in zip(self.joint_names, over) if x > LIMIT_SLACK)
 
 
+# a planar arm's URDF often writes its angles to a few digits (rpy="1.5708 0 0", "3.14159"):
+# axes off z by ~4e-6 rad, a tip that moves along z by 4 µm per metre; a spatial arm's z row
+# is of the order of its others
+PLANE_TOL = 1e-4
+
+
 def _moves_in_plane(robot, samples=8) -> bool:
     """Whether the arm's tip never moves along z (its Jacobian's z row is zero, to
     PLANE_TOL of the largest entry, at ``samples`` configurations drawn within the limits):
@@ -538,12 +544,6 @@ def _moves_in_plane(robot, samples=8) -> bool:
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
     J = robot.jacobian(rng.uniform(lo, hi, (samples, robot.n_joints)))
     return bool(np.abs(J[:, 2, :]).max() <= PLANE_TOL * max(np.abs(J).max(), 1e-300))
-
-
-# a planar arm's URDF often writes its angles to a few digits (rpy="1.5708 0 0", "3.14159"):
-# axes off z by ~4e-6 rad, a tip that moves along z by 4 µm per metre; a spatial arm's z row
-# is of the order of its others
-PLANE_TOL = 1e-4
 
 
 def _rotation_onto_z(a) -> np.ndarray:

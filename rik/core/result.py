@@ -282,8 +282,9 @@ def write_atomic(filename, text: str) -> None:
     * A regular file (or a new name) is written as a temporary file in the same folder,
       flushed to disk and renamed over the target: a failure (disk full, no permission)
       leaves the old file as it was and no temporary file behind. A file this user may not
-      write (read-only) is refused as ``open`` would refuse it, not replaced. The new file gets the mode
-      an existing file had, else the one the umask gives (0666 & ~umask), as ``open`` would.
+      write (read-only) is refused as ``open`` would refuse it, not replaced. The new file
+      gets the mode an existing file had, else the one the umask gives (0666 & ~umask), as
+      ``open`` would.
     * A symbolic link is followed: its target is replaced as above and the link stays.
     * A name for one of this process's open descriptors (/dev/stdout, /dev/fd/N) is written
       through that descriptor, whatever it is open on: a pipe, a terminal, or a file the
