@@ -827,6 +827,9 @@ def _main(argv, stdout) -> int:
     except RuntimeWarning as exc:
         print(f"rik: error: numerical failure ({exc}); no result is given", file=sys.stderr)
         return 2
+    except SweepWarning as exc:  # raised, not shown, under python -W error: it stops the sweep
+        print(f"rik: error: {exc}", file=sys.stderr)
+        return 2
     except BrokenPipeError:
         # the reader left (``| head``): stop quietly, and keep Python's exit flush from failing
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

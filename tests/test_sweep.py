@@ -543,6 +543,26 @@ def test_a_cluster_without_workers_is_said_in_one_line_and_the_sweep_waits_for_o
                    "yet: the sweep waits until one joins (Ctrl-C stops it)"]
 
 
+def test_a_cluster_without_workers_under_warnings_as_errors_is_one_line(tmp_path, capsys):
+    import warnings
+
+    from dask.distributed import LocalCluster
+
+    from rik.beyond.sweep import SweepWarning
+
+    with LocalCluster(n_workers=0, processes=False, host="127.0.0.1", protocol="tcp",
+                      dashboard_address=None) as cluster, warnings.catch_warnings():
+        warnings.simplefilter("error", SweepWarning)  # as python -W error does
+        code = cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "2x2",
+                         "--scheduler", cluster.scheduler_address, "--out",
+                         str(tmp_path / "map.csv")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith(f"rik: error: the cluster at {cluster.scheduler_address} has no "
+                             "workers yet")
+    assert not (tmp_path / "map.csv").exists()
+
+
 @pytest.mark.parametrize("args,message", [
     (["placement", "--robot", "pendulum", "--grid", "8"], "must be NxM"),
     (["placement", "--robot", "pendulum", "--grid", "0x3"], "must be NxM"),
