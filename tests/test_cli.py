@@ -11,6 +11,7 @@ import pytest
 
 from conftest import paper_loop
 
+import rik
 from rik import paper
 
 GOOD = "x,y\n1.5,1\n1,1.5\n0.5,1\n1,0.5\n1.5,1\n"
@@ -311,3 +312,10 @@ def test_bench_repeat_has_bounds(repeat, capsys):
 
     assert main(["bench", "--repeat", repeat]) == 2
     assert capsys.readouterr().err == f"rik: error: --repeat must lie in 1..100, got {repeat}\n"
+
+
+def test_a_joint_angle_that_rounds_to_zero_prints_without_a_sign():
+    from rik.cli import _format_q
+
+    q = np.deg2rad([-0.001, 12.5, -3.0])
+    assert _format_q(rik.PlanarPendulum(), q) == "0.00, 12.50, -3.00"
