@@ -1,11 +1,11 @@
 """python -m rik: results on stdout, one-line errors with exit status 2."""
 import json
-import re
-
 import os
+import re
 import shutil
 import subprocess
 import sys
+
 import numpy as np
 import pytest
 

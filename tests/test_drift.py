@@ -1,5 +1,6 @@
 """Repeating the path: the tracker drifts, the loops do not, the repetitive-motion tracker settles."""
 import json
+
 import numpy as np
 import pytest
 

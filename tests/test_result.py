@@ -1,10 +1,10 @@
 """The Loop result type and its exports."""
 import json
-
 import os
 import shutil
 import tempfile
 from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
