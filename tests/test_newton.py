@@ -191,7 +191,8 @@ def test_damped_pseudo_inverse_of_an_exactly_singular_pose_jacobian():
     J[4, [1, 3, 5]] = 1.0  # ... and turn it about y: rank 3, JJᵀ singular
     Jp, damped = rik.pseudo_inverse(J)
     assert damped and np.isfinite(Jp).all()
-    assert np.allclose(Jp, J.T @ np.linalg.inv(J @ J.T + 1e-4 * np.eye(6)))
+    gamma = NewtonOptions().damping  # the damped inverse Jᵀ(JJᵀ + γI)⁻¹
+    assert np.allclose(Jp, J.T @ np.linalg.inv(J @ J.T + gamma * np.eye(6)))
     # in a batch, the regular rows keep the exact J# = Jᵀ(JJᵀ)⁻¹
     regular = np.eye(6, 7)
     Jp2, damped2 = rik.pseudo_inverse(np.stack([regular, J]))
