@@ -343,7 +343,7 @@ def test_the_automatic_start_draws_starts_within_the_limits_when_the_first_ones_
     q0 = urdf.arm_start(arm, path)
     assert arm.joints_beyond_limits(q0) == ()
     assert task_distance(arm, path(0.0), arm.fk(q0)) < 1e-6
-    monkeypatch.setattr(urdf, "START_SAMPLES", 0)  # the neutral posture and mid-range alone
+    monkeypatch.setattr(urdf.start, "START_SAMPLES", 0)  # the neutral posture and mid-range alone
     assert arm.joints_beyond_limits(urdf.arm_start(arm, path)) == ("j6",)
 
 
