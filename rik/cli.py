@@ -541,7 +541,7 @@ def _run_start(args, run):
 
 def _run_readings(args, run):
     from . import paper
-    from .report.tables import reading_effects
+    from .report.readings import reading_effects
 
     keys = [k for k in paper.SETUP_KEYS
             if args.robot in (None, k[0]) and args.path in (None, k[1])]

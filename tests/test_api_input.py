@@ -124,6 +124,14 @@ def test_the_drift_and_the_start_search_check_q0_as_solve_does():
         optimise_start(ST.robot, ST.path, ST.q0, "scheme2", max_evals=2, bogus=1)
 
 
+def test_a_user_setup_on_a_plain_function_has_a_label():
+    def circle(s):  # a path is any callable x(s): it need not have a name
+        return ST.path(s)
+
+    st, _ = rik.user_setup(ST.robot, circle, ST.q0)
+    assert st.label == "pendulum, path" == f"{st.robot.name}, {st.solve('pinv', grid=20).path}"
+
+
 def test_terms_of_f_are_a_tuple():
     with pytest.raises(OptionError, match="terms is a tuple of terms of f, got None"):
         rik.Scheme1Options(terms=None)

@@ -357,6 +357,36 @@ def test_open_points_are_linked_not_cited_from_outside():
             assert not bare, f"{chapter.name}: {bare}"
 
 
+# a reference in the API page's table: {py:func}`module.name`, with the number of the
+# equation it implements when that is not the row's own ({ref}`20 <eq-20>` beside Circle)
+API_ENTRY = re.compile(r"\{py:\w+\}`([^`]+)`(?:\s*\(\{ref\}`(\d+) <eq-\d+>`\))?")
+
+
+def test_every_function_the_api_page_names_for_an_equation_names_it():
+    import importlib
+    import inspect
+
+    import rik  # noqa: F401  (imports rik.beyond, whose optimal_loop the page names)
+
+    rows = [line for line in (BOOK / "api.md").read_text().splitlines()
+            if line.startswith("| ") and not line.startswith("| eq.")]
+    assert len(rows) >= 18  # eqs. (1)-(19), (8) and (9) in one row
+    for row in rows:
+        number, _, where = [c.strip() for c in row.strip().strip("|").split("|")]
+        numbers = re.findall(r"\((\d+)\)", number)
+        for name, own in API_ENTRY.findall(where):
+            module, _, attr = name.rpartition(".")
+            try:
+                obj = getattr(importlib.import_module(module), attr)
+            except ImportError:  # a method or property: module.Class.attr
+                module, _, cls = module.rpartition(".")
+                obj = getattr(getattr(importlib.import_module(module), cls), attr)
+            doc = inspect.getdoc(obj) or ""
+            for n in [own] if own else numbers:
+                assert re.search(rf"\({n}\)|[Ee]qs?\. {n}\b", doc), (
+                    f"api.md maps eq. ({n}) to {name}, whose docstring does not name it")
+
+
 @pytest.mark.slow
 def test_the_optimal_loop_and_repeated_cycles():
     g = executed("07-optimal")[0]

@@ -163,11 +163,13 @@ def test_options_a_command_would_ignore_are_refused(args, message, capsys):
 
 def test_a_placement_grid_of_one_point_per_axis_is_the_middle(capsys):
     from rik import cli
+    from rik.beyond.sweep import robot_digest
 
     assert cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "1x1",
                      "--levels", "3", "--scheduler", "inline"]) == 0
     rows = capsys.readouterr().out.strip().splitlines()
-    assert len(rows) == 2 and rows[1].startswith("pendulum,1,0.0,0.0,")
+    digest = robot_digest(rik.PlanarPendulum())
+    assert len(rows) == 2 and rows[1].startswith(f"pendulum,{digest},1,0.0,0.0,")
 
 
 def test_a_z_column_for_the_planar_pendulum_is_noted(run_cli, tmp_path):

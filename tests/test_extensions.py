@@ -8,6 +8,7 @@ from rik.beyond.placement import Placement, loop_at, summary, sweep
 from rik.beyond.start import (loop_length_from, manifold_lengths, null_space_basis,
                               optimise_start, self_motion_curve, start_scan, starts_along)
 
+from rik.beyond.sweep import path_digest
 
 def test_clearance_of_a_link_through_a_disc():
     arm = rik.PlanarPendulum()
@@ -81,3 +82,38 @@ def test_start_scan_gives_the_loop_from_each_start():
     assert df["length_deg"][1] == loop_length_from(st.robot, st.path, starts[1], levels=4)
     lengths = manifold_lengths(st.robot, st.path, starts, levels=4, scheduler="inline")
     assert np.array_equal(lengths, df["length_deg"].to_numpy())
+
+
+def test_start_scan_takes_a_path_that_is_a_plain_function():
+    st = rik.paper_setup("pendulum", 1)
+
+    def circle(s):  # a path is any callable x(s): it need not have a name
+        return st.path(s)
+
+    starts = starts_along(self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=15.0), 2)
+    df = start_scan(st.robot, circle, starts, levels=3, scheduler="inline")
+    assert list(df["path"]) == ["path", "path"] and set(df["status"]) == {"ok"}
+
+
+def test_a_result_file_is_not_reused_for_another_robot_or_path_of_the_same_name(tmp_path):
+    # two pendulums share the name 'pendulum', two Lissajous paths the name 'path2': a sweep
+    # on the other one computes its own cells instead of taking the first one's rows
+    out = tmp_path / "map.csv"
+    first = sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
+                  scheduler="inline")
+    short = rik.PlanarPendulum(a=(0.6, 0.6, 0.6))
+    other = sweep(short, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    assert other.attrs == {"computed": 1, "reused": 0}
+    assert other["length_deg"][0] == loop_at(Placement(short, 1, (1.0, 1.0, 0.0), 0.3, 4))[
+        "length_deg"] != first["length_deg"][0]
+    again = sweep(short, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 1}  # the same robot: its row, reused
+
+    st = rik.paper_setup("pendulum", 2)
+    starts = starts_along(self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=15.0), 1)
+    scans = tmp_path / "starts.csv"
+    start_scan(st.robot, st.path, starts, levels=3, out=scans, scheduler="inline")
+    moved = type(st.path)(**{**vars(st.path), "center": (1.0, 1.01, 0.0)})
+    assert moved.name == st.path.name
+    df = start_scan(st.robot, moved, starts, levels=3, out=scans, scheduler="inline")
+    assert df.attrs["computed"] == 1 and df["path_digest"][0] != path_digest(st.path)

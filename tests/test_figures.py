@@ -41,3 +41,12 @@ def test_a_table_s_text_form_is_its_numbers_not_an_address():
     assert 'id="T_' in shown["text/html"] and "12.5" in shown["text/html"]
     again = tables.stable_ids(tables.stable_ids(df.style))  # a table, not a table of a table
     assert type(again).__mro__[1] is type(df.style)
+
+
+def test_a_placement_map_puts_each_row_at_its_own_y():
+    # columns 0.5 apart, rows 0.2 apart: each cell is centred on its own (x, y)
+    df = pd.DataFrame([{"x": x, "y": y, "length_deg": x + y, "status": "ok"}
+                       for y in (0.6, 0.8, 1.0) for x in (0.0, 0.5, 1.0)])
+    fig = figures.placement_map(df)
+    assert fig.axes[0].images[0].get_extent() == pytest.approx([-0.25, 1.25, 0.5, 1.1])
+    matplotlib.pyplot.close(fig)

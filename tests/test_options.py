@@ -138,9 +138,9 @@ def test_the_options_say_which_settings_they_read():
 
 
 def test_the_book_s_preset_table_dashes_what_a_method_leaves_unread():
-    from rik.report import tables
+    from rik.report import readings, tables
 
-    m = tables.preset_matrix(names=("weights", "coupling", "squared", "decrease", "n_search"),
+    m = readings.preset_matrix(names=("weights", "coupling", "squared", "decrease", "n_search"),
                              methods=("pinv", "scheme1", "scheme2"))
     by = {(r["method"], r["id"]): r for _, r in m.iterrows()}
     name = tables.METHOD_NAMES

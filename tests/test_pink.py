@@ -159,3 +159,23 @@ def test_drift_warns_of_goals_pink_misses(run_cli):
     assert line == ("rik: warning: pink at posture cost 1 misses goals of the path by more than "
                     f"the tolerance (cycles 1-2; up to {max(r['goals_missed'] for r in held)} "
                     f"of them, max error {max(r['max_error'] for r in held):.3g})")
+
+
+def test_pink_refuses_an_arm_it_has_no_urdf_file_of():
+    # a pendulum with other links has the paper's name, but not its URDF file: pink would
+    # follow the path with the paper's arm and return that arm's loop
+    short = rik.PlanarPendulum(a=(0.6, 0.6, 0.6))
+    with pytest.raises(ValueError, match="pink needs an arm from a URDF file"):
+        as_urdf_robot(short)
+    assert as_urdf_robot(rik.PlanarPendulum()).name == "pendulum-urdf"
+
+
+def test_pink_s_drift_checks_q0_on_the_path_as_the_other_methods_do(panda_setup):
+    from rik.core.band import StartError
+
+    robot, path, q0 = panda_setup
+    off = np.array(q0, dtype=float)
+    off[1] += 0.2
+    for method in ("pinv", "pink"):
+        with pytest.raises(StartError, match="q0 is not on the start of the path"):
+            repeat_path(robot, path, off, method, cycles=1)

@@ -25,7 +25,7 @@ import pytest
 import rik
 from rik import cli
 from rik.beyond import placement
-from rik.beyond.sweep import SweepError, cell_inputs, run_sweep
+from rik.beyond.sweep import SweepError, cell_inputs, robot_digest, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -451,8 +451,9 @@ def test_a_new_file_on_a_file_system_without_locks_is_still_left_absent_when_no_
 def test_cell_inputs_need_scalars_or_an_inputs_method():
     assert cell_inputs(Cell(1, 0.5)) == {"a": 1, "b": 0.5}
     job = placement.Placement(rik.PlanarPendulum(), 1, (1.0, 2.0, 0.0), 0.9, 4)
-    assert cell_inputs(job) == {"robot": "pendulum", "path": 1, "x": 1.0, "y": 2.0, "z": 0.0,
-                                "radius": 0.9, "levels": 4}
+    assert cell_inputs(job) == {"robot": "pendulum",
+                                "robot_digest": robot_digest(rik.PlanarPendulum()), "path": 1,
+                                "x": 1.0, "y": 2.0, "z": 0.0, "radius": 0.9, "levels": 4}
 
     @dataclass(frozen=True)
     class Heavy:

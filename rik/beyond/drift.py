@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.band import StartError, joint_angles
+from .. import paper
+from ..core.band import StartError, check_start, joint_angles
 from ..core.newton import NewtonError
-from ..core.options import PRESETS, OptionError
+from ..core.options import PRESETS, OptionError, check_number
 from ..core.result import LoopError
 from ..core.robots import revolute_joints
 from ..core.setups import ReachError
@@ -88,6 +89,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                               "and posture_cost")
         if variant not in (None, DEFAULT_VARIANT):
             raise OptionError(f"method 'pink' has no variant {variant!r}: pink is pink")
+        from .pink_ik import as_urdf_robot
+
+        pink_tol = changes.get("tol", paper.NEWTON_TOL)
+        check_number("pink", "tol", pink_tol, low=0, low_open=True)
     q0 = joint_angles(q0, robot)
     # A preset that does not cover the method leaves it as described; an unknown variant, or
     # one given together with options=, is left to solve() to refuse, by name
@@ -110,6 +115,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
             continue
         try:
             if method == "pink":
+                if k == 1:  # q(0) on x(0), as every other method checks it (pink does not)
+                    check_start(as_urdf_robot(robot), path, q0, pink_tol)
                 loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
             else:
                 loop = solve(robot, path, start, method, used, **changes, **extra)

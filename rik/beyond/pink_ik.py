@@ -30,11 +30,19 @@ STALL = 1e-6  # rad: a QP step this short means pink has settled (on the goal or
 
 
 def as_urdf_robot(robot):
-    """``robot`` itself if it comes from a URDF file, else the paper's robot from its URDF file."""
+    """``robot`` itself if it comes from a URDF file, else the paper's robot from its URDF file.
+
+    Only the paper's robots as printed have one: another arm (a pendulum with other links, a
+    robot of one's own) is refused, since pink would follow the path with a different arm.
+    """
     if hasattr(robot, "model") and hasattr(robot, "tip"):
         return robot
+    from ..core.robots import PlanarPendulum, Puma
     from .urdf import paper_urdf
 
+    if robot != PlanarPendulum() and robot != Puma():
+        raise ValueError(f"pink needs an arm from a URDF file (rik.UrdfRobot); {robot!r} is "
+                         "not one, nor the paper's pendulum or PUMA as printed")
     return paper_urdf(robot.name)
 
 

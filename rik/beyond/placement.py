@@ -19,7 +19,7 @@ from ..core.paths import make_path
 from ..core.result import LoopError
 from ..core.setups import ReachError, check_reach, start_on_path
 from ..core.solve import solve
-from .sweep import run_sweep
+from .sweep import robot_digest, run_sweep
 
 
 @dataclass(frozen=True)
@@ -31,10 +31,13 @@ class Placement:
     center: tuple
     radius: float
     levels: int
+    robot_digest: str = ""  # :func:`rik.beyond.sweep.robot_digest` (computed if left empty)
 
     def inputs(self) -> dict:
+        # the digest, not the name alone, says which robot a row of the result file is for
         x, y, z = self.center
-        return {"robot": self.robot.name, "path": self.path_number, "x": x, "y": y, "z": z,
+        return {"robot": self.robot.name, "robot_digest": self.robot_digest
+                or robot_digest(self.robot), "path": self.path_number, "x": x, "y": y, "z": z,
                 "radius": self.radius, "levels": self.levels}
 
 
@@ -57,8 +60,9 @@ def loop_at(job: Placement) -> dict:
 
 def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6) -> list[Placement]:
     """The sweep's cells: x varies fastest, then y."""
-    return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels)
-            for y in ys for x in xs]
+    digest = robot_digest(robot)
+    return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels,
+                      digest) for y in ys for x in xs]
 
 
 def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6, out=None, scheduler=None,
@@ -68,8 +72,9 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6,
     Each start configuration is found by Newton from the robot's neutral posture; the loop has
     2**levels + 1 nodes. The cells run through :func:`rik.beyond.sweep.run_sweep` (``out``,
     ``scheduler``, ``workers`` and ``progress`` are its options: by default a local Dask
-    cluster on all cores). Returns columns robot, path, x, y, z, radius, levels, length_deg
-    (NaN where there is none), status ('ok', 'out of reach', 'no loop found') and reason.
+    cluster on all cores). Returns columns robot, robot_digest (which tells robots of one name
+    apart in a result file), path, x, y, z, radius, levels, length_deg (NaN where there is
+    none), status ('ok', 'out of reach', 'no loop found') and reason.
     """
     return run_sweep(loop_at, cells(robot, path_number, xs, ys, radius, z, levels),
                      ("length_deg",), out=out, scheduler=scheduler, workers=workers,

@@ -15,7 +15,7 @@ from ..core.band import joint_angles
 from ..core.newton import NewtonOptions, newton
 from ..core.options import OptionError
 from ..core.solve import solve
-from .sweep import run_sweep
+from .sweep import path_digest, robot_digest, run_sweep
 
 
 def project(robot, x, q, tol=1e-9):
@@ -109,11 +109,15 @@ class Start:
     index: int
     q0: tuple
     levels: int
+    digests: tuple = ()  # (robot_digest, path_digest) of rik.beyond.sweep (computed if empty)
 
     def inputs(self) -> dict:
+        # the digests, not the names alone, say which robot and path a row of the file is for
+        robot, path = self.digests or (robot_digest(self.robot), path_digest(self.path))
         q = {f"q{j + 1}_deg": float(v) for j, v in enumerate(np.rad2deg(self.q0))}
-        return {"robot": self.robot.name, "path": self.path.name, "start": self.index, **q,
-                "levels": self.levels}
+        return {"robot": self.robot.name, "robot_digest": robot,
+                "path": getattr(self.path, "name", "path"), "path_digest": path,
+                "start": self.index, **q, "levels": self.levels}
 
 
 def loop_from_start(cell: Start) -> dict:
@@ -130,10 +134,13 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
                progress=None) -> pd.DataFrame:
     """The optimal loop from each start in ``curve``, one sweep cell each (:mod:`rik.beyond.sweep`).
 
-    Returns columns robot, path, start (index along ``curve``), q1_deg …, levels, length_deg
-    (NaN on failure), status and reason.
+    Returns columns robot, robot_digest, path, path_digest (the digests tell robots and paths
+    of one name apart in a result file), start (index along ``curve``), q1_deg …, levels,
+    length_deg (NaN on failure), status and reason.
     """
-    cells = [Start(robot, path, k, tuple(map(float, q)), levels) for k, q in enumerate(curve)]
+    digests = (robot_digest(robot), path_digest(path))
+    cells = [Start(robot, path, k, tuple(map(float, q)), levels, digests)
+             for k, q in enumerate(curve)]
     return run_sweep(loop_from_start, cells, ("length_deg",), out=out, scheduler=scheduler,
                      workers=workers, progress=progress)
 

@@ -409,8 +409,8 @@ class Scheme1Options(BandOptions):
     Attributes
     ----------
     weights : {'corrected', 'printed'}
-        Eq. (8) with the weights of eq. (9) (a node near s_i starts near q(s_i)), or as printed
-        (open point 4).
+        Eq. (8) with λ and 1 − λ swapped, so that a node near s_i starts near q(s_i), or as
+        printed (open point 4).
     grid : int
         Candidate node points s = j/grid (open point 6).
     batch : bool
@@ -476,8 +476,9 @@ class Scheme2Options(BandOptions):
             ignored["delta"] = ("schedule='all' solves every node at once, so the stop criterion "
                                 "(13) has no segments to skip; delta must be 0")
         if self.schedule == "levels":
-            ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses; with "
-                                   "schedule='levels' both neighbours are finished nodes, so "
+            ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses for nodes run "
+                                   "at once; with schedule='levels' a node's neighbours are "
+                                   "finished nodes and it is pulled towards both, as in eq. (10): "
                                    "only coupling='neighbours' applies")
         elif not self.optimise:
             ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses, and "

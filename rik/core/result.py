@@ -52,7 +52,7 @@ def check_loop(robot, path, s, q, d_terms, node_errors=None):
     midpoint distance (eq. 12) exceeds the path's own length over the segment, plus the
     distances of the segment's two nodes from the path (``node_errors``, up to the Newton
     tolerance: on a fine grid a segment is shorter than that): the error names the segment
-    (its s range).
+    (its s range). This is the check, between the nodes, of k(q(s)) = x(s) of eq. (4).
 
     Bounds: :data:`rik.tolerances.LOOP_BOUNDS`.
     """

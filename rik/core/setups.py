@@ -39,7 +39,7 @@ class Setup:
 
     @property
     def label(self) -> str:
-        return f"{self.robot.name}, {self.path.name}"
+        return f"{self.robot.name}, {getattr(self.path, 'name', 'path')}"
 
     def solve(self, method="scheme2", variant=None, **changes):
         """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given

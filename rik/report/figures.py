@@ -383,8 +383,9 @@ def placement_map(df, marker=None, label=None):
     fig, ax = plt.subplots(figsize=(5.4, 4.4))
     ax.set_facecolor("0.85")
     step = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
+    step_y = (ys[1] - ys[0]) / 2 if len(ys) > 1 else step  # rows may be spaced otherwise
     im = ax.imshow(grid.to_numpy(), origin="lower", cmap="viridis",
-                   extent=(xs[0] - step, xs[-1] + step, ys[0] - step, ys[-1] + step))
+                   extent=(xs[0] - step, xs[-1] + step, ys[0] - step_y, ys[-1] + step_y))
     fig.colorbar(im, ax=ax, label="optimal loop length [°]")
     missing = df[df["status"] != "ok"]
     for status, mk in (("out of reach", "x"), ("no loop found", "+")):
@@ -425,7 +426,7 @@ def scaling_figure(records, exponents):
 def reproduction_figure(checks, classes=None):
     """Each printed quantity's |difference| as a fraction of its tolerance, by class of result.
 
-    ``checks`` is :func:`rik.report.tables.reproduction_checks`. The top panel holds the
+    ``checks`` is :func:`rik.report.verdicts.reproduction_checks`. The top panel holds the
     substantive checks, the bottom one those that hold by construction or only check the
     inputs; a point left of the dashed line is within its tolerance.
     """

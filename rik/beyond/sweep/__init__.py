@@ -23,9 +23,10 @@ The runner is :func:`run_sweep` (``runner``); a cell's values and results as row
 from .cluster import (CONNECT_TIMEOUT, WORKERS_PER_CORE, check_local_workers, connect,
                       default_start_method, local_cluster)
 from .errors import SweepError, SweepWarning
-from .rows import STATUS, cell_inputs, row_texts, run_cell
+from .rows import STATUS, cell_inputs, path_digest, robot_digest, row_texts, run_cell
 from .runner import INLINE, run_sweep
 
 __all__ = ["CONNECT_TIMEOUT", "INLINE", "STATUS", "WORKERS_PER_CORE", "SweepError",
            "SweepWarning", "cell_inputs", "check_local_workers", "connect",
-           "default_start_method", "local_cluster", "row_texts", "run_cell", "run_sweep"]
+           "default_start_method", "local_cluster", "path_digest", "robot_digest", "row_texts",
+           "run_cell", "run_sweep"]

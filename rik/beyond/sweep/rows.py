@@ -20,6 +20,48 @@ def _names(what, names) -> list:
     return list(names)
 
 
+# configurations (robots) and points s = j/DIGEST_SAMPLES (paths) a digest is computed from
+DIGEST_SAMPLES = 16
+
+
+def _digest(arrays) -> str:
+    """Twelve hex digits of a sha1 over the arrays' values written to 12 significant digits,
+    those under 1e-12 as 0 (so that a last-bit difference of another machine's arithmetic, a
+    coordinate that is 0 here and 1e-17 there, does not change them)."""
+    import hashlib
+
+    h = hashlib.sha1()
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        a = np.where(np.abs(a) < 1e-12, 0.0, a)
+        h.update(repr(a.shape).encode())
+        h.update(" ".join(f"{v:.12g}" for v in a.ravel()).encode())
+    return h.hexdigest()[:12]
+
+
+def robot_digest(robot) -> str:
+    """What tells two robots apart in a result file, beyond their name: twelve hex digits
+    digested from the robot's task point (``fk``) at DIGEST_SAMPLES configurations drawn the
+    same way every time and, where it has them, its joint limits and neutral posture. Two
+    pendulums with other links, or one URDF arm with other limits, get other digests.
+
+    >>> from rik import PlanarPendulum
+    >>> robot_digest(PlanarPendulum()) == robot_digest(PlanarPendulum())
+    True
+    >>> robot_digest(PlanarPendulum()) == robot_digest(PlanarPendulum(a=(0.6, 0.6, 0.6)))
+    False
+    """
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (DIGEST_SAMPLES, robot.n_joints))
+    own = [getattr(robot, name) for name in ("lower", "upper", "neutral") if hasattr(robot, name)]
+    return _digest([robot.fk(q), *own])
+
+
+def path_digest(path) -> str:
+    """What tells two paths apart in a result file, beyond their name: twelve hex digits
+    digested from the points x(s) at s = j/DIGEST_SAMPLES (any callable path has them)."""
+    return _digest([path(np.arange(DIGEST_SAMPLES + 1) / DIGEST_SAMPLES)])
+
+
 def cell_inputs(cell) -> dict:
     """The values that identify ``cell`` in the result file (column name -> scalar).
 
