@@ -433,3 +433,12 @@ def test_a_method_that_is_not_a_name_is_refused_as_unknown():
 def test_a_user_setup_checks_the_q0_it_is_given(q0, words):
     with pytest.raises(StartError, match=words):
         rik.user_setup(ST.robot, ST.path, q0=q0)
+
+
+def test_pink_is_pointed_to_its_own_functions_and_its_option_refused_by_name():
+    with pytest.raises(OptionError, match="pink runs through rik.beyond.pink_ik.pink_loop"):
+        rik.solve(ST.robot, ST.path, ST.q0, "pink")
+    from rik.beyond.drift import repeat_path
+
+    with pytest.raises(OptionError, match="posture_cost is an option of method 'pink' only"):
+        repeat_path(ST.robot, ST.path, ST.q0, "pinv", cycles=1, posture_cost=1.0)

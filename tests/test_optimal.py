@@ -277,3 +277,12 @@ def test_a_loose_kkt_tol_cannot_return_nodes_off_the_path():
         st.solve("optimal", levels=5, kkt_tol=1.0)
     loop = st.solve("optimal", levels=5, kkt_tol=1e-3)  # loose, but its nodes are on the path
     assert loop.max_node_error <= st.tol
+
+
+def test_the_optimal_loop_s_progress_ends_complete():
+    # the SQP converges long before its iteration cap: its progress still ends at done = total
+    st = rik.paper_setup("pendulum", 1)
+    calls = []
+    rik.solve(st.robot, st.path, st.q0, "optimal", levels=4,
+              progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1][0] == calls[-1][1] and all(d <= t for d, t in calls)

@@ -123,3 +123,13 @@ def test_read_only_file_is_not_replaced():
         assert sorted(p.name for p in folder.iterdir()) == ["keep.csv"]  # no temporary file
     finally:
         shutil.rmtree(folder)
+
+
+def test_a_loop_prints_as_a_summary_not_its_arrays():
+    st = rik.paper_setup("pendulum", 1)
+    loop = st.solve("pinv")
+    text = repr(loop)
+    assert text.startswith("Loop(method='pinv', variant='described', robot='pendulum'")
+    assert f"n_points={loop.n_points}" in text and "closed=False, closure_deg=" in text
+    assert "\n" not in text and "array" not in text
+    assert "closed=True," in repr(st.solve("scheme2", levels=4))

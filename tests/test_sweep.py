@@ -724,8 +724,9 @@ def test_a_worker_killed_mid_sweep_loses_no_cell(tmp_path):
         killer.join(timeout=60)
         assert killed["pid"] not in client.run(os.getpid).values()  # the nanny started another
     assert 0 < killed["rows"] < 36  # the kill came mid-sweep
-    rows = rows_of(out)[1:]
-    keys = [(r[2], r[3]) for r in rows]
+    header, *rows = rows_of(out)
+    x, y = header.index("x"), header.index("y")
+    keys = [(r[x], r[y]) for r in rows]
     assert len(rows) == 36 and len(set(keys)) == 36  # every cell exactly once
     assert len(df) == 36 and df.attrs["computed"] == 36
     assert set(df["status"]) <= {"ok", "out of reach", "no loop found"}  # none lost or failed

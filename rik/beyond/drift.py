@@ -78,7 +78,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
     if posture_cost is not None and method != "pink":
-        raise ValueError("posture_cost is an option of method 'pink' only")
+        raise OptionError("posture_cost is an option of method 'pink' only")
     if method == "pink":
         from .pink_ik import PINK_OPTIONS, pink_loop
 

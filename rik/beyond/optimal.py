@@ -422,6 +422,8 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
         r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
         kkt = max(np.abs(r_q).max(), np.abs(c).max())
         if kkt < tol:
+            if progress:  # converged before max_iter: the run is done
+                progress(max_iter, max_iter)
             return Q, float(kkt), it - 1, fk_evals, fallbacks
         if basis is False:
             basis = null_space(J, previous=previous)

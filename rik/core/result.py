@@ -128,7 +128,8 @@ class Loop:
     seconds : float
         CPU time of the solve (this process's: :func:`clock`).
     iterations : int
-        Newton iterations summed over all nodes.
+        Newton iterations summed over all nodes; for the optimal loop, its SQP iterations on
+        the final grid; 0 for the repetitive-motion tracker, which takes closed-form steps.
     fk_evals : int
         Forward-kinematics evaluations.
     options : dict
@@ -157,6 +158,17 @@ class Loop:
     variant: str | None = None
     options: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        # the summary a reader looks for, not every node's array (a URDF arm's loop has
+        # thousands of numbers): the arrays are attributes, and to_frame() tabulates them
+        closed = ("closed=True" if self.closed
+                  else f"closed=False, closure_deg={self.closure_deg:.3g}")
+        return (f"Loop(method={self.method!r}, variant={self.variant!r}, robot={self.robot!r}, "
+                f"path={self.path!r}, n_points={self.n_points}, "
+                f"length_deg={self.length_deg:.6g}, {closed}, "
+                f"max_node_error={self.max_node_error:.3g}, "
+                f"max_mid_error={self.max_mid_error:.3g}, seconds={self.seconds:.3g})")
 
     @property
     def n_points(self) -> int:

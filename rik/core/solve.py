@@ -50,7 +50,10 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
     ('q0', 8)
     """
     if not isinstance(method, str) or method not in METHODS:
-        raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+        # pink is a tracker of another library, run by its own functions, not a method here
+        hint = ("; pink runs through rik.beyond.pink_ik.pink_loop or rik.beyond.drift.repeat_path"
+                if method == "pink" else "")
+        raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}{hint}")
     cls = METHODS[method].options
     if options is None:
         opts = preset(DEFAULT_VARIANT if variant is None else variant, method, cls)
