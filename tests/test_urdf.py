@@ -460,3 +460,14 @@ def test_the_planar_task_takes_a_planar_arm_whose_urdf_rounds_its_angles(tmp_pat
                     'link="l3"/><child link="tip"/><origin xyz="0.3 0 0"/></joint></robot>')
     arm = UrdfRobot.from_urdf(str(file), "tip", "planar")  # was: 'also moves its tip along z'
     assert arm.task == "planar" and arm.n_joints == 3
+
+
+def test_a_placement_cell_of_a_urdf_arm_starts_as_its_own_start_search_says():
+    # the placement map starts a URDF arm where solve's user_setup does: off its limits
+    from rik.beyond.placement import Placement, loop_at
+
+    arm = paper_urdf("pendulum")
+    asked, own = [], arm.start_on
+    arm.start_on = lambda path: asked.append(path) or own(path)
+    row = loop_at(Placement(arm, 1, (1.0, 1.0, 0.0), 0.3, 4))
+    assert row["status"] == "ok" and len(asked) == 1

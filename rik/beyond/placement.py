@@ -17,7 +17,7 @@ from ..core.newton import NewtonError
 from .optimal import OptimalError
 from ..core.paths import make_path
 from ..core.result import LoopError
-from ..core.setups import ReachError, check_reach, start_on_path
+from ..core.setups import ReachError, check_reach, robot_start
 from ..core.solve import solve
 from .sweep import robot_digest, run_sweep
 
@@ -50,7 +50,7 @@ def loop_at(job: Placement) -> dict:
     except ReachError as exc:
         return {"length_deg": np.nan, "status": "out of reach", "reason": str(exc)}
     try:
-        q0 = start_on_path(robot, path)
+        q0 = robot_start(robot, path)  # a URDF arm's start keeps off its limits
         length = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
     except (ReachError, NewtonError, OptimalError, LoopError, np.linalg.LinAlgError) as exc:
         return {"length_deg": np.nan, "status": "no loop found",
@@ -69,12 +69,14 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6,
           workers=None, progress=None) -> pd.DataFrame:
     """Optimal-loop length for the path centred at every (x, y) of the grid xs × ys.
 
-    Each start configuration is found by Newton from the robot's neutral posture; the loop has
-    2**levels + 1 nodes. The cells run through :func:`rik.beyond.sweep.run_sweep` (``out``,
-    ``scheduler``, ``workers`` and ``progress`` are its options: by default a local Dask
-    cluster on all cores). Returns columns robot, robot_digest (which tells robots of one name
-    apart in a result file), path, x, y, z, radius, levels, length_deg (NaN where there is
-    none), status ('ok', 'out of reach', 'no loop found') and reason.
+    Each start configuration on x(0) is the robot's :func:`rik.core.setups.robot_start` (an
+    arm from URDF keeps it off its joint limits; other robots start Newton from their
+    neutral posture); the loop has 2**levels + 1 nodes. The cells run through
+    :func:`rik.beyond.sweep.run_sweep` (``out``, ``scheduler``, ``workers`` and ``progress``
+    are its options: by default a local Dask cluster on all cores). Returns columns robot,
+    robot_digest (which tells robots of one name apart in a result file), path, x, y, z,
+    radius, levels, length_deg (NaN where there is none), status ('ok', 'out of reach', 'no
+    loop found') and reason.
     """
     return run_sweep(loop_at, cells(robot, path_number, xs, ys, radius, z, levels),
                      ("length_deg",), out=out, scheduler=scheduler, workers=workers,

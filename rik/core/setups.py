@@ -173,6 +173,13 @@ def start_on_path(robot, path, guess=None, options=None):
         raise ReachError(f"no start configuration found on x(0): {err}") from None
 
 
+def robot_start(robot, path) -> np.ndarray:
+    """A start on x(0) for ``robot``: its own ``start_on(path)`` where it has one (an arm from
+    URDF keeps it off its joint limits), else :func:`start_on_path` from its neutral posture."""
+    start_on = getattr(robot, "start_on", None)
+    return start_on(path) if start_on is not None else start_on_path(robot, path)
+
+
 def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     """A set-up for a user's path; q0 (radians) is found on x(0) when not given.
 
@@ -191,8 +198,7 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     check_reach(robot, path)
     found = q0 is None
     if found:
-        start_on = getattr(robot, "start_on", None)
-        q0 = start_on(path) if start_on is not None else start_on_path(robot, path)
+        q0 = robot_start(robot, path)
     else:  # n finite angles, as solve will want them (whether on x(0) is solve's to say)
         from .band import StartError, joint_angles
 
