@@ -321,3 +321,32 @@ def test_a_joint_angle_that_rounds_to_zero_prints_without_a_sign():
 
     q = np.deg2rad([-0.001, 12.5, -3.0])
     assert _format_q(rik.PlanarPendulum(), q) == "0.00, 12.50, -3.00"
+
+
+def test_the_wheel_holds_every_module_and_the_urdf_files(tmp_path):
+    # pyproject.toml once listed its packages by hand and left rik.beyond.urdf out: the wheel,
+    # built from a copy of the sources (nothing written into the checkout), has every .py file
+    # under rik/ and the URDF files that rik.beyond.urdf reads
+    import importlib.util
+    import zipfile
+    from pathlib import Path
+
+    if importlib.util.find_spec("setuptools") is None:
+        pytest.skip("needs setuptools to build the wheel")
+    root = Path(__file__).resolve().parents[1]
+    src = tmp_path / "src"
+    shutil.copytree(root / "rik", src / "rik", ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(root / name, src / name)
+    res = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                          "--no-build-isolation", "--no-index", "-q", str(src), "-w",
+                          str(tmp_path / "wheel")], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    (wheel,) = (tmp_path / "wheel").glob("rik-*.whl")
+    assert wheel.name.startswith(f"rik-{rik.__version__}-")
+    held = set(zipfile.ZipFile(wheel).namelist())
+    wanted = {p.relative_to(root).as_posix() for p in (root / "rik").rglob("*.py")
+              if "__pycache__" not in p.parts}
+    wanted |= {p.relative_to(root).as_posix() for p in (root / "rik" / "data").glob("*.urdf")}
+    assert "rik/beyond/urdf/robot.py" in wanted and "rik/data/panda.urdf" in wanted
+    assert sorted(wanted - held) == []

@@ -7,8 +7,8 @@ from rik.beyond.obstacles import Disc, ObstacleTerm, clearance, loop_clearance
 from rik.beyond.placement import Placement, loop_at, summary, sweep
 from rik.beyond.start import (loop_length_from, manifold_lengths, null_space_basis,
                               optimise_start, self_motion_curve, start_scan, starts_along)
+from rik.beyond.sweep import SweepError, path_digest
 
-from rik.beyond.sweep import path_digest
 
 def test_clearance_of_a_link_through_a_disc():
     arm = rik.PlanarPendulum()
@@ -117,3 +117,14 @@ def test_a_result_file_is_not_reused_for_another_robot_or_path_of_the_same_name(
     assert moved.name == st.path.name
     df = start_scan(st.robot, moved, starts, levels=3, out=scans, scheduler="inline")
     assert df.attrs["computed"] == 1 and df["path_digest"][0] != path_digest(st.path)
+
+
+def test_a_result_file_from_before_the_digests_is_refused_saying_so(tmp_path):
+    # a placement map as rik wrote it without the robot_digest column: its rows do not say
+    # which pendulum they are for, and the error says why the file is not this sweep's
+    out = tmp_path / "map.csv"
+    out.write_text("robot,path,x,y,z,radius,levels,length_deg,status,reason\n"
+                   "pendulum,1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
+    with pytest.raises(SweepError, match="as rik wrote it before the robot_digest column"):
+        sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
+              scheduler="inline")

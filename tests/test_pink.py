@@ -170,6 +170,18 @@ def test_pink_refuses_an_arm_it_has_no_urdf_file_of():
     assert as_urdf_robot(rik.PlanarPendulum()).name == "pendulum-urdf"
 
 
+@pytest.mark.parametrize("links", [[1.0, 1.0, 1.0], np.ones(3), np.full(3, 0.6)])
+def test_pink_reads_a_pendulum_s_links_as_numbers_whatever_holds_them(links):
+    # the printed links as a list or an array are the paper's pendulum (pink runs its URDF
+    # file); other links are refused by name, not with numpy's "truth value is ambiguous"
+    pendulum = rik.PlanarPendulum(a=links)
+    if np.array_equal(links, rik.PlanarPendulum().a):
+        assert as_urdf_robot(pendulum).name == "pendulum-urdf"
+    else:
+        with pytest.raises(ValueError, match="pink needs an arm from a URDF file"):
+            as_urdf_robot(pendulum)
+
+
 def test_pink_s_drift_checks_q0_on_the_path_as_the_other_methods_do(panda_setup):
     from rik.core.band import StartError
 

@@ -471,3 +471,14 @@ def test_a_placement_cell_of_a_urdf_arm_starts_as_its_own_start_search_says():
     arm.start_on = lambda path: asked.append(path) or own(path)
     row = loop_at(Placement(arm, 1, (1.0, 1.0, 0.0), 0.3, 4))
     assert row["status"] == "ok" and len(asked) == 1
+
+
+def test_a_urdf_arm_s_digest_tells_its_limits_and_length_scale_apart():
+    from dataclasses import replace
+
+    from rik.beyond.sweep import robot_digest
+
+    arm = panda("pose")
+    assert robot_digest(arm) == robot_digest(panda("pose"))
+    assert robot_digest(arm) != robot_digest(panda("pose", length_scale=1.0))
+    assert robot_digest(arm) != robot_digest(replace(arm, upper=arm.upper - 0.1))

@@ -38,9 +38,13 @@ def as_urdf_robot(robot):
     if hasattr(robot, "model") and hasattr(robot, "tip"):
         return robot
     from ..core.robots import PlanarPendulum, Puma
+    from .sweep import robot_digest
     from .urdf import paper_urdf
 
-    if robot != PlanarPendulum() and robot != Puma():
+    # the paper's robot is known by what it does (its links as a list, an array or a tuple
+    # are the same arm), as a sweep's result file knows it
+    if not any(type(robot) is cls and robot_digest(robot) == robot_digest(cls())
+               for cls in (PlanarPendulum, Puma)):
         raise ValueError(f"pink needs an arm from a URDF file (rik.UrdfRobot); {robot!r} is "
                          "not one, nor the paper's pendulum or PUMA as printed")
     return paper_urdf(robot.name)

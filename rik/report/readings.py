@@ -181,7 +181,7 @@ def reading_effects(readings=READINGS, keys=paper.SETUP_KEYS, known=None, out=No
                     scheduler=None, workers=None, progress=None) -> pd.DataFrame:
     """Length of the loop under each reading, per set-up (NaN where the run stalls).
 
-    ``known`` maps set-up keys to results of ``run_setup`` (in this module); a reading that
+    ``known`` maps set-up keys to results of ``rik.report.tables.run_setup``; a reading that
     is just a preset (no changes) takes its loop from there instead of solving again. The
     other (reading, set-up) pairs are the cells of one sweep
     (:func:`rik.beyond.sweep.run_sweep`; ``out``, ``scheduler``, ``workers``, ``progress``

@@ -166,8 +166,15 @@ class _ResultFile:
             return
         first = next(csv.reader([text[: text.index("\n")]]), [])
         if first != self.columns:  # checked before anything is changed in the file
-            raise SweepError(f"{self.path} holds another sweep (columns {', '.join(first)}; "
-                             f"this one writes {', '.join(self.columns)}); choose another file")
+            # a placement map's or start scan's file from before rik wrote the digests
+            digests = [c for c in self.columns if c in ("robot_digest", "path_digest")]
+            what = (f"is this sweep's file as rik wrote it before the {' and '.join(digests)} "
+                    f"column{'s' * (len(digests) > 1)}, its rows knowing a robot and a path by "
+                    "name alone" if digests and first == [c for c in self.columns
+                                                          if c not in digests]
+                    else "holds another sweep")
+            raise SweepError(f"{self.path} {what} (columns {', '.join(first)}; this one writes "
+                             f"{', '.join(self.columns)}); choose another file")
         cut = not text.endswith("\n")  # the last row was cut off mid-write
         rows = list(csv.reader(io.StringIO(text[: text.rfind("\n") + 1], newline="")))
         for n, row in enumerate(rows[1:], 2):

@@ -42,8 +42,9 @@ def _digest(arrays) -> str:
 def robot_digest(robot) -> str:
     """What tells two robots apart in a result file, beyond their name: twelve hex digits
     digested from the robot's task point (``fk``) at DIGEST_SAMPLES configurations drawn the
-    same way every time and, where it has them, its joint limits and neutral posture. Two
-    pendulums with other links, or one URDF arm with other limits, get other digests.
+    same way every time and, where it has them, its joint limits, neutral posture and a pose
+    task's length scale. Two pendulums with other links, or one URDF arm with other limits,
+    get other digests.
 
     >>> from rik import PlanarPendulum
     >>> robot_digest(PlanarPendulum()) == robot_digest(PlanarPendulum())
@@ -52,7 +53,8 @@ def robot_digest(robot) -> str:
     False
     """
     q = np.random.default_rng(0).uniform(-np.pi, np.pi, (DIGEST_SAMPLES, robot.n_joints))
-    own = [getattr(robot, name) for name in ("lower", "upper", "neutral") if hasattr(robot, name)]
+    own = [getattr(robot, name) for name in ("lower", "upper", "neutral", "length_scale")
+           if hasattr(robot, name)]
     return _digest([robot.fk(q), *own])
 
 
