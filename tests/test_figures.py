@@ -3,6 +3,7 @@ builds."""
 import re
 
 import matplotlib
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -49,4 +50,14 @@ def test_a_placement_map_puts_each_row_at_its_own_y():
                        for y in (0.6, 0.8, 1.0) for x in (0.0, 0.5, 1.0)])
     fig = figures.placement_map(df)
     assert fig.axes[0].images[0].get_extent() == pytest.approx([-0.25, 1.25, 0.5, 1.1])
+    matplotlib.pyplot.close(fig)
+
+
+def test_drawing_an_arm_without_link_points_says_so():
+    class Bare:  # the robot interface: no link_points
+        name, n_joints, task_dim = "bare", 3, 2
+
+    fig, ax = matplotlib.pyplot.subplots()
+    with pytest.raises(TypeError, match="'bare' has no link_points"):
+        figures.draw_planar_arm(ax, Bare(), np.zeros(3))
     matplotlib.pyplot.close(fig)

@@ -53,7 +53,11 @@ def joint_trajectories(loops, title=None, height=3.0):
 
 
 def draw_planar_arm(ax, robot, q, color="C0", alpha=1.0, lw=2.0, joints=True):
-    """The pendulum at configuration q, in the plane."""
+    """The pendulum at configuration q, in the plane (any robot with ``link_points(q)``: the
+    joints' and the tip's positions, which the robot interface does not require)."""
+    if not callable(getattr(robot, "link_points", None)):
+        raise TypeError(f"drawing an arm needs its links: {getattr(robot, 'name', robot)!r} has "
+                        "no link_points(q) (the positions of its joints and tip)")
     pts = robot.link_points(q)[:, :2]
     ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=lw, alpha=alpha, solid_capstyle="round")
     if joints:
