@@ -168,13 +168,13 @@ def test_drift_shows_the_other_runs_when_the_optimal_loop_fails(run_cli, tmp_pat
 
 
 def test_the_start_note_says_within_the_limits_and_names_a_joint_on_one():
-    from rik import cli
     from rik.beyond.urdf import UrdfRobot, paper_urdf
+    from rik.cli.arguments import _within_limits
 
     here = os.path.dirname(__file__)
     arm = UrdfRobot.from_urdf(os.path.join(here, "data", "planar4.urdf"), "tool", "planar")
-    assert cli._within_limits(arm, np.zeros(4)) == ", within the joint limits"
+    assert _within_limits(arm, np.zeros(4)) == ", within the joint limits"
     # a neutral posture already on x(0) is kept as it is, on a limit if it lies on one
-    assert cli._within_limits(arm, [0, 2.5, 0, -2.5]) == (", within the joint limits "
-                                                         "(j2, j4 on a limit)")
-    assert cli._within_limits(paper_urdf("pendulum"), np.zeros(3)) == ""  # it has none
+    assert _within_limits(arm, [0, 2.5, 0, -2.5]) == (", within the joint limits "
+                                                     "(j2, j4 on a limit)")
+    assert _within_limits(paper_urdf("pendulum"), np.zeros(3)) == ""  # it has none

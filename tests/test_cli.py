@@ -184,7 +184,7 @@ def test_a_z_column_for_the_planar_pendulum_is_noted(run_cli, tmp_path):
 
 
 def test_cycle_numbers_in_a_warning_are_spans():
-    from rik.cli import _spans
+    from rik.cli.solve import _spans
 
     assert _spans([1, 2, 3, 5, 7, 8]) == "1-3, 5, 7-8" and _spans([4]) == "4"
     assert _spans(range(1, 10_001)) == "1-10000"
@@ -317,7 +317,7 @@ def test_bench_repeat_has_bounds(repeat, capsys):
 
 
 def test_a_joint_angle_that_rounds_to_zero_prints_without_a_sign():
-    from rik.cli import _format_q
+    from rik.cli.arguments import _format_q
 
     q = np.deg2rad([-0.001, 12.5, -3.0])
     assert _format_q(rik.PlanarPendulum(), q) == "0.00, 12.50, -3.00"

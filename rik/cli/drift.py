@@ -1,0 +1,126 @@
+"""``python -m rik drift``: the methods' loops over repeated cycles of the path."""
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+from ..core.paths import parse_number
+from ..progress import Progress
+from ..core.solve import DEFAULT_VARIANT, METHODS
+from .arguments import _error_text, _setup, UsageError
+from .solve import _spans, _warn_beyond_limits
+
+
+DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]"),
+               ("limit_violation_m", "limit excess [m]"))  # the names solve's table uses
+
+def cmd_drift(args):
+    from ..beyond.drift import CLOSED_METHODS, CYCLE_FAILURES, OPEN_METHODS, repeat_path
+
+    setup, note = _setup(args)
+    records = []
+    methods = ([m.strip() for m in args.methods.split(",")] if args.methods is not None
+               else list(OPEN_METHODS + CLOSED_METHODS))
+    if not all(methods):
+        raise UsageError(f"--methods has an empty value: {args.methods!r}")
+    unknown = [m for m in methods if m not in METHODS and m != "pink"]
+    if unknown:
+        raise UsageError(f"--methods: unknown method {unknown[0]!r}; choose from "
+                         f"{', '.join(METHODS)}, pink")
+    twice = sorted({m for m in methods if methods.count(m) > 1})
+    if twice:
+        raise UsageError(f"--methods names {', '.join(twice)} twice")
+    if args.methods is not None and args.variant != DEFAULT_VARIANT:
+        # named on purpose: a preset that has no reading of the method is refused, as solve
+        # refuses it (with the default methods it applies where it has one)
+        from ..core.options import PRESETS
+
+        uncovered = [m for m in methods if m not in PRESETS[args.variant]]
+        if uncovered:
+            raise UsageError(f"--variant {args.variant}: the preset has no reading of method"
+                             f"{'s' * (len(uncovered) > 1)} {', '.join(uncovered)}")
+    if args.posture_cost is not None and "pink" not in methods:
+        raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
+    if args.gain is not None and "rmp" not in methods:
+        raise UsageError("--gain is an option of the method rmp (--methods rmp)")
+    # one run per posture cost for pink ('0' is pink without a posture task)
+    runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
+                                               else [None])]
+    failed = []  # (label, error, cycles finished): a run that fails keeps those; the rest run
+    # the paper's tolerance in the robot's units (1e-4 for the PUMA), as solve runs with it
+    tol = {} if getattr(setup, "tol", None) is None else {"tol": setup.tol}
+    with Progress(f"drift on {setup.label}") as progress:
+        for k, (method, cost) in enumerate(runs):
+            if method == "pink":
+                changes = {"posture_cost": cost, **tol}
+            else:
+                changes = {"gain": args.gain} if method == "rmp" and args.gain is not None else {}
+                changes.update(tol)
+            try:
+                records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
+                                       args.variant, **changes,
+                                       progress=lambda d, t, k=k: progress(k * t + d,
+                                                                           len(runs) * t))
+            except CYCLE_FAILURES as exc:
+                finished = getattr(exc, "records", [])
+                records += finished
+                label = method if cost is None else f"{method} at posture cost {cost:g}"
+                failed.append((label, exc, len(finished)))
+    if not records and len({_error_text(exc) for _, exc, _ in failed}) == 1:
+        # one run, or every run failed alike before a cycle finished (a --q0 off the path):
+        # the error alone, once
+        raise failed[0][1]
+    if note:
+        print(note, file=sys.stderr)
+    for method, cost in dict.fromkeys((r["method"], r.get("posture_cost")) for r in records):
+        run = [r for r in records if (r["method"], r.get("posture_cost")) == (method, cost)]
+        label = method if cost is None else f"{method} at posture cost {cost:g}"
+
+        def cycles(rows):
+            return f"cycle{'s' * (len(rows) > 1)} {_spans([r['cycle'] for r in rows])}"
+
+        beyond = [r for r in run if r.get("joints_beyond_limits")]
+        if beyond:
+            _warn_beyond_limits(setup.robot, f"{label} ({cycles(beyond)})", beyond)
+        missed = [r for r in run if r.get("goals_missed")]
+        if missed:  # pink settles where its tasks balance, which may be off the path
+            print(f"rik: warning: {label} misses goals of the path by more than the tolerance "
+                  f"({cycles(missed)}; up to {max(r['goals_missed'] for r in missed)} of them, "
+                  f"max error {max(r['max_error'] for r in missed):.3g})", file=sys.stderr)
+    if args.json:
+        print(json.dumps(records, allow_nan=False))
+    elif records:
+        # an arm from URDF adds its prismatic joints' gap and how far beyond its limits it goes
+        extra = [(key, head) for key, head in DRIFT_EXTRA if any(key in r for r in records)]
+        print(f"{'method':8} {'posture':>7} {'cycle':>5} {'gap [deg]':>10} "
+              + "".join(f"{head:>18} " for _, head in extra)
+              + f"{'length [deg]':>13} {'max error':>10} {'seconds':>8}")
+        for r in records:
+            cost = f"{r['posture_cost']:g}" if "posture_cost" in r else ""
+            print(f"{r['method']:8} {cost:>7} {r['cycle']:5d} {r['gap_deg']:10.3f} "
+                  + "".join(f"{r.get(key, float('nan')):18.4g} " for key, _ in extra)
+                  + f"{r['length_deg']:13.2f} {r['max_error']:10.3g} {r['seconds']:8.3f}")
+    for label, exc, done in failed:
+        shown = (f"its {done} finished cycle{'s' * (done > 1)} {'are' if done > 1 else 'is'} "
+                 "shown" if done else "no cycle of it finished")
+        why = (f"numerical failure ({exc})" if isinstance(exc, RuntimeWarning) else
+               _error_text(exc))
+        print(f"rik: error: {label}: {why} ({shown})", file=sys.stderr)
+    return 2 if failed else 0
+
+def _posture_costs(text):
+    if text is None:
+        return [0.0]
+    if not all(v.strip() for v in text.split(",")):
+        raise UsageError(f"--posture-cost has an empty value: {text!r}")
+    try:
+        costs = [parse_number(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"--posture-cost must be comma-separated numbers, got {text!r}") from None
+    if not costs or not all(np.isfinite(c) and c >= 0 for c in costs):
+        raise UsageError(f"--posture-cost must be numbers >= 0, got {text!r}")
+    if len(set(costs)) < len(costs):
+        raise UsageError(f"--posture-cost names a cost twice: {text!r}")
+    return costs

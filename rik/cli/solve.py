@@ -1,0 +1,89 @@
+"""``python -m rik solve``: one method's loop on a set-up or on the user's own path and arm."""
+from __future__ import annotations
+
+import sys
+
+
+from ..progress import Progress
+from ..core.solve import solve
+from .arguments import _format_q, _setup, _units, UsageError
+
+
+def cmd_solve(args):
+    if args.gain is not None and args.method != "rmp":  # before the set-up's work
+        raise UsageError("--gain is an option of the method rmp (--method rmp)")
+    setup, note = _setup(args)
+    with Progress(f"{args.method} on {setup.label}") as progress:
+        changes = {} if args.gain is None else {"gain": args.gain}
+        if getattr(setup, "tol", None) is not None:  # the paper's tolerance, robot's units
+            changes["tol"] = setup.tol
+        loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
+                     progress=progress, **changes)
+    if hasattr(setup.robot, "joint_kinds"):  # a robot from URDF: task, tip, limits, errors
+        from ..beyond.urdf import arm_report
+
+        loop.info.update(arm_report(setup.robot, setup.path, loop))
+    document = loop.to_json() if args.json else None  # strict JSON: may refuse, as --out may
+    if args.out:
+        try:
+            loop.to_csv(args.out)  # never half-written (a descriptor: written through)
+        except BrokenPipeError:  # --out /dev/stdout into a closed pipe: main ends quietly
+            raise
+        except OSError as exc:
+            raise UsageError(f"--out {args.out}: cannot write the file "
+                             f"({exc.strerror or exc})") from None
+    if note:  # after the solve and --out, so that a failing run still prints one line only
+        print(note, file=sys.stderr)
+    if loop.info.get("joints_beyond_limits"):
+        _warn_beyond_limits(setup.robot, "the loop", [loop.info])
+    if args.json:
+        print(document)
+    else:
+        info = loop.summary()
+        rows = [("robot", info["robot"]), ("path", info["path"]), ("method", info["method"]),
+                ("variant", info["variant"]), ("points", info["n_points"]),
+                ("length [deg]", f"{loop.length_deg:.2f}"),
+                ("closure [deg]", f"{loop.closure_deg:.4g}"),
+                (f"q(0) [{_units(setup.robot)}]", _format_q(setup.robot, loop.q[0])),
+                (f"q(1) [{_units(setup.robot)}]", _format_q(setup.robot, loop.q[-1])),
+                ("max node error", f"{loop.max_node_error:.3g}"),
+                ("d, eq. (12)", f"{loop.max_mid_error:.3g}"),
+                ("Newton iterations", loop.iterations), ("FK evaluations", loop.fk_evals),
+                ("seconds", f"{loop.seconds:.3f}")]
+        arm = loop.info
+        if "task" in arm:
+            rows[1:1] = [("task", arm["task"]), ("tip", arm["tip"])]
+            rows += [("limit excess [deg]", f"{arm['limit_violation_deg']:.3g}"),
+                     ("max position error", f"{arm['max_position_error']:.3g}")]
+            if arm.get("limit_violation_m") is not None:
+                rows.append(("limit excess [m]", f"{arm['limit_violation_m']:.3g}"))
+            if "max_angle_error_deg" in arm:
+                rows.append(("max angle err [deg]", f"{arm['max_angle_error_deg']:.3g}"))
+        for k, v in rows:
+            print(f"{k:>18}  {v}")
+        if args.out:
+            print(f"{'written':>18}  {args.out}")
+
+def _spans(numbers) -> str:
+    """'1, 3-5, 9' for [1, 3, 4, 5, 9] (increasing whole numbers): a warning stays one line."""
+    spans = []
+    for n in numbers:
+        if spans and n == spans[-1][1] + 1:
+            spans[-1][1] = n
+        else:
+            spans.append([n, n])
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
+
+def _warn_beyond_limits(robot, what, records):
+    """One stderr line when ``records`` (arm reports or drift cycles) take joints beyond their
+    limits: the table says so in numbers, but a result the arm cannot follow deserves a word."""
+    joints = [j for j in robot.joint_names
+              if any(j in r.get("joints_beyond_limits", ()) for r in records)]
+    if not joints:
+        return
+    excess = [f"{worst:.3g}{unit}" for key, unit in
+              (("limit_violation_deg", "°"), ("limit_violation_m", " m"))
+              if (worst := max((r.get(key) or 0.0) for r in records)) > 0]
+    print(f"rik: warning: {what} takes {', '.join(joints)} beyond "
+          f"{'its' if len(joints) == 1 else 'their'} limits, by up to {' and '.join(excess)}: "
+          f"the {robot.name} cannot follow it", file=sys.stderr)
