@@ -97,9 +97,14 @@ def styled_checks(df):
         unit = {"task units": "", "points": "", "°": "°", "%": " %"}.get(unit, f" {unit}")
         return f"{value:{fmt}}{unit}"
 
+    def number(v):  # a small miss in two significant digits, not 0.000129191
+        return f"{v:.2g}" if 0 < abs(v) < 0.01 else f"{v:.6g}"
+
+    # the paper prints no value for q(0) on x(0): the 0 there is what the check requires
+    required = [q.startswith("q(0) on x(0)") for q in df.index.get_level_values(-1)]
     shown = pd.DataFrame({
-        "paper": df["paper"].map(lambda v: f"{v:.6g}"),
-        "ours": df["ours"].map(lambda v: f"{v:.6g}"),
+        "paper": ["0 (required)" if r else number(v) for r, v in zip(required, df["paper"])],
+        "ours": df["ours"].map(number),
         "difference": [with_unit(d, u, "+.2g") for d, u in zip(df["difference"], df["unit"])],
         "tolerance": [with_unit(t, u, "g") for t, u in zip(df["tolerance"], df["unit"])],
         "verdict": df["verdict"],
