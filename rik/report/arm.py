@@ -178,14 +178,19 @@ def side_by_side_figure(records):
     """Per set-up: the gap to q(0) after each cycle (top) for pink at each posture cost and
     rik's methods, on a log scale (a closed loop's zero gap drawn at the bottom)."""
     setups = list(dict.fromkeys(r["setup"] for r in records))
-    fig, axes = plt.subplots(1, len(setups), figsize=(3.0 * len(setups), 3.6), sharey=True,
-                             squeeze=False, layout="constrained")
+    # at most three panels a row: five in one row were too small to read on the page
+    cols = min(3, len(setups))
+    rows_n = -(-len(setups) // cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.4 * cols, 3.0 * rows_n + 0.6),
+                             sharey=True, squeeze=False, layout="constrained")
+    for ax in axes.flat[len(setups):]:  # a last row that is not full
+        ax.set_visible(False)
     runs = list(dict.fromkeys(run_label(r) for r in records))
     floor = 1e-4
     # runs that coincide (every closed loop at the floor) stay visible: each has a marker of
     # its own, drawn a little beside the cycle it belongs to, run by run
     markers, dodge = "os^Dv<>ph", 0.8 / max(len(runs) - 1, 1)
-    for ax, tag, setup in zip(axes[0], PANEL, setups):
+    for ax, tag, setup in zip(axes.flat, PANEL, setups):
         for k, run in enumerate(runs):
             rows = [r for r in records if r["setup"] == setup and run_label(r) == run]
             shift = (k - (len(runs) - 1) / 2) * dodge
@@ -194,7 +199,8 @@ def side_by_side_figure(records):
         ax.set_yscale("log")
         ax.set_title(f"{tag}) {setup}")
         ax.set_xlabel("cycle")
-    axes[0, 0].set_ylabel(f"gap to q(0) [°] (closed: {floor:g})")
+    for ax in axes[:, 0]:
+        ax.set_ylabel(f"gap to q(0) [°] (closed: {floor:g})")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7)
     return fig
