@@ -125,6 +125,7 @@ def test_a_result_file_from_before_the_digests_is_refused_saying_so(tmp_path):
     out = tmp_path / "map.csv"
     out.write_text("robot,path,x,y,z,radius,levels,length_deg,status,reason\n"
                    "pendulum,1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
-    with pytest.raises(SweepError, match="as rik wrote it before the robot_digest column"):
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its robot_digest \(a file "
+                                         "that rik wrote before it added them"):
         sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
               scheduler="inline")

@@ -166,12 +166,12 @@ class _ResultFile:
             return
         first = next(csv.reader([text[: text.index("\n")]]), [])
         if first != self.columns:  # checked before anything is changed in the file
-            # a placement map's or start scan's file from before rik wrote the digests
-            digests = [c for c in self.columns if c in ("robot_digest", "path_digest")]
-            what = (f"is this sweep's file as rik wrote it before the {' and '.join(digests)} "
-                    f"column{'s' * (len(digests) > 1)}, its rows knowing a robot and a path by "
-                    "name alone" if digests and first == [c for c in self.columns
-                                                          if c not in digests]
+            # this sweep's columns but for some that a later rik added (the digests of a
+            # placement map or start scan): a file from before them, whose rows lack them
+            added = [c for c in self.columns if c not in first]
+            what = (f"has this sweep's columns but its {' and '.join(added)} (a file that rik "
+                    "wrote before it added them, or another sweep's)"
+                    if added and first == [c for c in self.columns if c not in added]
                     else "holds another sweep")
             raise SweepError(f"{self.path} {what} (columns {', '.join(first)}; this one writes "
                              f"{', '.join(self.columns)}); choose another file")
