@@ -350,3 +350,43 @@ def test_the_wheel_holds_every_module_and_the_urdf_files(tmp_path):
     wanted |= {p.relative_to(root).as_posix() for p in (root / "rik" / "data").glob("*.urdf")}
     assert "rik/beyond/urdf/robot.py" in wanted and "rik/data/panda.urdf" in wanted
     assert sorted(wanted - held) == []
+
+
+def test_set_changes_one_option_of_the_method_as_solve_s_keywords_do(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--set", "levels=3",
+                  "--set", "decrease=0.25", "--set", "start=q0", "--json")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    st = rik.paper_setup("pendulum", 1)
+    ours = st.solve("scheme2", levels=3, decrease=0.25, start="q0")
+    assert d["n_points"] == 9 and d["options"]["newton"]["decrease"] == 0.25
+    assert np.abs(np.array(d["q_deg"]) - ours.q_deg).max() < 1e-9
+
+
+def test_a_tolerance_below_the_printed_q0_s_miss_moves_q0_onto_the_path_and_says_so(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv",
+                  "--set", "tol=1e-5", "--json")
+    assert res.returncode == 0, res.stderr
+    assert "the paper's q0, printed rounded, misses x(0) by 0.000129" in res.stderr
+    d = json.loads(res.stdout)
+    assert d["options"]["newton"]["tol"] == 1e-5 and d["max_node_error"] < 1e-5
+    st = rik.paper_setup("pendulum", 1)
+    assert np.abs(np.array(d["q0_deg"]) - np.rad2deg(st.q0)).max() < 0.01  # moved, not replaced
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "grid=20"], "method 'scheme2' does not read option 'grid'"),
+    (["--set", "levels"], "--set levels: give NAME=VALUE"),
+    (["--set", "=3"], "--set =3: give NAME=VALUE"),
+    (["--set", "levels=3", "--set", "levels=4"], "--set levels is given twice"),
+    (["--set", "levels=[3]"], "a value is a number, true, false or text"),
+    (["--set", "levels=four"], "levels must be a number, got 'four'"),
+    (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
+    (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
+])
+def test_set_is_refused_by_name_where_wrong(args, message, capsys):
+    from rik import cli
+
+    assert cli.main(["solve", "--robot", "pendulum", "--path", "1", *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]

@@ -167,6 +167,45 @@ def test_a_variant_with_options_is_refused_and_options_alone_are_custom(setups):
     assert rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3).variant == "described"
 
 
+@pytest.mark.parametrize("variant, method", [(v, m) for v in opt.PRESETS for m in opt.PRESETS[v]])
+def test_a_loop_s_options_read_back_through_json_give_the_same_options(variant, method):
+    made = rik.options_for(method, variant, levels=3) if method in ("scheme2", "optimal") \
+        else rik.options_for(method, variant, tol=2e-3)
+    back = json.loads(json.dumps(made.as_dict()))
+    assert rik.options_for(method, options=back) == made
+    assert type(made).from_dict(back) == made
+
+
+def test_options_as_a_dict_run_as_the_options_object_does_and_are_custom(setups):
+    st = setups[("pendulum", 1)]
+    as_dict = {"levels": 3, "newton": {"decrease": 0.25}}
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", options=as_dict)
+    same = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3, decrease=0.25)
+    assert loop.variant == "custom" and loop.n_points == 9
+    assert np.array_equal(loop.q, same.q) and loop.options == same.options
+    again = rik.solve(st.robot, st.path, st.q0, "scheme2", options=loop.options)
+    assert np.array_equal(again.q, loop.q)
+    # a dict applies to the defaults, not to a preset: the table's start is not taken
+    assert rik.options_for("scheme2", options={"levels": 3}).start == "trajectory"
+    # single changes still go on top of it
+    assert rik.options_for("scheme2", options={"levels": 3}, tol=1e-4).newton.tol == 1e-4
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"levels": 3, "grid": 20}, "'scheme2' does not read option 'grid'"),
+    ({"newton": {"tolerance": 1e-4}}, "NewtonOptions has no option tolerance"),
+    ({3: 4}, "option names are text, got \\[3\\]"),
+    ({"newton": {None: 1}}, "option names are text, got \\[None\\]"),
+    ({"newton": {"tol": 1e-4}, "tol": 1e-3}, "not both"),
+    ({"terms": ["ObstacleTerm"]}, "'ObstacleTerm' are names .* give the term objects"),
+    ({"levels": "four"}, "levels must be a number"),
+    ([("levels", 3)], "reads Scheme2Options or a dict of its options, got list"),
+])
+def test_options_as_a_dict_are_refused_by_name_where_wrong(bad, match):
+    with pytest.raises(rik.OptionError, match=match):
+        rik.options_for("scheme2", options=bad)
+
+
 def test_drift_keeps_a_reference_it_is_given_and_refuses_what_solve_refuses(setups):
     from rik.beyond.drift import repeat_path
 
@@ -283,8 +322,8 @@ def test_no_method_option_shadows_a_newton_setting():
 def test_options_of_a_subclass_are_refused_not_half_read():
     # RmpOptions is a TrackerOptions with gain and q_ref, which pinv does not read
     st = rik.paper_setup("pendulum", 1)
-    with pytest.raises(rik.OptionError, match="method 'pinv' reads TrackerOptions, got "
-                                              "RmpOptions"):
+    with pytest.raises(rik.OptionError, match="method 'pinv' reads TrackerOptions or a dict "
+                                              "of its options, got RmpOptions"):
         rik.solve(st.robot, st.path, st.q0, "pinv", options=rik.RmpOptions(grid=20, gain=500.0))
 
 

@@ -1,22 +1,34 @@
 """``python -m rik solve``: one method's loop on a set-up or on the user's own path and arm."""
 from __future__ import annotations
 
+import json
 import sys
+from dataclasses import replace
 
+import numpy as np
 
 from ..progress import Progress
-from ..core.solve import solve
+from ..core.setups import start_on_path
+from ..core.solve import options_for, solve
 from .arguments import _format_q, _setup, _units, UsageError
 
 
 def cmd_solve(args):
     if args.gain is not None and args.method != "rmp":  # before the set-up's work
         raise UsageError("--gain is an option of the method rmp (--method rmp)")
+    chosen = _settings(args.set)
+    if args.gain is not None:
+        if "gain" in chosen:
+            raise UsageError("give the gain once: --gain or --set gain=..., not both")
+        chosen["gain"] = args.gain
+    options_for(args.method, args.variant, **chosen)  # refused by name before the set-up's work
     setup, note = _setup(args)
+    if "tol" in chosen and args.q0 is None and not args.path_file:
+        setup = _snapped(setup, chosen["tol"])
     with Progress(f"{args.method} on {setup.label}") as progress:
-        changes = {} if args.gain is None else {"gain": args.gain}
-        if getattr(setup, "tol", None) is not None:  # the paper's tolerance, robot's units
-            changes["tol"] = setup.tol
+        changes = dict(chosen)
+        if getattr(setup, "tol", None) is not None and "tol" not in changes:
+            changes["tol"] = setup.tol  # the paper's tolerance in the robot's units
         loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
                      progress=progress, **changes)
     if hasattr(setup.robot, "joint_kinds"):  # a robot from URDF: task, tip, limits, errors
@@ -63,6 +75,39 @@ def cmd_solve(args):
             print(f"{k:>18}  {v}")
         if args.out:
             print(f"{'written':>18}  {args.out}")
+
+def _snapped(setup, tol):
+    """The paper's set-up with its printed q(0) moved onto x(0) by Newton where it misses x(0)
+    by more than a tolerance asked for (the printed degrees are rounded), saying so."""
+    miss = float(np.linalg.norm(setup.robot.fk(setup.q0) - setup.path(0.0)))
+    if miss < tol:
+        return setup
+    q0 = start_on_path(setup.robot, setup.path, guess=setup.q0)
+    print(f"rik: the paper's q0, printed rounded, misses x(0) by {miss:.3g}, beyond tol {tol:g}; "
+          "it is moved onto x(0) by Newton from there", file=sys.stderr)
+    return replace(setup, q0=q0)
+
+
+def _settings(pairs) -> dict:
+    """{name: value} of ``--set NAME=VALUE`` arguments; a value is JSON where it parses as JSON
+    (5, 0.25, true, "q0") and text otherwise (q0)."""
+    out = {}
+    for pair in pairs:
+        name, eq, text = pair.partition("=")
+        name = name.strip()
+        if not eq or not name.isidentifier():
+            raise UsageError(f"--set {pair}: give NAME=VALUE, e.g. --set levels=5")
+        if name in out:
+            raise UsageError(f"--set {name} is given twice")
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = text.strip()
+        if isinstance(value, (list, dict)) or value is None:
+            raise UsageError(f"--set {pair}: a value is a number, true, false or text")
+        out[name] = value
+    return out
+
 
 def _spans(numbers) -> str:
     """'1, 3-5, 9' for [1, 3, 4, 5, 9] (increasing whole numbers): a warning stays one line."""

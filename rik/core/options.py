@@ -25,6 +25,7 @@ from __future__ import annotations
 import decimal
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import ClassVar
 
@@ -170,6 +171,17 @@ def changed(options, name) -> bool:
     return getattr(options, name) != default
 
 
+def _named(owner, what, values) -> dict:
+    """``values`` as a dict of option names, or an error that says what it is instead."""
+    if not isinstance(values, Mapping):
+        raise OptionError(f"{owner}: {what} are a dict of option names, got "
+                          f"{type(values).__name__}")
+    odd = [k for k in values if not isinstance(k, str)]
+    if odd:
+        raise OptionError(f"{owner}: option names are text, got {odd!r}"[:300])
+    return dict(values)
+
+
 def real_numbers(values, what, error=OptionError) -> np.ndarray:
     """``values`` as a float array, or ``error`` saying ``what`` when they are not finite real
     numbers (text, complex numbers, booleans, rows of different lengths, NaN); numbers held as
@@ -259,8 +271,30 @@ class MethodOptions:
             own["newton"] = own.get("newton", self.newton).with_(**newton)
         return replace(self, **own)
 
+    @classmethod
+    def from_dict(cls, values) -> "MethodOptions":
+        """The options a mapping names, on top of the defaults, as ``scipy.optimize.minimize``
+        takes ``options=`` as a dict. Newton settings may be named one by one or nested as
+        ``newton`` (a mapping or :class:`NewtonOptions`), as :meth:`as_dict` writes them, so
+        ``loop.options`` (also read back from a loop's JSON export) gives the options that
+        made the loop. Terms of f must be the term objects: a loop's options only name them.
+
+        >>> Scheme2Options.from_dict({"levels": 4, "newton": {"tol": 1e-4}}).newton.tol
+        0.0001
+        """
+        changes = _named(cls.method, "options", values)
+        if isinstance(changes.get("newton"), Mapping):
+            changes["newton"] = NewtonOptions().with_(**_named(cls.method, "newton",
+                                                              changes["newton"]))
+        named = [t for t in changes.get("terms") or () if isinstance(t, str)]
+        if named:
+            raise OptionError(f"{cls.method}: terms {', '.join(map(repr, named))} are names (as "
+                              "a loop's options record them); give the term objects themselves")
+        return cls().with_(**changes)
+
     def as_dict(self) -> dict:
-        """The options as a JSON-ready dict (terms by their names)."""
+        """The options as a JSON-ready dict (terms by their names); :meth:`from_dict` reads
+        it back."""
         out = asdict(self)
         if "terms" in out:
             out["terms"] = [type(t).__name__ for t in self.terms]

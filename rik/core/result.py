@@ -133,7 +133,8 @@ class Loop:
     fk_evals : int
         Forward-kinematics evaluations.
     options : dict
-        The settings that made the loop.
+        The settings that made the loop (:meth:`rik.core.options.MethodOptions.as_dict`);
+        ``solve(..., options=loop.options)`` runs with them again.
     info : dict
         Method-specific diagnostics (e.g. the optimal loop's KKT residual).
     """

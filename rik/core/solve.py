@@ -1,6 +1,7 @@
 """One entry point for every method: :func:`solve`, and the registry of methods."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from .options import OPTIONS, MethodOptions, OptionError, PRESETS, preset
@@ -39,9 +40,11 @@ for _name, _run in (("pinv", pinv_tracker), ("rmp", rmp_tracker), ("scheme1", sc
     register(_name, _run, OPTIONS[_name])
 
 
-def options_for(method, variant=None, options: MethodOptions | None = None, **changes):
-    """The options ``method`` runs with: ``options`` or the preset ``variant`` (by default
-    'described'), then ``changes``.
+def options_for(method, variant=None, options: MethodOptions | Mapping | None = None,
+                **changes):
+    """The options ``method`` runs with: ``options`` (the method's options class, or a dict of
+    its options on top of the defaults) or the preset ``variant`` (by default 'described'),
+    then ``changes``.
 
     An option the method does not read is an error that names the option and the method, and
     so is a ``variant`` together with ``options`` (which replace the preset).
@@ -62,9 +65,11 @@ def options_for(method, variant=None, options: MethodOptions | None = None, **ch
                           "read; give one of the two")
     elif type(options) is cls:  # a subclass (RmpOptions of TrackerOptions) has fields
         opts = options           # this method would not read
+    elif isinstance(options, Mapping):  # as scipy.optimize.minimize takes them
+        opts = cls.from_dict(options)
     else:
-        raise OptionError(f"method {method!r} reads {cls.__name__}, got "
-                          f"{type(options).__name__}")
+        raise OptionError(f"method {method!r} reads {cls.__name__} or a dict of its options, "
+                          f"got {type(options).__name__}")
     if not changes:
         return opts
     try:
@@ -104,8 +109,10 @@ def solve(robot, path, q0, method="scheme2", variant=None, options=None, progres
         'optimal' (least energy, eq. (5)).
     variant : str, optional
         The preset ('described', the default, or 'table', see :data:`rik.core.options.PRESETS`).
-    options : MethodOptions, optional
-        Replaces the preset entirely (the method's own options class); not with ``variant``.
+    options : MethodOptions or dict, optional
+        Replaces the preset entirely; not with ``variant``. Either the method's own options
+        class, or a dict of its options (as ``scipy.optimize.minimize`` takes them), applied
+        to the defaults: ``loop.options`` of an earlier run gives that run's options back.
     progress : callable, optional
         ``progress(done, total)``, called as the run advances.
     **changes
