@@ -223,6 +223,8 @@ def test_initial_configurations_and_puma_scale():
     assert g["puma_miss_max"] < TOLERANCES["q0_miss"]  # on 0.1·x(0) ...
     assert g["puma_miss_full"] > 1.0  # ... and nowhere near the printed x(0)
     assert g["puma_x0_norm"] > g["puma_reach"]
+    # the printed circle is partly within reach, the printed Path 2 nowhere ("none at all")
+    assert 0 < g["puma_p1_within_pct"] < 50 and g["puma_p2_nearest"] > g["puma_reach"]
     assert g["puma_q6_col"] == 0.0
 
 
@@ -444,3 +446,6 @@ def test_a_real_arm():
     assert 100 * abs(g["urdf_s2_len"] / g["closed_s2_len"] - 1) == pytest.approx(
         g["urdf_s2_len_pct"], rel=1e-9)
     assert 0 < g["urdf_s2_node_gap"] < 1.0
+    # the recipe for one's own arm, from the file by its name: the same loop, node for node
+    assert g["recipe_gap"] == 0.0 and g["recipe_beyond"] == "no joint leaves its limits"
+    assert g["choose_opt_shorter"] > 0 and g["choose_pink_gap"] > 1.0

@@ -191,3 +191,42 @@ def test_pink_s_drift_checks_q0_on_the_path_as_the_other_methods_do(panda_setup)
     for method in ("pinv", "pink"):
         with pytest.raises(StartError, match="q0 is not on the start of the path"):
             repeat_path(robot, path, off, method, cycles=1)
+
+
+@pytest.mark.parametrize("follow", ["pink_loop", "repeat_path"])
+def test_pink_checks_the_path_the_start_and_the_reach_as_solve_does(panda_setup, follow):
+    from rik.core.band import StartError
+    from rik.core.paths import PathError
+    from rik.core.setups import ReachError
+
+    robot, path, q0 = panda_setup
+
+    def run(p, q):
+        if follow == "pink_loop":
+            return pink_loop(robot, p, q, grid=20)
+        return repeat_path(robot, p, q, "pink", cycles=1, grid=20)
+
+    off = np.array(q0, dtype=float)
+    off[1] += 0.2
+    for p, q, error, words in [
+        (path, off, StartError, "q0 is not on the start of the path"),
+        (lambda s: path(0.75 * np.asarray(s)), q0, PathError, "the path is open"),
+        (lambda s: path(s) + np.array([2.0, 0.0, 0.0]), q0, ReachError, "leaves the panda's reach"),
+    ]:
+        with pytest.raises(error, match=words):
+            run(p, q)
+        for cls in (PathError, ReachError):  # the solve of the same inputs raises the same
+            if error is cls:
+                with pytest.raises(cls):
+                    rik.solve(robot, p, q, "pinv", grid=20)
+
+
+def test_pink_refuses_a_start_beyond_the_joint_limits_it_enforces(panda_setup):
+    from rik.core.band import StartError
+
+    robot, path, q0 = panda_setup
+    beyond = np.array(q0, dtype=float)
+    beyond[6] = robot.upper[6] + 0.3  # the hand's spin: the tool point stays on x(0)
+    assert np.linalg.norm(robot.fk(beyond) - path(0.0)) < 1e-9
+    with pytest.raises(StartError, match="cannot start beyond them: q0 takes panda_joint7"):
+        pink_loop(robot, path, beyond, grid=20)

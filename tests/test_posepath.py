@@ -123,3 +123,30 @@ def test_a_pose_file_read_as_a_plain_path_is_told_where_pose_paths_are_read(tmp_
     with pytest.raises(rik.PathError) as err:
         rik.read_path_csv(other)
     assert "read_arm_path_csv" not in str(err.value)
+
+
+@pytest.mark.parametrize("size", [1e-3, 1.0, 1e3])
+def test_an_arm_path_file_is_judged_closed_relative_to_its_size_as_any_path_file(tmp_path,
+                                                                                   size):
+    import rik
+
+    s = np.linspace(0.0, 1.0, 13)
+    pts = np.c_[0.5 + np.cos(2 * np.pi * s), np.sin(2 * np.pi * s), np.zeros_like(s)] * size
+    for gap, closed in ((0.3e-6, True), (3e-6, False)):  # of the path's size (~2·size)
+        rows = pts.copy()
+        rows[-1, 0] += gap * size
+        f = tmp_path / f"p{size:g}-{gap:g}.csv"
+        f.write_text("x,y,z\n" + "\n".join(",".join(f"{v:.17g}" for v in r) for r in rows))
+        for read in (rik.read_path_csv, read_arm_path_csv):
+            if closed:
+                read(f)
+            else:
+                with pytest.raises(PathError, match="the path is open"):
+                    read(f)
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (len(s), 1))
+    rows = np.c_[pts, quat]
+    rows[-1, 0] += 0.3e-6 * size
+    pose_path_from_rows(rows)  # closed within the same relative tolerance in position
+    rows[-1, 0] += 3e-6 * size
+    with pytest.raises(PathError, match="the path is open"):
+        pose_path_from_rows(rows)

@@ -3,10 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import paper
-from ..core.band import StartError, check_start, joint_angles
+from ..core.band import StartError, joint_angles
 from ..core.newton import NewtonError
-from ..core.options import PRESETS, OptionError, check_number
+from ..core.options import PRESETS, OptionError
 from ..core.result import LoopError
 from ..core.robots import revolute_joints
 from ..core.setups import ReachError
@@ -80,7 +79,7 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     if posture_cost is not None and method != "pink":
         raise OptionError("posture_cost is an option of method 'pink' only")
     if method == "pink":
-        from .pink_ik import PINK_OPTIONS, pink_loop
+        from .pink_ik import PINK_OPTIONS, pink_cycle, pink_loop
 
         unread = sorted(set(changes) - PINK_OPTIONS)
         if unread:
@@ -89,10 +88,6 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                               "and posture_cost")
         if variant not in (None, DEFAULT_VARIANT):
             raise OptionError(f"method 'pink' has no variant {variant!r}: pink is pink")
-        from .pink_ik import as_urdf_robot
-
-        pink_tol = changes.get("tol", paper.NEWTON_TOL)
-        check_number("pink", "tol", pink_tol, low=0, low_open=True)
     q0 = joint_angles(q0, robot)
     # A preset that does not cover the method leaves it as described; an unknown variant, or
     # one given together with options=, is left to solve() to refuse, by name
@@ -114,10 +109,9 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
                 progress(k, cycles)
             continue
         try:
-            if method == "pink":
-                if k == 1:  # q(0) on x(0), as every other method checks it (pink does not)
-                    check_start(as_urdf_robot(robot), path, q0, pink_tol)
-                loop = pink_loop(robot, path, start, posture_cost, q_ref=q0, **changes)
+            if method == "pink":  # the first cycle checks the path and q(0), as solve does
+                follow = pink_loop if k == 1 else pink_cycle
+                loop = follow(robot, path, start, posture_cost, q_ref=q0, **changes)
             else:
                 loop = solve(robot, path, start, method, used, **changes, **extra)
         except CYCLE_FAILURES as exc:

@@ -17,6 +17,11 @@ loses rank) the step falls back to the full KKT matrix [[H, Aᵀ], [A, 0]], unkn
 The default warm start is cheap (:func:`rik.beyond.optimal.cascade_warm_start`): a coarse
 Scheme 2 loop with large Newton steps, whose optimum is refined by doubling the grid
 (interpolated) and re-solving.
+
+"Least" is among loops whose nodes lie on the path (to the KKT tolerance). Another method's
+loop on the same grid may have a slightly lower energy, since its nodes may each miss the path
+by up to the Newton tolerance and so cut corners. The optimum is also a local one: the
+SQP converges to the optimum nearest its warm start.
 On a path round the base the loop ends at q(0) + 2πk, the same posture (:mod:`rik.core.winding`).
 """
 from __future__ import annotations

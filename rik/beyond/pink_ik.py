@@ -64,22 +64,58 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     ``posture_cost`` None (or 0) runs the FrameTask alone; a positive cost adds a PostureTask
     towards ``q_ref`` (q0 by default). The Loop's ``info`` records the posture cost, the QP
     steps taken and the goals left above ``tol``.
+
+    The inputs are checked as :func:`rik.core.solve.solve` checks them: the path closed and
+    finite (``PathError``), within the arm's reach (``ReachError``), q0 on x(0) within ``tol``
+    (``StartError``); and q0 within the joint limits, since pink enforces them
+    (:func:`pink_cycle`).
+    """
+    from ..core.band import check_start
+    from ..core.paths import FinitePath, check_path
+    from ..core.setups import check_reach
+
+    _check_settings(posture_cost, grid, tol, max_steps)
+    robot = as_urdf_robot(robot)
+    check_path(robot, path, tol=tol)
+    check_reach(robot, path)
+    path = FinitePath(path)
+    q0 = check_start(robot, path, q0, tol)
+    return pink_cycle(robot, path, q0, posture_cost, grid, tol, max_steps, q_ref, progress)
+
+
+def _check_settings(posture_cost, grid, tol, max_steps):
+    if posture_cost is not None:
+        check_number("pink", "posture_cost", posture_cost, low=0)
+    check_number("pink", "grid", grid, low=2, high=MAX_INTERVALS, integer=True)
+    check_number("pink", "tol", tol, low=0, low_open=True)
+    check_number("pink", "max_steps", max_steps, low=1, integer=True)
+
+
+def pink_cycle(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWTON_TOL,
+               max_steps=20, q_ref=None, progress=None):
+    """:func:`pink_loop` without its checks of the path and of q0 on x(0): one cycle of
+    :func:`rik.beyond.drift.repeat_path` starts where the last one ended, which pink may have
+    left off x(0). q0 must still lie within the joint limits (``StartError``): pink keeps the
+    joints within them and cannot start beyond them.
     """
     import pinocchio as pin
     from pink import Configuration, solve_ik
     from pink.exceptions import NoSolutionFound
     from pink.tasks import FrameTask, PostureTask
 
-    if posture_cost is not None:
-        check_number("pink", "posture_cost", posture_cost, low=0)
-    check_number("pink", "grid", grid, low=2, high=MAX_INTERVALS, integer=True)
-    check_number("pink", "tol", tol, low=0, low_open=True)
-    check_number("pink", "max_steps", max_steps, low=1, integer=True)
+    from ..core.band import StartError
+
+    _check_settings(posture_cost, grid, tol, max_steps)
     t0 = clock()
     robot = as_urdf_robot(robot)
     model = robot.model
     data = model.createData()
-    q0 = joint_angles(q0, robot)
+    q0 = joint_angles(q0, robot, StartError)
+    beyond = robot.joints_beyond_limits(q0)
+    if beyond:
+        raise StartError(f"pink keeps the joints within their limits and cannot start beyond "
+                         f"them: q0 takes {', '.join(beyond)} beyond "
+                         f"{'its' if len(beyond) == 1 else 'their'} limits")
     conf = Configuration(model, data, robot.pinocchio_q(q0))
     frame = FrameTask(robot.tip, position_cost=1.0,
                       orientation_cost=robot.length_scale if robot.task == "pose" else 0.0)

@@ -19,8 +19,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from ..core.paths import (MAX_COORDINATE, PathError, numeric_rows, path_from_csv_rows,
-                          read_csv_rows)
+from ..core.paths import (MAX_COORDINATE, SAME_POINT_REL, PathError, numeric_rows,
+                          path_from_csv_rows, path_size, read_csv_rows)
 
 POSE_HEADER = ["x", "y", "z", "qx", "qy", "qz", "qw"]
 UNIT_TOL = 1e-4      # a quaternion whose norm differs from 1 by more is refused (then normalised)
@@ -88,13 +88,15 @@ class PosePath:
         return np.concatenate([p, R.reshape(R.shape[:-2] + (9,))], axis=-1)
 
 
-def pose_path_from_rows(rows, *, name="pose path", close=False, tol=1e-6, source="",
+def pose_path_from_rows(rows, *, name="pose path", close=False, tol=None, source="",
                         length_scale=0.1) -> PosePath:
     """A closed :class:`PosePath` from waypoint rows (x, y, z, qx, qy, qz, qw), checked row by row.
 
     Refused, with the row named: a NaN or infinite number, a zero quaternion or one whose norm
     differs from 1 by more than 1e-4. The first and last rows must be the same pose (within
-    ``tol`` in position and in angle, radians) unless ``close=True``.
+    ``tol`` in position and in angle, radians) unless ``close=True``; ``tol=None`` is, as for
+    a position path (:func:`rik.core.paths.path_from_points`), ``SAME_POINT_REL`` times the
+    size of the waypoints' positions in position, and ``SAME_POINT_REL`` radians in angle.
     """
     where = f"{source}: " if source else ""
     data = np.asarray(rows, dtype=float)
@@ -117,36 +119,41 @@ def pose_path_from_rows(rows, *, name="pose path", close=False, tol=1e-6, source
                             f"quaternion (qx,qy,qz,qw, scalar last)")
     p, quat = data[:, :3], data[:, 3:] / np.linalg.norm(data[:, 3:], axis=1, keepdims=True)
     rot = Rotation.from_quat(quat)
+    tol_p = SAME_POINT_REL * path_size(p) if tol is None else tol
+    tol_r = SAME_POINT_REL if tol is None else tol
     gap_p = float(np.linalg.norm(p[-1] - p[0]))
     gap_r = float((rot[-1] * rot[0].inv()).magnitude())
-    if gap_p <= tol and gap_r <= tol:
+    if gap_p <= tol_p and gap_r <= tol_r:
         p, quat = p[:-1], quat[:-1]
     elif not close:
         raise PathError(f"{where}the path is open: the last row is {gap_p:.4g} m and "
-                        f"{np.rad2deg(gap_r):.4g}° from the first (tolerance {tol:g}); close it "
+                        f"{np.rad2deg(gap_r):.4g}° from the first (tolerance {tol_p:g} m and "
+                        f"{np.rad2deg(tol_r):.3g}°); close it "
                         f"or pass close=True (--close)")
     if len(p) < 3:
         raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got {len(p)}")
     nxt = np.r_[1:len(p), 0]
-    same = (np.linalg.norm(p[nxt] - p, axis=1) <= tol) & (
-        (Rotation.from_quat(quat[nxt]) * Rotation.from_quat(quat).inv()).magnitude() <= tol)
+    same = (np.linalg.norm(p[nxt] - p, axis=1) <= tol_p) & (
+        (Rotation.from_quat(quat[nxt]) * Rotation.from_quat(quat).inv()).magnitude() <= tol_r)
     if same.any():
         r = int(np.argmax(same))
         raise PathError(f"{where}rows {r + 1} and {r + 2} repeat the same pose")
     return PosePath(p, quat, name=name, source=source, length_scale=length_scale)
 
 
-def read_arm_path_csv(filename, task="position", *, close=False, tol=1e-6, length_scale=0.1):
+def read_arm_path_csv(filename, task="position", *, close=False, tol=None, length_scale=0.1):
     """A closed path for a real arm from CSV: header ``x,y,z`` or ``x,y,z,qx,qy,qz,qw``.
 
     A position task reads x, y, z (a pose file's quaternions are ignored); a planar task x, y;
     a pose task needs the quaternion columns. Errors name the file and the data row. The file
-    is read once, so a pipe (/dev/stdin) will do.
+    is read once, so a pipe (/dev/stdin) will do. ``tol``, how close the last row must come
+    to the first, and two rows to count as one, is by default relative to the path's size, as
+    for :func:`rik.core.paths.read_path_csv` (a pose: :func:`pose_path_from_rows`).
     """
     return read_arm_path(filename, task, close=close, tol=tol, length_scale=length_scale)[0]
 
 
-def read_arm_path(filename, task="position", *, close=False, tol=1e-6, length_scale=0.1):
+def read_arm_path(filename, task="position", *, close=False, tol=None, length_scale=0.1):
     """:func:`read_arm_path_csv` and the file's header (lower case): (path, header)."""
     name = str(filename)
     rows = _read(filename)  # once: a pipe such as /dev/stdin cannot be read a second time

@@ -129,7 +129,8 @@ class Loop:
         CPU time of the solve (this process's: :func:`clock`).
     iterations : int
         Newton iterations summed over all nodes; for the optimal loop, its SQP iterations on
-        the final grid; 0 for the repetitive-motion tracker, which takes closed-form steps.
+        the final grid; for the repetitive-motion tracker, its corrector's Newton steps only
+        (its closed-form predictor steps are not counted).
     fk_evals : int
         Forward-kinematics evaluations.
     options : dict
