@@ -363,15 +363,27 @@ def test_set_changes_one_option_of_the_method_as_solve_s_keywords_do(run_cli):
     assert np.abs(np.array(d["q_deg"]) - ours.q_deg).max() < 1e-9
 
 
-def test_a_tolerance_below_the_printed_q0_s_miss_moves_q0_onto_the_path_and_says_so(run_cli):
-    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv",
-                  "--set", "tol=1e-5", "--json")
+@pytest.mark.parametrize("path, tol", [("1", 1e-5), ("1", 1e-9), ("2", 1e-8)])
+def test_a_tolerance_below_the_printed_q0_s_miss_moves_q0_onto_the_path_and_says_so(run_cli,
+                                                                                     path, tol):
+    res = run_cli("solve", "--robot", "pendulum", "--path", path, "--method", "pinv",
+                  "--set", f"tol={tol:g}", "--json")
     assert res.returncode == 0, res.stderr
-    assert "the paper's q0, printed rounded, misses x(0) by 0.000129" in res.stderr
+    assert res.stderr.startswith("rik: the paper's q0, printed rounded, misses x(0) by ")
+    assert len(res.stderr.strip().splitlines()) == 1
     d = json.loads(res.stdout)
-    assert d["options"]["newton"]["tol"] == 1e-5 and d["max_node_error"] < 1e-5
-    st = rik.paper_setup("pendulum", 1)
-    assert np.abs(np.array(d["q0_deg"]) - np.rad2deg(st.q0)).max() < 0.01  # moved, not replaced
+    assert d["options"]["newton"]["tol"] == tol and d["max_node_error"] < tol
+    st = rik.paper_setup("pendulum", int(path))
+    assert np.abs(np.array(d["q0_deg"]) - np.rad2deg(st.q0)).max() < 0.05  # moved, not replaced
+
+
+def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli, tmp_path):
+    (tmp_path / "p.csv").write_text(GOOD)
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--method", "pinv",
+                  "--set", "tol=1e-8", "--json")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    assert d["max_node_error"] < 1e-8 and "found on x(0) by Newton" in res.stderr
 
 
 @pytest.mark.parametrize("args, message", [
@@ -381,6 +393,8 @@ def test_a_tolerance_below_the_printed_q0_s_miss_moves_q0_onto_the_path_and_says
     (["--set", "levels=3", "--set", "levels=4"], "--set levels is given twice"),
     (["--set", "levels=[3]"], "a value is a number, true, false or text"),
     (["--set", "levels=four"], "levels must be a number, got 'four'"),
+    (["--set", "newton.tol=1e-4"], "name a Newton setting directly, e.g. --set tol=1e-4"),
+    (["--set", "optimise=False", "--method", "pinv"], "'pinv' does not read option 'optimise'"),
     (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
     (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
 ])
@@ -390,3 +404,10 @@ def test_set_is_refused_by_name_where_wrong(args, message, capsys):
     assert cli.main(["solve", "--robot", "pendulum", "--path", "1", *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+def test_set_reads_python_s_true_and_false_as_json_s(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--set", "levels=3",
+                  "--set", "optimise=False", "--set", "start=q0", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["options"]["optimise"] is False

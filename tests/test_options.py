@@ -191,7 +191,50 @@ def test_options_as_a_dict_run_as_the_options_object_does_and_are_custom(setups)
     assert rik.options_for("scheme2", options={"levels": 3}, tol=1e-4).newton.tol == 1e-4
 
 
+@pytest.mark.parametrize("method, changes", [
+    ("rmp", {"grid": 20, "q_ref": (0.1, 0.2, 0.3), "gain": 3.0}),
+    ("optimal", {"intervals": 12, "coarse_levels": 2}),
+    ("scheme1", {"grid": 20, "start": "q0", "optimise": False}),
+    ("pinv", {"grid": 20, "tol": 5e-4}),
+])
+def test_a_real_loop_s_json_options_run_it_again(setups, method, changes):
+    st = setups[("pendulum", 1)]
+    loop = rik.solve(st.robot, st.path, st.q0, method, **changes)
+    back = json.loads(loop.to_json())["options"]
+    again = rik.solve(st.robot, st.path, st.q0, method, options=back)
+    assert np.array_equal(again.q, loop.q) and again.options == loop.options
+
+
+def test_a_loop_with_terms_runs_again_once_its_term_objects_are_put_back(setups):
+    from rik.beyond.obstacles import Disc, ObstacleTerm
+
+    st = setups[("pendulum", 1)]
+    term = ObstacleTerm(st.robot, [Disc((0.5, 1.5), 0.2)])
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=3, terms=(term,))
+    assert loop.options["terms"] == ["ObstacleTerm"]
+    with pytest.raises(rik.OptionError, match="'ObstacleTerm' are names"):
+        rik.solve(st.robot, st.path, st.q0, "scheme2", options=loop.options)
+    again = rik.solve(st.robot, st.path, st.q0, "scheme2",
+                      options={**loop.options, "terms": (term,)})
+    assert np.array_equal(again.q, loop.q)
+
+
+def test_a_set_up_keeps_its_tolerance_unless_the_options_name_one():
+    st = rik.paper_setup("puma", 1)  # its tolerance: the paper's 0.001 read in decimetres
+
+    def tol(**changes):
+        return st.solve("scheme2", **changes).options["newton"]["tol"]
+
+    assert tol(levels=2) == st.tol
+    assert tol(options={"levels": 2}) == st.tol
+    assert tol(options={"levels": 2, "newton": {"decrease": 0.25}}) == st.tol
+    assert tol(options={"levels": 2, "tol": 5e-4}) == 5e-4
+    assert tol(options={"levels": 2, "newton": {"tol": 5e-4}}) == 5e-4
+    assert tol(options=rik.Scheme2Options(levels=2)) == rik.NewtonOptions().tol  # the caller's
+
+
 @pytest.mark.parametrize("bad, match", [
+    ({"terms": "ObstacleTerm"}, "terms 'ObstacleTerm' are names"),
     ({"levels": 3, "grid": 20}, "'scheme2' does not read option 'grid'"),
     ({"newton": {"tolerance": 1e-4}}, "NewtonOptions has no option tolerance"),
     ({3: 4}, "option names are text, got \\[3\\]"),
@@ -204,6 +247,17 @@ def test_options_as_a_dict_run_as_the_options_object_does_and_are_custom(setups)
 def test_options_as_a_dict_are_refused_by_name_where_wrong(bad, match):
     with pytest.raises(rik.OptionError, match=match):
         rik.options_for("scheme2", options=bad)
+
+
+@pytest.mark.parametrize("method", ["pinv", "rmp", "optimal"])
+def test_terms_named_for_a_method_without_terms_are_refused_as_unread(method):
+    with pytest.raises(rik.OptionError, match=f"'{method}' does not read option 'terms'"):
+        rik.options_for(method, options={"terms": ["JointLimitTerm"]})
+
+
+def test_newton_may_be_a_dict_beside_the_options_too():
+    opts = rik.options_for("pinv", newton={"tol": 1e-4, "max_iter": 50})
+    assert opts.newton == rik.NewtonOptions(tol=1e-4, max_iter=50)
 
 
 def test_drift_keeps_a_reference_it_is_given_and_refuses_what_solve_refuses(setups):

@@ -150,3 +150,15 @@ def test_an_arm_path_file_is_judged_closed_relative_to_its_size_as_any_path_file
     rows[-1, 0] += 3e-6 * size
     with pytest.raises(PathError, match="the path is open"):
         pose_path_from_rows(rows)
+
+
+def test_a_pose_path_that_keeps_its_point_still_is_closed_to_rounding():
+    s = np.linspace(0.0, 1.0, 13)
+    quat = Rotation.from_euler("z", np.deg2rad(60) * np.sin(2 * np.pi * s)[:, None]).as_quat()
+    rows = np.c_[np.tile([0.5, 0.0, 0.3], (13, 1)), quat]
+    rows[-1, 0] = np.nextafter(0.5, 1.0)  # one rounding off the first row
+    path = pose_path_from_rows(rows)
+    assert np.allclose(path(np.array([0.0, 0.5]))[:, :3], [0.5, 0.0, 0.3])
+    rows[-1, 0] = 0.5 + 1e-9  # far beyond rounding: open
+    with pytest.raises(PathError, match="the path is open"):
+        pose_path_from_rows(rows)

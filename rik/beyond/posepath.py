@@ -88,6 +88,9 @@ class PosePath:
         return np.concatenate([p, R.reshape(R.shape[:-2] + (9,))], axis=-1)
 
 
+ROUNDING = 8 * np.finfo(float).eps  # a few roundings of a coordinate, relative to it
+
+
 def pose_path_from_rows(rows, *, name="pose path", close=False, tol=None, source="",
                         length_scale=0.1) -> PosePath:
     """A closed :class:`PosePath` from waypoint rows (x, y, z, qx, qy, qz, qw), checked row by row.
@@ -96,7 +99,8 @@ def pose_path_from_rows(rows, *, name="pose path", close=False, tol=None, source
     differs from 1 by more than 1e-4. The first and last rows must be the same pose (within
     ``tol`` in position and in angle, radians) unless ``close=True``; ``tol=None`` is, as for
     a position path (:func:`rik.core.paths.path_from_points`), ``SAME_POINT_REL`` times the
-    size of the waypoints' positions in position, and ``SAME_POINT_REL`` radians in angle.
+    size of the waypoints' positions in position (at least a few roundings of their
+    coordinates), and ``SAME_POINT_REL`` radians in angle.
     """
     where = f"{source}: " if source else ""
     data = np.asarray(rows, dtype=float)
@@ -119,7 +123,10 @@ def pose_path_from_rows(rows, *, name="pose path", close=False, tol=None, source
                             f"quaternion (qx,qy,qz,qw, scalar last)")
     p, quat = data[:, :3], data[:, 3:] / np.linalg.norm(data[:, 3:], axis=1, keepdims=True)
     rot = Rotation.from_quat(quat)
-    tol_p = SAME_POINT_REL * path_size(p) if tol is None else tol
+    # relative to the path's size, but not below the rounding of its coordinates (a pose path
+    # may keep its point still while the tool turns)
+    tol_p = (max(SAME_POINT_REL * path_size(p), ROUNDING * float(np.abs(p).max()))
+             if tol is None else tol)
     tol_r = SAME_POINT_REL if tol is None else tol
     gap_p = float(np.linalg.norm(p[-1] - p[0]))
     gap_r = float((rot[-1] * rot[0].inv()).magnitude())

@@ -5,9 +5,10 @@ import json
 import sys
 from dataclasses import replace
 
-import numpy as np
 
 from ..progress import Progress
+from ..core.newton import NewtonOptions
+from ..core.robots import task_distance
 from ..core.setups import start_on_path
 from ..core.solve import options_for, solve
 from .arguments import _format_q, _setup, _units, UsageError
@@ -23,8 +24,10 @@ def cmd_solve(args):
         chosen["gain"] = args.gain
     options_for(args.method, args.variant, **chosen)  # refused by name before the set-up's work
     setup, note = _setup(args)
-    if "tol" in chosen and args.q0 is None and not args.path_file:
-        setup = _snapped(setup, chosen["tol"])
+    if "tol" in chosen and args.q0 is None:  # a start rik chose: on x(0) to the asked tol
+        setup, moved = _onto_start(setup, chosen["tol"])
+        if moved and not args.path_file:
+            note = moved  # printed after the solve, as the other notes: one line on failure
     with Progress(f"{args.method} on {setup.label}") as progress:
         changes = dict(chosen)
         if getattr(setup, "tol", None) is not None and "tol" not in changes:
@@ -76,16 +79,19 @@ def cmd_solve(args):
         if args.out:
             print(f"{'written':>18}  {args.out}")
 
-def _snapped(setup, tol):
-    """The paper's set-up with its printed q(0) moved onto x(0) by Newton where it misses x(0)
-    by more than a tolerance asked for (the printed degrees are rounded), saying so."""
-    miss = float(np.linalg.norm(setup.robot.fk(setup.q0) - setup.path(0.0)))
+def _onto_start(setup, tol):
+    """(set-up, note): the set-up with its q(0) moved onto x(0) by Newton, from where it is,
+    when it misses x(0) by more than a tolerance asked for (the paper's printed degrees are
+    rounded; a start rik found is on x(0) to START_TOL only); the note says so for the paper's
+    q(0), else it is None."""
+    robot, path = setup.robot, setup.path
+    miss = float(task_distance(robot, path(0.0), robot.fk(setup.q0)))
     if miss < tol:
-        return setup
-    q0 = start_on_path(setup.robot, setup.path, guess=setup.q0)
-    print(f"rik: the paper's q0, printed rounded, misses x(0) by {miss:.3g}, beyond tol {tol:g}; "
-          "it is moved onto x(0) by Newton from there", file=sys.stderr)
-    return replace(setup, q0=q0)
+        return setup, None
+    q0 = start_on_path(robot, path, guess=setup.q0, options=NewtonOptions(tol=tol / 2))
+    return replace(setup, q0=q0), (
+        f"rik: the paper's q0, printed rounded, misses x(0) by {miss:.3g}, beyond tol {tol:g}; "
+        "it was moved onto x(0) by Newton from there")
 
 
 def _settings(pairs) -> dict:
@@ -95,6 +101,9 @@ def _settings(pairs) -> dict:
     for pair in pairs:
         name, eq, text = pair.partition("=")
         name = name.strip()
+        if eq and name.startswith("newton."):
+            raise UsageError(f"--set {pair}: name a Newton setting directly, e.g. "
+                             f"--set {name[len('newton.'):]}={text}")
         if not eq or not name.isidentifier():
             raise UsageError(f"--set {pair}: give NAME=VALUE, e.g. --set levels=5")
         if name in out:
@@ -103,6 +112,7 @@ def _settings(pairs) -> dict:
             value = json.loads(text)
         except ValueError:
             value = text.strip()
+            value = {"True": True, "False": False}.get(value, value)  # Python's spelling too
         if isinstance(value, (list, dict)) or value is None:
             raise UsageError(f"--set {pair}: a value is a number, true, false or text")
         out[name] = value

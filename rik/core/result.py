@@ -135,7 +135,8 @@ class Loop:
         Forward-kinematics evaluations.
     options : dict
         The settings that made the loop (:meth:`rik.core.options.MethodOptions.as_dict`);
-        ``solve(..., options=loop.options)`` runs with them again.
+        ``solve(..., options=loop.options)`` runs with them again, save terms of f, which
+        it only names (put the term objects back in its ``"terms"``).
     info : dict
         Method-specific diagnostics (e.g. the optimal loop's KKT residual).
     """

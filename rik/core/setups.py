@@ -8,6 +8,7 @@ suggests that the paper's PUMA lengths were in decimetres; its Newton tolerance 
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,13 +43,27 @@ class Setup:
         return f"{self.robot.name}, {getattr(self.path, 'name', 'path')}"
 
     def solve(self, method="scheme2", variant=None, **changes):
-        """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless one is given
-        (as ``tol=``, or inside ``options=`` or ``newton=``, whose tolerance is the caller's)."""
+        """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless the caller gives
+        one: as ``tol=``, as ``newton=``, as an options object (whose tolerance is the
+        caller's), or in an options dict (at its top or in its ``newton``)."""
         from .solve import solve  # solve imports the methods, which import nothing from here
 
-        if self.tol is not None and changes.get("options") is None and "newton" not in changes:
+        if self.tol is not None and "newton" not in changes and not _names_tol(
+                changes.get("options")):
             changes = {"tol": self.tol, **changes}
         return solve(self.robot, self.path, self.q0, method, variant, **changes)
+
+
+def _names_tol(options) -> bool:
+    """Whether ``options`` (None, an options object or a dict of options) sets the Newton
+    tolerance: an object always does; a dict where it names ``tol`` or gives ``newton``."""
+    if options is None:
+        return False
+    if not isinstance(options, Mapping):
+        return True
+    newton = options.get("newton")
+    return "tol" in options or not (newton is None or isinstance(newton, Mapping)) or (
+        isinstance(newton, Mapping) and "tol" in newton)
 
 
 def paper_setup(robot: str, path: int) -> Setup:
