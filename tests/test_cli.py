@@ -380,10 +380,10 @@ def test_a_tolerance_below_the_printed_q0_s_miss_moves_q0_onto_the_path_and_says
 def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli, tmp_path):
     (tmp_path / "p.csv").write_text(GOOD)
     res = run_cli("solve", "--robot", "pendulum", "--path-file", "p.csv", "--method", "pinv",
-                  "--set", "tol=1e-8", "--json")
+                  "--set", "tol=1e-12", "--json")  # the found start: on x(0) to ~4e-10
     assert res.returncode == 0, res.stderr
     d = json.loads(res.stdout)
-    assert d["max_node_error"] < 1e-8 and "found on x(0) by Newton" in res.stderr
+    assert d["max_node_error"] < 1e-12 and "found on x(0) by Newton" in res.stderr
 
 
 @pytest.mark.parametrize("args, message", [
@@ -394,6 +394,7 @@ def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli,
     (["--set", "levels=[3]"], "a value is a number, true, false or text"),
     (["--set", "levels=four"], "levels must be a number, got 'four'"),
     (["--set", "newton.tol=1e-4"], "name a Newton setting directly, e.g. --set tol=1e-4"),
+    (["--set", "newton.foo=1"], "--set newton.foo=1: give NAME=VALUE"),
     (["--set", "optimise=False", "--method", "pinv"], "'pinv' does not read option 'optimise'"),
     (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
     (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
@@ -411,3 +412,12 @@ def test_set_reads_python_s_true_and_false_as_json_s(run_cli):
                   "--set", "optimise=False", "--set", "start=q0", "--json")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["options"]["optimise"] is False
+
+
+def test_a_tolerance_no_newton_run_can_meet_is_named_as_the_cause(capsys):
+    from rik import cli
+
+    assert cli.main(["solve", "--robot", "puma", "--path", "1", "--method", "pinv",
+                     "--set", "tol=1e-300"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--set tol=1e-300: Newton cannot bring the start rik chose" in err[0]

@@ -231,6 +231,9 @@ def test_a_set_up_keeps_its_tolerance_unless_the_options_name_one():
     assert tol(options={"levels": 2, "tol": 5e-4}) == 5e-4
     assert tol(options={"levels": 2, "newton": {"tol": 5e-4}}) == 5e-4
     assert tol(options=rik.Scheme2Options(levels=2)) == rik.NewtonOptions().tol  # the caller's
+    assert tol(levels=2, newton={"decrease": 0.25}) == st.tol
+    assert tol(levels=2, newton={"tol": 3e-4}) == 3e-4
+    assert tol(levels=2, newton=rik.NewtonOptions()) == rik.NewtonOptions().tol  # the caller's
 
 
 @pytest.mark.parametrize("bad, match", [
@@ -250,14 +253,19 @@ def test_options_as_a_dict_are_refused_by_name_where_wrong(bad, match):
 
 
 @pytest.mark.parametrize("method", ["pinv", "rmp", "optimal"])
-def test_terms_named_for_a_method_without_terms_are_refused_as_unread(method):
+@pytest.mark.parametrize("terms", [["JointLimitTerm"], "JointLimitTerm"])
+def test_terms_named_for_a_method_without_terms_are_refused_as_unread(method, terms):
     with pytest.raises(rik.OptionError, match=f"'{method}' does not read option 'terms'"):
-        rik.options_for(method, options={"terms": ["JointLimitTerm"]})
+        rik.options_for(method, options={"terms": terms})
 
 
 def test_newton_may_be_a_dict_beside_the_options_too():
     opts = rik.options_for("pinv", newton={"tol": 1e-4, "max_iter": 50})
     assert opts.newton == rik.NewtonOptions(tol=1e-4, max_iter=50)
+    # on top of the Newton settings already chosen, as single changes are
+    opts = rik.options_for("scheme2", options={"newton": {"tol": 5e-4, "step": 0.005}},
+                           newton={"decrease": 0.25})
+    assert opts.newton == rik.NewtonOptions(tol=5e-4, step=0.005, decrease=0.25)
 
 
 def test_drift_keeps_a_reference_it_is_given_and_refuses_what_solve_refuses(setups):

@@ -162,3 +162,19 @@ def test_a_pose_path_that_keeps_its_point_still_is_closed_to_rounding():
     rows[-1, 0] = 0.5 + 1e-9  # far beyond rounding: open
     with pytest.raises(PathError, match="the path is open"):
         pose_path_from_rows(rows)
+
+
+def test_a_tiny_path_far_from_the_origin_is_read_alike_as_a_position_and_a_pose_path():
+    import rik
+
+    s = np.linspace(0.0, 1.0, 13)
+    pts = 1e3 + 1e-9 * np.c_[np.cos(2 * np.pi * s), np.sin(2 * np.pi * s), np.zeros_like(s)]
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (13, 1))
+    pts[-1, 0] += 1.5e-12  # about 13 roundings of 1e3: the same point
+    rik.path_from_points(pts)
+    pose_path_from_rows(np.c_[pts, quat])
+    pts[-1, 0] += 1e-10  # a tenth of the path's size: open, read either way
+    with pytest.raises(PathError, match="the path is open"):
+        rik.path_from_points(pts)
+    with pytest.raises(PathError, match="the path is open"):
+        pose_path_from_rows(np.c_[pts, quat])

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from ..core.paths import (MAX_COORDINATE, SAME_POINT_REL, PathError, numeric_rows,
+from ..core.paths import (MAX_COORDINATE, ROUNDING, SAME_POINT_REL, PathError, numeric_rows,
                           path_from_csv_rows, path_size, read_csv_rows)
 
 POSE_HEADER = ["x", "y", "z", "qx", "qy", "qz", "qw"]
@@ -86,9 +86,6 @@ class PosePath:
         p = self.position(s)
         R = self.rotation(s)
         return np.concatenate([p, R.reshape(R.shape[:-2] + (9,))], axis=-1)
-
-
-ROUNDING = 8 * np.finfo(float).eps  # a few roundings of a coordinate, relative to it
 
 
 def pose_path_from_rows(rows, *, name="pose path", close=False, tol=None, source="",

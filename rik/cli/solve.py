@@ -9,7 +9,8 @@ from dataclasses import replace
 from ..progress import Progress
 from ..core.newton import NewtonOptions
 from ..core.robots import task_distance
-from ..core.setups import start_on_path
+from ..core.options import NEWTON_FIELDS
+from ..core.setups import ReachError, start_on_path
 from ..core.solve import options_for, solve
 from .arguments import _format_q, _setup, _units, UsageError
 
@@ -88,7 +89,12 @@ def _onto_start(setup, tol):
     miss = float(task_distance(robot, path(0.0), robot.fk(setup.q0)))
     if miss < tol:
         return setup, None
-    q0 = start_on_path(robot, path, guess=setup.q0, options=NewtonOptions(tol=tol / 2))
+    try:
+        q0 = start_on_path(robot, path, guess=setup.q0, options=NewtonOptions(tol=tol / 2))
+    except ReachError as exc:  # not the reach: the tolerance asked for is below Newton's floor
+        raise UsageError(f"--set tol={tol:g}: Newton cannot bring the start rik chose onto "
+                         f"x(0) within that tolerance, which may lie below what double "
+                         f"precision reaches ({exc})") from None
     return replace(setup, q0=q0), (
         f"rik: the paper's q0, printed rounded, misses x(0) by {miss:.3g}, beyond tol {tol:g}; "
         "it was moved onto x(0) by Newton from there")
@@ -101,7 +107,7 @@ def _settings(pairs) -> dict:
     for pair in pairs:
         name, eq, text = pair.partition("=")
         name = name.strip()
-        if eq and name.startswith("newton."):
+        if eq and name.startswith("newton.") and name[len("newton."):] in NEWTON_FIELDS:
             raise UsageError(f"--set {pair}: name a Newton setting directly, e.g. "
                              f"--set {name[len('newton.'):]}={text}")
         if not eq or not name.isidentifier():

@@ -263,8 +263,8 @@ class MethodOptions:
                 " and the Newton "
                 f"settings {', '.join(n for n in NEWTON_FIELDS if self.reads(n))}")
         own = {k: v for k, v in changes.items() if k in own_names}
-        if isinstance(own.get("newton"), Mapping):  # newton={"tol": 1e-4}, as in a dict
-            own["newton"] = NewtonOptions().with_(**_named(self.method, "newton", own["newton"]))
+        if isinstance(own.get("newton"), Mapping):  # newton={"tol": 1e-4}: on top of these
+            own["newton"] = self.newton.with_(**_named(self.method, "newton", own["newton"]))
         newton = {k: v for k, v in changes.items() if k in NEWTON_FIELDS and k not in own_names}
         if newton and "newton" in own:  # which tol would it be: newton's or the one named?
             raise OptionError(f"give the Newton settings as newton=NewtonOptions(...) or one by "
@@ -286,9 +286,10 @@ class MethodOptions:
         """
         changes = _named(cls.method, "options", values)
         terms = changes.get("terms")
-        named = ([terms] if isinstance(terms, str) else
-                 [t for t in terms or () if isinstance(t, str)]
-                 if "terms" in {f.name for f in fields(cls)} else [])
+        named = []
+        if "terms" in {f.name for f in fields(cls)}:  # else refused below as an unread option
+            named = [terms] if isinstance(terms, str) else [
+                t for t in terms or () if isinstance(t, str)]
         if named:
             raise OptionError(f"{cls.method}: terms {', '.join(map(repr, named))} are names (as "
                               "a loop's options record them); give the term objects themselves")

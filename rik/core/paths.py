@@ -29,6 +29,7 @@ MAX_COORDINATE = 1e12
 MAX_FILE_BYTES = 16 * 2**20  # 16 MiB: about a million waypoints; /dev/zero is refused, not read
 # waypoints closer than this fraction of the path's size count as the same point
 SAME_POINT_REL = 1e-6
+ROUNDING = 8 * np.finfo(float).eps  # a few roundings of a coordinate, relative to it
 
 
 def path_size(points) -> float:
@@ -155,8 +156,8 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
         raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got "
                         f"{len(pts)} row{'s' * (len(pts) != 1)}")
     explicit = tol is not None
-    if tol is None:
-        tol = SAME_POINT_REL * path_size(pts)
+    if tol is None:  # relative to the path's size, not below the rounding of its coordinates
+        tol = max(SAME_POINT_REL * path_size(pts), ROUNDING * float(np.abs(pts).max()))
     if not np.ptp(pts, axis=0).any():
         raise PathError(f"{where}every row is the same point: a path needs at least 3 "
                         "distinct waypoints")

@@ -44,13 +44,17 @@ class Setup:
 
     def solve(self, method="scheme2", variant=None, **changes):
         """:func:`rik.solve` on this set-up, with its tolerance ``tol`` unless the caller gives
-        one: as ``tol=``, as ``newton=``, as an options object (whose tolerance is the
-        caller's), or in an options dict (at its top or in its ``newton``)."""
+        one: as ``tol=``, as ``newton=NewtonOptions(...)`` or an options object (whose
+        tolerance is the caller's), or in a dict of options or of Newton settings."""
         from .solve import solve  # solve imports the methods, which import nothing from here
 
-        if self.tol is not None and "newton" not in changes and not _names_tol(
+        newton = changes.get("newton")
+        if self.tol is not None and "tol" not in changes and not _names_tol(
                 changes.get("options")):
-            changes = {"tol": self.tol, **changes}
+            if isinstance(newton, Mapping) and "tol" not in newton:
+                changes = {**changes, "newton": {**newton, "tol": self.tol}}
+            elif newton is None:
+                changes = {"tol": self.tol, **changes}
         return solve(self.robot, self.path, self.q0, method, variant, **changes)
 
 
