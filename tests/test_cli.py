@@ -394,7 +394,7 @@ def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli,
     (["--set", "levels=[3]"], "a value is a number, true, false or text"),
     (["--set", "levels=four"], "levels must be a number, got 'four'"),
     (["--set", "newton.tol=1e-4"], "name a Newton setting directly, e.g. --set tol=1e-4"),
-    (["--set", "newton.foo=1"], "--set newton.foo=1: give NAME=VALUE"),
+    (["--set", "newton.foo=1"], "--set newton.foo=1: 'foo' is not a Newton setting; they are"),
     (["--set", "optimise=False", "--method", "pinv"], "'pinv' does not read option 'optimise'"),
     (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
     (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
@@ -420,4 +420,6 @@ def test_a_tolerance_no_newton_run_can_meet_is_named_as_the_cause(capsys):
     assert cli.main(["solve", "--robot", "puma", "--path", "1", "--method", "pinv",
                      "--set", "tol=1e-300"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--set tol=1e-300: Newton cannot bring the start rik chose" in err[0]
+    assert len(err) == 1 and ("--set tol=1e-300: Newton cannot move the paper's q0 onto x(0) "
+                              "within that tolerance: it stops ") in err[0]
+    assert err[0].endswith("away; give a larger tol")

@@ -173,6 +173,10 @@ def test_a_tiny_path_far_from_the_origin_is_read_alike_as_a_position_and_a_pose_
     pts[-1, 0] += 1.5e-12  # about 13 roundings of 1e3: the same point
     rik.path_from_points(pts)
     pose_path_from_rows(np.c_[pts, quat])
+    twice = pts.copy()
+    twice[5] = twice[4] + 1e-12  # two rows the same point, to rounding: the reason says so
+    with pytest.raises(PathError, match="repeat the same point .*the rounding of its coord"):
+        rik.path_from_points(twice)
     pts[-1, 0] += 1e-10  # a tenth of the path's size: open, read either way
     with pytest.raises(PathError, match="the path is open"):
         rik.path_from_points(pts)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from dataclasses import replace
 
@@ -92,9 +93,11 @@ def _onto_start(setup, tol):
     try:
         q0 = start_on_path(robot, path, guess=setup.q0, options=NewtonOptions(tol=tol / 2))
     except ReachError as exc:  # not the reach: the tolerance asked for is below Newton's floor
-        raise UsageError(f"--set tol={tol:g}: Newton cannot bring the start rik chose onto "
-                         f"x(0) within that tolerance, which may lie below what double "
-                         f"precision reaches ({exc})") from None
+        residual = re.search(r"residual (\S+?)\)?$", str(exc))
+        whose = "the paper's q0" if setup.key is not None else "the start rik found"
+        raise UsageError(f"--set tol={tol:g}: Newton cannot move {whose} onto x(0) within that "
+                         "tolerance" + (f": it stops {residual.group(1)} away" if residual
+                                        else "") + "; give a larger tol") from None
     return replace(setup, q0=q0), (
         f"rik: the paper's q0, printed rounded, misses x(0) by {miss:.3g}, beyond tol {tol:g}; "
         "it was moved onto x(0) by Newton from there")
@@ -107,9 +110,12 @@ def _settings(pairs) -> dict:
     for pair in pairs:
         name, eq, text = pair.partition("=")
         name = name.strip()
-        if eq and name.startswith("newton.") and name[len("newton."):] in NEWTON_FIELDS:
-            raise UsageError(f"--set {pair}: name a Newton setting directly, e.g. "
-                             f"--set {name[len('newton.'):]}={text}")
+        if eq and name.startswith("newton."):
+            rest = name[len("newton."):]
+            raise UsageError(f"--set {pair}: name a Newton setting directly, e.g. --set "
+                             f"{rest}={text}" if rest in NEWTON_FIELDS else
+                             f"--set {pair}: {rest!r} is not a Newton setting; they are "
+                             f"{', '.join(NEWTON_FIELDS)}")
         if not eq or not name.isidentifier():
             raise UsageError(f"--set {pair}: give NAME=VALUE, e.g. --set levels=5")
         if name in out:

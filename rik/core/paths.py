@@ -133,7 +133,9 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     The first and last rows must agree to ``tol`` (a closed path); otherwise the path is
     open and refused, unless ``close=True`` joins the last row back to the first. Consecutive
     rows closer than ``tol`` are refused as repeats. ``tol=None`` is ``SAME_POINT_REL`` times
-    the path's size (the diagonal of its bounding box), so a path of any scale is judged alike.
+    the path's size (the diagonal of its bounding box), so a path of any scale is judged alike,
+    but not below ``ROUNDING`` times its largest coordinate (differences that small are the
+    rounding of the coordinates: a tiny path far from the origin).
     Coordinates beyond ``MAX_COORDINATE`` in magnitude are refused.
     """
     where = f"{source}: " if source else ""
@@ -173,7 +175,8 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     if (steps <= tol).any():
         r = int(np.argmax(steps <= tol))
         other = r + 2 if r + 1 < len(pts) else 1
-        why = "tol" if explicit else f"a {SAME_POINT_REL:g} part of the path's size"
+        why = ("tol" if explicit else f"a {SAME_POINT_REL:g} part of the path's size"
+               if tol == SAME_POINT_REL * path_size(pts) else "the rounding of its coordinates")
         raise PathError(f"{where}rows {r + 1} and {other} repeat the same point (closer than "
                         f"{tol:.3g}, {why})")
     return SplinePath(pts, name=name, source=source)
