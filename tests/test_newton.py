@@ -68,6 +68,18 @@ def test_unreachable_goal_raises_and_names_the_goal():
     assert 0.5 - 1e-12 <= exc.value.residual < np.linalg.norm(PEND.fk(Q) - [3.5, 0.0])
 
 
+def test_a_tolerance_below_the_rounding_is_named_as_the_cause():
+    # the same reachable goal, once to a tolerance double precision meets, once below it
+    assert newton(PEND, Q, GOAL, options=NewtonOptions(tol=1e-13)).error[0] < 1e-13
+    with pytest.raises(NewtonError, match=r"at the rounding of the coordinates: the tolerance "
+                                          r"1e-18 is below what double precision reaches "
+                                          r"here; ask for 2.8e-14 or more") as exc:
+        newton(PEND, Q, GOAL, options=NewtonOptions(tol=1e-18))
+    assert exc.value.residual < 1e-14
+    with pytest.raises(NewtonError, match=r"\(goal out of reach, or a local minimum"):
+        newton(PEND, Q, [3.5, 0.0])  # far above the rounding: the reason as before
+
+
 def test_iteration_cap_raises():
     with pytest.raises(NewtonError, match="no convergence in 5 iterations"):
         newton(PEND, Q, GOAL, options=NewtonOptions(max_iter=5))

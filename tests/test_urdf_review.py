@@ -3,6 +3,7 @@ urdfdom's reasons for malformed files, cycles, xacro files, prismatic joints on 
 line (metres, not degrees), and the small ones (/dev/zero, unread quaternions, pose columns)."""
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -663,10 +664,12 @@ def _pose_round_the_base(quat=None, turns=1, n=36):
 
 
 def _turning_back(robot, q0, w):
-    """The last joint (the one nearest the tool), and the turns it makes against the pan's w:
-    −w, or +w where its axis at q0 points down."""
-    j = robot.n_joints - 1
-    return j, -w * (-1 if robot.joint_frames(q0)[1][j, 2] < 0 else 1)
+    """The joint after the pan whose axis at q0 is the most nearly vertical (the one nearest
+    the tool of equals), and the turns it makes against the pan's w: −w, or +w where that
+    axis points down."""
+    z = robot.joint_frames(q0)[1][1:, 2]
+    j = 1 + max(range(len(z)), key=lambda i: (round(abs(z[i]), 9), i))
+    return j, -w * (-1 if z[j - 1] < 0 else 1)
 
 
 @pytest.mark.parametrize("turns", [1, -1])
@@ -710,8 +713,6 @@ def test_pose_loops_round_the_base_close_for_any_fixed_orientation(tmp_path):
 
 
 def test_pose_loops_round_the_base_of_a_panda_free_to_turn(tmp_path):
-    import re
-
     from rik.beyond.urdf import PANDA_READY, data_file
 
     # the Panda's joints cannot make a whole turn; with their limits opened up they can
@@ -727,6 +728,33 @@ def test_pose_loops_round_the_base_of_a_panda_free_to_turn(tmp_path):
         j, back = _turning_back(robot, q0, turns)
         assert loop.winding == (turns, 0, 0, 0, 0, 0, back) and loop.closed
         assert loop.max_node_error < TOL
+
+
+def test_a_pose_loop_round_the_base_turns_back_the_wrist_about_the_vertical(tmp_path):
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.posepath import pose_path_from_rows
+    from rik.core.winding import loop_winding
+
+    # the UR5-like arm on a vertical rail (the practitioner's), its tool pointing down: the
+    # last wrist joint's axis is horizontal, square to the pan's, and no loop turns it back;
+    # the wrist joint before it, about the vertical, does
+    rail = ('<joint name="rail" type="prismatic"><parent link="world"/><child link="base_link"/>'
+            '<axis xyz="0 0 1"/><limit lower="0" upper="0.4" effort="1" velocity="1"/></joint>')
+    text = re.sub(r'<joint name="world_joint".*?</joint>', rail, UR5, flags=re.S)
+    (tmp_path / "ur5_rail.urdf").write_text(text)
+    robot = UrdfRobot.from_urdf(str(tmp_path / "ur5_rail.urdf"), "tool0", "pose")
+    down = Rotation.from_euler("x", np.pi).as_quat()
+    path = pose_path_from_rows([list(p) + list(down) for p in
+                                _circle([0, 0, 0.3], [0, 0, 1], 0.5, n=48)], close=True)
+    q0 = arm_start(robot, path)
+    axes_z = robot.joint_frames(q0)[1][:, 2]
+    assert abs(axes_z[6]) < 1e-6 and abs(axes_z[5]) == pytest.approx(1.0)
+    k = loop_winding(robot, path, q0)
+    assert k.tolist() == [0, 1, 0, 0, 0, -int(np.sign(axes_z[5])), 0]
+    loop = rik.solve(robot, path, q0, "scheme2")
+    assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0
+    assert loop.max_node_error < TOL
 
 
 def test_a_pose_loop_twice_round_turns_back_twice(tmp_path):
@@ -782,8 +810,6 @@ def test_the_automatic_start_of_a_urdf_arm_is_within_its_limits(tip, task, file)
 
 
 def test_a_start_that_stays_beyond_the_limits_is_said_so(run_cli, tmp_path):
-    import re
-
     # every joint of the 7-joint arm held within ±0.05 rad: the path's first point, away from
     # the tool's place at zero, cannot be reached within them
     text = open(os.path.join(HERE, "data", "arm7.urdf")).read()

@@ -368,9 +368,10 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         floor = moved[low_gain[moved] >= STALL_WINDOW]
         if floor.size:
             i = floor[0]
-            raise NewtonError(f"the error stopped decreasing: even the pure Newton step gained "
-                              f"less than {STALL_GAIN:g} of it over {STALL_WINDOW} steps (goal out "
-                              f"of reach, or a local minimum of the error)", i, goals[i], err[i], q[i])
+            raise NewtonError(_stall_reason(
+                f"the error stopped decreasing: even the pure Newton step gained less than "
+                f"{STALL_GAIN:g} of it over {STALL_WINDOW} steps", err[i], goals[i], opt.tol),
+                i, goals[i], err[i], q[i])
         for i in stuck[delta[stuck] < opt.min_step]:
             # an exactly singular start (a stretched arm) can sit on a saddle of the error
             # where J#e = 0: try one step along J's right singular vectors before giving up
@@ -379,8 +380,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                 iters[i] += 1
                 fk_evals += 2 * robot.n_joints
                 continue
-            raise NewtonError("the error stopped decreasing (goal out of reach, or a local "
-                              "minimum of the error)", i, goals[i], err[i], q[i])
+            raise NewtonError(_stall_reason("the error stopped decreasing", err[i], goals[i],
+                                            opt.tol), i, goals[i], err[i], q[i])
         if record:
             path.append(q.copy())
         active = active[~(err[active] < opt.tol)]
@@ -390,6 +391,22 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     if single:
         result.q, result.x = q[0], x[0]
     return result
+
+
+# a residual within this many rounding steps of the goal's largest coordinate is as close as
+# double precision gets: no step of the joints moves the tool by less
+ROUNDING_STEPS = 64
+
+
+def _stall_reason(what, residual, goal, tol) -> str:
+    """Why a run stopped short: a goal out of reach or a local minimum of the error, or, with
+    the residual at the rounding of the coordinates, a tolerance below what double precision
+    reaches (a stall no other start or method would get past)."""
+    floor = ROUNDING_STEPS * np.finfo(float).eps * max(1.0, float(np.abs(goal).max()))
+    if residual <= floor:
+        return (f"{what} at the rounding of the coordinates: the tolerance {tol:.3g} is below "
+                f"what double precision reaches here; ask for {floor:.2g} or more")
+    return f"{what} (goal out of reach, or a local minimum of the error)"
 
 
 def _escape_saddle(robot, q, x, err, i, goal, step):

@@ -20,8 +20,8 @@ A robot states the axis of its first joint as ``winding_axis = (origin, directio
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
 about ``direction``. Robots without it are treated as never winding. A robot whose winding
 joint is not joint 1 (a URDF arm with a lift under its pan joint) names it,
-``winding_joint``. For a pose task the tool's orientation must come back too, so the last
-revolute joint turns back as the arm goes round (:func:`loop_winding`).
+``winding_joint``. For a pose task the tool's orientation must come back too, so a joint about
+(or nearest to) the winding axis turns back as the arm goes round (:func:`loop_winding`).
 """
 from __future__ import annotations
 
@@ -81,12 +81,13 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
     of their mean orientation): when the winding joint turns w times, carrying the tool w
     times about its axis, the tool must turn back w times about that axis, relative to the
-    arm. rik gives that turn to the last revolute joint, the one nearest the tool: it turns
-    −w times, or +w times where its axis at ``q0`` points against the winding axis. (Any
-    single whole turn brings a tool's orientation back the same way, but the joint nearest
-    the tool moves the tool's point the least as it turns.) A loop in that class need not
-    exist on every arm and path: a loop that cannot follow it is refused
-    (:class:`rik.LoopError`), never returned.
+    arm. rik gives that turn to the revolute joint after the winding joint whose axis at
+    ``q0`` is the most nearly parallel to the winding axis (:func:`turning_back_joint`): it
+    turns −w times, or +w times where its axis points against the winding axis. (Any single
+    whole turn brings a tool's orientation back the same way, but a joint about the winding
+    axis turns the tool about it directly, with the least motion of the other joints.) A
+    loop in that class need not exist on every arm and path: a loop that cannot follow it
+    is refused (:class:`rik.LoopError`), never returned.
 
     Examples
     --------
@@ -100,17 +101,51 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     k = path_winding(robot, path)
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
+    back = turning_back_joint(robot, q0)
+    if back is None:
+        return k
+    joint, sign = back
+    k = k.copy()
+    k[joint] = -sign * k[getattr(robot, "winding_joint", 0)]
+    return k
+
+
+# two joints whose axes' cosines with the winding axis differ this little in size are equally
+# parallel to it
+PARALLEL_TIE = 1e-6
+
+
+def turning_back_joint(robot, q0):
+    """(j, sign): the revolute joint after the winding joint that turns a pose task's tool
+    back (:func:`loop_winding`), and +1 or −1 as its axis at ``q0`` points with or against
+    the winding axis; None when no revolute joint follows the winding joint.
+
+    It is the joint whose axis is the most nearly parallel to the winding axis (the cosine of
+    the angle between them the largest in size), the one nearest the tool among joints
+    equally parallel (cosines within PARALLEL_TIE). A rule that took the joint nearest the tool whatever its
+    axis failed where that axis is square to the winding axis: on a UR5-like arm on a
+    vertical rail, tool pointing down, the last wrist joint's axis is horizontal and no loop
+    turns it back, while the wrist joint before it, about the vertical, does (a 525° loop).
+    Where every axis is square to the winding axis the joint nearest the tool turns, sign +1.
+
+    Examples
+    --------
+    >>> from rik.beyond.urdf import PANDA_READY, UrdfRobot, data_file
+    >>> panda = UrdfRobot.from_urdf(data_file("panda.urdf"), "panda_hand_tcp", "pose")
+    >>> turning_back_joint(panda, PANDA_READY)  # the flange's joint, its axis pointing down
+    (6, -1)
+    """
     j = getattr(robot, "winding_joint", 0)
     turning = revolute_joints(robot)
     after = [i for i in range(j + 1, robot.n_joints) if turning[i]]
-    if not after:
-        return k
-    last = after[-1]
+    if not after or getattr(robot, "winding_axis", None) is None:
+        return None
     direction = np.asarray(robot.winding_axis[1], dtype=float)
-    along = float(robot.joint_frames(np.asarray(q0, dtype=float))[1][last] @ direction)
-    k = k.copy()
-    k[last] = -k[j] * (-1 if along < 0 else 1)
-    return k
+    direction = direction / np.linalg.norm(direction)
+    along = robot.joint_frames(np.asarray(q0, dtype=float))[1][after] @ direction
+    most = np.abs(along).max()
+    i = max(i for i in range(len(after)) if abs(along[i]) >= most - PARALLEL_TIE)
+    return after[i], (-1 if along[i] < 0 else 1)
 
 
 def least_energy_class(run, robot, path, options, fails=(), progress=None):
