@@ -391,13 +391,17 @@ def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli,
     (["--set", "levels"], "--set levels: give NAME=VALUE"),
     (["--set", "=3"], "--set =3: give NAME=VALUE"),
     (["--set", "levels=3", "--set", "levels=4"], "--set levels is given twice"),
-    (["--set", "levels=[3]"], "a value is a number, true, false or text"),
+    (["--set", "levels=[3]"], "scheme2: levels must be a number, got [3]"),
+    (["--set", "levels={}"], "a value is a number, true, false, text or a list of numbers"),
+    (["--set", "winding=[1,true,0]"], "a value is a number, true, false, text or a list"),
+    (["--set", "winding=[1,0]"], "winding [1, 0] gives 2 turns; the pendulum has 3 joints"),
     (["--set", "levels=four"], "levels must be a number, got 'four'"),
     (["--set", "newton.tol=1e-4"], "name a Newton setting directly, e.g. --set tol=1e-4"),
     (["--set", "newton.foo=1"], "--set newton.foo=1: 'foo' is not a Newton setting; they are"),
     (["--set", "optimise=False", "--method", "pinv"], "'pinv' does not read option 'optimise'"),
     (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
     (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
+    (["--set", "terms=1"], "--set terms: the terms of f are Python objects"),
 ])
 def test_set_is_refused_by_name_where_wrong(args, message, capsys):
     from rik import cli
@@ -412,6 +416,14 @@ def test_set_reads_python_s_true_and_false_as_json_s(run_cli):
                   "--set", "optimise=False", "--set", "start=q0", "--json")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["options"]["optimise"] is False
+
+
+def test_set_names_a_winding_class_by_its_turns(run_cli):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--set", "levels=3",
+                  "--set", "winding=[0,0,0]", "--json")
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    assert d["options"]["winding"] == [0, 0, 0] and d["winding"] == [0, 0, 0]
 
 
 def test_a_tolerance_no_newton_run_can_meet_is_named_as_the_cause(capsys):

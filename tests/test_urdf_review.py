@@ -664,12 +664,10 @@ def _pose_round_the_base(quat=None, turns=1, n=36):
 
 
 def _turning_back(robot, q0, w):
-    """The joint after the pan whose axis at q0 is the most nearly vertical (the one nearest
-    the tool of equals), and the turns it makes against the pan's w: −w, or +w where that
-    axis points down."""
-    z = robot.joint_frames(q0)[1][1:, 2]
-    j = 1 + max(range(len(z)), key=lambda i: (round(abs(z[i]), 9), i))
-    return j, -w * (-1 if z[j - 1] < 0 else 1)
+    """The last joint (the one nearest the tool), and the turns it makes against the pan's w:
+    −w, or +w where its axis at q0 points down."""
+    j = robot.n_joints - 1
+    return j, -w * (-1 if robot.joint_frames(q0)[1][j, 2] < 0 else 1)
 
 
 @pytest.mark.parametrize("turns", [1, -1])
@@ -686,10 +684,7 @@ def test_a_pose_loop_round_the_base_turns_a_wrist_joint_back(tmp_path, turns):
     assert k[0] == turns and k[j] == back and abs(back) == 1
     assert np.count_nonzero(k) == 2 and k.sum() % 2 == 0  # an orientation that does not wind
     for method in ("scheme1", "scheme2", "optimal"):
-        # the class with the turns (Scheme 2 by default: 'best' keeps it, since the arm
-        # cannot carry its tool round without them)
-        loop = rik.solve(robot, path, q0, method,
-                         **({} if method == "scheme2" else {"winding": "path"}))
+        loop = rik.solve(robot, path, q0, method, winding="path")  # the class with the turns
         assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0, method
         assert np.array_equal(loop.q[-1], q0 + 2 * np.pi * k)
         assert loop.max_node_error < TOL, method  # (its check refuses a loop that leaves
@@ -730,37 +725,94 @@ def test_pose_loops_round_the_base_of_a_panda_free_to_turn(tmp_path):
         assert loop.max_node_error < TOL
 
 
-def test_a_pose_loop_round_the_base_turns_back_the_wrist_about_the_vertical(tmp_path):
-    from scipy.spatial.transform import Rotation
-
-    from rik.beyond.posepath import pose_path_from_rows
-    from rik.core.winding import loop_winding
-
-    # the UR5-like arm on a vertical rail (the practitioner's), its tool pointing down: the
-    # last wrist joint's axis is horizontal, square to the pan's, and no loop turns it back;
-    # the wrist joint before it, about the vertical, does
+def _ur5_rail(tmp_path):
+    """The UR5-like arm on a vertical rail (the practitioner's), for a pose task."""
     rail = ('<joint name="rail" type="prismatic"><parent link="world"/><child link="base_link"/>'
             '<axis xyz="0 0 1"/><limit lower="0" upper="0.4" effort="1" velocity="1"/></joint>')
     text = re.sub(r'<joint name="world_joint".*?</joint>', rail, UR5, flags=re.S)
     (tmp_path / "ur5_rail.urdf").write_text(text)
-    robot = UrdfRobot.from_urdf(str(tmp_path / "ur5_rail.urdf"), "tool0", "pose")
-    down = Rotation.from_euler("x", np.pi).as_quat()
-    path = pose_path_from_rows([list(p) + list(down) for p in
-                                _circle([0, 0, 0.3], [0, 0, 1], 0.5, n=48)], close=True)
+    return UrdfRobot.from_urdf(str(tmp_path / "ur5_rail.urdf"), "tool0", "pose")
+
+
+def _ring_of_poses(quat, radius=0.5, n=48):
+    from rik.beyond.posepath import pose_path_from_rows
+
+    return pose_path_from_rows([list(p) + list(quat) for p in
+                                _circle([0, 0, 0.3], [0, 0, 1], radius, n=n)], close=True)
+
+
+def test_best_turns_back_the_wrist_about_the_vertical_where_the_last_one_cannot(tmp_path):
+    from scipy.spatial.transform import Rotation
+
+    from rik.core.winding import loop_winding, turning_back_joints
+
+    # tool pointing exactly down: the last wrist joint's axis is horizontal, square to the
+    # pan's, and no loop turns it back; the wrist joint before it, about the vertical, does
+    robot = _ur5_rail(tmp_path)
+    path = _ring_of_poses(Rotation.from_euler("x", np.pi).as_quat())
     q0 = arm_start(robot, path)
     axes_z = robot.joint_frames(q0)[1][:, 2]
     assert abs(axes_z[6]) < 1e-6 and abs(axes_z[5]) == pytest.approx(1.0)
-    k = loop_winding(robot, path, q0)
-    assert k.tolist() == [0, 1, 0, 0, 0, -int(np.sign(axes_z[5])), 0]
-    loop = rik.solve(robot, path, q0, "scheme2")
-    assert loop.winding == tuple(k) and loop.closed and loop.closure_deg == 0.0
-    assert loop.max_node_error < TOL
+    wrist = -int(np.sign(axes_z[5]))
+    assert turning_back_joints(robot, q0) == [(6, 1 if axes_z[6] >= 0 else -1), (5, -wrist)]
+    assert loop_winding(robot, path, q0)[6] != 0  # 'path': the joint nearest the tool
+    with pytest.raises(rik.LoopError):
+        rik.solve(robot, path, q0, "scheme2", winding="path")
+    loop = rik.solve(robot, path, q0, "scheme2")  # 'best'
+    k = (0, 1, 0, 0, 0, wrist, 0)
+    assert loop.winding == k and loop.closed and loop.closure_deg == 0.0
+    assert loop.max_node_error < TOL and loop.options["winding"] == "best"
+    tried = loop.info["winding_classes"]
+    assert [c["winding"] for c in tried] == ["path", list(k), "none"]
+    assert "error" in tried[0] and tried[1]["energy"] == loop.energy and "error" in tried[2]
+    # the class named itself gives the same loop, and a loop's options run it again
+    named = rik.solve(robot, path, q0, "scheme2", winding=k)
+    assert named.winding == k and np.array_equal(named.q, loop.q)
+    again = rik.solve(robot, path, q0, "scheme2", options=named.options)
+    assert np.array_equal(again.q, loop.q)
+    # tilted 10° about y the tool's wrist axis is no longer square: the last joint's class
+    # closes, and the vertical wrist's does not
+    tilted = _ring_of_poses(Rotation.from_euler("yx", [10, 180], degrees=True).as_quat())
+    q0 = arm_start(robot, tilted)
+    loop = rik.solve(robot, tilted, q0, "scheme2")
+    assert loop.winding[6] != 0 and loop.closed
+    assert [("error" in c) for c in loop.info["winding_classes"]] == [False, True, True]
+
+
+def test_best_keeps_the_class_of_lower_energy_among_the_joints_that_turn_back(tmp_path):
+    robot, path = _ur5_7(tmp_path), _pose_round_the_base()
+    q0 = arm_start(robot, path)
+    last = rik.solve(robot, path, q0, "scheme2", winding="path")
+    best = rik.solve(robot, path, q0, "scheme2")
+    # tool down on this arm: the wrist joint about the vertical turns back at a fraction of
+    # the energy of the flange's joint, nearest the tool
+    assert last.winding[6] != 0 and best.winding[6] == 0 and best.winding[4] != 0
+    assert best.energy < 0.5 * last.energy and best.closed
+    energies = [c.get("energy") for c in best.info["winding_classes"]]
+    assert energies[0] == pytest.approx(last.energy) and best.energy == min(
+        e for e in energies if e is not None)
+
+
+@pytest.mark.parametrize("winding, message", [
+    ((1, 0, 0, 0, 0, 0), "winding [1, 0, 0, 0, 0, 0] gives 6 turns; the ur5like has 7 joints"),
+    ((1, 1, 0, 0, 0, 0, 0), "winding [1, 1, 0, 0, 0, 0, 0] turns rail, which slides"),
+    ((True, 0, 0, 0, 0, 0, 0), "winding must be one of best, path, none or whole turns"),
+    ((1.0, 0, 0, 0, 0, 0, 0), "winding must be one of best, path, none or whole turns"),
+    ("round", "winding must be one of best, path, none or whole turns"),
+])
+def test_a_winding_class_named_is_checked(tmp_path, winding, message):
+    from scipy.spatial.transform import Rotation
+
+    robot = _ur5_rail(tmp_path)
+    path = _ring_of_poses(Rotation.from_euler("x", np.pi).as_quat())
+    with pytest.raises(rik.OptionError, match=re.escape(message)):
+        rik.solve(robot, path, arm_start(robot, path), "scheme2", winding=winding)
 
 
 def test_a_pose_loop_twice_round_turns_back_twice(tmp_path):
     robot, path = _ur5_7(tmp_path), _pose_round_the_base(turns=2)
     q0 = arm_start(robot, path)
-    loop = rik.solve(robot, path, q0, "scheme2")
+    loop = rik.solve(robot, path, q0, "scheme2", winding="path")
     j, back = _turning_back(robot, q0, 2)
     assert loop.winding[0] == 2 and loop.winding[j] == back and abs(back) == 2 and loop.closed
     # two turns each do not fit the ±1 turn of the UR5's limits: the excess says so

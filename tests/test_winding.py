@@ -162,3 +162,18 @@ def test_the_search_shows_its_progress_as_one_run():
     # the class with the turn fills the first half, the class without it the second
     assert len({t for _, t in seen}) == 1 and seen[-1][0] == seen[-1][1]
     assert [d for d, _ in seen] == sorted(d for d, _ in seen)
+
+
+@pytest.mark.parametrize("method", CLOSED)
+def test_a_class_named_by_its_turns_is_the_class_of_that_name(method):
+    robot, path, q0 = _small_ring()
+    size = {"grid": 32} if method == "scheme1" else {"levels": 5}
+    for name, k in (("path", (1, 0, 0)), ("none", (0, 0, 0))):
+        named = rik.solve(robot, path, q0, method, winding=name, **size)
+        turns = rik.solve(robot, path, q0, method, winding=list(k), **size)
+        assert turns.winding == k and np.array_equal(turns.q, named.q), (method, name)
+        # the loop's options, read back from its JSON export, name the class again
+        options = json.loads(turns.to_json())["options"]
+        assert options["winding"] == list(k)
+        again = rik.solve(robot, path, q0, method, options=options)
+        assert np.array_equal(again.q, turns.q)

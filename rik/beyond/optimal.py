@@ -33,8 +33,8 @@ import numpy as np
 from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
-from ..core.options import (MAX_INTERVALS, MAX_LEVELS, WINDINGS, MethodOptions, Scheme2Options,
-                             check_choice, check_number)
+from ..core.options import (MAX_INTERVALS, MAX_LEVELS, MethodOptions, Scheme2Options,
+                             check_number, check_winding)
 from ..core.result import clock, energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
@@ -77,7 +77,7 @@ class OptimalOptions(MethodOptions):
     coarse_step : float
         ... and takes Newton steps up to this length, radians (10°; the paper's Δ is 0.5°); a
         length not above the Newton step Δ is not read (the steps are then Δ).
-    winding : {'best', 'path', 'none'}
+    winding : {'best', 'path', 'none'} or tuple of int
         On a path round the base, the loop's winding class, as for
         :class:`rik.core.options.BandOptions` ('best': the class of lower energy); the warm
         start's Scheme 2 runs in the same class.
@@ -92,7 +92,7 @@ class OptimalOptions(MethodOptions):
     sqp_max_iter: int = 50
     coarse_levels: int = 3
     coarse_step: float = float(COARSE_STEP)
-    winding: str = "best"
+    winding: str | tuple = "best"
 
     def check(self):
         super().check()
@@ -105,7 +105,7 @@ class OptimalOptions(MethodOptions):
         check_number(self.method, "coarse_levels", self.coarse_levels, low=1, high=MAX_LEVELS,
                      integer=True)
         check_number(self.method, "coarse_step", self.coarse_step, low=0, low_open=True)
-        check_choice(self.method, "winding", self.winding, WINDINGS)
+        object.__setattr__(self, "winding", check_winding(self.method, self.winding))
 
     def ignored(self) -> dict:
         ignored = super().ignored()
@@ -531,7 +531,7 @@ def cascade_warm_start(robot, path, q0, intervals, options=None, q_end=None):
     q_end = q0 if q_end is None else q_end
     levels, newton, winding = options.coarse_levels, options.newton, options.winding
     if winding == "best":  # called on its own: the class of q_end, which the SQP keeps
-        winding = "none" if np.array_equal(q_end, q0) else "path"
+        winding = tuple(joint_turns(robot, q0, q_end).tolist())
     try:
         long_steps = newton.with_(step=max(options.coarse_step, newton.step))
         loop = scheme2(robot, path, q0, Scheme2Options(levels=levels, newton=long_steps,
@@ -574,7 +574,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
                 joint_turns(robot, warm.q[0], warm.q[-1]), loop_winding(robot, path, q0, o.winding))
             return optimal_loop(robot, path, q0, o, warm if same else None, p)
 
-        return least_energy_class(run, robot, path, options, fails=(OptimalError,),
+        return least_energy_class(run, robot, path, q0, options, fails=(OptimalError,),
                                   progress=progress)
     t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)

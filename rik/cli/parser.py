@@ -114,8 +114,9 @@ def build_parser():
                    help="gain c of the repetitive-motion tracker (rmp), finite and >= 0")
     s.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
                    help="one option of the method, e.g. --set levels=5 --set decrease=0.25 "
-                        "(repeatable; a value is read as JSON: a number, true, false or a "
-                        "\"text\"; text without quotes is text too); an option the method "
+                        "(repeatable; a value is read as JSON: a number, true, false, a "
+                        "\"text\" or a list of numbers such as winding=[1,0,0]; text without "
+                        "quotes is text too); an option the method "
                         "does not read is an error that names it")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--out", metavar="FILE.csv", help="write the nodes: s, joint angles [deg] (a "

@@ -105,7 +105,7 @@ def _onto_start(setup, tol):
 
 def _settings(pairs) -> dict:
     """{name: value} of ``--set NAME=VALUE`` arguments; a value is JSON where it parses as JSON
-    (5, 0.25, true, "q0") and text otherwise (q0)."""
+    (5, 0.25, true, "q0", [1, 0, 0]) and text otherwise (q0)."""
     out = {}
     for pair in pairs:
         name, eq, text = pair.partition("=")
@@ -120,13 +120,20 @@ def _settings(pairs) -> dict:
             raise UsageError(f"--set {pair}: give NAME=VALUE, e.g. --set levels=5")
         if name in out:
             raise UsageError(f"--set {name} is given twice")
+        if name == "terms":  # objects, not values: the library's own list names them
+            raise UsageError("--set terms: the terms of f are Python objects "
+                             "(rik.core.quality), which the command line cannot give; pass "
+                             "them as rik.solve(..., terms=...)")
         try:
             value = json.loads(text)
         except ValueError:
             value = text.strip()
             value = {"True": True, "False": False}.get(value, value)  # Python's spelling too
-        if isinstance(value, (list, dict)) or value is None:
-            raise UsageError(f"--set {pair}: a value is a number, true, false or text")
+        numbers = isinstance(value, list) and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        if not numbers and (isinstance(value, (list, dict)) or value is None):
+            raise UsageError(f"--set {pair}: a value is a number, true, false, text or a list "
+                             "of numbers (such as winding=[1,0,0])")
         out[name] = value
     return out
 

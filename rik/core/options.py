@@ -86,6 +86,19 @@ def check_choice(owner, name, value, allowed):
         raise OptionError(f"{owner}: {name} must be one of {', '.join(allowed)}, got {value!r}")
 
 
+def check_winding(owner, value):
+    """A winding class as the options hold it: 'best', 'path' or 'none' (``WINDINGS``),
+    or the class itself, a tuple of whole turns per joint (:mod:`rik.core.winding`)."""
+    if isinstance(value, str) and value in WINDINGS:
+        return value
+    if (isinstance(value, (tuple, list, np.ndarray)) and np.ndim(value) == 1 and len(value)
+            and all(isinstance(t, (int, np.integer)) and not isinstance(t, (bool, np.bool_))
+                    for t in value)):
+        return tuple(int(t) for t in value)
+    raise OptionError(f"{owner}: winding must be one of {', '.join(WINDINGS)} or whole turns "
+                      f"per joint, such as (1, 0, -1); got {value!r}")
+
+
 def check_flag(owner, name, value):
     if not isinstance(value, (bool, np.bool_)):
         raise OptionError(f"{owner}: {name} must be True or False, got {value!r}")
@@ -394,11 +407,13 @@ class BandOptions(MethodOptions):
     terms : tuple
         Extra terms of the quality function f (objects with batched ``value(q)`` and
         ``gradient(q)``), e.g. :class:`rik.beyond.obstacles.ObstacleTerm`.
-    winding : {'best', 'path', 'none'}
+    winding : {'best', 'path', 'none'} or tuple of int
         On a path round the base, the loop's winding class (:mod:`rik.core.winding`): 'path'
-        turns the winding joint as often as the path goes round its axis, 'none' turns no
-        joint, 'best' computes both and keeps the one of lower energy, eq. (5). The paper's
-        paths do not go round the base: there all three are the same loop.
+        turns the winding joint as often as the path goes round its axis (for a pose task,
+        with the joint nearest the tool turning back), 'none' turns no joint, 'best' computes
+        each class it may take and keeps the one of lowest energy, eq. (5); or the class
+        itself, whole turns per joint (the loop ends at q(0) + 2πk). The paper's paths do not
+        go round the base: there the three names give the same loop.
     newton : NewtonOptions
     """
 
@@ -408,12 +423,12 @@ class BandOptions(MethodOptions):
     delta: float = 0.0
     batch: bool = True
     terms: tuple = ()
-    winding: str = "best"
+    winding: str | tuple = "best"
 
     def check(self):
         super().check()
         check_choice(self.method, "start", self.start, STARTS)
-        check_choice(self.method, "winding", self.winding, WINDINGS)
+        object.__setattr__(self, "winding", check_winding(self.method, self.winding))
         check_flag(self.method, "optimise", self.optimise)
         check_flag(self.method, "squared", self.squared)
         check_flag(self.method, "batch", self.batch)

@@ -34,7 +34,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     (9, True)
     """
     if options.winding == "best":  # the class of lower energy, on a path round the base
-        return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path,
+        return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path, q0,
                                   options, progress=progress)
     t0 = clock()
     q0 = check_start(robot, path, q0, options.newton.tol)

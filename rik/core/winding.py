@@ -13,15 +13,15 @@ also follow a path near the base with no joint turning, and that loop may be the
 on a circle of radius 0.5 round the pendulum's base the optimal loop is 360° long with the turn
 and 214.6° without it. The closed methods therefore take ``winding`` ('best' by default:
 :func:`least_energy_class` computes both classes and keeps the lower energy, eq. (5); 'path'
-the turn the path suggests; 'none' no turn). Other classes (two turns, a turn of another
-joint) are not searched.
+the turn the path suggests; 'none' no turn; or the class itself, whole turns per joint). Other
+classes (two turns, a turn of another joint) are not searched, but may be named.
 
 A robot states the axis of its first joint as ``winding_axis = (origin, direction)``: a point
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
 about ``direction``. Robots without it are treated as never winding. A robot whose winding
 joint is not joint 1 (a URDF arm with a lift under its pan joint) names it,
-``winding_joint``. For a pose task the tool's orientation must come back too, so a joint about
-(or nearest to) the winding axis turns back as the arm goes round (:func:`loop_winding`).
+``winding_joint``. For a pose task the tool's orientation must come back too, so a later joint
+turns back as the arm goes round (:func:`loop_winding`, :func:`turning_back_joints`).
 """
 from __future__ import annotations
 
@@ -74,20 +74,21 @@ def path_winding(robot, path, samples=4096) -> np.ndarray:
 
 def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     """k (n,) integers: the turns of each joint of a closed loop from ``q0`` along ``path``,
-    in the class ``winding`` names: zeros for 'none'; for 'path' (and 'best', which
+    in the class ``winding`` names: zeros for 'none'; the class itself for a sequence of
+    whole turns per joint (:func:`check_class`); for 'path' (and 'best', which
     :func:`least_energy_class` resolves before) as follows.
 
     For a position task, :func:`path_winding`'s. A pose task also fixes the tool's
     orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
     of their mean orientation): when the winding joint turns w times, carrying the tool w
     times about its axis, the tool must turn back w times about that axis, relative to the
-    arm. rik gives that turn to the revolute joint after the winding joint whose axis at
-    ``q0`` is the most nearly parallel to the winding axis (:func:`turning_back_joint`): it
-    turns −w times, or +w times where its axis points against the winding axis. (Any single
-    whole turn brings a tool's orientation back the same way, but a joint about the winding
-    axis turns the tool about it directly, with the least motion of the other joints.) A
-    loop in that class need not exist on every arm and path: a loop that cannot follow it
-    is refused (:class:`rik.LoopError`), never returned.
+    arm. 'path' gives that turn to the last revolute joint, the one nearest the tool: it
+    turns −w times, or +w times where its axis at ``q0`` points against the winding axis.
+    (Any single whole turn brings a tool's orientation back the same way, but the joint
+    nearest the tool moves the tool's point the least as it turns.) Which joint can turn
+    back depends on the arm and the tool's orientation; 'best' also tries another joint
+    (:func:`turning_back_joints`). A loop in a class need not exist on every arm and path:
+    a loop that cannot follow it is refused (:class:`rik.LoopError`), never returned.
 
     Examples
     --------
@@ -96,18 +97,45 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     >>> loop_winding(st.robot, st.path, st.q0).tolist()
     [0, 0, 0]
     """
+    if not isinstance(winding, str):
+        return check_class(robot, winding)
     if winding == "none":
         return np.zeros(robot.n_joints, dtype=int)
     k = path_winding(robot, path)
     if getattr(robot, "task", None) != "pose" or not k.any():
         return k
-    back = turning_back_joint(robot, q0)
-    if back is None:
-        return k
-    joint, sign = back
+    back = turning_back_joints(robot, q0)
+    return _turned_back(robot, k, *back[0]) if back else k
+
+
+def _turned_back(robot, k, joint, sign) -> np.ndarray:
+    """k with ``joint`` turning back the winding joint's turns (sign: its axis along the
+    winding axis, +1, or against it, −1)."""
     k = k.copy()
     k[joint] = -sign * k[getattr(robot, "winding_joint", 0)]
     return k
+
+
+def check_class(robot, k) -> np.ndarray:
+    """k as an integer array: one whole number of turns per joint, none on a sliding joint;
+    :class:`rik.core.options.OptionError` otherwise.
+
+    >>> from rik import PlanarPendulum
+    >>> check_class(PlanarPendulum(), (1, 0, 0)).tolist()
+    [1, 0, 0]
+    """
+    from .options import OptionError
+
+    k = np.asarray(k)
+    if k.shape != (robot.n_joints,):
+        raise OptionError(f"winding {k.tolist()} gives {k.size} turns; the {robot.name} has "
+                          f"{robot.n_joints} joints")
+    slides = [i for i, turns in enumerate(revolute_joints(robot)) if not turns and k[i]]
+    if slides:
+        names = getattr(robot, "joint_names", None)
+        joint = names[slides[0]] if names else f"joint {slides[0] + 1}"
+        raise OptionError(f"winding {k.tolist()} turns {joint}, which slides")
+    return k.astype(int)
 
 
 # two joints whose axes' cosines with the winding axis differ this little in size are equally
@@ -115,54 +143,63 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
 PARALLEL_TIE = 1e-6
 
 
-def turning_back_joint(robot, q0):
-    """(j, sign): the revolute joint after the winding joint that turns a pose task's tool
-    back (:func:`loop_winding`), and +1 or −1 as its axis at ``q0`` points with or against
-    the winding axis; None when no revolute joint follows the winding joint.
+def turning_back_joints(robot, q0) -> list:
+    """[(j, sign)]: the revolute joints after the winding joint that :func:`loop_winding`'s
+    classes turn back for a pose task, sign +1 or −1 as the joint's axis at ``q0`` points
+    with or against the winding axis (a square axis by its rounding); empty when no revolute
+    joint follows the winding joint.
 
-    It is the joint whose axis is the most nearly parallel to the winding axis (the cosine of
-    the angle between them the largest in size), the one nearest the tool among joints
-    equally parallel (cosines within PARALLEL_TIE). A rule that took the joint nearest the tool whatever its
-    axis failed where that axis is square to the winding axis: on a UR5-like arm on a
-    vertical rail, tool pointing down, the last wrist joint's axis is horizontal and no loop
-    turns it back, while the wrist joint before it, about the vertical, does (a 525° loop).
-    Where every axis is square to the winding axis the joint nearest the tool turns, sign +1.
+    First the joint nearest the tool, the class 'path' names. Then, when it is another
+    joint, the one whose axis is the most nearly parallel to the winding axis (the cosine of
+    the angle between them the largest in size; the one nearest the tool among cosines
+    within PARALLEL_TIE), which 'best' tries too: a joint about the winding axis turns the
+    tool about it directly. Neither is right on every arm. On a UR5-like arm on a vertical
+    rail, tool pointing exactly down, the last wrist joint's axis is horizontal and no loop
+    turns it back, while the wrist joint before it, about the vertical, does (a 525° loop);
+    tilt the tool 2° and only the last wrist joint's class closes.
 
     Examples
     --------
     >>> from rik.beyond.urdf import PANDA_READY, UrdfRobot, data_file
     >>> panda = UrdfRobot.from_urdf(data_file("panda.urdf"), "panda_hand_tcp", "pose")
-    >>> turning_back_joint(panda, PANDA_READY)  # the flange's joint, its axis pointing down
-    (6, -1)
+    >>> turning_back_joints(panda, PANDA_READY)  # the flange's joint, its axis pointing down
+    [(6, -1)]
     """
     j = getattr(robot, "winding_joint", 0)
     turning = revolute_joints(robot)
     after = [i for i in range(j + 1, robot.n_joints) if turning[i]]
     if not after or getattr(robot, "winding_axis", None) is None:
-        return None
+        return []
     direction = np.asarray(robot.winding_axis[1], dtype=float)
     direction = direction / np.linalg.norm(direction)
     along = robot.joint_frames(np.asarray(q0, dtype=float))[1][after] @ direction
+    if not np.isfinite(along).all():
+        raise ValueError(f"the joint axes at q0 are not finite: q0 = {np.asarray(q0).tolist()}")
+    sign = [-1 if a < 0 else 1 for a in along]
     most = np.abs(along).max()
     i = max(i for i in range(len(after)) if abs(along[i]) >= most - PARALLEL_TIE)
-    return after[i], (-1 if along[i] < 0 else 1)
+    joints = [(after[-1], sign[-1])]
+    if i != len(after) - 1:
+        joints.append((after[i], sign[i]))
+    return joints
 
 
-def least_energy_class(run, robot, path, options, fails=(), progress=None):
+def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
     """``run(options, progress)`` in the winding class ``options.winding`` names; for 'best'
-    on a path round the base, in both classes ('path' and 'none'), keeping the loop of lower
-    energy, eq. (5). ``progress(done, total)`` sees the two runs as one, the first half and
-    the second.
+    on a path round the base, in each class it may take ('path'; for a pose task, the class
+    turning back the other joint of :func:`turning_back_joints`, when there is one; and
+    'none'), keeping the loop of lowest energy, eq. (5). ``progress(done, total)`` sees the
+    runs as one, each its share in turn.
 
-    ``run`` is a closed method on the robot, path and q(0) (Scheme 1, Scheme 2, the optimal
-    loop). A class whose loop fails (a LoopError, NewtonError or OptionError, or one of
+    ``run`` is a closed method on the robot, path and q(0) = ``q0`` (Scheme 1, Scheme 2, the
+    optimal loop). A class whose loop fails (a LoopError, NewtonError or OptionError, or one of
     ``fails``: it cannot follow the path in that class) is left out;
-    when both fail, the error of the 'path' class is raised. The loop keeps
+    when all fail, the error of the 'path' class is raised. The loop keeps
     ``winding='best'`` in its options, its ``seconds`` are those of the whole search, and
     ``info['winding_classes']`` records each class tried: its k, energy and seconds, or why
     it failed. Only the joints' energy decides: terms of f (an obstacle penalty, say) are not
     weighed, so a class that keeps clear of an obstacle may lose to a shorter one that does
-    not; pass ``winding='path'`` or ``'none'`` to choose.
+    not; pass ``winding='path'``, ``'none'`` or the class itself to choose.
     """
     from .newton import NewtonError
     from .options import OptionError
@@ -170,36 +207,49 @@ def least_energy_class(run, robot, path, options, fails=(), progress=None):
 
     if options.winding != "best":
         return run(options, progress)
-    if not path_winding(robot, path).any():  # the paper's paths: one class, k = 0
+    k = path_winding(robot, path)
+    if not k.any():  # the paper's paths: one class, k = 0
         loop = run(options.with_(winding="path"), progress)
         loop.options["winding"] = "best"
         return loop
+    classes = ["path"]
+    if getattr(robot, "task", None) == "pose":  # q0 checked first, as the runs check it
+        from .band import check_start
+
+        q0 = check_start(robot, path, q0, options.newton.tol)
+        classes += [tuple(_turned_back(robot, k, *joint).tolist())
+                    for joint in turning_back_joints(robot, q0)[1:]]
+    classes.append("none")
     loops, tried, first_error = [], [], None
     t0 = clock()
-    for half, winding in enumerate(("path", "none")):
+    for i, winding in enumerate(classes):
         t = clock()
-        # each run reports its own progress: shown as one half of the search's
+        # each run reports its own progress: shown as its share of the search's
         part = (None if progress is None else
-                lambda done, total, half=half: progress(half * total + done, 2 * total))
+                lambda done, total, i=i: progress(i * total + done, len(classes) * total))
         try:
             loop = run(options.with_(winding=winding), part)
         # a NodeError is a NewtonError; an OptionError may hold for one class only (a delta
         # that the first loop of the class without a turn, q(0) alone, already meets)
         except (LoopError, NewtonError, OptionError, *fails) as exc:
             first_error = first_error or exc
-            tried.append({"winding": winding, "error": str(exc),
+            tried.append({"winding": _label(winding), "error": str(exc),
                           "seconds": clock() - t})
             continue
         loops.append(loop)
-        tried.append({"winding": winding, "k": list(loop.winding), "energy": loop.energy,
-                      "seconds": loop.seconds})
+        tried.append({"winding": _label(winding), "k": list(loop.winding),
+                      "energy": loop.energy, "seconds": loop.seconds})
     if not loops:
         raise first_error
     best = min(loops, key=lambda loop: loop.energy)
     best.options["winding"] = "best"
     best.info = {**best.info, "winding_classes": tried}
-    best.seconds = clock() - t0  # the search's: both classes were computed
+    best.seconds = clock() - t0  # the search's: all classes were computed
     return best
+
+
+def _label(winding):
+    return winding if isinstance(winding, str) else list(winding)
 
 
 def winding_offset(k) -> np.ndarray:
