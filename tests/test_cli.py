@@ -402,6 +402,7 @@ def test_a_tolerance_below_the_found_start_s_moves_it_onto_the_path_too(run_cli,
     (["--method", "rmp", "--gain", "2", "--set", "gain=3"], "--gain or --set gain=..., not both"),
     (["--set", "levels=3", "--method", "pinv"], "method 'pinv' does not read option 'levels'"),
     (["--set", "terms=1"], "--set terms: the terms of f are Python objects"),
+    (["--set", "terms=1", "--method", "pinv"], "method 'pinv' does not read option 'terms'"),
 ])
 def test_set_is_refused_by_name_where_wrong(args, message, capsys):
     from rik import cli

@@ -758,10 +758,15 @@ def test_best_turns_back_the_wrist_about_the_vertical_where_the_last_one_cannot(
     assert loop_winding(robot, path, q0)[6] != 0  # 'path': the joint nearest the tool
     with pytest.raises(rik.LoopError):
         rik.solve(robot, path, q0, "scheme2", winding="path")
-    loop = rik.solve(robot, path, q0, "scheme2")  # 'best'
+    seen = []
+    loop = rik.solve(robot, path, q0, "scheme2", progress=lambda d, t: seen.append((d, t)))
     k = (0, 1, 0, 0, 0, wrist, 0)
     assert loop.winding == k and loop.closed and loop.closure_deg == 0.0
     assert loop.max_node_error < TOL and loop.options["winding"] == "best"
+    # the start left room for that joint's turn too, not only for the last joint's
+    assert robot.limit_violation(loop.q)["deg"] == 0.0
+    # the class without a turn fails part way; the search's progress still ends at its total
+    assert seen[-1][0] == seen[-1][1] and [d for d, _ in seen] == sorted(d for d, _ in seen)
     tried = loop.info["winding_classes"]
     assert [c["winding"] for c in tried] == ["path", list(k), "none"]
     assert "error" in tried[0] and tried[1]["energy"] == loop.energy and "error" in tried[2]
@@ -791,6 +796,17 @@ def test_best_keeps_the_class_of_lower_energy_among_the_joints_that_turn_back(tm
     energies = [c.get("energy") for c in best.info["winding_classes"]]
     assert energies[0] == pytest.approx(last.energy) and best.energy == min(
         e for e in energies if e is not None)
+    assert robot.limit_violation(best.q)["deg"] == 0.0
+    # clockwise, that wrist joint's class goes beyond a joint's limits (the flange's, moved a
+    # turn on to leave room for its own turn in the other class): the class within them is
+    # kept, at three times the energy
+    path = _pose_round_the_base(turns=-1)
+    q0 = arm_start(robot, path)
+    best = rik.solve(robot, path, q0, "scheme2")
+    path_class, wrist, _ = best.info["winding_classes"]
+    assert wrist["beyond_limits"] and wrist["energy"] < 0.5 * path_class["energy"]
+    assert not path_class["beyond_limits"] and best.energy == path_class["energy"]
+    assert robot.limit_violation(best.q)["deg"] == 0.0
 
 
 @pytest.mark.parametrize("winding, message", [
@@ -798,6 +814,7 @@ def test_best_keeps_the_class_of_lower_energy_among_the_joints_that_turn_back(tm
     ((1, 1, 0, 0, 0, 0, 0), "winding [1, 1, 0, 0, 0, 0, 0] turns rail, which slides"),
     ((True, 0, 0, 0, 0, 0, 0), "winding must be one of best, path, none or whole turns"),
     ((1.0, 0, 0, 0, 0, 0, 0), "winding must be one of best, path, none or whole turns"),
+    ((2**70, 0, 0, 0, 0, 0, 0), "winding must be one of best, path, none or whole turns"),
     ("round", "winding must be one of best, path, none or whole turns"),
 ])
 def test_a_winding_class_named_is_checked(tmp_path, winding, message):

@@ -20,6 +20,11 @@ def cmd_solve(args):
     if args.gain is not None and args.method != "rmp":  # before the set-up's work
         raise UsageError("--gain is an option of the method rmp (--method rmp)")
     chosen = _settings(args.set)
+    if "terms" in chosen and hasattr(options_for(args.method, args.variant), "terms"):
+        # objects, not values (a method without terms refuses the name below)
+        raise UsageError("--set terms: the terms of f are Python objects (rik.core.quality), "
+                         "which the command line cannot give; pass them as "
+                         "rik.solve(..., terms=...)")
     if args.gain is not None:
         if "gain" in chosen:
             raise UsageError("give the gain once: --gain or --set gain=..., not both")
@@ -120,10 +125,6 @@ def _settings(pairs) -> dict:
             raise UsageError(f"--set {pair}: give NAME=VALUE, e.g. --set levels=5")
         if name in out:
             raise UsageError(f"--set {name} is given twice")
-        if name == "terms":  # objects, not values: the library's own list names them
-            raise UsageError("--set terms: the terms of f are Python objects "
-                             "(rik.core.quality), which the command line cannot give; pass "
-                             "them as rik.solve(..., terms=...)")
         try:
             value = json.loads(text)
         except ValueError:

@@ -93,7 +93,7 @@ def check_winding(owner, value):
         return value
     if (isinstance(value, (tuple, list, np.ndarray)) and np.ndim(value) == 1 and len(value)
             and all(isinstance(t, (int, np.integer)) and not isinstance(t, (bool, np.bool_))
-                    for t in value)):
+                    and abs(int(t)) < 2**31 for t in value)):  # whole turns, not an overflow
         return tuple(int(t) for t in value)
     raise OptionError(f"{owner}: winding must be one of {', '.join(WINDINGS)} or whole turns "
                       f"per joint, such as (1, 0, -1); got {value!r}")
@@ -411,7 +411,8 @@ class BandOptions(MethodOptions):
         On a path round the base, the loop's winding class (:mod:`rik.core.winding`): 'path'
         turns the winding joint as often as the path goes round its axis (for a pose task,
         with the joint nearest the tool turning back), 'none' turns no joint, 'best' computes
-        each class it may take and keeps the one of lowest energy, eq. (5); or the class
+        each class it may take and keeps the one of lowest energy, eq. (5), within the joint
+        limits first (:func:`rik.core.winding.least_energy_class`); or the class
         itself, whole turns per joint (the loop ends at q(0) + 2πk). The paper's paths do not
         go round the base: there the three names give the same loop.
     newton : NewtonOptions

@@ -12,9 +12,11 @@ that can bring its tool onto the axis (the planar pendulum, whose links reach it
 also follow a path near the base with no joint turning, and that loop may be the shorter one:
 on a circle of radius 0.5 round the pendulum's base the optimal loop is 360° long with the turn
 and 214.6° without it. The closed methods therefore take ``winding`` ('best' by default:
-:func:`least_energy_class` computes both classes and keeps the lower energy, eq. (5); 'path'
-the turn the path suggests; 'none' no turn; or the class itself, whole turns per joint). Other
-classes (two turns, a turn of another joint) are not searched, but may be named.
+:func:`least_energy_class` computes the classes of :func:`winding_classes`, the one the path
+suggests, without the turn and, for a pose task, one more, and keeps the lowest energy, eq.
+(5); 'path' the turn the path suggests; 'none' no turn; or the class itself, whole turns per
+joint). Other classes (two turns, a turn of yet another joint) are not searched, but may be
+named.
 
 A robot states the axis of its first joint as ``winding_axis = (origin, direction)``: a point
 and a unit vector in the task frame (3-D), such that increasing q1 turns the tool positively
@@ -156,7 +158,8 @@ def turning_back_joints(robot, q0) -> list:
     tool about it directly. Neither is right on every arm. On a UR5-like arm on a vertical
     rail, tool pointing exactly down, the last wrist joint's axis is horizontal and no loop
     turns it back, while the wrist joint before it, about the vertical, does (a 525° loop);
-    tilt the tool 2° and only the last wrist joint's class closes.
+    with the tool tilted 2° about the world's y axis only the last wrist joint's class
+    closes, tilted about x only the other.
 
     Examples
     --------
@@ -184,22 +187,41 @@ def turning_back_joints(robot, q0) -> list:
     return joints
 
 
+def winding_classes(robot, path, q0) -> list:
+    """[k]: the classes ``winding='best'`` computes on a path round the base, in order: the
+    class 'path' names (:func:`loop_winding`); for a pose task, the class turning back the
+    other joint of :func:`turning_back_joints`, when there is one; and no turn (zeros). On a
+    path that does not go round the base, [zeros]. :func:`rik.beyond.urdf.arm_start` leaves
+    room within the joint limits for the turns of every class here.
+    """
+    k = path_winding(robot, path)
+    none = np.zeros(robot.n_joints, dtype=int)
+    if not k.any():
+        return [none]
+    classes = [loop_winding(robot, path, q0, "path")]
+    if getattr(robot, "task", None) == "pose":
+        classes += [_turned_back(robot, k, *joint) for joint in turning_back_joints(robot, q0)[1:]]
+    return classes + [none]
+
+
 def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
     """``run(options, progress)`` in the winding class ``options.winding`` names; for 'best'
-    on a path round the base, in each class it may take ('path'; for a pose task, the class
-    turning back the other joint of :func:`turning_back_joints`, when there is one; and
-    'none'), keeping the loop of lowest energy, eq. (5). ``progress(done, total)`` sees the
-    runs as one, each its share in turn.
+    on a path round the base, in each class of :func:`winding_classes`, keeping the loop of
+    lowest energy, eq. (5), among those within the joint limits where there are any.
+    ``progress(done, total)`` sees the runs as one, each its share in turn, and ends at
+    total.
 
     ``run`` is a closed method on the robot, path and q(0) = ``q0`` (Scheme 1, Scheme 2, the
     optimal loop). A class whose loop fails (a LoopError, NewtonError or OptionError, or one of
     ``fails``: it cannot follow the path in that class) is left out;
-    when all fail, the error of the 'path' class is raised. The loop keeps
-    ``winding='best'`` in its options, its ``seconds`` are those of the whole search, and
-    ``info['winding_classes']`` records each class tried: its k, energy and seconds, or why
-    it failed. Only the joints' energy decides: terms of f (an obstacle penalty, say) are not
-    weighed, so a class that keeps clear of an obstacle may lose to a shorter one that does
-    not; pass ``winding='path'``, ``'none'`` or the class itself to choose.
+    when all fail, the error of the 'path' class is raised. On an arm with joint limits, a
+    loop within them is kept before one beyond them (which the arm cannot follow), whatever
+    their energies. The loop keeps ``winding='best'`` in its options, its ``seconds`` are
+    those of the whole search, and ``info['winding_classes']`` records each class tried: its
+    k, energy, whether it goes beyond the limits and seconds, or why it failed. Only the
+    joints' energy and limits decide: terms of f (an obstacle penalty, say) are not weighed,
+    so a class that keeps clear of an obstacle may lose to a shorter one that does not; pass
+    ``winding='path'``, ``'none'`` or the class itself to choose.
     """
     from .newton import NewtonError
     from .options import OptionError
@@ -212,23 +234,24 @@ def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
         loop = run(options.with_(winding="path"), progress)
         loop.options["winding"] = "best"
         return loop
-    classes = ["path"]
     if getattr(robot, "task", None) == "pose":  # q0 checked first, as the runs check it
         from .band import check_start
 
         q0 = check_start(robot, path, q0, options.newton.tol)
-        classes += [tuple(_turned_back(robot, k, *joint).tolist())
-                    for joint in turning_back_joints(robot, q0)[1:]]
+    classes = ["path"] + [tuple(c.tolist()) for c in winding_classes(robot, path, q0)[1:-1]]
     classes.append("none")
     loops, tried, first_error = [], [], None
     t0 = clock()
+    totals = []  # each run's total, for the search's last report
     for i, winding in enumerate(classes):
         t = clock()
         # each run reports its own progress: shown as its share of the search's
-        part = (None if progress is None else
-                lambda done, total, i=i: progress(i * total + done, len(classes) * total))
+
+        def part(done, total, i=i):
+            totals.append(total)
+            progress(i * total + done, len(classes) * total)
         try:
-            loop = run(options.with_(winding=winding), part)
+            loop = run(options.with_(winding=winding), part if progress else None)
         # a NodeError is a NewtonError; an OptionError may hold for one class only (a delta
         # that the first loop of the class without a turn, q(0) alone, already meets)
         except (LoopError, NewtonError, OptionError, *fails) as exc:
@@ -238,14 +261,26 @@ def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
             continue
         loops.append(loop)
         tried.append({"winding": _label(winding), "k": list(loop.winding),
-                      "energy": loop.energy, "seconds": loop.seconds})
+                      "energy": loop.energy, "beyond_limits": _beyond_limits(robot, loop),
+                      "seconds": loop.seconds})
     if not loops:
         raise first_error
-    best = min(loops, key=lambda loop: loop.energy)
+    if progress and totals:  # a class that failed left its share short: the search is done
+        progress(len(classes) * totals[-1], len(classes) * totals[-1])
+    # a loop the arm can follow, within its joint limits, before one it cannot
+    best = min(loops, key=lambda loop: (_beyond_limits(robot, loop), loop.energy))
     best.options["winding"] = "best"
     best.info = {**best.info, "winding_classes": tried}
     best.seconds = clock() - t0  # the search's: all classes were computed
     return best
+
+
+def _beyond_limits(robot, loop) -> bool:
+    """Whether the loop takes a joint beyond its limits (robots without limits: never)."""
+    if not callable(getattr(robot, "limit_violation", None)):
+        return False
+    excess = robot.limit_violation(loop.q)
+    return bool(excess["deg"] > 0 or (excess.get("m") or 0.0) > 0)
 
 
 def _label(winding):

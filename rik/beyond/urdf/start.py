@@ -103,13 +103,22 @@ def _worst_excess(robot, q) -> float:
     return float(limit_excess(q, robot.lower, robot.upper).max())
 
 
+def _turns(robot, path, q0) -> np.ndarray:
+    """Whole turns per joint that a loop from q0 may make: each joint's turn in any class that
+    winding='best' computes (:func:`rik.core.winding.winding_classes`; the classes turn back
+    different joints, and share the winding joint's turn)."""
+    from ...core.winding import winding_classes
+
+    k = np.zeros(robot.n_joints, dtype=int)
+    if robot.winding_axis:
+        for c in winding_classes(robot, path, q0):
+            k = np.where(k == 0, c, k)
+    return k
+
+
 def _turn_spans(robot, path, q0):
     """(j, lowest, highest) per joint j that the loop from q0 turns: the values it covers."""
-    from ...core.winding import loop_winding
-
-    if not robot.winding_axis:
-        return []
-    k = loop_winding(robot, path, q0)
+    k = _turns(robot, path, q0)
     return [(j, q0[j] + min(0.0, 2 * np.pi * k[j]), q0[j] + max(0.0, 2 * np.pi * k[j]))
             for j in np.flatnonzero(k)]
 
@@ -138,11 +147,9 @@ def _narrowed_for_the_turns(robot, path, q0):
 def _room_for_the_turns(robot, path, q0):
     """q0 with each joint that the loop turns moved by whole turns (the same posture) so that
     the loop, from q0 to q0 + 2πk, stays within that joint's limits, if some whole turn
-    allows it (k from :func:`rik.core.winding.loop_winding`: the winding joint, and for a
-    pose task the joints that turn back)."""
-    from ...core.winding import loop_winding
-
-    k = loop_winding(robot, path, q0) if robot.winding_axis else np.zeros(robot.n_joints, int)
+    allows it (the turns of every class winding='best' computes: the winding joint, and for a
+    pose task the joints that may turn back)."""
+    k = _turns(robot, path, q0)
     q, turn = q0.copy(), 2 * np.pi
     for j in np.flatnonzero(k):
         low, high = robot.lower[j], robot.upper[j]
