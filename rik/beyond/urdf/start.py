@@ -24,8 +24,9 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     start least beyond them. A start that stays beyond them is returned all the same
     (:meth:`UrdfRobot.joints_beyond_limits` names the joints). On a path round the base, the
     joints the loop turns are moved by whole turns to leave the loop room for them; where no
-    whole turn does, the search runs again with those joints' limits narrowed by their turns
-    (another posture on x(0)), and its start is kept if its loop goes less far beyond them."""
+    whole turn does for the class winding='path' names, the search runs again with its joints'
+    limits narrowed by their turns (another posture on x(0)), and its start is kept if its loop
+    goes less far beyond them."""
     from ...core.setups import ReachError
 
     q0 = _room_for_the_turns(robot, path, _start_on_x0(robot, path, guess, margin))
@@ -103,22 +104,29 @@ def _worst_excess(robot, q) -> float:
     return float(limit_excess(q, robot.lower, robot.upper).max())
 
 
-def _turns(robot, path, q0) -> np.ndarray:
+def _turns(robot, path, q0, every=True) -> np.ndarray:
     """Whole turns per joint that a loop from q0 may make: each joint's turn in any class that
     winding='best' computes (:func:`rik.core.winding.winding_classes`; the classes turn back
-    different joints, and share the winding joint's turn)."""
-    from ...core.winding import winding_classes
+    different joints, and share the winding joint's turn), or (``every=False``) in the class
+    'path' names."""
+    from ...core.winding import loop_winding, winding_classes
 
     k = np.zeros(robot.n_joints, dtype=int)
-    if robot.winding_axis:
-        for c in winding_classes(robot, path, q0):
-            k = np.where(k == 0, c, k)
+    if not robot.winding_axis:
+        return k
+    if not every:
+        return loop_winding(robot, path, q0)
+    for c in winding_classes(robot, path, q0):
+        k = np.where(k == 0, c, k)
     return k
 
 
 def _turn_spans(robot, path, q0):
-    """(j, lowest, highest) per joint j that the loop from q0 turns: the values it covers."""
-    k = _turns(robot, path, q0)
+    """(j, lowest, highest) per joint j that the loop from q0 turns in the class 'path' names:
+    the values it covers. The second search of :func:`arm_start` is for that class: narrowed
+    for every class's turns, it found starts whose loops went further beyond the limits (a
+    7-joint arm, its flange's joint held to ±180°); the others get whole turns of room only."""
+    k = _turns(robot, path, q0, every=False)
     return [(j, q0[j] + min(0.0, 2 * np.pi * k[j]), q0[j] + max(0.0, 2 * np.pi * k[j]))
             for j in np.flatnonzero(k)]
 
