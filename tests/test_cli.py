@@ -425,6 +425,11 @@ def test_set_names_a_winding_class_by_its_turns(run_cli):
     assert res.returncode == 0, res.stderr
     d = json.loads(res.stdout)
     assert d["options"]["winding"] == [0, 0, 0] and d["winding"] == [0, 0, 0]
+    # a turn of joint 1 on a path that does not go round the base: that class is run, and
+    # its loop, forced a turn on, leaves the path
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--set", "levels=3",
+                  "--set", "winding=[1,0,0]")
+    assert res.returncode == 2 and "no valid loop" in res.stderr
 
 
 def test_a_tolerance_no_newton_run_can_meet_is_named_as_the_cause(capsys):

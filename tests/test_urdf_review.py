@@ -799,7 +799,7 @@ def test_best_keeps_the_class_of_lower_energy_among_the_joints_that_turn_back(tm
     assert robot.limit_violation(best.q)["deg"] == 0.0
     # clockwise, that wrist joint's class goes beyond a joint's limits (the flange's, moved a
     # turn on to leave room for its own turn in the other class): the class within them is
-    # kept, at three times the energy
+    # kept, at over twice the energy
     path = _pose_round_the_base(turns=-1)
     q0 = arm_start(robot, path)
     best = rik.solve(robot, path, q0, "scheme2")

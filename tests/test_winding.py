@@ -177,3 +177,33 @@ def test_a_class_named_by_its_turns_is_the_class_of_that_name(method):
         assert options["winding"] == list(k)
         again = rik.solve(robot, path, q0, method, options=options)
         assert np.array_equal(again.q, turns.q)
+
+
+def test_the_classes_best_computes():
+    from rik.core.winding import winding_classes
+
+    robot, path, q0 = _small_ring()  # a position task round the base: with and without
+    assert [c.tolist() for c in winding_classes(robot, path, q0)] == [[1, 0, 0], [0, 0, 0]]
+    st = rik.paper_setup("pendulum", 1)  # the paper's path does not go round the base
+    assert [c.tolist() for c in winding_classes(st.robot, st.path, st.q0)] == [[0, 0, 0]]
+
+
+def test_a_named_class_holds_at_most_max_turns_per_joint():
+    from rik.core.options import MAX_TURNS, OptionError, Scheme2Options
+
+    assert Scheme2Options(winding=(MAX_TURNS, 0, -MAX_TURNS)).winding == (MAX_TURNS, 0, -MAX_TURNS)
+    with pytest.raises(OptionError, match="winding must be one of best, path, none or whole"):
+        Scheme2Options(winding=(MAX_TURNS + 1, 0, 0))
+
+
+def test_best_weighs_a_slide_beyond_its_limits_too():
+    from types import SimpleNamespace
+
+    from rik.core.winding import _beyond_limits
+
+    loop = SimpleNamespace(q=np.zeros((2, 2)))
+    for excess, beyond in (({"deg": 0.0, "m": None}, False), ({"deg": 0.0, "m": 0.01}, True),
+                           ({"deg": 1.0, "m": None}, True), ({"deg": 0.0, "m": 0.0}, False)):
+        robot = SimpleNamespace(limit_violation=lambda q, e=excess: e)
+        assert _beyond_limits(robot, loop) is beyond
+    assert _beyond_limits(rik.PlanarPendulum(), loop) is False  # no limits: never beyond

@@ -79,7 +79,8 @@ class OptimalOptions(MethodOptions):
         length not above the Newton step Δ is not read (the steps are then Δ).
     winding : {'best', 'path', 'none'} or tuple of int
         On a path round the base, the loop's winding class, as for
-        :class:`rik.core.options.BandOptions` ('best': the class of lower energy); the warm
+        :class:`rik.core.options.BandOptions` ('best': the class of lowest energy, within the joint
+        limits first); the warm
         start's Scheme 2 runs in the same class.
     newton : NewtonOptions
         The tolerance of q(0) on x(0), and the warm start's Newton settings.
@@ -568,8 +569,8 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     >>> loop.closed, loop.info["kkt_residual"] < 1e-9
     (True, True)
     """
-    if options.winding == "best":  # the class of lower energy, on a path round the base
-        def run(o, p):  # a warm loop starts the class it is in; the other computes its own
+    if options.winding == "best":  # the class of lowest energy, on a path round the base
+        def run(o, p):  # a warm loop starts the class it is in; the others compute their own
             same = warm is not None and np.array_equal(
                 joint_turns(robot, warm.q[0], warm.q[-1]), loop_winding(robot, path, q0, o.winding))
             return optimal_loop(robot, path, q0, o, warm if same else None, p)

@@ -86,6 +86,11 @@ def check_choice(owner, name, value, allowed):
         raise OptionError(f"{owner}: {name} must be one of {', '.join(allowed)}, got {value!r}")
 
 
+# whole turns of a named winding class at most: a joint's turns as a 32-bit integer (numpy's
+# default on some platforms; a larger one would be an overflow, not a loop)
+MAX_TURNS = 2**31 - 1
+
+
 def check_winding(owner, value):
     """A winding class as the options hold it: 'best', 'path' or 'none' (``WINDINGS``),
     or the class itself, a tuple of whole turns per joint (:mod:`rik.core.winding`)."""
@@ -93,7 +98,7 @@ def check_winding(owner, value):
         return value
     if (isinstance(value, (tuple, list, np.ndarray)) and np.ndim(value) == 1 and len(value)
             and all(isinstance(t, (int, np.integer)) and not isinstance(t, (bool, np.bool_))
-                    and abs(int(t)) < 2**31 for t in value)):  # whole turns, not an overflow
+                    and abs(int(t)) <= MAX_TURNS for t in value)):
         return tuple(int(t) for t in value)
     raise OptionError(f"{owner}: winding must be one of {', '.join(WINDINGS)} or whole turns "
                       f"per joint, such as (1, 0, -1); got {value!r}")
@@ -379,7 +384,7 @@ class RmpOptions(TrackerOptions):
 
 STARTS = ("trajectory", "q0")
 # the winding class of a closed loop on a path round the base (rik.core.winding): the one the
-# path's winding suggests, none, or the one of the two with the lower energy, eq. (5)
+# path's winding suggests, none, or the one of lowest energy among those (rik.core.winding)
 WINDINGS = ("best", "path", "none")
 WEIGHTS = ("corrected", "printed")
 SCHEDULES = ("levels", "all")

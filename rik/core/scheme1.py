@@ -51,7 +51,7 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
-    if options.winding == "best":  # the class of lower energy, on a path round the base
+    if options.winding == "best":  # the class of lowest energy, on a path round the base
         return least_energy_class(lambda o, p: scheme1(robot, path, q0, o, p), robot, path, q0,
                                   options, progress=progress)
     t0 = clock()

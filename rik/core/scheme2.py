@@ -33,7 +33,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
-    if options.winding == "best":  # the class of lower energy, on a path round the base
+    if options.winding == "best":  # the class of lowest energy, on a path round the base
         return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path, q0,
                                   options, progress=progress)
     t0 = clock()

@@ -13,8 +13,10 @@ also follow a path near the base with no joint turning, and that loop may be the
 on a circle of radius 0.5 round the pendulum's base the optimal loop is 360° long with the turn
 and 214.6° without it. The closed methods therefore take ``winding`` ('best' by default:
 :func:`least_energy_class` computes the classes of :func:`winding_classes`, the one the path
-suggests, without the turn and, for a pose task, one more, and keeps the lowest energy, eq.
-(5); 'path' the turn the path suggests; 'none' no turn; or the class itself, whole turns per
+suggests, the one without the turn and, for a pose task where another joint's axis is more
+nearly parallel to the winding axis than the last joint's, the one turning that joint back,
+and keeps the lowest energy, eq. (5), within the joint limits first; 'path' the turn the
+path suggests; 'none' no turn; or the class itself, whole turns per
 joint). Other classes (two turns, a turn of yet another joint) are not searched, but may be
 named.
 
@@ -157,9 +159,8 @@ def turning_back_joints(robot, q0) -> list:
     within PARALLEL_TIE), which 'best' tries too: a joint about the winding axis turns the
     tool about it directly. Neither is right on every arm. On a UR5-like arm on a vertical
     rail, tool pointing exactly down, the last wrist joint's axis is horizontal and no loop
-    turns it back, while the wrist joint before it, about the vertical, does (a 525° loop);
-    with the tool tilted 2° about the world's y axis only the last wrist joint's class
-    closes, tilted about x only the other.
+    turns it back, while the wrist joint before it, about the vertical, does; with the tool
+    tilted 10° about the world's y axis only the last wrist joint's class closes.
 
     Examples
     --------
@@ -176,8 +177,6 @@ def turning_back_joints(robot, q0) -> list:
     direction = np.asarray(robot.winding_axis[1], dtype=float)
     direction = direction / np.linalg.norm(direction)
     along = robot.joint_frames(np.asarray(q0, dtype=float))[1][after] @ direction
-    if not np.isfinite(along).all():
-        raise ValueError(f"the joint axes at q0 are not finite: q0 = {np.asarray(q0).tolist()}")
     sign = [-1 if a < 0 else 1 for a in along]
     most = np.abs(along).max()
     i = max(i for i in range(len(after)) if abs(along[i]) >= most - PARALLEL_TIE)
@@ -191,8 +190,9 @@ def winding_classes(robot, path, q0) -> list:
     """[k]: the classes ``winding='best'`` computes on a path round the base, in order: the
     class 'path' names (:func:`loop_winding`); for a pose task, the class turning back the
     other joint of :func:`turning_back_joints`, when there is one; and no turn (zeros). On a
-    path that does not go round the base, [zeros]. :func:`rik.beyond.urdf.arm_start` leaves
-    room within the joint limits for the turns of every class here.
+    path that does not go round the base, [zeros]. :func:`rik.beyond.urdf.arm_start` moves
+    each joint these classes turn by whole turns, where one does, to leave its turn room
+    within the joint limits.
     """
     k = path_winding(robot, path)
     none = np.zeros(robot.n_joints, dtype=int)
@@ -242,14 +242,14 @@ def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
     classes.append("none")
     loops, tried, first_error = [], [], None
     t0 = clock()
-    totals = []  # each run's total, for the search's last report
+    total_seen = [0]  # a run's total, for the search's last report
     for i, winding in enumerate(classes):
         t = clock()
-        # each run reports its own progress: shown as its share of the search's
 
-        def part(done, total, i=i):
-            totals.append(total)
+        def part(done, total, i=i):  # each run's progress, shown as its share of the search's
+            total_seen[0] = total
             progress(i * total + done, len(classes) * total)
+
         try:
             loop = run(options.with_(winding=winding), part if progress else None)
         # a NodeError is a NewtonError; an OptionError may hold for one class only (a delta
@@ -259,16 +259,16 @@ def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
             tried.append({"winding": _label(winding), "error": str(exc),
                           "seconds": clock() - t})
             continue
-        loops.append(loop)
+        loops.append((_beyond_limits(robot, loop), loop.energy, len(loops), loop))
         tried.append({"winding": _label(winding), "k": list(loop.winding),
-                      "energy": loop.energy, "beyond_limits": _beyond_limits(robot, loop),
+                      "energy": loop.energy, "beyond_limits": loops[-1][0],
                       "seconds": loop.seconds})
     if not loops:
         raise first_error
-    if progress and totals:  # a class that failed left its share short: the search is done
-        progress(len(classes) * totals[-1], len(classes) * totals[-1])
+    if progress and total_seen[0]:  # a class that failed left its share short: the search is done
+        progress(len(classes) * total_seen[0], len(classes) * total_seen[0])
     # a loop the arm can follow, within its joint limits, before one it cannot
-    best = min(loops, key=lambda loop: (_beyond_limits(robot, loop), loop.energy))
+    best = min(loops)[-1]
     best.options["winding"] = "best"
     best.info = {**best.info, "winding_classes": tried}
     best.seconds = clock() - t0  # the search's: all classes were computed

@@ -125,7 +125,8 @@ def _turn_spans(robot, path, q0):
     """(j, lowest, highest) per joint j that the loop from q0 turns in the class 'path' names:
     the values it covers. The second search of :func:`arm_start` is for that class: narrowed
     for every class's turns, it found starts whose loops went further beyond the limits (a
-    7-joint arm, its flange's joint held to ±180°); the others get whole turns of room only."""
+    7-joint arm with narrow limits on its flange's joint); the others get whole turns of
+    room only."""
     k = _turns(robot, path, q0, every=False)
     return [(j, q0[j] + min(0.0, 2 * np.pi * k[j]), q0[j] + max(0.0, 2 * np.pi * k[j]))
             for j in np.flatnonzero(k)]
