@@ -207,3 +207,14 @@ def test_best_weighs_a_slide_beyond_its_limits_too():
         robot = SimpleNamespace(limit_violation=lambda q, e=excess: e)
         assert _beyond_limits(robot, loop) is beyond
     assert _beyond_limits(rik.PlanarPendulum(), loop) is False  # no limits: never beyond
+
+
+def test_the_cheap_warm_start_called_alone_keeps_the_class_of_its_end():
+    from rik.beyond.optimal import OptimalOptions, cascade_warm_start
+
+    robot, path, q0 = _small_ring()
+    for k in ((1, 0, 0), (0, 0, 0)):  # winding='best': the class q_end is in
+        q_end = q0 + 2 * np.pi * np.array(k)
+        (s, q), _ = cascade_warm_start(robot, path, q0, 64, OptimalOptions(levels=6), q_end)
+        assert np.array_equal(q[0], q0) and np.array_equal(q[-1], q_end) and s[-1] == 1.0
+        assert np.rad2deg(np.abs(np.diff(q, axis=0))).max() < 30.0  # no turn in one step
