@@ -152,6 +152,19 @@ def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
      "--scheduler needs an address"),
     (["drift", "--robot", "pendulum", "--methods", "pink", "--posture-cost", "1,1.0"],
      "--posture-cost names a cost twice: '1,1.0'"),
+    # drift's --set goes to every method of the run: one that does not read it is named
+    (["drift", "--robot", "pendulum", "--set", "levels=5"],
+     "method 'pinv' does not read option 'levels'"),
+    (["drift", "--robot", "pendulum", "--methods", "scheme2,pink", "--set", "levels=5"],
+     "method 'pink' does not read option 'levels'; it reads grid, max_steps, tol"),
+    (["drift", "--robot", "pendulum", "--methods", "pink", "--set", "posture_cost=1"],
+     "give pink's costs as --posture-cost"),
+    (["drift", "--robot", "pendulum", "--methods", "rmp", "--gain", "1", "--set", "gain=2"],
+     "give the gain once"),
+    (["drift", "--robot", "pendulum", "--methods", "scheme2", "--set", "terms=x"],
+     "the terms of f are Python objects"),
+    (["drift", "--robot", "pendulum", "--methods", "scheme1", "--variant", "table",
+      "--set", "squared=true"], "(the preset 'table' sets start='q0', optimise=False)"),
 ])
 def test_options_a_command_would_ignore_are_refused(args, message, capsys):
     from rik import cli
@@ -441,3 +454,19 @@ def test_a_tolerance_no_newton_run_can_meet_is_named_as_the_cause(capsys):
     assert len(err) == 1 and ("--set tol=1e-300: Newton cannot move the paper's q0 onto x(0) "
                               "within that tolerance: it stops ") in err[0]
     assert err[0].endswith("away; give a larger tol")
+
+
+def test_drift_set_runs_every_method_with_the_option_solve_runs_with(capsys):
+    from rik import cli
+
+    def lengths(command, *sets):
+        assert cli.main([command, "--robot", "pendulum", "--path", "2", *sets, "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        return out["length_deg"] if command == "solve" else [r["length_deg"] for r in out]
+
+    drift = ["--methods", "scheme1,scheme2", "--cycles", "1"]
+    default = lengths("drift", *drift)
+    changed = lengths("drift", *drift, "--set", "tol=1e-6", "--set", "decrease=0.25")
+    solved = [lengths("solve", "--method", m, "--set", "tol=1e-6", "--set", "decrease=0.25")
+              for m in ("scheme1", "scheme2")]
+    assert changed == solved and changed != default

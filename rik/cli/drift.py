@@ -9,8 +9,8 @@ import numpy as np
 from ..core.paths import parse_number
 from ..progress import Progress
 from ..core.solve import DEFAULT_VARIANT, METHODS
-from .arguments import _error_text, _setup, UsageError
-from .solve import _spans, _warn_beyond_limits
+from .arguments import _error_text, UsageError
+from .solve import _refuse_terms, _settings, _setup_for, _spans, _warn_beyond_limits
 
 
 DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]"),
@@ -19,7 +19,6 @@ DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]
 def cmd_drift(args):
     from ..beyond.drift import CLOSED_METHODS, CYCLE_FAILURES, OPEN_METHODS, repeat_path
 
-    setup, note = _setup(args)
     records = []
     methods = ([m.strip() for m in args.methods.split(",")] if args.methods is not None
                else list(OPEN_METHODS + CLOSED_METHODS))
@@ -45,6 +44,8 @@ def cmd_drift(args):
         raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
     if args.gain is not None and "rmp" not in methods:
         raise UsageError("--gain is an option of the method rmp (--methods rmp)")
+    chosen = _chosen(args, methods)  # refused by name before the set-up's work
+    setup, note = _setup_for(args, chosen)
     # one run per posture cost for pink ('0' is pink without a posture task)
     runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
                                                else [None])]
@@ -53,11 +54,11 @@ def cmd_drift(args):
     tol = {} if getattr(setup, "tol", None) is None else {"tol": setup.tol}
     with Progress(f"drift on {setup.label}") as progress:
         for k, (method, cost) in enumerate(runs):
+            changes = {**tol, **chosen}
             if method == "pink":
-                changes = {"posture_cost": cost, **tol}
-            else:
-                changes = {"gain": args.gain} if method == "rmp" and args.gain is not None else {}
-                changes.update(tol)
+                changes["posture_cost"] = cost
+            elif method == "rmp" and args.gain is not None:
+                changes["gain"] = args.gain
             try:
                 records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
                                        args.variant, **changes,
@@ -109,6 +110,43 @@ def cmd_drift(args):
                _error_text(exc))
         print(f"rik: error: {label}: {why} ({shown})", file=sys.stderr)
     return 2 if failed else 0
+
+def _chosen(args, methods) -> dict:
+    """The ``--set`` options: every method of the run reads each of them, or the one that
+    does not is named (as ``solve`` names it), before any cycle runs."""
+    from ..beyond.pink_ik import PINK_OPTIONS
+    from ..core.options import PRESETS, OptionError
+    from ..core.solve import options_for
+
+    chosen = _settings(args.set)
+    if "posture_cost" in chosen:
+        raise UsageError("--set posture_cost: give pink's costs as --posture-cost C,C,... "
+                         "(one run per cost)")
+    if "gain" in chosen and args.gain is not None:
+        raise UsageError("give the gain once: --gain or --set gain=..., not both")
+    if not chosen:
+        return chosen
+    # each method with the preset it runs with (repeat_path's rule: one that the preset does
+    # not cover runs as described)
+    covered = {m: args.variant if m in PRESETS[args.variant] else None
+               for m in methods if m != "pink"}
+    _refuse_terms(chosen, [options_for(m, v) for m, v in covered.items()])
+    hint = ("; --set goes to every method of the run: name with --methods only those that "
+            "read it")
+    for method in methods:
+        if method == "pink":
+            unread = sorted(set(chosen) - PINK_OPTIONS)
+            if unread:
+                raise UsageError(f"--set: method 'pink' does not read option {unread[0]!r}; "
+                                 f"it reads {', '.join(sorted(PINK_OPTIONS))}{hint}")
+            continue
+        try:
+            options_for(method, covered[method], **chosen)
+        except OptionError as exc:  # the hint for an option it does not read, not a bad value
+            unread = any(n not in METHODS[method].options.names() for n in chosen)
+            raise UsageError(f"--set: {exc}{hint if unread else ''}") from None
+    return chosen
+
 
 def _posture_costs(text):
     if text is None:

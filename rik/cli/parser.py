@@ -144,6 +144,10 @@ def build_parser():
     d.add_argument("--gain", type=_finite("gain", 0.0),
                    help=f"gain c of the repetitive-motion tracker (rmp; default "
                         f"{RmpOptions().gain:g})")
+    d.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help="one option of every method run, as for solve (e.g. --methods "
+                        "scheme1,scheme2 --set tol=1e-5); a method that does not read it is "
+                        "an error that names it")
     d.add_argument("--json", action="store_true", help="print a list of JSON records")
     d.set_defaults(func=cmd_drift)
 

@@ -20,21 +20,13 @@ def cmd_solve(args):
     if args.gain is not None and args.method != "rmp":  # before the set-up's work
         raise UsageError("--gain is an option of the method rmp (--method rmp)")
     chosen = _settings(args.set)
-    if "terms" in chosen and hasattr(options_for(args.method, args.variant), "terms"):
-        # objects, not values (a method without terms refuses the name below)
-        raise UsageError("--set terms: the terms of f are Python objects (rik.core.quality), "
-                         "which the command line cannot give; pass them as "
-                         "rik.solve(..., terms=...)")
+    _refuse_terms(chosen, [options_for(args.method, args.variant)])
     if args.gain is not None:
         if "gain" in chosen:
             raise UsageError("give the gain once: --gain or --set gain=..., not both")
         chosen["gain"] = args.gain
     options_for(args.method, args.variant, **chosen)  # refused by name before the set-up's work
-    setup, note = _setup(args)
-    if "tol" in chosen and args.q0 is None:  # a start rik chose: on x(0) to the asked tol
-        setup, moved = _onto_start(setup, chosen["tol"])
-        if moved and not args.path_file:
-            note = moved  # printed after the solve, as the other notes: one line on failure
+    setup, note = _setup_for(args, chosen)
     with Progress(f"{args.method} on {setup.label}") as progress:
         changes = dict(chosen)
         if getattr(setup, "tol", None) is not None and "tol" not in changes:
@@ -85,6 +77,25 @@ def cmd_solve(args):
             print(f"{k:>18}  {v}")
         if args.out:
             print(f"{'written':>18}  {args.out}")
+
+def _refuse_terms(chosen, options):
+    """UsageError for ``--set terms`` when one of the methods' ``options`` has terms of f:
+    objects, not values (a method without terms refuses the name as one it does not read)."""
+    if "terms" in chosen and any(hasattr(o, "terms") for o in options):
+        raise UsageError("--set terms: the terms of f are Python objects (rik.core.quality), "
+                         "which the command line cannot give; pass them as "
+                         "rik.solve(..., terms=...)")
+
+
+def _setup_for(args, chosen):
+    """:func:`_setup`, with a start rik chose moved onto x(0) to a ``--set tol`` asked for."""
+    setup, note = _setup(args)
+    if "tol" in chosen and args.q0 is None:  # a start rik chose: on x(0) to the asked tol
+        setup, moved = _onto_start(setup, chosen["tol"])
+        if moved and not args.path_file:
+            note = moved  # printed after the run, as the other notes: one line on failure
+    return setup, note
+
 
 def _onto_start(setup, tol):
     """(set-up, note): the set-up with its q(0) moved onto x(0) by Newton, from where it is,
