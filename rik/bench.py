@@ -343,8 +343,11 @@ def timed_loop_at(job) -> dict:
     return {**out, "cell_cpu_seconds": time.thread_time() - t0}
 
 
-def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict]:
+def sweep_bench(n=None, workers=2, levels=None, repeat=1, progress=None) -> list[dict]:
     """The book's n × n placement map (pendulum, Path 1) through the runner and through a pool.
+
+    By default the book's map itself: n = :data:`rik.beyond.placement.MAP_SIDE`, loops of
+    2**levels + 1 nodes, levels = :data:`rik.beyond.placement.MAP_LEVELS`.
 
     Both on ``workers`` processes, including their start-up and shut-down; the pool first,
     then the runner, and with ``repeat`` > 1 in alternating order (pool, runner, runner,
@@ -377,9 +380,11 @@ def sweep_bench(n=15, workers=2, levels=6, repeat=1, progress=None) -> list[dict
     import dask.distributed  # noqa: F401  (loaded before timing: see the docstring)
     import pandas  # noqa: F401
     dask_import = time.perf_counter() - t0
-    grid = np.linspace(-2.1, 2.1, n)
-    cells = placement.cells(PlanarPendulum(), 1, grid, grid, radius=paper.PATH_RADIUS,
-                            levels=levels)
+    n = placement.MAP_SIDE if n is None else n
+    levels = placement.MAP_LEVELS if levels is None else levels
+    arm = PlanarPendulum()
+    grid = placement.centres(arm, n, paper.PATH_RADIUS)
+    cells = placement.cells(arm, 1, grid, grid, radius=paper.PATH_RADIUS, levels=levels)
     outputs = ("length_deg", "cell_cpu_seconds")
 
     def pool():

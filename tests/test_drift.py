@@ -196,3 +196,22 @@ def test_different_failures_keep_their_lines(run_cli):
                   "--gain", "1e308", "--cycles", "1")
     assert res.returncode == 2 and "pinv" in res.stdout
     assert res.stderr.count("\n") == 1 and res.stderr.startswith("rik: error: rmp: ")
+
+
+@pytest.mark.parametrize("method", ["rmp", "optimal"])
+def test_a_preset_without_a_reading_of_the_method_is_refused_as_solve_refuses_it(method):
+    # it ran as described, and said so only in its records' variant
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(rik.OptionError, match=f"the preset 'table' has no reading of method "
+                                              f"'{method}'"):
+        repeat_path(st.robot, st.path, st.q0, method, 2, variant="table")
+
+
+def test_drift_with_every_method_applies_a_preset_where_it_has_a_reading(capsys):
+    from rik import cli
+
+    assert cli.main(["drift", "--robot", "pendulum", "--path", "1", "--cycles", "1",
+                     "--variant", "table", "--json"]) == 0
+    ran = {r["method"]: r["variant"] for r in json.loads(capsys.readouterr().out)}
+    assert ran == {"pinv": "table", "rmp": "described", "scheme1": "table",
+                   "scheme2": "table", "optimal": "described"}

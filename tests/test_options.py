@@ -115,8 +115,24 @@ def test_the_tables_scheme1_reads_no_search_setting_but_its_scheme2_does(setups)
         rik.options_for("scheme1", "table", decrease=0.25)
     assert rik.options_for("scheme2", "table", decrease=0.25).newton.decrease == 0.25
     assert rik.options_for("rmp", gain=0.0).q_ref is None
-    loop = rik.solve(st.robot, st.path, st.q0, "scheme1", optimise=False, squared=False, grid=20)
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme1", optimise=False, grid=20)
     assert loop.closed
+
+
+@pytest.mark.parametrize("method, changes, unread", [
+    ("scheme1", {"optimise": False, "squared": False}, "squared"),  # squared's default
+    ("pinv", {"decrease": 0.5}, "decrease"),  # the default, which pinv never reads
+    ("pinv", {"newton": {"n_search": 16}}, "n_search"),
+    ("scheme1", {"start": "q0", "weights": "corrected"}, "weights"),
+])
+def test_an_option_named_is_refused_where_it_is_not_read_even_at_its_default(method, changes,
+                                                                              unread):
+    # it was accepted whenever the value named was the default, and then had no effect
+    with pytest.raises(rik.OptionError, match=f"does not read '{unread}'"):
+        rik.options_for(method, **changes)
+    # a loop's recorded options name every setting, read or not: they still run again
+    assert rik.options_for(method, options=rik.options_for(method).as_dict()) == \
+        rik.options_for(method)
 
 
 def test_every_unread_option_is_named_and_a_preset_that_set_the_cause_is_named_too():
@@ -405,3 +421,22 @@ def test_newton_options_and_a_newton_setting_beside_them_are_refused():
         st.solve("scheme2", tol=0.01, newton=rik.NewtonOptions(tol=0.002))
     loop = st.solve("scheme2", newton=rik.NewtonOptions(tol=0.002))
     assert loop.options["newton"]["tol"] == 0.002
+
+
+@pytest.mark.parametrize("name", ["pinv", "rmp", "scheme1", "scheme2", "optimal"])
+def test_each_method_function_takes_its_own_options_or_a_dict_and_refuses_others(name):
+    # called directly, not through solve: RmpOptions(gain=50) given to the pseudo-inverse
+    # tracker ran, ignoring the gain, and recorded it in the loop's options
+    method = rik.METHODS[name]
+    other = rik.RmpOptions(gain=50) if name != "rmp" else rik.TrackerOptions()
+    st = rik.paper_setup("pendulum", 2)
+    with pytest.raises(rik.OptionError, match=f"method '{name}' reads "
+                                              f"{method.options.__name__} or a dict"):
+        method.run(st.robot, st.path, st.q0, other)
+    with pytest.raises(rik.OptionError, match="does not read option 'bogus'"):
+        method.run(st.robot, st.path, st.q0, {"bogus": 1})
+    grid = {"pinv": "grid", "rmp": "grid", "scheme1": "grid"}.get(name, "levels")
+    small = {"grid": 16, "levels": 4}[grid]
+    loop = method.run(st.robot, st.path, st.q0, {grid: small})
+    assert loop.options[grid] == small  # read: the dict's value made the loop's grid
+    assert loop.n_points == (small + 1 if grid == "grid" else 2 ** small + 1)

@@ -90,6 +90,17 @@ def test_pink_refuses_what_it_does_not_read_by_name(changes, words):
         repeat_path(st.robot, st.path, st.q0, "pink", cycles=1, **changes)
 
 
+@pytest.mark.parametrize("cost", [None, 0.0])
+def test_pink_refuses_a_q_ref_without_a_posture_task_to_read_it(cost):
+    # it ran and ignored it, as the repetitive-motion tracker with gain 0 does not
+    from rik.beyond.pink_ik import pink_loop
+    from rik.core.options import OptionError
+
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(OptionError, match="does not read 'q_ref': with posture_cost"):
+        pink_loop(st.robot, st.path, st.q0, cost, grid=8, q_ref=st.q0)
+
+
 def test_pink_takes_every_option_it_reads():
     from rik.beyond.pink_ik import PINK_OPTIONS
 

@@ -1516,3 +1516,27 @@ def test_a_result_file_that_is_not_a_regular_file_is_refused_at_once(kind, tmp_p
                                                   out=out, scheduler="inline"))
     assert isinstance(exc, SweepError)
     assert f"the result file {out} is not a regular file" in str(exc)
+
+
+def test_a_sweep_refuses_settings_no_cell_could_run_before_any_cell_runs():
+    # a bad levels made every cell a failed row with the same reason; a z for the planar
+    # pendulum was written into every row and read by none
+    from rik.beyond import placement, start
+
+    arm = rik.PlanarPendulum()
+    with pytest.raises(rik.OptionError, match="levels must be >= 1"):
+        placement.sweep(arm, 1, [0.0], [0.0], levels=0, scheduler="inline")
+    with pytest.raises(ValueError, match="the pendulum's task is the plane"):
+        placement.sweep(arm, 1, [0.0], [0.0], z=0.5, levels=3, scheduler="inline")
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(rik.OptionError, match="levels must be >= 1"):
+        start.start_scan(st.robot, st.path, [st.q0], levels=0, scheduler="inline")
+
+
+def test_the_book_s_map_centres_keep_every_circle_within_reach_along_the_axes():
+    from rik.beyond import placement
+
+    arm = rik.PlanarPendulum()
+    grid = placement.centres(arm, placement.MAP_SIDE)
+    assert len(grid) == placement.MAP_SIDE and grid[-1] + rik.paper.PATH_RADIUS == arm.reach
+    assert np.allclose(grid, -grid[::-1]) and placement.centres(arm, 1).tolist() == [0.0]

@@ -5,7 +5,7 @@ import numpy as np
 
 from ..core.band import StartError, joint_angles
 from ..core.newton import NewtonError
-from ..core.options import PRESETS, OptionError
+from ..core.options import OptionError
 from ..core.result import LoopError
 from ..core.robots import revolute_joints
 from ..core.setups import ReachError
@@ -53,8 +53,9 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     exactly where the previous one started (after a closed loop, unless it winds round the
     base and ends at q(0) + 2πk) would repeat the same computation, since every method is
     deterministic: it repeats the previous cycle's record instead, with its own cycle number.
-    ``variant`` (by default 'described') applies to the methods its preset covers; the others
-    run as described, but pink, which has no variants, refuses one.
+    ``variant`` (by default 'described') is the preset the method runs with, as
+    :func:`rik.solve` takes it: a preset with no reading of the method is refused (pink has
+    no variants).
     Records: method, cycle, gap_deg (to the first q(0), over the revolute joints, angles
     wrapped), length_deg, variant,
     max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),
@@ -89,13 +90,9 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         if variant not in (None, DEFAULT_VARIANT):
             raise OptionError(f"method 'pink' has no variant {variant!r}: pink is pink")
     q0 = joint_angles(q0, robot)
-    # A preset that does not cover the method leaves it as described; an unknown variant, or
-    # one given together with options=, is left to solve() to refuse, by name
-    covered = not isinstance(variant, str) or variant not in PRESETS or method in PRESETS[variant]
-    used = variant if covered or changes.get("options") is not None else None
     extra = {}
     if method == "rmp":  # it pulls every cycle towards the first q(0), unless told otherwise
-        opts = options_for(method, used, **changes)
+        opts = options_for(method, variant, **changes)
         if opts.q_ref is None and opts.gain != 0:  # with gain 0 it reads no q_ref
             extra = {"q_ref": tuple(q0)}
     revolute = revolute_joints(robot)
@@ -111,9 +108,10 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
         try:
             if method == "pink":  # the first cycle checks the path and q(0), as solve does
                 follow = pink_loop if k == 1 else pink_cycle
-                loop = follow(robot, path, start, posture_cost, q_ref=q0, **changes)
+                loop = follow(robot, path, start, posture_cost, q_ref=q0 if posture_cost else None,
+                              **changes)
             else:
-                loop = solve(robot, path, start, method, used, **changes, **extra)
+                loop = solve(robot, path, start, method, variant, **changes, **extra)
         except CYCLE_FAILURES as exc:
             exc.records = records  # the cycles that finished are not lost with this one
             if k == 1:

@@ -34,7 +34,7 @@ from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
 from ..core.options import (MAX_INTERVALS, MAX_LEVELS, MethodOptions, Scheme2Options,
-                             check_number, check_winding)
+                             check_number, check_winding, method_options)
 from ..core.result import clock, energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
@@ -569,6 +569,7 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     >>> loop.closed, loop.info["kkt_residual"] < 1e-9
     (True, True)
     """
+    options = method_options(OptimalOptions, options)
     if options.winding == "best":  # the class of lowest energy, on a path round the base
         def run(o, p):  # a warm loop starts the class it is in; the others compute their own
             same = warm is not None and np.array_equal(

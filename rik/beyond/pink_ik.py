@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import paper
 from ..core.band import joint_angles
-from ..core.options import MAX_INTERVALS, PINV_GRID, check_number
+from ..core.options import MAX_INTERVALS, PINV_GRID, OptionError, check_number
 from ..core.result import LoopError, clock, make_loop
 from ..core.robots import task_distance
 from ..core.winding import joint_turns
@@ -74,7 +74,7 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     from ..core.paths import FinitePath, check_path
     from ..core.setups import check_reach
 
-    _check_settings(posture_cost, grid, tol, max_steps)
+    _check_settings(posture_cost, grid, tol, max_steps, q_ref)
     robot = as_urdf_robot(robot)
     check_path(robot, path, tol=tol)
     check_reach(robot, path)
@@ -83,9 +83,12 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     return pink_cycle(robot, path, q0, posture_cost, grid, tol, max_steps, q_ref, progress)
 
 
-def _check_settings(posture_cost, grid, tol, max_steps):
+def _check_settings(posture_cost, grid, tol, max_steps, q_ref=None):
     if posture_cost is not None:
         check_number("pink", "posture_cost", posture_cost, low=0)
+    if q_ref is not None and not posture_cost:  # as rmp refuses a q_ref with gain 0
+        raise OptionError(f"method 'pink' does not read 'q_ref': with posture_cost="
+                          f"{posture_cost!r} there is no posture task to pull towards it")
     check_number("pink", "grid", grid, low=2, high=MAX_INTERVALS, integer=True)
     check_number("pink", "tol", tol, low=0, low_open=True)
     check_number("pink", "max_steps", max_steps, low=1, integer=True)
@@ -105,7 +108,7 @@ def pink_cycle(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEW
 
     from ..core.band import StartError
 
-    _check_settings(posture_cost, grid, tol, max_steps)
+    _check_settings(posture_cost, grid, tol, max_steps, q_ref)
     t0 = clock()
     robot = as_urdf_robot(robot)
     model = robot.model

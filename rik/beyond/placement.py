@@ -7,9 +7,9 @@ the best closed loop (rik.optimal) over a grid of centres.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .. import paper
 
@@ -18,8 +18,30 @@ from .optimal import OptimalError
 from ..core.paths import make_path
 from ..core.result import LoopError
 from ..core.setups import ReachError, check_reach, robot_start
-from ..core.solve import solve
+from ..core.solve import options_for, solve
 from .sweep import robot_digest, run_sweep
+
+if TYPE_CHECKING:  # the sweep imports pandas where it runs
+    import pandas as pd
+
+
+# the book's placement map (chapter 8), and the default of ``python -m rik sweep placement``
+# and of ``python -m rik bench --sweep``: MAP_SIDE x MAP_SIDE centres, loops of
+# 2**MAP_LEVELS + 1 nodes
+MAP_SIDE, MAP_LEVELS = 15, 6
+
+
+def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
+    """``n`` centres along one axis, from −(reach − radius) to reach − radius: a circle of
+    ``radius`` round any of them, at a distance within that of the base along both axes, can
+    stay within the robot's reach; a single centre is the middle, 0.
+
+    >>> from rik import PlanarPendulum
+    >>> centres(PlanarPendulum(), 3).round(6).tolist()
+    [-2.1, 0.0, 2.1]
+    """
+    span = robot.reach - radius
+    return np.linspace(-span, span, n) if n > 1 else np.zeros(1)
 
 
 @dataclass(frozen=True)
@@ -58,15 +80,22 @@ def loop_at(job: Placement) -> dict:
     return {"length_deg": length, "status": "ok", "reason": ""}
 
 
-def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6) -> list[Placement]:
-    """The sweep's cells: x varies fastest, then y."""
+def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0,
+          levels=MAP_LEVELS) -> list[Placement]:
+    """The sweep's cells: x varies fastest, then y.
+
+    A bad ``levels`` is refused here, before any cell runs, and so is a ``z`` other than 0 for
+    an arm whose task is the plane (its paths have no z, and every row would say the same)."""
+    options_for("optimal", levels=levels)
+    if robot.task_dim == 2 and z != 0:
+        raise ValueError(f"z={z!r}: the {robot.name}'s task is the plane, its paths have no z")
     digest = robot_digest(robot)
     return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels,
                       digest) for y in ys for x in xs]
 
 
-def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=6, out=None, scheduler=None,
-          workers=None, progress=None) -> pd.DataFrame:
+def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MAP_LEVELS,
+          out=None, scheduler=None, workers=None, progress=None) -> pd.DataFrame:
     """Optimal-loop length for the path centred at every (x, y) of the grid xs × ys.
 
     Each start configuration on x(0) is the robot's :func:`rik.core.setups.robot_start` (an

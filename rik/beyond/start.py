@@ -14,7 +14,7 @@ from scipy.optimize import minimize
 from ..core.band import joint_angles
 from ..core.newton import NewtonOptions, newton
 from ..core.options import OptionError
-from ..core.solve import solve
+from ..core.solve import options_for, solve
 from .sweep import path_digest, robot_digest, run_sweep
 
 
@@ -124,6 +124,8 @@ def loop_from_start(cell: Start) -> dict:
     """The optimal loop's length from one start, or NaN with the reason it failed."""
     try:
         loop = solve(cell.robot, cell.path, np.array(cell.q0), "optimal", levels=cell.levels)
+    except OptionError:
+        raise  # the same options fail from every start: not a property of this cell
     except (RuntimeError, ValueError) as exc:  # Newton or SQP failures, a start off the path
         return {"length_deg": np.nan, "status": "no loop found",
                 "reason": f"{type(exc).__name__}: {exc}"}
@@ -138,6 +140,7 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
     of one name apart in a result file), start (index along ``curve``), q1_deg …, levels,
     length_deg (NaN on failure), status and reason.
     """
+    options_for("optimal", levels=levels)  # a bad setting fails here, not in every cell
     digests = (robot_digest(robot), path_digest(path))
     cells = [Start(robot, path, k, tuple(map(float, q)), levels, digests)
              for k, q in enumerate(curve)]

@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+from ..core.options import PRESETS, OptionError
 from ..core.paths import parse_number
 from ..progress import Progress
 from ..core.solve import DEFAULT_VARIANT, METHODS
@@ -34,8 +35,6 @@ def cmd_drift(args):
     if args.methods is not None and args.variant != DEFAULT_VARIANT:
         # named on purpose: a preset that has no reading of the method is refused, as solve
         # refuses it (with the default methods it applies where it has one)
-        from ..core.options import PRESETS
-
         uncovered = [m for m in methods if m not in PRESETS[args.variant]]
         if uncovered:
             raise UsageError(f"--variant {args.variant}: the preset has no reading of method"
@@ -44,7 +43,10 @@ def cmd_drift(args):
         raise UsageError("--posture-cost is an option of the method pink (--methods pink)")
     if args.gain is not None and "rmp" not in methods:
         raise UsageError("--gain is an option of the method rmp (--methods rmp)")
-    chosen = _chosen(args, methods)  # refused by name before the set-up's work
+    # the preset where it has a reading of the method (with the default methods: the others
+    # run as described; named in --methods, they were refused above)
+    variants = {m: args.variant if m in PRESETS[args.variant] else None for m in methods}
+    chosen = _chosen(args, variants)  # refused by name before the set-up's work
     setup, note = _setup_for(args, chosen)
     # one run per posture cost for pink ('0' is pink without a posture task)
     runs = [(m, c) for m in methods for c in (_posture_costs(args.posture_cost) if m == "pink"
@@ -61,7 +63,7 @@ def cmd_drift(args):
                 changes["gain"] = args.gain
             try:
                 records += repeat_path(setup.robot, setup.path, setup.q0, method, args.cycles,
-                                       args.variant, **changes,
+                                       variants[method], **changes,
                                        progress=lambda d, t, k=k: progress(k * t + d,
                                                                            len(runs) * t))
             except CYCLE_FAILURES as exc:
@@ -111,11 +113,11 @@ def cmd_drift(args):
         print(f"rik: error: {label}: {why} ({shown})", file=sys.stderr)
     return 2 if failed else 0
 
-def _chosen(args, methods) -> dict:
-    """The ``--set`` options: every method of the run reads each of them, or the one that
-    does not is named (as ``solve`` names it), before any cycle runs."""
+def _chosen(args, variants) -> dict:
+    """The ``--set`` options: every method of the run (``variants``: method -> the preset it
+    runs with) reads each of them, or the one that does not is named (as ``solve`` names it),
+    before any cycle runs."""
     from ..beyond.pink_ik import PINK_OPTIONS
-    from ..core.options import PRESETS, OptionError
     from ..core.solve import options_for
 
     chosen = _settings(args.set)
@@ -126,14 +128,10 @@ def _chosen(args, methods) -> dict:
         raise UsageError("give the gain once: --gain or --set gain=..., not both")
     if not chosen:
         return chosen
-    # each method with the preset it runs with (repeat_path's rule: one that the preset does
-    # not cover runs as described)
-    covered = {m: args.variant if m in PRESETS[args.variant] else None
-               for m in methods if m != "pink"}
-    _refuse_terms(chosen, [options_for(m, v) for m, v in covered.items()])
+    _refuse_terms(chosen, [options_for(m, v) for m, v in variants.items() if m != "pink"])
     hint = ("; --set goes to every method of the run: name with --methods only those that "
             "read it")
-    for method in methods:
+    for method, variant in variants.items():
         if method == "pink":
             unread = sorted(set(chosen) - PINK_OPTIONS)
             if unread:
@@ -141,7 +139,7 @@ def _chosen(args, methods) -> dict:
                                  f"it reads {', '.join(sorted(PINK_OPTIONS))}{hint}")
             continue
         try:
-            options_for(method, covered[method], **chosen)
+            options_for(method, variant, **chosen)
         except OptionError as exc:  # the hint for an option it does not read, not a bad value
             unread = any(n not in METHODS[method].options.names() for n in chosen)
             raise UsageError(f"--set: {exc}{hint if unread else ''}") from None

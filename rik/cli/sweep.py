@@ -8,17 +8,17 @@ import os
 import sys
 import warnings
 
-import numpy as np
-
 from ..beyond.sweep import SweepWarning
 from ..core.options import MAX_LEVELS
+from ..beyond.placement import MAP_LEVELS, MAP_SIDE
 from ..progress import Progress
 from ..core.robots import make_robot
 from .arguments import _check_local_workers, UsageError
 
 
-SWEEPS = {  # kind -> (default --grid, default --levels)
-    "placement": ("15x15", 6), "start": ("36", 5), "readings": (None, None)}
+SWEEPS = {  # kind -> (default --grid, default --levels); placement's is the book's map
+    "placement": ("{0}x{0}".format(MAP_SIDE), MAP_LEVELS), "start": ("36", 5),
+    "readings": (None, None)}
 
 MAX_SWEEP_CELLS = 1_000_000  # a cell list beyond this would take gigabytes before any cell runs
 
@@ -78,10 +78,7 @@ def _run_placement(args, run):
     robot = make_robot(args.robot)
     scale = PATH_SCALE.get(robot.name, 1.0)
     radius = scale * paper.PATH_RADIUS
-    span = robot.reach - radius  # centres whose circle can stay within reach
-    nx, ny = args.grid
-    # a single point along an axis is the middle of the span, not its edge
-    xs, ys = (np.linspace(-span, span, n) if n > 1 else np.zeros(1) for n in (nx, ny))
+    xs, ys = (placement.centres(robot, n, radius) for n in args.grid)
     return placement.sweep(robot, args.path or 1, xs, ys, radius=radius,
                            z=scale * paper.PATH_CENTER[2], levels=args.levels, **run)
 

@@ -231,8 +231,12 @@ class MethodOptions:
     def __post_init__(self):
         plain_numbers(self)
         self.check()
+        self._refuse(self.unread())
+
+    def _refuse(self, unread):
+        """OptionError naming the options of ``unread`` ({name: why}), grouped by reason."""
         by_reason = {}
-        for name, why in self.unread().items():
+        for name, why in unread.items():
             by_reason.setdefault(why, []).append(repr(name))
         if by_reason:
             raise OptionError(f"method {self.method!r} does not read " + "; nor ".join(
@@ -269,8 +273,21 @@ class MethodOptions:
     def with_(self, **changes) -> "MethodOptions":
         """A copy with options changed; Newton settings may be named directly (``tol=1e-4``).
 
-        An option the method does not read is an error that names the option and the method.
+        An option the method does not read is an error that names the option and the method,
+        and so is one that the other settings leave unread (:meth:`ignored`), even at its
+        default value: it was named, so it was meant to act.
         """
+        new = self._changed(changes)
+        nested = changes.get("newton")
+        named = [k for k in changes if k != "newton"] + (
+            list(nested) if isinstance(nested, Mapping) else [])
+        ignored = new.ignored()
+        new._refuse({k: ignored[k] for k in named if k in ignored})
+        return new
+
+    def _changed(self, changes) -> "MethodOptions":
+        """:meth:`with_` without its refusal of named options left unread at their defaults
+        (those :meth:`as_dict` writes, which :meth:`from_dict` reads back)."""
         own_names = {f.name for f in fields(self)}
         unknown = [k for k in changes if k not in own_names and k not in NEWTON_FIELDS]
         if unknown:
@@ -311,7 +328,7 @@ class MethodOptions:
         if named:
             raise OptionError(f"{cls.method}: terms {', '.join(map(repr, named))} are names (as "
                               "a loop's options record them); give the term objects themselves")
-        return cls().with_(**changes)
+        return cls()._changed(changes)
 
     def as_dict(self) -> dict:
         """The options as a JSON-ready dict (terms by their names); :meth:`from_dict` reads
@@ -558,6 +575,25 @@ PRESETS = {
               "scheme2": {"start": "q0"}},
 }
 VARIANTS = tuple(PRESETS)
+
+
+def method_options(cls, options) -> MethodOptions:
+    """``options`` as a method's options class ``cls``: None gives its defaults, a dict its
+    options on top of them (as ``scipy.optimize.minimize`` takes ``options=``), an instance
+    of ``cls`` itself is taken as it is; anything else (another method's options, even a
+    subclass's, whose fields this method would not read) is an OptionError naming the method.
+
+    >>> method_options(Scheme2Options, {"levels": 4}).levels
+    4
+    """
+    if options is None:
+        return cls()
+    if type(options) is cls:
+        return options
+    if isinstance(options, Mapping):
+        return cls.from_dict(options)
+    raise OptionError(f"method {cls.method!r} reads {cls.__name__} or a dict of its options, "
+                      f"got {type(options).__name__}")
 
 
 def preset(variant: str, method: str, options_class=None) -> MethodOptions:

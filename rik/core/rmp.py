@@ -14,7 +14,7 @@ import numpy as np
 from .band import check_start
 from .newton import null_space_step, pseudo_inverse, range_step
 from .robots import task_error
-from .options import OptionError, RmpOptions
+from .options import OptionError, RmpOptions, method_options
 from .tracker import track
 
 
@@ -32,6 +32,7 @@ def rmp_tracker(robot, path, q0, options: RmpOptions = RmpOptions(), progress=No
     >>> loop.n_points, loop.closure_deg < 34.0
     (201, True)
     """
+    options = method_options(RmpOptions, options)
     # q(0) is checked before it serves as q_ref (track checks it again, at no cost that counts)
     q0 = check_start(robot, path, q0, options.newton.tol)
     q_ref = np.asarray(q0 if options.q_ref is None else options.q_ref, dtype=float)

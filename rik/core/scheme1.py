@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .band import CurrentLoop, check_start, segment_quality
-from .options import Scheme1Options
+from .options import Scheme1Options, method_options
 from .result import clock, make_loop
 from .winding import least_energy_class, loop_winding, winding_offset
 
@@ -51,6 +51,7 @@ def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
+    options = method_options(Scheme1Options, options)
     if options.winding == "best":  # the class of lowest energy, on a path round the base
         return least_energy_class(lambda o, p: scheme1(robot, path, q0, o, p), robot, path, q0,
                                   options, progress=progress)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .band import CurrentLoop, check_start, coupled_quality
-from .options import Scheme2Options
+from .options import Scheme2Options, method_options
 from .result import clock, make_loop
 from .winding import least_energy_class, loop_winding, winding_offset
 
@@ -33,6 +33,7 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     >>> loop.n_points, loop.closed
     (9, True)
     """
+    options = method_options(Scheme2Options, options)
     if options.winding == "best":  # the class of lowest energy, on a path round the base
         return least_energy_class(lambda o, p: scheme2(robot, path, q0, o, p), robot, path, q0,
                                   options, progress=progress)

@@ -4,7 +4,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from .options import OPTIONS, MethodOptions, OptionError, PRESETS, preset
+from .options import OPTIONS, MethodOptions, OptionError, PRESETS, method_options, preset
 from .paths import FinitePath, check_path
 from .rmp import rmp_tracker
 from .robots import check_robot
@@ -63,13 +63,8 @@ def options_for(method, variant=None, options: MethodOptions | Mapping | None = 
     elif variant is not None:
         raise OptionError(f"options= replaces the preset, so variant={variant!r} would not be "
                           "read; give one of the two")
-    elif type(options) is cls:  # a subclass (RmpOptions of TrackerOptions) has fields
-        opts = options           # this method would not read
-    elif isinstance(options, Mapping):  # as scipy.optimize.minimize takes them
-        opts = cls.from_dict(options)
     else:
-        raise OptionError(f"method {method!r} reads {cls.__name__} or a dict of its options, "
-                          f"got {type(options).__name__}")
+        opts = method_options(cls, options)
     if not changes:
         return opts
     try:

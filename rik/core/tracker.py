@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .band import check_start, solve_node_points
-from .options import TrackerOptions
+from .options import TrackerOptions, method_options
 from .result import clock, make_loop
 from .winding import joint_turns
 
@@ -52,4 +52,5 @@ def pinv_tracker(robot, path, q0, options: TrackerOptions = TrackerOptions(), pr
     >>> loop.n_points, loop.closed
     (201, False)
     """
+    options = method_options(TrackerOptions, options)
     return track(robot, path, q0, options, "pinv", progress=progress)
