@@ -208,7 +208,8 @@ def run_scaling(levels=SCALING_LEVELS, keys=SCALING_SETUPS, repeat=3, ipopt=True
     For each set-up and each number of levels l (2**l + 1 node points): the described
     Scheme 2; the optimal loop end to end (its cheap warm start included); IPOPT's solve call
     from the Scheme 2 loop (its build time in ``build_seconds``). Records: study='scaling',
-    robot, path, method, n_points, seconds (median of ``repeat``), length_deg.
+    robot, path, method, n_points, seconds (median of ``repeat``), length_deg, and for
+    Scheme 2 variant (the preset its loop ran in).
     """
     from .core.result import trajectory_length
     from .core.setups import paper_setup
@@ -226,7 +227,8 @@ def run_scaling(levels=SCALING_LEVELS, keys=SCALING_SETUPS, repeat=3, ipopt=True
             base = {"study": "scaling", "robot": st.robot.name, "path": st.path.name,
                     "n_points": warm.n_points}
             records.append({**base, "method": "scheme2", "length_deg": warm.length_deg,
-                            "seconds": statistics.median(r.seconds for r in runs)})
+                            "seconds": statistics.median(r.seconds for r in runs),
+                            "variant": warm.variant})
             records.append({**base, "method": "optimal", "length_deg": opt[0].length_deg,
                             "seconds": statistics.median(r.seconds for r in opt)})
             if ipopt:

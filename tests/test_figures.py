@@ -61,3 +61,44 @@ def test_drawing_an_arm_without_link_points_says_so():
     with pytest.raises(TypeError, match="'bare' has no link_points"):
         figures.draw_planar_arm(ax, Bare(), np.zeros(3))
     matplotlib.pyplot.close(fig)
+
+
+def _legend_texts(fig):
+    return [t.get_text() for leg in [*fig.legends, *(a.get_legend() for a in fig.axes)]
+            if leg is not None for t in leg.get_texts()]
+
+
+def test_node_phases_name_each_phase_once_in_a_legend():
+    from types import SimpleNamespace
+
+    st = rik.paper_setup("pendulum", 2)
+    s = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    loop = SimpleNamespace(s=s, phase=np.array([0, 2, 1, 2, 0]), n_points=5, method="scheme1")
+    fig = figures.node_phases([loop], st.path)
+    assert _legend_texts(fig) == ["0: x(0) = k(q(0))", "1", "2"]  # x(1) = x(0) not again
+    assert not fig.axes[0].texts  # no numbers beside the nodes, to run into each other
+    matplotlib.pyplot.close(fig)
+
+
+def test_drift_figure_shows_a_small_gap_apart_from_zero_and_names_the_gain():
+    records = [{"method": m, "cycle": k, "gap_deg": g} for m, g in
+               (("pinv", 150.0), ("rmp", 1.2), ("scheme2", 0.0)) for k in (1, 2)]
+    fig = figures.drift_figure(records, gain=10.0)
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "symlog"
+    low, high = ax.transData.transform([[1, 0.0], [1, 1.2]])[:, 1]
+    assert high - low > 0.2 * ax.bbox.height  # 1.2° is not drawn on top of 0
+    assert "repetitive-motion tracker (κ = 10)" in _legend_texts(fig)
+    matplotlib.pyplot.close(fig)
+
+
+def test_newton_evolution_draws_the_trace_as_dots_and_names_plain_newton():
+    st = rik.paper_setup("pendulum", 1)
+    run = rik.newton(st.robot, st.q0, st.path(0.5), record=True)
+    iterates = np.array(run.path)[:, 0]
+    fig = figures.newton_evolution(st.robot, iterates, st.path(0.5), st.path, compare=iterates)
+    trace = [ln for ln in fig.axes[0].lines if ln.get_label().startswith("$k(q_j)$")][0]
+    assert trace.get_linestyle() == "None" and trace.get_marker() == "o"
+    assert fig.axes[0].lines.index(trace) < 2  # drawn before, so under, the arm
+    assert "plain Newton ($\\xi_2 = 0$)" in _legend_texts(fig)
+    matplotlib.pyplot.close(fig)

@@ -9,6 +9,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import MaxNLocator
 
 from ..beyond.drift import repeat_path
 from .figures import METHOD_LABELS, PANEL, _equal_3d
@@ -146,9 +147,14 @@ def stroboscopic_3d(robot, loops, path, frames=12, titles=None):
         ax.plot(*xs.T, "k--", lw=0.8)
         _equal_3d(ax, np.vstack([pts.reshape(-1, 3), xs]))
         ax.set_title(f"{PANEL[k]}) {titles[k] if titles else METHOD_LABELS.get(loop.method, loop.method)}")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
+        # few ticks, and the labels set off from them: at the page's size a 3-D panel's
+        # default ticks run into each other and into the axis labels
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(4))
+        ax.tick_params(labelsize=7, pad=1)
+        ax.set_xlabel("x [m]", labelpad=6)
+        ax.set_ylabel("y [m]", labelpad=6)
+        ax.set_zlabel("z [m]", labelpad=4)
         ax.set_box_aspect(None, zoom=0.85)  # room in the panel for the z label
     return fig
 

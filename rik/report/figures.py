@@ -15,6 +15,11 @@ import numpy as np
 METHOD_LABELS = {"pinv": "pseudo-inverse", "scheme1": "Scheme 1", "scheme2": "Scheme 2",
                  "optimal": "optimal loop", "rmp": "repetitive-motion tracker"}
 PANEL = "abcdefgh"
+# a colour (Okabe & Ito's, told apart also with a colour-vision deficiency) and a line style
+# per joint: joints whose angles cross or run together (the PUMA's wrist) stay distinct
+JOINT_STYLES = [("#0072B2", "-"), ("#E69F00", "--"), ("#009E73", "-."), ("#D55E00", "-"),
+                ("#CC79A7", (0, (5, 1.5))), ("#000000", (0, (1, 1.2))), ("#56B4E9", "-."),
+                ("#8C6D1F", (0, (5, 1.5)))]
 
 
 def use_book_style():
@@ -37,11 +42,12 @@ def joint_trajectories(loops, title=None, height=3.0):
     """
     fig, axes = plt.subplots(1, len(loops), figsize=(3.1 * len(loops), height), sharey=True,
                              squeeze=False)
-    colors = plt.cm.tab10.colors
     for ax, tag, loop in zip(axes[0], PANEL, loops):
         for j in range(loop.q.shape[1]):
-            ax.plot(loop.s, loop.q_deg[:, j], color=colors[j], lw=1.4, label=f"$q_{j + 1}$")
-            ax.plot([1.0], [loop.q_deg[-1, j]], "o", mfc="white", color=colors[j], ms=4)
+            color, style = JOINT_STYLES[j % len(JOINT_STYLES)]
+            ax.plot(loop.s, loop.q_deg[:, j], color=color, ls=style, lw=1.5,
+                    label=f"$q_{j + 1}$")
+            ax.plot([1.0], [loop.q_deg[-1, j]], "o", mfc="white", color=color, ms=4)
         ax.set_title(f"{tag}) {label(loop)}")
         ax.set_xlabel("s")
         ax.set_xlim(0, 1)
@@ -245,38 +251,62 @@ def _offline_and_stable(html: str) -> str:
     return html
 
 
-def node_phases(loops, path, max_labels=40):
-    """Figs. 1a/1b: node points on the path, each labelled by the phase that added it."""
+def node_phases(loops, path, max_labels=10):
+    """Figs. 1a/1b: node points on the path, each marked by the phase that added it.
+
+    Each phase has a colour and a marker of its own (phase 0 is x(0) = k(q(0)), drawn once
+    although it is both the first and the last node), named in one legend below the panels:
+    numbers written beside the nodes ran into each other where nodes are close. With more
+    than ``max_labels`` phases the markers are left alike and a discrete colour bar names
+    the phases instead.
+    """
     fig, axes = plt.subplots(1, len(loops), figsize=(3.6 * len(loops), 3.6), squeeze=False)
     xs = path(np.linspace(0, 1, 400))
+    top = max(max(int(loop.phase.max()) for loop in loops), 1)
+    colors = plt.cm.plasma(np.linspace(0, 0.85, top + 1))
+    few = top < max_labels
+    markers = ["*"] + list(itertools.islice(itertools.cycle("osD^vp<>h"), top))
+    words = dict.fromkeys("phase" if loop.method == "scheme1" else "level" for loop in loops)
+    shown = {}
     for ax, tag, loop in zip(axes[0], PANEL, loops):
-        ax.plot(xs[:, 0], xs[:, 1], color="0.75", lw=1)
-        pts = path(loop.s)
-        top = max(int(loop.phase.max()), 1)
-        sc = ax.scatter(pts[:, 0], pts[:, 1], c=loop.phase, cmap="plasma", vmin=0, vmax=top,
-                        s=18, zorder=3)
-        if loop.n_points <= max_labels:
-            # each label outside the path, away from its centre: neighbours' labels then
-            # spread apart as the points do, instead of piling up on one side
-            centre = xs[:, :2].mean(axis=0)
-            for p, ph in zip(pts[:-1, :2], loop.phase[:-1]):
-                out = (p - centre) / max(np.linalg.norm(p - centre), 1e-12)
-                ax.annotate(str(ph), p, textcoords="offset points", xytext=8 * out,
-                            ha="center", va="center", fontsize=7)
+        ax.plot(xs[:, 0], xs[:, 1], color="0.75", lw=1, zorder=1)
+        pts, phase = path(loop.s)[:-1], np.asarray(loop.phase[:-1])  # s = 1 is x(0) again
+        for ph in np.unique(phase):
+            at = pts[phase == ph]
+            mark = markers[ph] if few else ("*" if ph == 0 else "o")
+            name = "0: x(0) = k(q(0))" if ph == 0 else str(ph)
+            shown[ph] = ax.scatter(at[:, 0], at[:, 1], color=colors[ph], marker=mark,
+                                   s=70 if ph == 0 else 26, edgecolors="k",
+                                   linewidths=0.4, zorder=3 + (ph == 0), label=name)
         ax.set_title(f"{tag}) {label(loop)}: {loop.n_points} points")
         ax.set_aspect("equal")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
-        fig.colorbar(sc, ax=ax, shrink=0.8, label="phase" if loop.method == "scheme1" else "level")
+    title = " / ".join(words)
+    if few:
+        order = sorted(shown)
+        fig.legend([shown[ph] for ph in order], [shown[ph].get_label() for ph in order],
+                   loc="outside lower center", ncol=len(order), title=title, frameon=False,
+                   handletextpad=0.2, columnspacing=1.2)
+    else:
+        cmap = mpl.colors.ListedColormap(colors)
+        norm = mpl.colors.BoundaryNorm(np.arange(-0.5, top + 1), cmap.N)
+        bar = fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes[0].tolist(),
+                           shrink=0.8, label=title)
+        bar.set_ticks(range(top + 1))
     return fig
 
 
-def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None):
+def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None, dots=30,
+                     run_label="with null-space optimisation",
+                     compare_label="plain Newton ($\\xi_2 = 0$)"):
     """Fig. 2: a Newton run from its start to its node point.
 
-    Left: the task-space trace k(q_j) of the iterates with a few postures of the arm. Right: the
-    joint angles of the iterates against the iteration number, and dashed those of ``compare``
-    (another run's iterates), if given.
+    Left: the task-space trace k(q_j) of the iterates, as dots (about ``dots`` of them, every
+    so many iterates, as the legend says: all of them would merge into a line), under a few
+    postures of the arm. Right: the joint angles of the iterates against the iteration
+    number, and dashed those of ``compare`` (another run's iterates), if given; the legend
+    names the two runs ``run_label`` and ``compare_label``.
     """
     iterates = np.asarray(iterates)
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(8.2, 3.5), gridspec_kw={"width_ratios": [1, 1.2]})
@@ -284,12 +314,16 @@ def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None)
         xs = path(np.linspace(0, 1, 300))
         ax.plot(xs[:, 0], xs[:, 1], "k--", lw=0.8, label="path")
     tip = robot.fk(iterates)
+    every = max(1, -(-(len(iterates) - 1) // max(int(dots), 1)))
+    trace = tip[::every]
+    # the trace first, under the arm: a posture's link that lies along the trace stays seen
+    ax.plot(trace[:, 0], trace[:, 1], "o", ls="none", color="C1", ms=3.5, mec="none",
+            label="$k(q_j)$" + ("" if every == 1 else f", every {every}th $j$"))
     pick = np.linspace(0, len(iterates) - 1, postures).round().astype(int)
     shades = plt.cm.viridis(np.linspace(0, 0.9, len(pick)))
     for i, c in zip(pick, shades):
         draw_planar_arm(ax, robot, iterates[i], color=c, lw=1.3, alpha=0.9)
-    ax.plot(tip[:, 0], tip[:, 1], ".", color="C1", ms=2, label="$k(q_j)$")
-    ax.plot(*goal, "*", color="C3", ms=11, label="node point $x(s_m)$")
+    ax.plot(*goal, "*", color="C3", ms=11, label="node point $x(s_m)$", zorder=4)
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
@@ -300,9 +334,12 @@ def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None)
         bx.plot(deg[:, j], color=f"C{j}", label=f"$q_{j + 1}$")
         if compare is not None:
             bx.plot(np.rad2deg(compare)[:, j], "--", color=f"C{j}", lw=1)
+    if compare is not None:  # which line is which run, in the legend and not only the caption
+        bx.plot([], [], "-", color="0.3", label=run_label)
+        bx.plot([], [], "--", color="0.3", lw=1, label=compare_label)
     bx.set_xlabel("iteration j")
     bx.set_ylabel("joint angle [°]")
-    bx.legend()
+    bx.legend(fontsize=7)
     bx.set_title("b) configuration $q_j$")
     return fig
 
@@ -345,17 +382,34 @@ def midpoint_error_by_phase(loops, robot, path):
     return fig
 
 
-def drift_figure(records):
-    """Gap to q(0) after each cycle, per method (records of rik.drift.repeat_path)."""
-    fig, ax = plt.subplots(figsize=(5.6, 3.2))
+def drift_figure(records, gain=None, linthresh=0.1):
+    """Gap to q(0) after each cycle, per method (records of rik.drift.repeat_path).
+
+    The gaps span 0 (a closed loop) to half a turn, so the axis is symmetric-logarithmic:
+    linear up to ``linthresh`` degrees, logarithmic above, where a small gap (the
+    repetitive-motion tracker's) is told from 0 as well as a large one from the others.
+    Methods with the same gaps (the closed loops, all at 0) each have a marker of their own,
+    drawn a little beside the cycle they belong to. ``gain``, if given, is the tracker's
+    gain κ, named in its legend entry.
+    """
+    fig, ax = plt.subplots(figsize=(5.6, 3.6))
     methods = list(dict.fromkeys(r["method"] for r in records))
+    markers, dodge = "os^Dv<>ph", 0.6 / max(len(methods) - 1, 1)
     for k, m in enumerate(methods):
         rows = [r for r in records if r["method"] == m]
-        ax.plot([r["cycle"] for r in rows], [r["gap_deg"] for r in rows], "o-", ms=3,
-                color=f"C{k}", label=METHOD_LABELS.get(m, m), lw=2.5 - 0.4 * k)
+        name = METHOD_LABELS.get(m, m)
+        if m == "rmp" and gain is not None:
+            name += f" (κ = {gain:g})"
+        shift = (k - (len(methods) - 1) / 2) * dodge
+        ax.plot([r["cycle"] + shift for r in rows], [r["gap_deg"] for r in rows],
+                marker=markers[k % len(markers)], ms=4, lw=1.2, color=f"C{k}", label=name)
+    ax.set_yscale("symlog", linthresh=linthresh, linscale=0.8)
+    ax.set_ylim(bottom=-0.4 * linthresh)  # 0 above the frame, its markers whole
     ax.set_xlabel("cycle")
     ax.set_ylabel("gap ‖q − q(0)‖ after the cycle [°]")
-    ax.legend(fontsize=7)
+    # below the axes: inside, it would cover the tracker's points or the large gaps
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, loc="outside lower center",
+               ncol=3, frameon=False)
     return fig
 
 
@@ -417,8 +471,10 @@ def scaling_figure(records, exponents):
         for k, m in enumerate(methods):
             rows = [r for r in records if (r["robot"], r["path"], r["method"]) == (robot, path, m)]
             n = [r["n_points"] for r in rows]
+            preset = rows[0].get("variant")  # the preset its loop ran in, where recorded
+            name = names.get(m, m) + (f" (preset '{preset}')" if preset else "")
             ax.loglog(n, [r["seconds"] for r in rows], "o-", ms=3, color=f"C{k}",
-                      label=f"{names.get(m, m)}: N^{exponents[(robot, path, m)]:.2f}")
+                      label=f"{name}: N^{exponents[(robot, path, m)]:.2f}")
         number = str(path).removeprefix("path")  # a paper path's records hold "path1"
         ax.set_title(setup_name((robot, int(number))) if number.isdigit() else f"{robot}, {path}")
         ax.set_xlabel("node points N")
