@@ -9,7 +9,9 @@ TOLERANCES = {
     "pinv_length_deg": 0.1,
     # the final configurations are printed to 0.01°; rounding of q(0) moves them by ~0.02°
     "final_q_deg": 0.05,
-    # the 1-D search of eqs. (16)-(17) is unspecified: reasonable settings move Scheme 2 by ~0.3 %
+    # the 1-D search of eqs. (16)-(17) is unspecified: its settings, the rounding of q(0) and
+    # the PUMA's tolerance move Scheme 2 (the book's report and open points 11-12 measure how
+    # far); wide enough to hold them together, not derived from them
     "scheme_length_rel": 0.005,
     # snapping the printed q(0) onto x(0) (by up to 0.01°) moves the tracker's length by
     # hundredths of a degree: the claim the reproduction report makes

@@ -178,6 +178,20 @@ def test_every_paper_figure_is_regenerated():
 
 
 @pytest.mark.slow
+def test_the_front_page_states_the_report_s_verdict():
+    # the front page says first what was reproduced: the same counts as the report's
+    front, report = executed("index")[0], executed("10-report")[0]
+    assert (front["front_n"], front["front_ok"]) == (report["n_substantive"],
+                                                     report["n_substantive_reproduced"])
+    assert front["front_scheme_n"] == report["n_scheme_rows"]
+    assert front["front_table_own"] == report["n_table_own"]
+    assert (front["front_desc_ok"], front["front_desc_own"]) == (report["n_described_ok"],
+                                                                 report["n_described_own"])
+    # "the tracker is reproduced": every one of its substantive checks
+    assert front["front_tracker_ok"] == front["front_tracker_n"] > 0
+
+
+@pytest.mark.slow
 def test_introduction_shows_the_open_and_the_closed_loop():
     g = executed("01-introduction")[0]
     assert g["intro_pinv_gap"] > 1.0 and g["intro_band_gap"] == 0.0

@@ -90,7 +90,8 @@ def render(url):
     return json.loads(text.replace("&quot;", '"'))
 
 
-# chapter pages are executed notebooks; the others (front page, references) are plain pages
+# chapter pages link their executed notebooks; the front page (a notebook only for the
+# summary it glues), the references and the API page do not
 NOT_NOTEBOOKS = {"book/index.html", "book/references.html", "book/api.html"}
 
 

@@ -286,3 +286,14 @@ def test_the_optimal_loop_s_progress_ends_complete():
     rik.solve(st.robot, st.path, st.q0, "optimal", levels=4,
               progress=lambda done, total: calls.append((done, total)))
     assert calls and calls[-1][0] == calls[-1][1] and all(d <= t for d, t in calls)
+
+
+def test_a_warm_loop_given_refuses_the_settings_of_the_warm_start_it_replaces(solved):
+    # they were accepted and ignored: the same optimum whatever they said
+    st, warm, _ = solved[("pendulum", 1)]
+    for changes in ({"coarse_levels": 2}, {"coarse_step": 0.5}, {"newton": {"decrease": 0.9}}):
+        with pytest.raises(rik.OptionError, match="they set the warm start, and warm= gives it"):
+            optimal_loop(st.robot, st.path, st.q0, OptimalOptions.from_dict(changes), warm=warm)
+    # what the SQP itself reads is taken: the tolerance of q(0) on x(0), the KKT residual
+    loop = optimal_loop(st.robot, st.path, st.q0, {"kkt_tol": 1e-8, "tol": 5e-4}, warm=warm)
+    assert loop.info["kkt_residual"] < 1e-8

@@ -440,3 +440,15 @@ def test_each_method_function_takes_its_own_options_or_a_dict_and_refuses_others
     loop = method.run(st.robot, st.path, st.q0, {grid: small})
     assert loop.options[grid] == small  # read: the dict's value made the loop's grid
     assert loop.n_points == (small + 1 if grid == "grid" else 2 ** small + 1)
+
+
+def test_condition_17_as_printed_stalls_rather_than_creeps_slowly():
+    # open point 1 says that with c = 0 Scheme 2 stalls: twenty times the cap barely moves the
+    # node, while the presets' c needs a small fraction of the cap per node
+    from rik.report.readings import MAX_ITER_C0, c0_creep
+
+    creep = c0_creep(("pendulum", 1))
+    gained = creep["c0_start_miss"] - creep["c0_miss_long"]
+    assert creep["c0_long_cap"] == 20 * MAX_ITER_C0
+    assert 0 <= gained < 0.2 * creep["c0_start_miss"]  # not even a fifth of the way there
+    assert creep["preset_iterations_per_node"] < MAX_ITER_C0 / 5

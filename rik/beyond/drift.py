@@ -54,8 +54,8 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     base and ends at q(0) + 2πk) would repeat the same computation, since every method is
     deterministic: it repeats the previous cycle's record instead, with its own cycle number.
     ``variant`` (by default 'described') is the preset the method runs with, as
-    :func:`rik.solve` takes it: a preset with no reading of the method is refused (pink has
-    no variants).
+    :func:`rik.core.solve.solve` takes it: a preset with no reading of the method is refused
+    (pink has no variants).
     Records: method, cycle, gap_deg (to the first q(0), over the revolute joints, angles
     wrapped), length_deg, variant,
     max_error (the largest task distance at the nodes and the segment midpoints, eq. 12),

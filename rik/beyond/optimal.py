@@ -34,7 +34,8 @@ from numpy.linalg import LinAlgError  # what scipy.linalg raises too
 
 from ..core.band import check_start
 from ..core.options import (MAX_INTERVALS, MAX_LEVELS, MethodOptions, Scheme2Options,
-                             check_number, check_winding, method_options)
+                             NEWTON_FIELDS, OptionError, changed, check_number,
+                             check_winding, method_options)
 from ..core.result import clock, energy as loop_energy, make_loop, trajectory_length
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
@@ -555,10 +556,11 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``options.n_intervals``. ``warm`` is a :class:`rik.core.result.Loop` to start from
-    (interpolated onto the grid); by default the cheap start of
-    :func:`rik.beyond.optimal.cascade_warm_start` is computed first; should it not lead to an
-    optimum, a full Scheme 2 loop (2**levels intervals, interpolated onto the grid) starts the
-    SQP. The loop's ``seconds`` are end to end (the warm start included when computed here);
+    (interpolated onto the grid; options that set the warm start, ``coarse_levels``,
+    ``coarse_step`` and the Newton settings other than ``tol``, are then refused); by default
+    the cheap start of :func:`rik.beyond.optimal.cascade_warm_start` is computed first; should
+    it not lead to an optimum, a full Scheme 2 loop (2**levels intervals, interpolated onto the
+    grid) starts the SQP. The loop's ``seconds`` are end to end (the warm start included when computed here);
     ``info`` holds the warm start's share, the KKT residual (it must fall below
     ``options.kkt_tol``), the SQP iteration count and the time of the SQP call on the final grid
     (``sqp_seconds``, what IPOPT's solve call compares with) and the energy.
@@ -570,6 +572,12 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     (True, True)
     """
     options = method_options(OptimalOptions, options)
+    if warm is not None:  # no warm start to compute: its settings would go unread
+        unread = [n for n in ("coarse_levels", "coarse_step") if changed(options, n)] + [
+            n for n in NEWTON_FIELDS if n != "tol" and changed(options.newton, n)]
+        if unread:
+            raise OptionError(f"method 'optimal' does not read {', '.join(map(repr, unread))}: "
+                              "they set the warm start, and warm= gives it")
     if options.winding == "best":  # the class of lowest energy, on a path round the base
         def run(o, p):  # a warm loop starts the class it is in; the others compute their own
             same = warm is not None and np.array_equal(

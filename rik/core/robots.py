@@ -30,7 +30,10 @@ from .. import paper
 
 @runtime_checkable
 class Robot(Protocol):
-    """The interface every robot model offers (a structural type: no subclassing needed)."""
+    """The interface every robot model offers (a structural type: no subclassing needed):
+    ``fk(q)`` is the kinematics k(q) of eq. (1), batched over leading axes, ``jacobian(q)``
+    its Jacobian J(q) = ∂k/∂q, ``link_points(q)`` the joints' positions for drawing.
+    """
 
     name: str
     n_joints: int

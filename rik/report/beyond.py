@@ -8,15 +8,21 @@ from .. import paper
 from ..beyond.drift import repeat_path
 from ..beyond.optimal import OptimalOptions, optimal_loop
 from .tables import METHOD_NAMES, PRESET_LABELS, setup_name, setup_runs_if_computed, solve_paper
+from ..core.options import Scheme1Options, Scheme2Options
 from ..core.result import trajectory_length
 from ..core.setups import paper_setup
+
+# the grids each scheme's loop is compared on: Scheme 1's candidate nodes, s = j/grid, and
+# Scheme 2's nodes, s = i/2**levels (the printed 201 and 257 points)
+COMPARISON_GRIDS = {"scheme1": Scheme1Options().grid, "scheme2": 2 ** Scheme2Options().levels}
 
 
 def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
     """Each scheme (both presets) against the optimal loop on the same grid of node points.
 
-    Scheme 2 is compared with the optimum on s = i/256, Scheme 1 with the optimum on
-    s = j/200. Returns (table, optima) where optima maps (key, grid) to the optimal Loop.
+    Scheme 2 is compared with the optimum on its nodes s = i/2**levels, Scheme 1 with the
+    optimum on its candidate grid s = j/grid (:data:`COMPARISON_GRIDS`, the printed 257 and
+    201 points). Returns (table, optima) where optima maps (key, grid) to the optimal Loop.
     The scheme loops are those of :func:`rik.report.tables.run_setup` when a page of the
     same book build has computed them; else Scheme 1 runs phase by phase in batches here (the
     same loop as node by node, faster). A dict passed as ``schemes`` receives the scheme loops,
@@ -27,7 +33,7 @@ def optimum_comparison(keys=paper.SETUP_KEYS, schemes=None):
     for key in keys:
         st = paper_setup(*key)
         known = setup_runs_if_computed(key) or {}
-        for method, grid in (("scheme1", 200), ("scheme2", 256)):
+        for method, grid in COMPARISON_GRIDS.items():
             loops = {v: known.get((v, method)) for v in ("table", "described")}
             loops = {v: solve_paper(st, method, v, batch=True) if loop is None else loop
                      for v, loop in loops.items()}

@@ -11,7 +11,8 @@ from .. import paper
 from ..core.band import NodeError
 from ..core.options import NewtonOptions
 from ..core.setups import TOL_SCALE, paper_setup
-from ..core.solve import options_for
+from ..core.robots import task_distance
+from ..core.solve import options_for, solve
 from ..beyond.sweep import SweepError, run_sweep
 from .tables import METHOD_NAMES, PRESET_LABELS, setup_name, solve_paper
 
@@ -340,6 +341,39 @@ def _option(opts, name):
         if isinstance(value, dict) and name in value:
             return value[name]
     return "—"
+
+
+CREEP_FACTOR = 20  # how many times the c = 0 cap the creep check runs a stalled node
+
+
+def c0_creep(key=("pendulum", 1)) -> dict:
+    """How a Scheme 2 run of condition (17) as printed (c = 0, the tables' reading) stalls on
+    set-up ``key``: the first node that does not converge (``c0_node_s``), its distance from
+    its goal at q(0) (``c0_start_miss``), after :data:`MAX_ITER_C0` iterations
+    (``c0_miss_cap``) and after ``CREEP_FACTOR`` times as many (``c0_miss_long``,
+    ``c0_long_cap``; NaN if it converges there); and the mean Newton iterations per node of the
+    preset's run (``preset_iterations_per_node``), for comparison."""
+    st = paper_setup(*key)
+
+    def stalled(cap):
+        try:
+            solve(st.robot, st.path, st.q0, "scheme2", "table", decrease=0.0, max_iter=cap)
+        except NodeError as exc:
+            return exc
+        return None
+
+    at_cap, long = stalled(MAX_ITER_C0), stalled(CREEP_FACTOR * MAX_ITER_C0)
+    if at_cap is None:
+        raise ValueError(f"with c = 0 the run on {key} converges within {MAX_ITER_C0} "
+                         "iterations per node: there is no stall to show")
+    preset = solve(st.robot, st.path, st.q0, "scheme2", "table")
+    same = long is not None and getattr(long, "s", None) == at_cap.s
+    return {"c0_node_s": float(at_cap.s),
+            "c0_start_miss": float(task_distance(st.robot, at_cap.goal, st.robot.fk(st.q0))),
+            "c0_miss_cap": float(at_cap.residual),
+            "c0_miss_long": float(long.residual) if same else float("nan"),
+            "c0_long_cap": CREEP_FACTOR * MAX_ITER_C0,
+            "preset_iterations_per_node": preset.iterations / (preset.n_points - 2)}
 
 
 def reading_summary(effects) -> dict:

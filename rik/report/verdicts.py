@@ -34,11 +34,11 @@ def reproduction_checks(loops_by_key) -> pd.DataFrame:
     """
     rows, index = [], []
 
-    def add(setup, quantity, printed, ours, diff, tol, unit, cls, kind=SUBSTANTIVE):
+    def add(setup, quantity, printed, ours, diff, tol, unit, cls, kind=SUBSTANTIVE, nearest=""):
         index.append((setup, quantity))
         rows.append({"paper": printed, "ours": ours, "difference": diff, "tolerance": tol,
                      "unit": unit, "verdict": "reproduced" if abs(diff) <= tol else "differs",
-                     "class": cls, "kind": kind})
+                     "class": cls, "kind": kind, "nearest": nearest})
 
     for key, loops in loops_by_key.items():
         st = paper_setup(*key)
@@ -50,14 +50,16 @@ def reproduction_checks(loops_by_key) -> pd.DataFrame:
             loop = loops[("table", method)]
             printed = paper.TABLES[key][method]
             label = METHOD_NAMES[method]
+            nearest = METHOD_NAMES[nearest_printed(key, loop.length_deg)]
             if method == "pinv":
                 add(name, f"{label} length", printed.length_deg, loop.length_deg,
                     loop.length_deg - printed.length_deg, TOLERANCES["pinv_length_deg"], "°",
-                    "tracker lengths")
+                    "tracker lengths", nearest=nearest)
             else:
                 rel = loop.length_deg / printed.length_deg - 1
                 add(name, f"{label} length", printed.length_deg, loop.length_deg, 100 * rel,
-                    100 * TOLERANCES["scheme_length_rel"], "%", f"{_robot_word(key)} scheme lengths")
+                    100 * TOLERANCES["scheme_length_rel"], "%", f"{_robot_word(key)} scheme lengths",
+                    nearest=nearest)
             add(name, f"{label} points", printed.n_points, loop.n_points,
                 loop.n_points - printed.n_points, 0, "points", "point counts", BY_CONSTRUCTION)
         q_end = loops[("table", "pinv")].q_deg[-1]
@@ -66,6 +68,41 @@ def reproduction_checks(loops_by_key) -> pd.DataFrame:
             add(name, f"pseudo-inverse q{j + 1}(1)", p, o, o - p, TOLERANCES["final_q_deg"], "°",
                 "tracker final configurations", BY_CONSTRUCTION if fixed else SUBSTANTIVE)
     return pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["set-up", "quantity"]))
+
+
+def nearest_printed(key, length_deg) -> str:
+    """The method ('pinv', 'scheme1' or 'scheme2') whose length the paper prints for set-up
+    ``key`` nearest to ``length_deg``: where it is another method than the one that made the
+    length, a match within the tolerance does not tell the methods apart.
+
+    >>> nearest_printed(("pendulum", 1), 241.40)
+    'scheme1'
+    """
+    rows = paper.TABLES[key]
+    return min(("pinv", "scheme1", "scheme2"),
+               key=lambda m: abs(rows[m].length_deg - length_deg))
+
+
+def in_brief(loops_by_key) -> dict:
+    """The counts a chapter's "In brief" states, for the set-ups of ``loops_by_key`` (as
+    :func:`reproduction_checks` takes them): ``n`` substantive checks, ``ok`` of them
+    reproduced; ``scheme_n`` scheme lengths, of which the tables' reading puts ``table_own``
+    nearest their own printed row (:func:`nearest_printed`); the preset as described comes
+    within the tolerance of ``desc_ok`` of them, ``desc_own`` of its lengths nearest their own
+    row."""
+    checks = reproduction_checks(loops_by_key)
+    substantive = checks[checks["kind"] == SUBSTANTIVE]
+    rows = [(k, m) for k in loops_by_key for m in ("scheme1", "scheme2")]
+
+    def own(preset):
+        return sum(nearest_printed(k, loops_by_key[k][(preset, m)].length_deg) == m
+                   for k, m in rows)
+
+    tol = TOLERANCES["scheme_length_rel"]
+    return {"n": len(substantive), "ok": int((substantive["verdict"] == "reproduced").sum()),
+            "scheme_n": len(rows), "table_own": own("table"), "desc_own": own("described"),
+            "desc_ok": sum(abs(loops_by_key[k][("described", m)].length_deg
+                               / paper.TABLES[k][m].length_deg - 1) <= tol for k, m in rows)}
 
 
 def _robot_word(key):
@@ -108,6 +145,7 @@ def styled_checks(df):
         "difference": [with_unit(d, u, "+.2g") for d, u in zip(df["difference"], df["unit"])],
         "tolerance": [with_unit(t, u, "g") for t, u in zip(df["tolerance"], df["unit"])],
         "verdict": df["verdict"],
+        "nearest printed": df["nearest"],
         "kind": df["kind"].replace({INPUT: "input check"})}, index=df.index)
     shown.index = shown.index.set_levels(
         [lvl.str.replace(": ‖k(q(0)) − x(0)‖", "", regex=False) for lvl in shown.index.levels])
