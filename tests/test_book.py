@@ -271,8 +271,12 @@ def test_tables_reproduced_in_the_book(chapter, robot):
     # the chapter's opening verdict: every substantive number reproduced; as described, all
     # the pendulum's scheme lengths and, on the PUMA, Scheme 2's only
     assert g["brief_ok"] == g["brief_n"] > 0
-    assert g["brief_desc_n"] == 4
+    assert g["brief_scheme_n"] == 4
     assert g["brief_desc_ok"] == (4 if robot == "pendulum" else 2)
+    # the tables' reading lies nearest its own printed row in every scheme row; the described
+    # preset in fewer ("only", says the chapter: the paper's rows lie closer than the tolerance)
+    assert g["brief_table_own"] == 4
+    assert g["brief_desc_own"] < 4
 
 
 @pytest.mark.slow

@@ -292,8 +292,24 @@ def test_a_warm_loop_given_refuses_the_settings_of_the_warm_start_it_replaces(so
     # they were accepted and ignored: the same optimum whatever they said
     st, warm, _ = solved[("pendulum", 1)]
     for changes in ({"coarse_levels": 2}, {"coarse_step": 0.5}, {"newton": {"decrease": 0.9}}):
-        with pytest.raises(rik.OptionError, match="they set the warm start, and warm= gives it"):
+        with pytest.raises(rik.OptionError, match="sets the warm start, and warm= gives it"):
             optimal_loop(st.robot, st.path, st.q0, OptimalOptions.from_dict(changes), warm=warm)
     # what the SQP itself reads is taken: the tolerance of q(0) on x(0), the KKT residual
     loop = optimal_loop(st.robot, st.path, st.q0, {"kkt_tol": 1e-8, "tol": 5e-4}, warm=warm)
     assert loop.info["kkt_residual"] < 1e-8
+
+
+def test_a_warm_loop_of_one_class_leaves_the_warm_start_settings_to_the_other_classes():
+    # round the base, 'best' also computes the class without the turn, from a warm start of
+    # its own that reads coarse_levels: refusing it there refused an option that was read
+    from rik.core.setups import start_on_path
+
+    arm = rik.PlanarPendulum()
+    ring = rik.make_path(1, center=(0.0, 0.0, 0.0), radius=1.5, dim=2)
+    q0 = start_on_path(arm, ring)
+    warm = rik.solve(arm, ring, q0, "scheme2", levels=5, winding="path")
+    loop = optimal_loop(arm, ring, q0, OptimalOptions(levels=5, coarse_levels=2), warm=warm)
+    assert [c["winding"] for c in loop.info["winding_classes"]] == ["path", "none"]
+    with pytest.raises(rik.OptionError, match="'coarse_levels': it sets the warm start"):
+        optimal_loop(arm, ring, q0, OptimalOptions(levels=5, coarse_levels=2, winding="path"),
+                     warm=warm)

@@ -62,7 +62,7 @@ def test_newton_settings_nest_once_and_may_be_named_directly():
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"schedule": "all", "batch": False}, "cannot run node by node"),
-    ({"coupling": "printed"}, "only coupling='neighbours' applies"),
+    ({"coupling": "printed"}, "a node's neighbours are finished nodes and it is pulled towards both"),
     ({"optimise": False, "terms": (rik.ObstacleTerm(rik.PlanarPendulum(),
                                                      [rik.Disc((1, 1), 0.1)]),)}, "optimise"),
     ({"levels": 2.0}, "levels must be an integer"),
@@ -442,9 +442,9 @@ def test_each_method_function_takes_its_own_options_or_a_dict_and_refuses_others
     assert loop.n_points == (small + 1 if grid == "grid" else 2 ** small + 1)
 
 
-def test_condition_17_as_printed_stalls_rather_than_creeps_slowly():
+def test_condition_17_as_printed_creeps_far_too_slowly_to_converge():
     # open point 1 says that with c = 0 Scheme 2 stalls: twenty times the cap barely moves the
-    # node, while the presets' c needs a small fraction of the cap per node
+    # node, which at that pace would need a thousand times the preset's iterations per node
     from rik.report.readings import MAX_ITER_C0, c0_creep
 
     creep = c0_creep(("pendulum", 1))
@@ -452,3 +452,4 @@ def test_condition_17_as_printed_stalls_rather_than_creeps_slowly():
     assert creep["c0_long_cap"] == 20 * MAX_ITER_C0
     assert 0 <= gained < 0.2 * creep["c0_start_miss"]  # not even a fifth of the way there
     assert creep["preset_iterations_per_node"] < MAX_ITER_C0 / 5
+    assert creep["c0_more_iterations"] > 1000 * creep["preset_iterations_per_node"]

@@ -74,6 +74,14 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     NewtonError, OptimalError, StartError or ReachError, or a numerical failure; after cycle 1
     its message begins "cycle k (from where cycle k-1 ended)"), and the error's ``records``
     holds the records of the cycles that finished before it.
+
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> [r["gap_deg"] for r in repeat_path(st.robot, st.path, st.q0, "scheme2", 2, levels=3)]
+    [0.0, 0.0]
+    >>> tracker = repeat_path(st.robot, st.path, st.q0, "pinv", 2, grid=50)
+    >>> tracker[1]["gap_deg"] > tracker[0]["gap_deg"] > 1  # it drifts further each cycle
+    True
     """
     if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
         raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")

@@ -40,7 +40,8 @@ from ..core.result import clock, energy as loop_energy, make_loop, trajectory_le
 from ..core.robots import task_error
 from ..core.smalllinalg import inverse_and_det
 from ..core.solve import register
-from ..core.winding import joint_turns, least_energy_class, loop_winding, winding_offset
+from ..core.winding import (joint_turns, least_energy_class, loop_winding, winding_classes,
+                            winding_offset)
 
 # the warm start's coarse Scheme 2 takes Newton steps up to 10° (the paper's Δ is 0.5°): its
 # loop only starts the SQP, and long steps make it a fraction of the tracker's time
@@ -556,14 +557,16 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     """The closed loop of least energy, eq. (5), on the grid s = i/N (SQP, O(N) per step).
 
     N is ``options.n_intervals``. ``warm`` is a :class:`rik.core.result.Loop` to start from
-    (interpolated onto the grid; options that set the warm start, ``coarse_levels``,
-    ``coarse_step`` and the Newton settings other than ``tol``, are then refused); by default
-    the cheap start of :func:`rik.beyond.optimal.cascade_warm_start` is computed first; should
-    it not lead to an optimum, a full Scheme 2 loop (2**levels intervals, interpolated onto the
-    grid) starts the SQP. The loop's ``seconds`` are end to end (the warm start included when computed here);
-    ``info`` holds the warm start's share, the KKT residual (it must fall below
-    ``options.kkt_tol``), the SQP iteration count and the time of the SQP call on the final grid
-    (``sqp_seconds``, what IPOPT's solve call compares with) and the energy.
+    (interpolated onto the grid); by default the cheap start of
+    :func:`rik.beyond.optimal.cascade_warm_start` is computed first; should it not lead to an
+    optimum, a full Scheme 2 loop (2**levels intervals, interpolated onto the grid) starts the
+    SQP. Where ``warm`` starts every winding class the loop may take (one, off a path round the
+    base), the options that set the warm start (``coarse_levels``, ``coarse_step``, the Newton
+    settings other than ``tol``) are not read, and refused. The loop's ``seconds`` are end to
+    end (the warm start included when computed here); ``info`` holds the warm start's share,
+    the KKT residual (it must fall below ``options.kkt_tol``), the SQP iteration count and the
+    time of the SQP call on the final grid (``sqp_seconds``, what IPOPT's solve call compares
+    with) and the energy.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -572,17 +575,30 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     (True, True)
     """
     options = method_options(OptimalOptions, options)
-    if warm is not None:  # no warm start to compute: its settings would go unread
-        unread = [n for n in ("coarse_levels", "coarse_step") if changed(options, n)] + [
-            n for n in NEWTON_FIELDS if n != "tol" and changed(options.newton, n)]
-        if unread:
-            raise OptionError(f"method 'optimal' does not read {', '.join(map(repr, unread))}: "
-                              "they set the warm start, and warm= gives it")
+    if warm is not None:
+        q0 = check_start(robot, path, q0, options.newton.tol)
+        # a class warm does not start computes its own warm start, which reads them
+        if options.winding != "best" or len(winding_classes(robot, path, q0)) == 1:
+            _refuse_warm_start_settings(options)
+    return _optimal_loop(robot, path, q0, options, warm, progress)
+
+
+def _refuse_warm_start_settings(options):
+    unread = [n for n in ("coarse_levels", "coarse_step") if changed(options, n)] + [
+        n for n in NEWTON_FIELDS if n != "tol" and changed(options.newton, n)]
+    if unread:
+        they = "they set" if len(unread) > 1 else "it sets"
+        raise OptionError(f"method 'optimal' does not read {', '.join(map(repr, unread))}: "
+                          f"{they} the warm start, and warm= gives it")
+
+
+def _optimal_loop(robot, path, q0, options, warm, progress):
+    """:func:`optimal_loop` after its checks of the options."""
     if options.winding == "best":  # the class of lowest energy, on a path round the base
         def run(o, p):  # a warm loop starts the class it is in; the others compute their own
             same = warm is not None and np.array_equal(
                 joint_turns(robot, warm.q[0], warm.q[-1]), loop_winding(robot, path, q0, o.winding))
-            return optimal_loop(robot, path, q0, o, warm if same else None, p)
+            return _optimal_loop(robot, path, q0, o, warm if same else None, p)
 
         return least_energy_class(run, robot, path, q0, options, fails=(OptimalError,),
                                   progress=progress)

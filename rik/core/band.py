@@ -39,7 +39,13 @@ def joint_angles(q, robot, error=ValueError, name="q0") -> np.ndarray:
 
 def check_start(robot, path, q0, tol) -> np.ndarray:
     """q0 as a float array, after checking it has n angles and k(q0) = x(0) within ``tol``:
-    the start of eq. (4), q(0) = q₀ on x(0)."""
+    the start of eq. (4), q(0) = q₀ on x(0).
+
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> check_start(st.robot, st.path, st.q0, 1e-3).round(4).tolist()
+    [-0.3309, 0.662, 1.2312]
+    """
     q0 = joint_angles(q0, robot, StartError)
     x0 = path(0.0)
     if not np.isfinite(x0).all():
@@ -72,6 +78,12 @@ def solve_node_points(robot, starts, goals, s, quality, options):
 
     The one place where a Newton failure becomes a :class:`NodeError` (every method's nodes,
     the trackers' goals included, go through it).
+
+    >>> from rik import NewtonOptions, paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> r = solve_node_points(st.robot, st.q0, st.path(0.25), 0.25, None, NewtonOptions())
+    >>> bool(r.error.max() < 1e-3), r.q.shape
+    (True, (3,))
     """
     try:
         return newton(robot, starts, goals, quality, options)

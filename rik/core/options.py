@@ -4,8 +4,11 @@ Each method reads its own frozen dataclass of options (as ``scipy.optimize.minim
 per-method ``options``); the Newton settings shared by every method are nested once, as
 :class:`NewtonOptions`. Where the paper prints a setting (Δ = 0.5°, tolerance 0.001, Δs = 1/200)
 the default is read from :mod:`rik.paper`, not typed again. An option the method does not
-read is refused by name, and so is one that the other settings leave unread when it is set to
-other than its default (:meth:`MethodOptions.ignored`: e.g. ``squared`` with ``optimise=False``).
+read is refused by name, and so is one that the other settings leave unread
+(:meth:`MethodOptions.ignored`: e.g. ``squared`` with ``optimise=False``): named as a change
+(:meth:`MethodOptions.with_`, the keywords of :func:`rik.core.solve.solve`, ``--set``), even at
+its default value; in an options object or a dict (:meth:`MethodOptions.from_dict`, which reads
+back a loop's recorded options, every setting named), when set to other than its default.
 
 =====================  ==================================================================
 method                 options class
@@ -549,12 +552,11 @@ class Scheme2Options(BandOptions):
         ignored = super().ignored()
         if self.schedule == "all":
             ignored["delta"] = ("schedule='all' solves every node at once, so the stop criterion "
-                                "(13) has no segments to skip; delta must be 0")
+                                "(13) has no segments to skip")
         if self.schedule == "levels":
             ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses for nodes run "
                                    "at once; with schedule='levels' a node's neighbours are "
-                                   "finished nodes and it is pulled towards both, as in eq. (10): "
-                                   "only coupling='neighbours' applies")
+                                   "finished nodes and it is pulled towards both, as in eq. (10)")
         elif not self.optimise:
             ignored["coupling"] = ("coupling chooses which iterates eq. (11) uses, and "
                                    "optimise=False turns f off")

@@ -140,6 +140,13 @@ def check_reach(robot, path, n=PATH_SAMPLES):
     ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
     its first joint) is checked by it instead, given ``n`` too where it takes it
     (``check_reach(path, n=...)``).
+
+    >>> from rik import PlanarPendulum, make_path
+    >>> try:
+    ...     check_reach(PlanarPendulum(), make_path(1, center=(3.0, 0.0, 0.0), dim=2))
+    ... except ReachError as exc:
+    ...     print(exc)
+    the path leaves the pendulum's reach at s = 0: (3.9, 0) is 3.9 from the base, the arm reaches 3
     """
     own = getattr(robot, "check_reach", None)
     if own is not None:
@@ -179,6 +186,11 @@ def start_on_path(robot, path, guess=None, options=None):
     posture.
 
     With the paper's rounded q(0) as the guess this *snaps* it onto x(0).
+
+    >>> st = paper_setup("pendulum", 1)
+    >>> q = start_on_path(st.robot, st.path, guess=st.q0)
+    >>> bool(np.linalg.norm(st.robot.fk(q) - st.path(0.0)) < START_TOL)
+    True
     """
     from .newton import NewtonError, NewtonOptions, newton
 

@@ -193,6 +193,13 @@ def winding_classes(robot, path, q0) -> list:
     path that does not go round the base, [zeros]. :func:`rik.beyond.urdf.arm_start` moves
     each joint these classes turn by whole turns, where one does, to leave its turn room
     within the joint limits.
+
+    >>> from rik import PlanarPendulum, make_path
+    >>> from rik.core.setups import start_on_path
+    >>> ring = make_path(1, center=(0.0, 0.0, 0.0), radius=1.5, dim=2)  # round the base
+    >>> arm = PlanarPendulum()
+    >>> [k.tolist() for k in winding_classes(arm, ring, start_on_path(arm, ring))]
+    [[1, 0, 0], [0, 0, 0]]
     """
     k = path_winding(robot, path)
     none = np.zeros(robot.n_joints, dtype=int)

@@ -22,6 +22,16 @@ JOINT_STYLES = [("#0072B2", "-"), ("#E69F00", "--"), ("#009E73", "-."), ("#D55E0
                 ("#8C6D1F", (0, (5, 1.5)))]
 
 
+def _ordinal(n: int) -> str:
+    """'2nd', '3rd', '9th', '11th', '21st' (a legend's "every 9th j").
+
+    >>> [_ordinal(n) for n in (1, 2, 3, 4, 11, 12, 13, 21, 22, 101)]
+    ['1st', '2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '101st']
+    """
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
 def use_book_style():
     """Sizes and colours shared by every figure of the book (deterministic PNG output)."""
     mpl.rcParams.update({
@@ -285,8 +295,10 @@ def node_phases(loops, path, max_labels=10):
     title = " / ".join(words)
     if few:
         order = sorted(shown)
+        # about four entries to a panel's width in a row, more rows where they do not fit
         fig.legend([shown[ph] for ph in order], [shown[ph].get_label() for ph in order],
-                   loc="outside lower center", ncol=len(order), title=title, frameon=False,
+                   loc="outside lower center", ncol=min(len(order), 4 * len(loops)),
+                   title=title, frameon=False,
                    handletextpad=0.2, columnspacing=1.2)
     else:
         cmap = mpl.colors.ListedColormap(colors)
@@ -318,7 +330,7 @@ def newton_evolution(robot, iterates, goal, path=None, postures=6, compare=None,
     trace = tip[::every]
     # the trace first, under the arm: a posture's link that lies along the trace stays seen
     ax.plot(trace[:, 0], trace[:, 1], "o", ls="none", color="C1", ms=3.5, mec="none",
-            label="$k(q_j)$" + ("" if every == 1 else f", every {every}th $j$"))
+            label="$k(q_j)$" + ("" if every == 1 else f", every {_ordinal(every)} $j$"))
     pick = np.linspace(0, len(iterates) - 1, postures).round().astype(int)
     shades = plt.cm.viridis(np.linspace(0, 0.9, len(pick)))
     for i, c in zip(pick, shades):

@@ -351,8 +351,9 @@ def c0_creep(key=("pendulum", 1)) -> dict:
     set-up ``key``: the first node that does not converge (``c0_node_s``), its distance from
     its goal at q(0) (``c0_start_miss``), after :data:`MAX_ITER_C0` iterations
     (``c0_miss_cap``) and after ``CREEP_FACTOR`` times as many (``c0_miss_long``,
-    ``c0_long_cap``; NaN if it converges there); and the mean Newton iterations per node of the
-    preset's run (``preset_iterations_per_node``), for comparison."""
+    ``c0_long_cap``; NaN if it converges there); the iterations it would still need at the pace
+    of those between the two (``c0_more_iterations``); and the mean Newton iterations per node
+    of the preset's run (``preset_iterations_per_node``), for comparison."""
     st = paper_setup(*key)
 
     def stalled(cap):
@@ -368,11 +369,14 @@ def c0_creep(key=("pendulum", 1)) -> dict:
                          "iterations per node: there is no stall to show")
     preset = solve(st.robot, st.path, st.q0, "scheme2", "table")
     same = long is not None and getattr(long, "s", None) == at_cap.s
+    miss_long = float(long.residual) if same else float("nan")
+    pace = (float(at_cap.residual) - miss_long) / ((CREEP_FACTOR - 1) * MAX_ITER_C0)
     return {"c0_node_s": float(at_cap.s),
             "c0_start_miss": float(task_distance(st.robot, at_cap.goal, st.robot.fk(st.q0))),
             "c0_miss_cap": float(at_cap.residual),
-            "c0_miss_long": float(long.residual) if same else float("nan"),
+            "c0_miss_long": miss_long,
             "c0_long_cap": CREEP_FACTOR * MAX_ITER_C0,
+            "c0_more_iterations": miss_long / pace if pace > 0 else float("inf"),
             "preset_iterations_per_node": preset.iterations / (preset.n_points - 2)}
 
 
