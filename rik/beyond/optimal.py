@@ -525,6 +525,12 @@ def cascade_warm_start(robot, path, q0, intervals, options=None, q_end=None):
     coarsest grid of :func:`rik.beyond.optimal.doubling_grids`; each optimum, interpolated,
     starts the next grid, up to (not including) the final one. Returns ((s, q), label): nodes
     to interpolate from.
+
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> (s, q), label = cascade_warm_start(st.robot, st.path, st.q0, 32)
+    >>> s.shape, q.shape, label
+    ((17,), (17, 3), 'scheme2 (levels=3) refined by grid doubling')
     """
     from ..core.newton import NewtonError
     from ..core.result import LoopError

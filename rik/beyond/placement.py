@@ -106,6 +106,11 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MA
     robot_digest (which tells robots of one name apart in a result file), path, x, y, z,
     radius, levels, length_deg (NaN where there is none), status ('ok', 'out of reach', 'no
     loop found') and reason.
+
+    >>> from rik import PlanarPendulum
+    >>> df = sweep(PlanarPendulum(), 1, [0.0, 2.5], [0.0], levels=3, scheduler="inline")
+    >>> df[["x", "status"]].values.tolist()
+    [[0.0, 'ok'], [2.5, 'out of reach']]
     """
     return run_sweep(loop_at, cells(robot, path_number, xs, ys, radius, z, levels),
                      ("length_deg",), out=out, scheduler=scheduler, workers=workers,

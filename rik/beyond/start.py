@@ -139,6 +139,12 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
     Returns columns robot, robot_digest, path, path_digest (the digests tell robots and paths
     of one name apart in a result file), start (index along ``curve``), q1_deg …, levels,
     length_deg (NaN on failure), status and reason.
+
+    >>> from rik import paper_setup
+    >>> st = paper_setup("pendulum", 1)
+    >>> curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=60.0)
+    >>> start_scan(st.robot, st.path, curve[:2], levels=3, scheduler="inline")["status"].tolist()
+    ['ok', 'ok']
     """
     options_for("optimal", levels=levels)  # a bad setting fails here, not in every cell
     digests = (robot_digest(robot), path_digest(path))

@@ -83,11 +83,12 @@ def loop_winding(robot, path, q0, winding="path") -> np.ndarray:
     :func:`least_energy_class` resolves before) as follows.
 
     For a position task, :func:`path_winding`'s. A pose task also fixes the tool's
-    orientation, and a pose path's orientation does not wind (its waypoints stay within 162°
-    of their mean orientation): when the winding joint turns w times, carrying the tool w
-    times about its axis, the tool must turn back w times about that axis, relative to the
-    arm. 'path' gives that turn to the last revolute joint, the one nearest the tool: it
-    turns −w times, or +w times where its axis at ``q0`` points against the winding axis.
+    orientation, and a pose path's orientation does not wind (its waypoints stay within
+    :data:`rik.beyond.posepath.CHART_LIMIT` of their mean orientation): when the winding
+    joint turns w times, carrying the tool w times about its axis, the tool must turn back w
+    times about that axis, relative to the arm. 'path' gives that turn to the last revolute
+    joint, the one nearest the tool: it turns −w times, or +w times where its axis at ``q0``
+    points against the winding axis.
     (Any single whole turn brings a tool's orientation back the same way, but the joint
     nearest the tool moves the tool's point the least as it turns.) Which joint can turn
     back depends on the arm and the tool's orientation; 'best' also tries another joint
@@ -160,7 +161,7 @@ def turning_back_joints(robot, q0) -> list:
     tool about it directly. Neither is right on every arm. On a UR5-like arm on a vertical
     rail, tool pointing exactly down, the last wrist joint's axis is horizontal and no loop
     turns it back, while the wrist joint before it, about the vertical, does; with the tool
-    tilted 10° about the world's y axis only the last wrist joint's class closes.
+    tilted a little off the vertical it can be the other way round.
 
     Examples
     --------

@@ -20,9 +20,9 @@ def default_start_method() -> str:
     'spawn' (Dask's default).
 
     A forked worker starts as a copy of this process, with numpy, scipy and rik already
-    imported: a cluster starts in well under 0.1 s instead of about 1 s of imports in every
-    worker, which on a sweep of cheap cells is a large part of the difference between the
-    runner and a plain process pool (``python -m rik bench --sweep``). Forking a process that
+    imported: a cluster starts without every worker importing them again, which on a sweep
+    of cheap cells is a large part of the difference between the runner and a plain process
+    pool (``python -m rik bench --sweep`` reports the cluster's start). Forking a process that
     has threads is safe only while none of them holds a lock the child needs. At the fork
     Dask's own threads (its event loop, the thread that starts the process, queue feeders)
     and, in a notebook, the kernel's (IOPub, heartbeat, control, history) are running; the
