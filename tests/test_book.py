@@ -336,7 +336,12 @@ def test_open_points_page():
         g["screen_metres_p1"])
     assert g["screen_preset_within"] > g["screen_metres_within"]
     assert g["final_dm_max"] < TOLERANCES["final_q_deg"]
+    # the report: the tolerance is wider than the 1-D search's settings move a length, but not
+    # than reading the PUMA's tolerance in metres moves one (Path 2's Scheme 2, table reading)
     assert g["search_spread_pct"] < 100 * TOLERANCES["scheme_length_rel"]
+    assert g["screen_metres_p2"] - g["screen_preset_p2"] > 100 * TOLERANCES["scheme_length_rel"]
+    # open point 1: the c = 0 node creeps (a fifth of the way in twenty times the cap at most)
+    assert g["c0_miss_long"] > 0.8 * g["c0_start_miss"]
 
 
 def test_chapter_code_fits_the_page():
