@@ -356,7 +356,8 @@ def test_chapter_code_fits_the_page():
 # a cell that calls none of these only derives values from earlier results for the prose
 COMPUTES = ("rik.", "report.", "plots.", "beyond.", "placement.", "import ", "solve",
             "newton(", "manifold_minimum", "repeat_path", "optimise_start", "loop_clearance",
-            "self_motion", "manifold_lengths", "pseudo_inverse", "_figure(")
+            "self_motion", "manifold_lengths", "pseudo_inverse", "_figure(", "pinocchio_tip",
+            "panda(")
 
 
 def test_glue_only_cells_are_hidden():
