@@ -81,6 +81,22 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     pandas.DataFrame
         One row per cell in grid order: inputs, outputs, status, reason. ``attrs`` holds
         ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... class Cell:
+    ...     x: float
+    >>> def square(cell):
+    ...     if cell.x < 0:
+    ...         raise ValueError("no square of a negative number here")
+    ...     return {"y": cell.x ** 2}
+    >>> df = run_sweep(square, [Cell(1.0), Cell(2.0), Cell(-1.0)], ("y",), scheduler="inline")
+    >>> df["y"].tolist()[:2], df["status"].tolist()
+    ([1.0, 4.0], ['ok', 'ok', 'failed'])
+    >>> df.loc[2, "reason"]
+    'ValueError: no square of a negative number here'
     """
     import pandas as pd
 
