@@ -32,9 +32,9 @@ MAP_SIDE, MAP_LEVELS = 15, 6
 
 
 def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
-    """``n`` centres along one axis, from −(reach − radius) to reach − radius: a circle of
-    ``radius`` round any of them, at a distance within that of the base along both axes, can
-    stay within the robot's reach; a single centre is the middle, 0.
+    """``n`` centres along one axis, evenly from −(reach − radius) to reach − radius, the span
+    in which a circle of ``radius`` centred on that axis stays within the robot's reach (a
+    grid of them reaches further out at its corners); a single centre is the middle, 0.
 
     >>> from rik import PlanarPendulum
     >>> centres(PlanarPendulum(), 3).round(6).tolist()
