@@ -460,7 +460,7 @@ def test_a_real_arm():
     assert g["pink_free_first_min"] > 1.0 and g["pink_free_last_max"] > g["pink_free_first_min"]
     assert 0 < g["pink_held_gap_min"] <= g["pink_held_gap_max"] < 0.1
     assert g["pink_held_err_max"] < 1e-3 and g["pink_held_over_min"] > 0
-    assert g["pink_1e2_err"] > g["pink_1e3_err"]  # a larger posture cost, a larger task error
+    assert g["pink_high_err"] > g["pink_low_err"]  # a larger posture cost, a larger task error
     assert g["rik_closed_gap_max"] == 0.0
     # the pendulum through its URDF file: the same kinematics to rounding, and a Scheme 2 loop
     # that differs from the closed form's only as much as the tolerance lets the nodes move

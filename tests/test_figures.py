@@ -102,3 +102,28 @@ def test_newton_evolution_draws_the_trace_as_dots_and_names_plain_newton():
     assert fig.axes[0].lines.index(trace) < 2  # drawn before, so under, the arm
     assert "plain Newton ($\\xi_2 = 0$)" in _legend_texts(fig)
     matplotlib.pyplot.close(fig)
+
+
+def test_chapter_9_numbers_come_from_the_rows_of_its_table():
+    from rik.report import arm
+
+    def rec(setup, method, cost, gaps, error, length):
+        return [{"setup": setup, "method": method, "posture_cost": cost, "gap_deg": g,
+                 "max_error": error, "length_deg": length, "seconds": 0.1} for g in gaps]
+
+    records = (rec("panda", "pink", 0.0, [2.0, 9.0], 1e-4, 120.0)
+               + rec("panda", "pink", 1e-3, [0.01, 0.02], 2e-4, 110.0)
+               + rec("panda", "pink", 1e-2, [0.03, 0.05], 8e-4, 105.0)
+               + rec("panda", "optimal", None, [0.0, 0.0], 1e-4, 100.0)
+               + rec("panda", "scheme2", None, [0.0, 0.0], 1e-4, 104.0)
+               + rec("puma 1", "pink", 0.0, [1.5, 4.0], 1e-4, 60.0)
+               + rec("puma 1", "pink", 1e-3, [0.004, 0.006], 3e-4, 60.0)
+               + rec("puma 1", "optimal", None, [0.0, 0.0], 1e-4, 50.0))
+    g = arm.side_by_side_numbers(arm.side_by_side_table(records), 1e-3, 1e-2)
+    assert (g["pink_free_first_min"], g["pink_free_last_max"]) == (1.5, 9.0)
+    assert (g["pink_held_gap_min"], g["pink_held_gap_max"]) == (0.006, 0.02)
+    assert g["pink_held_err_max"] == 3e-4
+    # 110/100 on the Panda, 60/50 on the PUMA
+    assert (g["pink_held_over_min"], g["pink_held_over_max"]) == pytest.approx((10.0, 20.0))
+    assert (g["pink_low_err"], g["pink_high_err"], g["pink_high_gap"]) == (2e-4, 8e-4, 0.05)
+    assert g["rik_closed_gap_max"] == 0.0

@@ -69,6 +69,19 @@ def pink_loop(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEWT
     finite (``PathError``), within the arm's reach (``ReachError``), q0 on x(0) within ``tol``
     (``StartError``); and q0 within the joint limits, since pink enforces them
     (:func:`pink_cycle`).
+
+    On the paper's pendulum and Path 1, pink alone follows the path but does not come back
+    to q(0); a posture task brings it back nearly, not exactly:
+
+    >>> from rik import paper_setup
+    >>> from rik.beyond.urdf import paper_urdf
+    >>> st = paper_setup("pendulum", 1)
+    >>> loop = pink_loop(paper_urdf("pendulum"), st.path, st.q0)
+    >>> loop.closed, loop.closure_deg > 10, loop.max_node_error < st.tol
+    (False, True, True)
+    >>> loop = pink_loop(paper_urdf("pendulum"), st.path, st.q0, posture_cost=1e-2)
+    >>> loop.closed, loop.closure_deg < 0.1, loop.info["goals_missed"]
+    (False, True, 0)
     """
     from ..core.band import check_start
     from ..core.paths import FinitePath, check_path
@@ -100,6 +113,16 @@ def pink_cycle(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEW
     :func:`rik.beyond.drift.repeat_path` starts where the last one ended, which pink may have
     left off x(0). q0 must still lie within the joint limits (``StartError``): pink keeps the
     joints within them and cannot start beyond them.
+
+    A second cycle, from where the first ended:
+
+    >>> from rik import paper_setup
+    >>> from rik.beyond.urdf import paper_urdf
+    >>> st, arm = paper_setup("pendulum", 1), paper_urdf("pendulum")
+    >>> first = pink_cycle(arm, st.path, st.q0, posture_cost=1e-2)
+    >>> second = pink_cycle(arm, st.path, first.q[-1], posture_cost=1e-2, q_ref=st.q0)
+    >>> bool(np.allclose(second.q[0], first.q[-1])), second.info["goals_missed"]
+    (True, 0)
     """
     import pinocchio as pin
     from pink import Configuration, solve_ik

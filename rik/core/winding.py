@@ -230,6 +230,23 @@ def least_energy_class(run, robot, path, q0, options, fails=(), progress=None):
     joints' energy and limits decide: terms of f (an obstacle penalty, say) are not weighed,
     so a class that keeps clear of an obstacle may lose to a shorter one that does not; pass
     ``winding='path'``, ``'none'`` or the class itself to choose.
+
+    On a ring round the base, the pendulum's loop that turns its first joint once (energy
+    (2π)²: that joint alone moves, at a constant rate) is kept; the loop without a turn fails:
+
+    >>> from rik import PlanarPendulum, make_path
+    >>> from rik.core.options import Scheme2Options
+    >>> from rik.core.scheme2 import scheme2
+    >>> from rik.core.setups import start_on_path
+    >>> ring = make_path(1, center=(0.0, 0.0, 0.0), radius=1.5, dim=2)
+    >>> arm = PlanarPendulum()
+    >>> q0 = start_on_path(arm, ring)
+    >>> run = lambda options, progress: scheme2(arm, ring, q0, options, progress)
+    >>> loop = least_energy_class(run, arm, ring, q0, Scheme2Options(levels=4, winding="best"))
+    >>> loop.winding, round(loop.energy / (2 * np.pi) ** 2, 6)
+    ((1, 0, 0), 1.0)
+    >>> [("error" in c) for c in loop.info["winding_classes"]]
+    [False, True]
     """
     from .newton import NewtonError
     from .options import OptionError

@@ -131,6 +131,33 @@ def side_by_side_table(records) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def side_by_side_numbers(table, low, high) -> dict:
+    """What chapter 9 states of :func:`side_by_side_table`'s ``table``, by glue name: pink's
+    gaps to q(0) without a posture task (the smallest after one cycle, the largest after the
+    last) and with posture cost ``low`` (range after the last), its largest task error, its
+    length per cycle over the optimal loop's in % (range); on the Panda, its task errors at
+    ``low`` and ``high`` and its gap at ``high``; and the largest gap Scheme 2 and the
+    optimal loop leave (0 for closed loops)."""
+    t = table.set_index(["set-up", "method"])
+    free = t.xs(run_label({"method": "pink", "posture_cost": 0}), level="method")
+    held = t.xs(run_label({"method": "pink", "posture_cost": low}), level="method")
+    best = t.xs(METHOD_LABELS["optimal"], level="method")
+    over = 100 * (held["length per cycle [°]"] / best["length per cycle [°]"] - 1)
+    panda = {cost: t.loc[("panda", run_label({"method": "pink", "posture_cost": cost}))]
+             for cost in (low, high)}
+    closed = table["method"].isin([METHOD_LABELS["scheme2"], METHOD_LABELS["optimal"]])
+    return {"pink_free_first_min": float(free["gap after cycle 1 [°]"].min()),
+            "pink_free_last_max": float(free["gap after the last [°]"].max()),
+            "pink_held_gap_min": float(held["gap after the last [°]"].min()),
+            "pink_held_gap_max": float(held["gap after the last [°]"].max()),
+            "pink_held_err_max": float(held["largest task error"].max()),
+            "pink_held_over_min": float(over.min()), "pink_held_over_max": float(over.max()),
+            "pink_low_err": float(panda[low]["largest task error"]),
+            "pink_high_err": float(panda[high]["largest task error"]),
+            "pink_high_gap": float(panda[high]["gap after the last [°]"]),
+            "rik_closed_gap_max": float(table[closed]["gap after the last [°]"].max())}
+
+
 def stroboscopic_3d(robot, loops, path, frames=12, titles=None):
     """The arm's links (base, joint origins, tip) at ``frames`` instants of each loop, in 3-D,
     over the path (dashed); q(0) red, the end of the loop black."""

@@ -105,6 +105,78 @@ def in_brief(loops_by_key) -> dict:
                                / paper.TABLES[k][m].length_deg - 1) <= tol for k, m in rows)}
 
 
+def report_numbers(loops_by_key, checks=None) -> dict:
+    """The numbers the reproduction report's summary states, by the name it glues each under.
+
+    ``loops_by_key`` as :func:`reproduction_checks` takes it (the paper's four set-ups);
+    ``checks`` its output, when already computed. The counts of checks (``n_checks``,
+    ``n_substantive``, ... and per class ``cls_<class>_n``, ``_ok``, ``_worst``: the worst
+    |difference| over its tolerance), each scheme row's difference from the printed length in
+    % (``diff_<set-up>_<row>``), how many scheme rows the described preset reproduces too
+    (``n_described_ok``, and the rows it misses in words, ``described_missed``), and how
+    close the paper's own three lengths of one pendulum path lie (``paper_spread_pct``).
+    """
+    from .tables import table_comparison
+
+    checks = reproduction_checks(loops_by_key) if checks is None else checks
+    substantive = checks["kind"] == SUBSTANTIVE
+    reproduced = checks["verdict"] == "reproduced"
+    out = {"n_checks": len(checks), "n_reproduced": int(reproduced.sum()),
+           "n_substantive": int(substantive.sum()),
+           "n_substantive_reproduced": int((substantive & reproduced).sum()),
+           "n_other": int((~substantive).sum()),
+           "n_other_reproduced": int((~substantive & reproduced).sum())}
+    summary = check_summary(checks)
+    worst = summary.columns[-1]
+    for row in summary.to_dict("records"):
+        tag = row["class"].replace(" ", "_") + ("" if row["kind"] == SUBSTANTIVE else "_other")
+        out.update({f"cls_{tag}_n": int(row["checks"]), f"cls_{tag}_ok": int(row["reproduced"]),
+                    f"cls_{tag}_worst": float(row[worst])})
+    tracker = summary[(summary["kind"] == SUBSTANTIVE)
+                      & summary["class"].isin(CHECK_CLASSES[:2])][worst]
+    out["tracker_worst"] = float(tracker.max())
+
+    table = {key: table_comparison(key, loops) for key, loops in loops_by_key.items()}
+
+    def diff(key, row):
+        return float(table[key].loc[row, "length_diff_pct"])
+
+    for key in table:
+        for row in ("scheme1_table", "scheme1_described", "scheme2_table", "scheme2_described"):
+            out[f"diff_{key[0]}{key[1]}_{row}"] = diff(key, row)
+    puma = [k for k in table if k[0] == "puma"]
+    out["described_s1_worst"] = max(abs(diff(k, "scheme1_described")) for k in table)
+    out["puma_s2_offset_max"] = max(abs(diff(k, "scheme2_table")) for k in puma)
+    # which scheme rows the described preset reproduces too, at the same tolerance
+    tol_pct = 100 * TOLERANCES["scheme_length_rel"]
+    rows = [(k, m) for k in table for m in ("scheme1", "scheme2")]
+    missed = [(k, m) for k, m in rows if abs(diff(k, f"{m}_described")) > tol_pct]
+    robot_of = {"puma": "the PUMA", "pendulum": "the pendulum"}
+    brief = in_brief(loops_by_key)
+    out.update({
+        "scheme_tol_pct": tol_pct, "n_scheme_rows": len(rows),
+        "n_described_ok": len(rows) - len(missed),
+        "described_missed": "; ".join(
+            f"{robot_of[k[0]]}'s {METHOD_NAMES[m]} on Path {k[1]} "
+            f"({diff(k, m + '_described'):+.1f} %)" for k, m in missed) or "none",
+        "n_table_closer": sum(abs(diff(k, f"{m}_table")) < abs(diff(k, f"{m}_described"))
+                              for k, m in rows),
+        # whose printed length each of ours lies nearest (the report's "nearest" column)
+        "n_table_own": brief["table_own"], "n_described_own": brief["desc_own"]})
+    # how far the tables' reading comes, and how close the paper's own methods lie: a match
+    # within the tolerance cannot tell two methods apart where they differ by less than it
+    for robot, tag in (("pendulum", "pend"), ("puma", "puma")):
+        out[f"table_worst_{tag}"] = max(abs(diff(k, f"{m}_table")) for k in table
+                                        if k[0] == robot for m in ("scheme1", "scheme2"))
+    spread = {}
+    for k in (k for k in table if k[0] == "pendulum"):
+        lengths = [paper.TABLES[k][m].length_deg for m in SPREAD_METHODS]
+        spread[k[1]] = 100 * (max(lengths) / min(lengths) - 1)
+    out["paper_spread_path"] = min(spread, key=spread.get)
+    out["paper_spread_pct"] = spread[out["paper_spread_path"]]
+    return out
+
+
 def _robot_word(key):
     return "pendulum" if key[0] == "pendulum" else "PUMA"
 

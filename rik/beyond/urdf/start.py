@@ -26,7 +26,17 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     joints the loop turns are moved by whole turns to leave the loop room for them; where no
     whole turn does for the class winding='path' names, the search runs again with its joints'
     limits narrowed by their turns (another posture on x(0)), and its start is kept if its loop
-    goes less far beyond them."""
+    goes less far beyond them.
+
+    >>> import numpy as np
+    >>> from rik import make_path
+    >>> from rik.beyond.urdf import panda
+    >>> arm = panda()
+    >>> ring = make_path(1, center=(0.4, 0.0, 0.5), radius=0.1)
+    >>> q0 = arm_start(arm, ring)
+    >>> bool(np.linalg.norm(arm.fk(q0) - ring(0.0)) < 1e-6), arm.joints_beyond_limits(q0)
+    (True, ())
+    """
     from ...core.setups import ReachError
 
     q0 = _room_for_the_turns(robot, path, _start_on_x0(robot, path, guess, margin))
