@@ -265,6 +265,46 @@ def test_a_users_robot_that_gets_fk_or_the_jacobian_wrong_is_named(arm, words):
         check_robot(arm)
 
 
+@pytest.mark.parametrize("arm, words", [
+    (_broken(jacobian=lambda self, q: FourLink.jacobian(self, q) * np.nan),
+     "jacobian(q) gives NaN or infinite values at q = (0.3, 0.4, 0.5, 0.6)"),
+    (_broken(fk=lambda self, q: FourLink.fk(self, q) / 0.0),
+     "fk(q) gives NaN or infinite values at q = (0.3, 0.4, 0.5, 0.6)"),
+])
+def test_a_users_robot_with_nan_kinematics_is_named_before_any_run(arm, words):
+    from rik.core.robots import check_robot
+
+    pattern = words.replace("(", r"\(").replace(")", r"\)")
+    with np.errstate(divide="ignore", invalid="ignore"), pytest.raises(ValueError, match=pattern):
+        check_robot(arm)
+    st = rik.paper_setup("pendulum", 1)
+    with np.errstate(divide="ignore", invalid="ignore"), pytest.raises(ValueError, match=pattern):
+        rik.user_setup(arm, st.path)  # the robot's fault, before the path is checked against it
+
+
+def test_user_setup_names_a_robot_whose_fk_disagrees_with_its_task_dim():
+    arm = _broken(fk=lambda self, q: np.concatenate([FourLink.fk(self, q)] * 2, -1))
+    with pytest.raises(TypeError, match=r"fk\(q\) for q of shape \(4,\) must return shape \(2,\)"):
+        rik.user_setup(arm, rik.paper_setup("pendulum", 1).path)
+
+
+@pytest.mark.parametrize("dtype", [complex, object, bool])
+def test_a_path_of_other_than_real_numbers_is_refused(dtype):
+    from rik.core.paths import PathError, check_path
+
+    circle = rik.paper_setup("pendulum", 1).path
+    with pytest.raises(PathError, match=f"must return real numbers, got an array of "
+                                        f"{np.dtype(dtype)}"):
+        check_path(rik.PlanarPendulum(), lambda s: circle(s).astype(dtype))
+
+
+def test_a_loop_written_to_an_empty_file_name_is_refused_as_open_refuses_it():
+    loop = rik.solve(rik.PlanarPendulum(), rik.paper_setup("pendulum", 1).path,
+                     rik.paper_setup("pendulum", 1).q0, "pinv")
+    with pytest.raises(FileNotFoundError, match="No such file or directory: ''"):
+        loop.to_csv("")
+
+
 @pytest.mark.parametrize("n", ["4", 4.0, True, 0])
 def test_a_users_robot_counts_its_joints_in_whole_numbers(n):
     from rik.core.robots import check_robot

@@ -470,3 +470,21 @@ def test_drift_set_runs_every_method_with_the_option_solve_runs_with(capsys):
     solved = [lengths("solve", "--method", m, "--set", "tol=1e-6", "--set", "decrease=0.25")
               for m in ("scheme1", "scheme2")]
     assert changed == solved and changed != default
+
+
+@pytest.mark.parametrize("command, args, name", [
+    ("solve", ["--robot", "pendulum", "--out", "a.csv", "--out", "b.csv"], "--out"),
+    ("solve", ["--robot", "pendulum", "--q0", "-20,30,40", "--q0=1,2,3"], "--q0"),
+    ("solve", ["--robot", "pendulum", "--method", "pinv", "--method=scheme1"], "--method"),
+    ("solve", ["--robot", "pendulum", "--robot", "puma"], "--robot"),
+    ("drift", ["--robot", "pendulum", "--cycles", "2", "--cycles", "3"], "--cycles"),
+    ("sweep", ["placement", "--robot", "pendulum", "--grid", "2x2", "--grid", "3x3"], "--grid"),
+])
+def test_an_option_given_twice_is_refused_not_overridden(command, args, name, tmp_path,
+                                                         monkeypatch, capsys):
+    from rik.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main([command, *args]) == 2
+    assert capsys.readouterr().err.strip() == f"rik: error: {name} is given twice; give it once"
+    assert not list(tmp_path.iterdir())  # nothing was computed or written

@@ -29,6 +29,25 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line instead of argparse's usage block
         raise UsageError(message)
 
+    def parse_known_args(self, args=None, namespace=None):
+        self._refuse_repeated(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
+
+    def _refuse_repeated(self, args):
+        """An option with a value given twice (``--out a --out b``) would keep the last one
+        silently: refuse it by name, as ``--set`` refuses a name given twice. Each command's
+        parser checks its own options (argparse hands it its part of the line)."""
+        seen = set()
+        for arg in args:
+            if arg == "--":
+                break
+            action = self._option_string_actions.get(str(arg).split("=", 1)[0])
+            if action is None or action.nargs == 0 or isinstance(action, argparse._AppendAction):
+                continue
+            if action.dest in seen:
+                raise UsageError(f"{action.option_strings[0]} is given twice; give it once")
+            seen.add(action.dest)
+
 def _finite(name, minimum=None):
     """An argparse type: a finite float (not NaN or inf), at least ``minimum``."""
     def parse(text):

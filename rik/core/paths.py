@@ -325,13 +325,15 @@ def check_path(robot, path, samples=200, tol=None) -> None:
     try:
         with np.errstate(all="ignore"):  # a non-finite sample is reported below, by s
             raw = path(s)
-            x = np.asarray(raw, dtype=float)
     except Exception as exc:  # a user's callable: say which call failed, keep the cause
         raise PathError(f"the path failed on an array of {samples + 1} values of s: "
                         f"{exc!r}") from exc
     if not isinstance(raw, np.ndarray):  # the methods index and slice what it returns
         raise PathError(f"the path must return a numpy array for an array of s, got "
                         f"{type(raw).__name__}")
+    if raw.dtype.kind not in "iuf":  # complex numbers would lose their imaginary part
+        raise PathError(f"the path must return real numbers, got an array of {raw.dtype}")
+    x = raw.astype(float)
     if x.shape != (samples + 1, width):
         raise PathError(f"the path gives points of shape {x.shape[1:]} for the {robot.name}, "
                         f"whose task points have {width} coordinates")

@@ -309,6 +309,8 @@ def write_atomic(filename, text: str) -> None:
     * A folder, or a name in a missing folder, raises OSError (IsADirectoryError,
       FileNotFoundError, ...) before anything is written.
     """
+    if not os.fspath(filename):  # as open('') refuses it (realpath would name the folder)
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory", "")
     fd = _descriptor_of(filename)
     if fd is not None:
         import sys

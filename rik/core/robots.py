@@ -392,11 +392,14 @@ def _probe(robot, name, n, m):
             raise TypeError(f"{name}: {what} must return shape {want}, got {got.shape}")
         values.append(got)
     X, J = values[1], values[2]
-    if not (np.isfinite(X).all() and np.isfinite(J).all()):
-        return  # NaN at the probe: left to the run, which names the node where it arises
+    where = f"at q = ({', '.join(f'{v:.3g}' for v in q)})"
+    for fn, value in (("fk", values[0]), ("fk", X), ("jacobian", J), ("jacobian", values[3])):
+        if not np.isfinite(value).all():  # a serial arm's kinematics are finite everywhere
+            raise ValueError(f"{name}: {fn}(q) gives NaN or infinite values {where} (or "
+                             f"{PROBE_STEP:g} rad from it)")
     fd = task_error(robot, X[:n], X[n:]) / (2 * h)  # row j: d k / d q_j
     gap = float(np.abs(fd.T - J).max())
     if gap > PROBE_TOL * max(1.0, float(np.abs(J).max())):
         raise TypeError(f"{name}: jacobian(q) disagrees with differences of fk(q) by {gap:.3g} "
-                        f"at q = ({', '.join(f'{v:.3g}' for v in q)}): check its signs and "
+                        f"{where}: check its signs and "
                         f"layout (rows: the {m} task coordinates, columns: the {n} joints)")

@@ -16,7 +16,7 @@ import numpy as np
 from .. import paper
 
 from .paths import check_path, make_path, path_number
-from .robots import PlanarPendulum, Puma
+from .robots import PlanarPendulum, Puma, check_robot
 
 PATH_SCALE = {"pendulum": 1.0, "puma": 0.1}
 # the printed tolerance 0.001, in the units of the printed numbers, expressed in the robot's
@@ -214,8 +214,9 @@ def robot_start(robot, path) -> np.ndarray:
 def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     """A set-up for a user's path; q0 (radians) is found on x(0) when not given.
 
-    The path is checked first (:func:`rik.core.paths.check_path`, with the Newton tolerance
-    ``tol`` if given, and :func:`check_reach`). Returns (setup, found) where found says whether
+    The robot is checked first (:func:`rik.core.robots.check_robot`), then the path
+    (:func:`rik.core.paths.check_path`, with the Newton tolerance ``tol`` if given, and
+    :func:`check_reach`). Returns (setup, found) where found says whether
     q0 was computed here: by the robot's own ``start_on(path)`` where it has one (an arm from
     URDF keeps it off its joint limits), else by :func:`start_on_path`. The set-up keeps
     ``tol`` (``setup.tol``), and its ``solve`` runs with it.
@@ -225,6 +226,7 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
 
         check_number("user_setup", "tol", tol, low=0, low_open=True)
         tol = float(tol)
+    check_robot(robot)  # a robot's own fault is named as its own, not as the path's
     check_path(robot, path, tol=tol)
     check_reach(robot, path)
     found = q0 is None
