@@ -106,7 +106,8 @@ def test_bad_input_gives_one_line_and_status_2(run_cli, tmp_path, case):
     (tmp_path / "binary.csv").write_bytes(b"\xff\xfe\x00\x81garbage")
     (tmp_path / "folder.csv").mkdir()
     args, message = BAD[case]
-    res = run_cli("solve", "--robot", "pendulum", "--method", "scheme2", *args, "--out", "o.csv")
+    method = [] if "--method" in args else ["--method", "scheme2"]  # an option is given once
+    res = run_cli("solve", "--robot", "pendulum", *method, *args, "--out", "o.csv")
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("rik: error: "), res.stderr
