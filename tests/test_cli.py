@@ -65,6 +65,15 @@ def test_a_q0_off_the_path_names_the_command_s_remedy_not_a_python_one(run_cli):
         assert "start_on_path" not in res.stderr
 
 
+def test_a_tolerance_too_coarse_for_the_path_names_the_command_s_remedy(run_cli):
+    for command in (["solve", "--method", "pinv"], ["drift", "--methods", "pinv", "--cycles", "1"]):
+        res = run_cli(*command, "--robot", "pendulum", "--set", "tol=0.5")
+        assert res.returncode == 2 and res.stdout == ""
+        assert "less than 10 times the Newton tolerance 0.5" in res.stderr
+        assert res.stderr.strip().endswith("scale the path up (or give a smaller --set tol=...)")
+        assert "in Python" not in res.stderr
+
+
 BAD = {
     "missing file": (["--path-file", "missing.csv"], "cannot read"),
     "unreadable file": (["--path-file", "binary.csv"], "not a text CSV"),

@@ -169,6 +169,6 @@ def _arm_path(args, arm, notes):
 def _error_text(exc) -> str:
     """An error's message, with the command line's remedy where it names a Python one."""
     text, hint = str(exc), getattr(exc, "hint", None)
-    if hint:  # a q0 off the path
-        text = text.replace(hint, "without --q0 a start on x(0) is found")
+    if hint:  # (the Python remedy the message names, the command line's)
+        text = text.replace(*hint)
     return text

@@ -55,7 +55,8 @@ def check_start(robot, path, q0, tol) -> np.ndarray:
         where = ", ".join(f"{v:.6g}" for v in np.ravel(x0))
         err = StartError(f"q0 is not on the start of the path: k(q0) misses x(0) = ({where}) "
                          f"by {miss:.3g} (tolerance {tol:g}); {START_HINT}")
-        err.hint = START_HINT  # the command line names its own remedy instead
+        # the command line names its own remedy instead
+        err.hint = (START_HINT, "without --q0 a start on x(0) is found")
         raise err
     return q0
 

@@ -355,9 +355,12 @@ def check_path(robot, path, samples=200, tol=None) -> None:
                         "returns to its start")
     extent = float(np.linalg.norm(np.ptp(x, axis=0)))
     if tol is not None and extent < MIN_SIZE_IN_TOL * tol:
-        raise PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
+        remedy = "(or, in Python, pass a smaller tol)"
+        err = PathError(f"the path is {extent:.3g} across, less than {MIN_SIZE_IN_TOL} times "
                         f"the Newton tolerance {tol:g}: q(0) alone would meet it; scale the "
-                        "path up (or, in Python, pass a smaller tol)")
+                        f"path up {remedy}")
+        err.hint = (remedy, "(or give a smaller --set tol=...)")  # the command line's remedy
+        raise err
     # a path of rik's own (a formula, a spline) is continuous; a callable is examined
     jump = None if getattr(path, "continuous", False) is True else _jump(path, size, tol)
     if jump is not None:
