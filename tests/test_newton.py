@@ -236,3 +236,66 @@ def test_pose_start_from_a_straight_arm(tmp_path):
     path = read_arm_path_csv(str(csv), "pose")
     st, found = rik.user_setup(arm, path)  # raised LinAlgError: Singular matrix
     assert found and np.linalg.norm(arm.task_error(path(0.0), arm.fk(st.q0))) < 1e-3
+
+
+@pytest.mark.parametrize("full_step", [True, False])
+def test_each_step_with_null_space_optimisation_evaluates_k_at_every_candidate(full_step):
+    # eq. (16)'s n_search candidates are each an evaluation of k, besides the one at the start;
+    # the record holds every round of candidates, a step refused by (17) included
+    options = NewtonOptions(full_step=full_step)
+    f = AnchorDistance(np.stack([Q, Q + 0.3])[None])
+    r = newton(PEND, Q, GOAL, quality=f, options=options, record=True)
+    rounds = len(r.path) - 1
+    assert rounds >= r.iterations[0] > 10
+    assert r.fk_evals == 1 + options.n_search * rounds
+
+
+class Wavy:
+    """A 2-joint arm with a 1-D task, k(q) = q1 + a sin(w q1): its slope 1 + a w cos(w q1)
+    dips to 1 − a w once every 2π/w of q1; q2 does not move the tip."""
+
+    name, n_joints, task_dim = "wavy", 2, 1
+
+    def __init__(self, a, w):
+        self.a, self.w = a, w
+
+    def fk(self, q):
+        q = np.asarray(q, dtype=float)
+        return (q[..., 0] + self.a * np.sin(self.w * q[..., 0]))[..., None]
+
+    def jacobian(self, q):
+        q = np.asarray(q, dtype=float)
+        slope = 1 + self.a * self.w * np.cos(self.w * q[..., 0])
+        return np.stack([slope, 0 * slope], -1)[..., None, :]
+
+
+def test_a_stall_is_50_low_gain_steps_in_a_row_not_50_in_all():
+    # from 0 to 20 at Δ = 0.5° a step: near each dip of the slope (to 0.005) a step gains
+    # less than STALL_GAIN of the error, a few steps in a row, hundreds of times in the run
+    from rik.core.newton import STALL_GAIN, STALL_WINDOW
+
+    arm, goal = Wavy(0.995 / 20, 20.0), np.array([20.0])
+    r = newton(arm, np.zeros(2), goal, options=NewtonOptions(max_iter=5000), record=True)
+    assert r.error[0] < NewtonOptions().tol
+    e = np.abs(goal[0] - arm.fk(np.array(r.path)[:, 0])[:, 0])
+    low = e[1:] > e[:-1] * (1 - STALL_GAIN)
+    longest = max(len(run) for run in "".join("x" if v else " " for v in low).split(" "))
+    assert low.sum() > STALL_WINDOW > longest > 0
+
+
+def test_a_refused_full_step_halves_its_own_length_not_the_cap():
+    # a slope that swings between 0.1 and 1.9 over 0.003 rad: near the goal the full Newton
+    # step, shorter than Δ, overshoots and (17) refuses it; Δ is then half that step's length,
+    # as the reference step of the paper's order (newton_step) takes it
+    from rik.core.newton import newton_step
+
+    arm, goal = Wavy(0.9 / 2000, 2000.0), np.array([0.05])
+    o = NewtonOptions(tol=1e-9)
+    batch = newton(arm, np.zeros(2), goal, options=o, record=True)
+    q, delta, shortened_refused = np.zeros(2), o.step, 0
+    for t in range(1, len(batch.path)):
+        q, moved, length = newton_step(arm, q, goal, None, delta, o)
+        shortened_refused += (not moved) and length < delta
+        delta = o.step if moved else 0.5 * length
+        assert np.allclose(q, batch.path[t][0], atol=1e-12), t
+    assert shortened_refused >= 1 and batch.error[0] < o.tol

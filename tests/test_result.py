@@ -133,3 +133,21 @@ def test_a_loop_prints_as_a_summary_not_its_arrays():
     assert f"n_points={loop.n_points}" in text and "closed=False, closure_deg=" in text
     assert "\n" not in text and "array" not in text
     assert "closed=True," in repr(st.solve("scheme2", levels=4))
+
+
+def test_d_of_eq_12_is_the_largest_midpoint_distance_by_hand():
+    # nodes q = (0,0,0), (π/2,0,0), (0,π,0) of the pendulum (links 1) on a path that stays at
+    # the origin: the midpoint configurations (π/4,0,0) and (π/4,π/2,0) put the tip at
+    # distance 3 (stretched) and √5 from it; d is the larger, not their mean, and k is taken
+    # of the midpoint configuration, not the mean of the nodes' images (2.12 and 1.58)
+    from rik.core.band import midpoint_distance
+    from rik.core.result import make_loop
+
+    arm = rik.PlanarPendulum()
+    origin = lambda s: np.zeros(np.shape(s) + (2,))
+    q = np.array([[0.0, 0.0, 0.0], [np.pi / 2, 0.0, 0.0], [0.0, np.pi, 0.0]])
+    terms = midpoint_distance(arm, origin, np.array([0.0, 0.5]), np.array([0.5, 1.0]),
+                              q[:-1], q[1:])
+    assert terms == pytest.approx([3.0, 5 ** 0.5], rel=1e-12)
+    loop = make_loop(arm, origin, [0.0, 0.5, 1.0], q, method="by hand", check=False)
+    assert loop.max_mid_error == pytest.approx(3.0, rel=1e-12)

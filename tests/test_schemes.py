@@ -215,3 +215,43 @@ def test_bad_options_are_refused():
         rik.Scheme1Options().with_(speed=3)
     with pytest.raises(ValueError, match="unknown variant"):
         rik.preset("fast", "scheme1")
+
+
+def test_the_stop_criterion_measures_a_segment_at_its_own_midpoint():
+    # a straight line through k(0) = (3, 0) at s = 1/2: the trivial loop q = 0 meets it there,
+    # d = 0 on the segment (0, 4) of a 4-interval grid; its sub-segment (0, 2) is measured at
+    # s = 1/4, 0.25 off the line
+    from rik.core.band import CurrentLoop
+
+    line = lambda s: np.stack([3.0 + (np.asarray(s) - 0.5), 0.0 * np.asarray(s)], -1)
+    band = CurrentLoop(rik.PlanarPendulum(), line, np.zeros(3), 4)
+    assert band.failing([(0, 4)], 0.1) == []
+    band.q[2] = 0.0
+    assert band.failing([(0, 2), (2, 4)], 0.2) == [(0, 2), (2, 4)]
+    assert band.failing([(0, 2), (2, 4)], 0.25) == []
+
+
+def test_scheme2_all_at_once_couples_its_last_node_to_the_loop_s_end_q0_plus_2pik(monkeypatch):
+    # schedule 'all' on a path round the base (k = (1, 0, 0)): the end node's right
+    # neighbour is q(1) = q(0) + 2πk, not q(0); at the loop's nodes f of eq. (11) is
+    # ‖q_i − q_{i−1}‖ + ‖q_i − q_{i+1}‖ of the loop itself
+    from rik.core import band
+
+    seen = {}
+    solve = band.CurrentLoop.solve
+
+    def spy(self, j, starts, quality, options, phase, **kw):
+        seen["quality"], seen["j"] = quality, j
+        return solve(self, j, starts, quality, options, phase, **kw)
+
+    monkeypatch.setattr(band.CurrentLoop, "solve", spy)
+    arm = rik.PlanarPendulum()
+    ring = rik.make_path(1, center=(0.3, 0.2, 0.0), radius=1.8, dim=2)
+    st, _ = rik.user_setup(arm, ring)
+    loop = rik.solve(arm, ring, st.q0, "scheme2", schedule="all", levels=3, winding="path")
+    assert loop.winding == (1, 0, 0) and loop.closed
+    q, rows = loop.q, np.arange(len(seen["j"]))
+    inner = q[1:-1]
+    f = seen["quality"](rows)
+    by_hand = np.linalg.norm(inner - q[:-2], axis=1) + np.linalg.norm(inner - q[2:], axis=1)
+    assert f.value(inner, rows, inner) == pytest.approx(by_hand, abs=1e-12)

@@ -218,3 +218,12 @@ def test_the_cheap_warm_start_called_alone_keeps_the_class_of_its_end():
         (s, q), _ = cascade_warm_start(robot, path, q0, 64, OptimalOptions(levels=6), q_end)
         assert np.array_equal(q[0], q0) and np.array_equal(q[-1], q_end) and s[-1] == 1.0
         assert np.rad2deg(np.abs(np.diff(q, axis=0))).max() < 30.0  # no turn in one step
+
+
+def test_a_small_circle_round_the_base_winds_once_exactly():
+    # the base lies inside the circle (0.2 from its centre, radius 0.3): one whole turn, which
+    # the sampled angle gives as 1 − 1e-16, so it must be rounded, not truncated
+    from rik.core.winding import path_winding
+
+    ring = rik.make_path(1, center=(-0.2, 0.0, 0.0), radius=0.3, dim=2)
+    assert path_winding(rik.PlanarPendulum(), ring).tolist() == [1, 0, 0]
