@@ -129,3 +129,48 @@ def test_a_result_file_from_before_the_digests_is_refused_saying_so(tmp_path):
                                          "that rik wrote before it added them"):
         sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
               scheduler="inline")
+
+
+def test_the_obstacle_penalty_and_its_gradient_by_hand():
+    # the stretched pendulum (q = 0) passes 0.03 from a disc at (1.5, 0.05) of radius 0.02:
+    # with margin μ = 0.1 the value is w(μ − d)² = 100·0.07², and the gradient −2w(μ − d)·∂d/∂q
+    # with ∂d/∂q = −(1.5, 0.5, 0): turning joint 1 (or 2) lifts the arm's point nearest the
+    # disc, 1.5 from joint 1 (0.5 from joint 2), towards it
+    from rik.beyond.obstacles import Disc, ObstacleTerm
+
+    term = ObstacleTerm(rik.PlanarPendulum(), [Disc((1.5, 0.05), 0.02)], weight=100.0,
+                        margin=0.1)
+    assert float(term.value(np.zeros(3))) == pytest.approx(0.49, abs=1e-12)
+    assert term.gradient(np.zeros(3)) == pytest.approx([21.0, 7.0, 0.0], abs=1e-5)
+
+
+def test_the_placement_summary_by_hand():
+    import pandas as pd
+
+    from rik.beyond.placement import summary
+
+    df = pd.DataFrame({"x": [0.0, 2.0, 0.0, 3.0], "y": [0.0, 0.0, 2.0, 3.0],
+                       "status": ["ok", "ok", "ok", "out of reach"],
+                       "length_deg": [300.0, 200.0, 250.0, np.nan]})
+    assert summary(df, 0.9) == {"n": 4, "n_ok": 3, "n_out": 1, "n_failed": 0,
+                                "enclosing_mean": 300.0, "other_mean": 225.0,
+                                "best_length": 200.0, "best_x": 2.0, "best_y": 0.0,
+                                "worst_length": 300.0}
+
+
+def test_placement_cells_run_x_fastest():
+    from rik.beyond.placement import cells
+
+    got = [c.center for c in cells(rik.PlanarPendulum(), 1, [0.0, 1.0], [2.0, 3.0], levels=3)]
+    assert got == [(0.0, 2.0, 0.0), (1.0, 2.0, 0.0), (0.0, 3.0, 0.0), (1.0, 3.0, 0.0)]
+
+
+def test_the_minimum_on_the_self_motion_manifold_is_found_on_its_own_side():
+    # f = q1 and f = −q1 decrease in opposite directions along the manifold: their minima
+    # within ±3° of arc lie at its two ends
+    from rik.beyond.start import manifold_minimum
+
+    st = rik.paper_setup("pendulum", 1)
+    *_, up = manifold_minimum(st.robot, st.path(0.0), st.q0, lambda q: q[0])
+    *_, down = manifold_minimum(st.robot, st.path(0.0), st.q0, lambda q: -q[0])
+    assert abs(up) == pytest.approx(3.0, abs=1e-9) and up == pytest.approx(-down, abs=1e-9)

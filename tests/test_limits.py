@@ -52,3 +52,17 @@ def test_the_start_keeps_off_the_limits_where_plain_newton_does_not():
     assert robot.limit_violation(plain)["deg"] > 10.0
     assert robot.limit_violation(kept)["deg"] == 0.0
     assert np.abs(robot.task_error(path(0.0), robot.fk(kept))).max() < 1e-6
+
+
+def test_the_margin_is_capped_at_half_the_range():
+    # a margin wider than half the range would push from mid-range: capped, f is 0 there and
+    # the weight at a limit
+    from rik.beyond.limits import JointLimitTerm
+
+    class Arm:
+        lower, upper, joint_kinds = np.array([-0.1, -0.1]), np.array([0.1, 0.1]), ("revolute",) * 2
+
+    term = JointLimitTerm(Arm(), margin=0.5, weight=2.0)
+    assert np.allclose(term.margin, 0.1)
+    assert float(term.value(np.zeros(2))) == 0.0
+    assert float(term.value(np.array([0.0, 0.1]))) == pytest.approx(2.0, abs=1e-12)

@@ -106,3 +106,16 @@ def test_a_path_callable_must_give_arrays_of_points():
 def test_a_dimension_other_than_2_or_3_is_refused_by_name(tmp_path, dim):
     with pytest.raises(PathError, match=r"dim must be 2 \(x, y\) or 3 \(x, y, z\), got "):
         rik.read_path_csv(write(tmp_path, square()), dim=dim)
+
+
+def test_a_path_open_by_a_hundred_thousandth_is_refused():
+    # x(1) − x(0) = 1e-5 (1, 1): far above the bound, 1e-9 of the path's size (1.8)
+    from rik.core.paths import Circle, check_path
+
+    with pytest.raises(PathError, match=r"the path is open: x\(1\) is 1.41e-05 from x\(0\)"):
+        check_path(rik.PlanarPendulum(), lambda s: Circle(dim=2)(s) + 1e-5 * np.asarray(s)[..., None])
+
+
+def test_a_last_waypoint_repeating_the_first_names_the_rows():
+    with pytest.raises(PathError, match="rows 4 and 1 repeat"):
+        rik.path_from_points(np.array([[0.0, 0], [1, 0], [0, 1], [0, 0], [0, 0]]))

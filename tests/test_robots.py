@@ -132,3 +132,11 @@ def test_robot_constants_are_class_constants_not_arguments():
         rik.PlanarPendulum(n_joints=5)
     with pytest.raises(TypeError):
         rik.Puma(name="other")
+
+
+def test_the_puma_s_reach_is_its_stretched_arm_by_hand():
+    r, p = rik.Puma(), paper.PUMA_PARAMETERS
+    by_hand = np.hypot(p["d2"], p["a2"] + p["d4"] + p["d6"])  # eq. (19), all links in line
+    assert r.reach == pytest.approx(by_hand, rel=1e-12)
+    assert np.linalg.norm(r.fk(np.array([0, 0, np.pi / 2, 0, 0, 0]))) == pytest.approx(by_hand,
+                                                                                      rel=1e-12)

@@ -37,3 +37,26 @@ def test_the_tracker_does_not_close_the_loop(pinv_loops, key):
     assert abs(loop.closure_deg - gap) < np.sqrt(n) * TOLERANCES["final_q_deg"]
     # every goal reached within the set-up's Newton tolerance (the printed 0.001, robot units)
     assert loop.max_node_error < rik.paper_setup(*key).tol
+
+
+@pytest.mark.parametrize("gain", [10.0, 0.0])
+def test_the_repetitive_motion_predictor_steps_to_its_own_goal(gain):
+    # the predictor's closed-form step goes to goal i (plus the pull towards q_ref), so its
+    # corrector has almost nothing left: fewer Newton steps in all than goals, where the
+    # pseudo-inverse tracker takes several per goal
+    st = rik.paper_setup("pendulum", 1)
+    rmp = rik.solve(st.robot, st.path, st.q0, "rmp", gain=gain)
+    pinv = rik.solve(st.robot, st.path, st.q0, "pinv")
+    goals = rmp.n_points - 1
+    assert rmp.iterations < goals / 4 and pinv.iterations > 2 * goals
+
+
+def test_a_tracker_that_fails_names_the_s_of_the_goal_it_missed():
+    pts = np.array([[0.1, 0.1, 0.0], [0.0, 0.0, 0.5], [-0.1, 0.1, 0.0], [0.1, -0.1, 0.0]])
+    path = rik.path_from_points(pts, close=True)
+    st, _ = rik.user_setup(rik.Puma(), path)
+    with pytest.raises(rik.NewtonError) as info:
+        rik.solve(st.robot, path, st.q0, "pinv")
+    err = info.value
+    assert np.abs(path(err.s) - err.goal).max() < 1e-12
+    assert err.s * 200 == pytest.approx(round(err.s * 200), abs=1e-9)  # a node of the grid

@@ -482,3 +482,31 @@ def test_a_urdf_arm_s_digest_tells_its_limits_and_length_scale_apart():
     assert robot_digest(arm) == robot_digest(panda("pose"))
     assert robot_digest(arm) != robot_digest(panda("pose", length_scale=1.0))
     assert robot_digest(arm) != robot_digest(replace(arm, upper=arm.upper - 0.1))
+
+
+def test_a_pose_s_angle_error_is_in_radians_whatever_the_length_scale():
+    from rik.beyond.urdf import panda
+
+    robot = panda("pose")
+    goal = robot.fk(robot.neutral)
+    c, s = np.cos(0.3), np.sin(0.3)
+    x = goal.copy()
+    x[3:] = (np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ goal[3:].reshape(3, 3)).ravel()
+    pos, angle = robot.position_angle_errors(goal, x)
+    assert pos == 0 and angle == pytest.approx(0.3, abs=1e-12)  # 0.3 rad about z
+
+
+def test_the_reach_bound_of_an_arm_on_a_rail_by_hand():
+    # the distances between consecutive joint origins of tests/data/rail.urdf, plus the
+    # slide's stroke: the larger of its limits' magnitudes (0.5 m), not their span (1 m)
+    arm = UrdfRobot.from_urdf(RAIL, "end")
+    by_hand = (0.1 + 0.3 + 0.3 + np.hypot(0.2, 0.05) + np.hypot(0.1, 0.05) + 0.1) + 0.5
+    assert arm.reach_bound == pytest.approx(by_hand, rel=1e-12)
+
+
+def test_a_joint_a_ten_thousandth_beyond_its_limit_counts_in_degrees_and_by_name():
+    robot = panda()
+    q = np.array(robot.neutral)
+    q[3] = robot.upper[3] + 1e-4
+    assert robot.limit_violation(q)["deg"] == pytest.approx(np.rad2deg(1e-4), abs=1e-9)
+    assert robot.joints_beyond_limits(q) == ("panda_joint4",)

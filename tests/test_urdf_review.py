@@ -899,3 +899,15 @@ def test_a_start_that_stays_beyond_the_limits_is_said_so(run_cli, tmp_path):
     assert "within the joint limits" not in note
     assert note.endswith(f"; it is beyond the limits of {', '.join(beyond)}, and no start "
                          "within them was found (give one with --q0)")
+
+
+def test_drift_s_slide_gap_after_the_second_cycle_is_to_the_first_q0(tmp_path):
+    from rik.beyond.drift import repeat_path
+
+    robot, _, path, q0 = _slider_at(tmp_path, 0.12)
+    records = repeat_path(robot, path, q0, "pinv", cycles=2)
+    end1 = rik.solve(robot, path, q0, "pinv").q[-1]
+    end2 = rik.solve(robot, path, end1, "pinv").q[-1]  # the second cycle, from where it ended
+    want = abs(end2[2] - q0[2])
+    assert want != pytest.approx(abs(end2[2] - end1[2]), rel=0.1)  # the two readings differ
+    assert records[1]["gap_m"] == pytest.approx(want, rel=1e-12)
