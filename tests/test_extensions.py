@@ -174,3 +174,18 @@ def test_the_minimum_on_the_self_motion_manifold_is_found_on_its_own_side():
     *_, up = manifold_minimum(st.robot, st.path(0.0), st.q0, lambda q: q[0])
     *_, down = manifold_minimum(st.robot, st.path(0.0), st.q0, lambda q: -q[0])
     assert abs(up) == pytest.approx(3.0, abs=1e-9) and up == pytest.approx(-down, abs=1e-9)
+
+
+def test_the_start_search_s_first_simplex_spans_spread_deg_in_radians(monkeypatch):
+    import rik.beyond.start as start
+
+    seen, minimize = {}, start.minimize
+
+    def spy(fun, x0, **kw):
+        seen["simplex"] = kw["options"]["initial_simplex"]
+        return minimize(fun, x0, **{**kw, "options": {**kw["options"], "maxfev": 1}})
+
+    monkeypatch.setattr(start, "minimize", spy)
+    st = rik.paper_setup("pendulum", 2)
+    start.optimise_start(st.robot, st.path, st.q0, levels=3, spread_deg=5.0, max_evals=1)
+    assert np.asarray(seen["simplex"]).ravel() == pytest.approx([0.0, np.deg2rad(5.0)], abs=1e-15)
