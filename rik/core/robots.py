@@ -345,7 +345,8 @@ def make_robot(name: str) -> Robot:
 
 def check_robot(robot) -> None:
     """Raise TypeError naming what a user's robot object lacks or gets wrong, and ValueError
-    unless it is redundant, n > m (eq. (2): more joints than task dimensions).
+    unless it is redundant, n > m (eq. (2): more joints than task dimensions), or when its
+    ``fk`` or ``jacobian`` gives NaN or infinite values at the probe.
 
     A probe at one configuration (the robot's ``neutral`` posture, else 0.3, 0.4, ... rad)
     checks the shapes of ``fk`` and ``jacobian``, one configuration and a batch, and the
