@@ -96,3 +96,24 @@ def test_panda_records():
     text = format_table(records)
     assert "panda described scheme2 / pinv <= 2" in text and "configurations/s" in text
     json.dumps(records)
+
+
+def test_panda_records_divide_each_method_s_seconds_by_the_tracker_s(monkeypatch):
+    from types import SimpleNamespace
+
+    from rik.beyond import arm_bench
+
+    seconds = {"pinv": 0.5, "scheme2": 1.5, "optimal": 0.25}
+
+    def fake_solve(robot, path, q0, method, *args, **kwargs):
+        return SimpleNamespace(seconds=seconds[method], options={}, iterations=1, fk_evals=1,
+                               length_deg=1.0, n_points=3)
+
+    monkeypatch.setattr(arm_bench, "solve", fake_solve)
+    records = arm_bench.panda_records(repeat=1, batch=10)
+    ratios = {(r["task"], r["method"]): r["ratio_to_pinv"] for r in records if "task" in r
+              and r["method"] in seconds}
+    assert ratios == {(t, m): seconds[m] / 0.5 for t in ("position", "pose") for m in seconds}
+    lines = arm_bench.panda_target_report(records)
+    assert "panda described scheme2 / pinv <= 2: 0/2 tasks (worst 3.00)" in lines
+    assert "panda described optimal / pinv <= 1: 2/2 tasks (worst 0.50)" in lines

@@ -90,3 +90,22 @@ def test_the_optimum_table_takes_the_builds_setup_runs_and_the_loops_are_the_sam
     assert own[(key, "scheme1", "table")].options["batch"] is True
     assert reused[(key, "scheme1", "table")].options["batch"] is False
     assert first.equals(again)
+
+
+def test_a_stored_result_is_kept_per_arguments_and_per_source(tmp_path, monkeypatch):
+    from rik.report import cache
+
+    monkeypatch.setattr(cache, "BUILD", tmp_path / "_build")
+    (tmp_path / "_build").mkdir()
+    cache.memo("test", ("a",), lambda: 1)
+    assert cache.memo("test", ("b",), lambda: 2) == 2  # other arguments: computed anew
+    assert cache.memo("test", ("a",), lambda: 3) == 1
+    # the key hashes the source files' text, not only their names
+    package = tmp_path / "pkg"
+    (package / "sub").mkdir(parents=True)
+    (package / "sub" / "m.py").write_text("x = 1\n")
+    monkeypatch.setattr(cache, "PACKAGE", package)
+    before = cache._source_hash()
+    (package / "sub" / "m.py").write_text("x = 2\n")
+    assert cache._source_hash() != before
+    assert cache.memo("test", ("a",), lambda: 4) == 4  # changed code: not the old result

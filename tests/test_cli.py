@@ -498,3 +498,90 @@ def test_an_option_given_twice_is_refused_not_overridden(command, args, name, tm
     assert main([command, *args]) == 2
     assert capsys.readouterr().err.strip() == f"rik: error: {name} is given twice; give it once"
     assert not list(tmp_path.iterdir())  # nothing was computed or written
+
+
+def test_a_posture_cost_of_zero_is_pink_without_a_posture_task():
+    from rik.cli.drift import _posture_costs
+
+    assert _posture_costs("0,1e-2") == [0.0, 0.01]
+    assert _posture_costs(None) == [0.0]
+
+
+def test_runs_that_all_fail_differently_at_once_each_keep_their_line(monkeypatch, capsys):
+    import rik.beyond.drift as drift
+    from rik import cli
+
+    def fails(robot, path, q0, method, *args, **kwargs):
+        raise rik.LoopError(f"made up for {method}")
+
+    monkeypatch.setattr(drift, "repeat_path", fails)
+    code = cli.main(["drift", "--robot", "pendulum", "--methods", "pinv,rmp", "--cycles", "1"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert [ln for ln in err.splitlines() if ln.startswith("rik: error:")] == [
+        "rik: error: pinv: made up for pinv (no cycle of it finished)",
+        "rik: error: rmp: made up for rmp (no cycle of it finished)"]
+
+
+def test_a_posture_cost_without_pink_is_refused(capsys):
+    from rik import cli
+
+    code = cli.main(["drift", "--robot", "pendulum", "--methods", "pinv", "--posture-cost", "0.01"])
+    assert code == 2
+    assert "--posture-cost is an option of the method pink" in capsys.readouterr().err
+
+
+def test_a_q0_the_user_gave_is_not_moved_onto_x0_for_a_tighter_tol(capsys):
+    from rik import cli
+
+    st = rik.paper_setup("pendulum", 1)
+    q0 = ",".join(f"{v:.2f}" for v in np.rad2deg(st.q0))  # as printed: off x(0) by ~1e-4
+    miss = np.linalg.norm(st.robot.fk(np.deg2rad([float(v) for v in q0.split(",")])) - st.path(0))
+    assert 1e-7 < miss < 1e-3
+    code = cli.main(["solve", "--robot", "pendulum", "--path", "1", "--method", "pinv",
+                     "--q0", q0, "--set", "tol=1e-7", "--json"])
+    assert code == 2
+    assert "q0 is not on the start of the path" in capsys.readouterr().err
+
+
+def test_a_gain_of_zero_is_a_gain():
+    from rik.cli.parser import build_parser
+
+    args = build_parser().parse_args(["solve", "--robot", "pendulum", "--method", "rmp",
+                                      "--gain", "0"])
+    assert args.gain == 0.0
+
+
+def test_drift_takes_as_many_cycles_as_it_allows():
+    from rik.beyond.drift import MAX_CYCLES
+    from rik.cli.arguments import UsageError
+    from rik.cli.parser import _check_args, build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(["drift", "--robot", "pendulum", "--cycles", str(MAX_CYCLES)])
+    _check_args(args)
+    assert args.cycles == MAX_CYCLES
+    with pytest.raises(UsageError, match=f"--cycles must lie in 1..{MAX_CYCLES}"):
+        _check_args(parser.parse_args(["drift", "--robot", "pendulum", "--cycles",
+                                       str(MAX_CYCLES + 1)]))
+
+
+def test_workers_up_to_the_cap_per_core_are_taken_on_the_command_line(monkeypatch):
+    from rik.beyond.sweep import WORKERS_PER_CORE
+    from rik.cli.arguments import UsageError, _check_local_workers
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    _check_local_workers(2 * WORKERS_PER_CORE)
+    with pytest.raises(UsageError, match="a local cluster starts at most"):
+        _check_local_workers(2 * WORKERS_PER_CORE + 1)
+
+
+def test_one_fifo_named_twice_is_not_one_regular_file(tmp_path):
+    from rik.cli.arguments import _same_regular_file
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert not _same_regular_file(fifo, fifo)
+    assert not _same_regular_file(os.devnull, os.devnull)
+    (tmp_path / "f.csv").write_text("x,y\n")
+    assert _same_regular_file(tmp_path / "f.csv", tmp_path / "." / "f.csv")

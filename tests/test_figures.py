@@ -1,5 +1,6 @@
 """The book's figures and tables as a notebook shows them: read offline, and alike in two
 builds."""
+import json
 import re
 
 import matplotlib
@@ -127,3 +128,32 @@ def test_chapter_9_numbers_come_from_the_rows_of_its_table():
     assert (g["pink_held_over_min"], g["pink_held_over_max"]) == pytest.approx((10.0, 20.0))
     assert (g["pink_low_err"], g["pink_high_err"], g["pink_high_gap"]) == (2e-4, 8e-4, 0.05)
     assert g["rik_closed_gap_max"] == 0.0
+
+
+def test_the_side_by_side_table_takes_the_first_cycle_s_gap_and_the_largest_error():
+    from rik.report import arm
+
+    gaps, errors = [3.0, 1.0, 2.0], [5e-4, 9e-4, 2e-4]  # neither sorted
+    records = [{"setup": "panda", "method": "pinv", "cycle": k + 1, "gap_deg": g,
+                "max_error": e, "length_deg": 100.0 + k, "seconds": 0.2}
+               for k, (g, e) in enumerate(zip(gaps, errors))]
+    (row,) = arm.side_by_side_table(records).to_dict("records")
+    assert row["gap after cycle 1 [°]"] == 3.0 and row["gap after the last [°]"] == 2.0
+    assert row["largest task error"] == 9e-4
+    assert row["length per cycle [°]"] == pytest.approx(101.0)
+    assert row["cycles"] == 3
+
+
+def test_side_by_side_parallel_gives_the_records_in_plan_order(monkeypatch):
+    from rik.beyond import sweep
+    from rik.report import arm
+
+    def fake_sweep(run, cells, outputs, **kw):  # each cell's records name its run
+        return pd.DataFrame({"status": "ok", "records": [
+            json.dumps([{"setup": c.name, "method": c.method, "cost": c.cost}]) for c in cells]})
+
+    monkeypatch.setattr(sweep, "run_sweep", fake_sweep)
+    plan = [("pendulum 1", None, [("pinv", None), ("pink", 0.0), ("pink", 0.1)]),
+            ("panda", None, [("optimal", None), ("pink", 1e-3)])]
+    got = [(r["setup"], r["method"], r["cost"]) for r in arm.side_by_side_parallel(plan)]
+    assert got == [(name, m, c) for name, _, runs in plan for m, c in runs]

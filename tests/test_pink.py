@@ -8,6 +8,7 @@ import pytest
 pytest.importorskip("pink")
 
 import rik
+from rik import paper
 from rik.beyond.drift import repeat_path
 from rik.beyond.pink_ik import as_urdf_robot, pink_loop
 from rik.beyond.posepath import read_arm_path_csv
@@ -241,3 +242,63 @@ def test_pink_refuses_a_start_beyond_the_joint_limits_it_enforces(panda_setup):
     assert np.linalg.norm(robot.fk(beyond) - path(0.0)) < 1e-9
     with pytest.raises(StartError, match="cannot start beyond them: q0 takes panda_joint7"):
         pink_loop(robot, path, beyond, grid=20)
+
+
+def test_pink_follows_a_pose_path_in_orientation_too():
+    # the target's rotation is x(s)[3:] row by row: read as its transpose, pink aims at the
+    # wrong orientation and misses most goals
+    robot = panda("pose")
+    path = read_arm_path_csv(os.path.join(ROOT, "book", "data", "panda_loop_pose.csv"), "pose")
+    loop = pink_loop(robot, path, arm_start(robot, path), grid=20)
+    assert loop.info["goals_missed"] == 0
+    assert loop.max_node_error < paper.NEWTON_TOL
+
+
+def test_pink_s_orientation_cost_is_the_pose_distance_s_rho(monkeypatch):
+    # the module docstring: orientation cost rho per radian (rho: the robot's length_scale)
+    import pink.tasks
+
+    made = []
+
+    class Recorded(pink.tasks.FrameTask):
+        def __init__(self, *args, **kwargs):
+            made.append(kwargs)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(pink.tasks, "FrameTask", Recorded)
+    robot = panda("pose")
+    path = read_arm_path_csv(os.path.join(ROOT, "book", "data", "panda_loop_pose.csv"), "pose")
+    pink_loop(robot, path, arm_start(robot, path), grid=4)
+    assert made == [{"position_cost": 1.0, "orientation_cost": robot.length_scale}]
+    assert robot.length_scale == 0.1
+
+
+def test_pink_s_posture_task_pulls_towards_q_ref_not_towards_the_start():
+    # from another posture on x(0), 28 degrees from q(0), a posture task towards q_ref = q(0)
+    # brings the arm back to q(0) within the cycle; towards its own start it would stay away
+    from rik.beyond.pink_ik import pink_cycle
+    from rik.beyond.urdf import paper_urdf
+    from rik.core.setups import start_on_path
+
+    st, arm = rik.paper_setup("pendulum", 1), paper_urdf("pendulum")
+    start = start_on_path(arm, st.path, guess=st.q0 + np.array([0.2, -0.4, 0.2]))
+    assert np.rad2deg(np.linalg.norm(start - st.q0)) > 20
+    loop = pink_cycle(arm, st.path, start, posture_cost=1e-2, q_ref=st.q0)
+    assert loop.info["goals_missed"] == 0
+    assert np.rad2deg(np.linalg.norm(loop.q[-1] - st.q0)) < 0.1
+
+
+@pytest.mark.parametrize("turn", [1, -1])
+def test_pink_s_loop_round_the_base_winds_the_way_the_path_goes(turn):
+    # a circle round the pendulum's base, anticlockwise (turn 1) or clockwise: the first joint
+    # makes the turn the path makes, and the closure counts that turn as closed
+    from rik.beyond.urdf import paper_urdf
+    from rik.core.paths import path_from_points
+    from rik.core.setups import start_on_path
+
+    arm = paper_urdf("pendulum")
+    t = turn * np.linspace(0, 2 * np.pi, 13)
+    path = path_from_points(1.2 * np.c_[np.cos(t), np.sin(t)])
+    loop = pink_loop(arm, path, start_on_path(arm, path), grid=60)
+    assert loop.winding == (turn, 0, 0)
+    assert loop.info["goals_missed"] == 0

@@ -182,3 +182,98 @@ def test_a_tiny_path_far_from_the_origin_is_read_alike_as_a_position_and_a_pose_
         rik.path_from_points(pts)
     with pytest.raises(PathError, match="the path is open"):
         pose_path_from_rows(np.c_[pts, quat])
+
+
+def _pose_rows():
+    from scipy.spatial.transform import Rotation
+
+    base = Rotation.from_euler("xyz", [1.0, -0.6, 2.0])  # a mean orientation far from identity
+    rots = base * Rotation.from_rotvec([[0, 0, 0], [0.3, 0, 0], [0, 0.4, 0.1], [0, 0, -0.5]])
+    pos = np.array([[0.4, 0, 0.5], [0.5, 0.1, 0.5], [0.4, 0.2, 0.6], [0.3, 0.1, 0.5]])
+    return pos, rots
+
+
+def test_a_pose_path_passes_through_its_waypoints_at_its_knots():
+    from rik.beyond.posepath import pose_path_from_rows
+
+    pos, rots = _pose_rows()
+    rows = np.hstack([pos, rots.as_quat()])
+    path = pose_path_from_rows(np.vstack([rows, rows[:1]]))
+    x = path(path.knots)
+    np.testing.assert_allclose(x[:-1, :3], pos, atol=1e-12)
+    np.testing.assert_allclose(x[:-1, 3:].reshape(-1, 3, 3), rots.as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(x[-1], x[0], atol=1e-12)
+
+
+def test_a_pose_path_s_knots_weigh_each_turn_by_rho():
+    from rik.beyond.posepath import pose_path_from_rows
+
+    pos, rots = _pose_rows()
+    rows = np.hstack([pos, rots.as_quat()])
+    rho = 0.25
+    path = pose_path_from_rows(rows, close=True, length_scale=rho)
+    nxt = [1, 2, 3, 0]
+    angle = [np.arccos(np.clip((np.trace(rots[j].as_matrix().T @ rots[i].as_matrix()) - 1) / 2,
+                               -1, 1)) for i, j in zip(range(4), nxt)]
+    steps = np.hypot(np.linalg.norm(pos[nxt] - pos, axis=1), rho * np.array(angle))
+    np.testing.assert_allclose(path.knots, np.r_[0, np.cumsum(steps)] / steps.sum(), atol=1e-12)
+
+
+def test_a_waypoint_too_far_from_the_mean_orientation_is_refused():
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.posepath import pose_path_from_rows
+    from rik.core.paths import PathError
+
+    angles = np.deg2rad([0, 0, 0, 0, 0, 0, 0, 0, 175])
+    quat = Rotation.from_rotvec(np.outer(angles, [0, 0, 1])).as_quat()
+    pos = np.c_[np.cos(np.arange(9)), np.sin(np.arange(9)), np.zeros(9)] * 0.1
+    with pytest.raises(PathError, match="from the mean orientation"):
+        pose_path_from_rows(np.hstack([pos, quat]), close=True)
+
+
+def test_a_last_row_at_the_first_point_but_turned_leaves_the_pose_path_open():
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.posepath import pose_path_from_rows
+    from rik.core.paths import PathError
+
+    pos, rots = _pose_rows()
+    rows = np.hstack([pos, rots.as_quat()])
+    last = np.r_[pos[0], (rots[0] * Rotation.from_rotvec([0, 0, 0.5])).as_quat()]
+    with pytest.raises(PathError, match="the path is open"):
+        pose_path_from_rows(np.vstack([rows, last]))
+
+
+def test_a_quaternion_shorter_than_unit_is_refused_as_a_longer_one_is():
+    from rik.beyond.posepath import pose_path_from_rows
+    from rik.core.paths import PathError
+
+    pos, rots = _pose_rows()
+    for factor in (0.99, 1.01):
+        quat = rots.as_quat()
+        quat[2] *= factor
+        with pytest.raises(PathError, match=r"row 3: the quaternion has norm"):
+            pose_path_from_rows(np.hstack([pos, quat]), close=True)
+
+
+def test_a_pose_path_may_keep_its_point_still_while_the_tool_turns():
+    from rik.beyond.posepath import pose_path_from_rows
+
+    pos, rots = _pose_rows()
+    pos[2] = pos[1]  # rows 2 and 3: the same point, another orientation
+    path = pose_path_from_rows(np.hstack([pos, rots.as_quat()]), close=True)
+    assert path.knots[2] > path.knots[1]  # the turn alone advances s
+
+
+def test_a_position_task_ignores_a_pose_file_s_quaternions(tmp_path):
+    from rik.beyond.posepath import read_arm_path_csv
+
+    pos, rots = _pose_rows()
+    quat = rots.as_quat()
+    quat[1] = np.nan  # not read by a position task
+    f = tmp_path / "loop.csv"
+    f.write_text("x,y,z,qx,qy,qz,qw\n" + "\n".join(",".join(f"{v:.17g}" for v in r)
+                                                    for r in np.hstack([pos, quat])) + "\n")
+    path = read_arm_path_csv(f, "position", close=True)
+    np.testing.assert_allclose(path(0.0)[:3], pos[0], atol=1e-12)

@@ -57,3 +57,29 @@ def test_a_line_cleared_for_a_message_comes_back_at_the_next_tick():
         assert out.getvalue().endswith("\r\x1b[K")
         time.sleep(0.3)
         assert re.search(r"sweep 0/2 \(\d+\.\d s\)$", out.getvalue().replace("\x1b[K", ""))
+
+
+def test_the_last_cell_is_drawn_however_soon_after_the_one_before():
+    from rik.progress import Progress
+
+    out = Terminal()
+    progress = Progress("sweep", stream=out, min_interval=60.0, tick=0)
+    progress(1, 3)
+    progress(2, 3)  # within min_interval: not drawn
+    progress(3, 3)  # the last: drawn all the same
+    shown = [p.replace("\x1b[K", "") for p in out.getvalue().split("\r") if p]
+    assert [s.split(" (")[0] for s in shown] == ["sweep 1/3", "sweep 3/3"]
+
+
+def test_a_line_already_cleared_is_not_cleared_again():
+    from rik.progress import Progress
+
+    out = Terminal()
+    progress = Progress("sweep", stream=out, tick=0)
+    progress(1, 2)
+    progress.clear()
+    cleared = out.getvalue()
+    assert cleared.endswith("\r\x1b[K")
+    progress.clear()
+    progress.close()
+    assert out.getvalue() == cleared

@@ -1,4 +1,5 @@
 """Robots from URDF files: agreement with Pinocchio, with eqs. (18)-(19), with the Panda's DH table."""
+import dataclasses
 import os
 
 import numpy as np
@@ -510,3 +511,135 @@ def test_a_joint_a_ten_thousandth_beyond_its_limit_counts_in_degrees_and_by_name
     q[3] = robot.upper[3] + 1e-4
     assert robot.limit_violation(q)["deg"] == pytest.approx(np.rad2deg(1e-4), abs=1e-9)
     assert robot.joints_beyond_limits(q) == ("panda_joint4",)
+
+
+def test_the_reach_is_measured_from_the_first_joint_s_origin_not_the_base_s():
+    from rik import make_path
+    from rik.beyond.urdf import panda
+    from rik.beyond.urdf.reach import check_arm_reach
+
+    arm = panda()
+    centre = arm.base_point() + np.array([0.0, 0.0, 0.85 * arm.reach_bound])
+    ring = make_path(1, center=tuple(centre), radius=0.05)
+    d = np.linalg.norm(ring(np.linspace(0, 1, 2001)), axis=1)
+    assert d.min() > arm.reach_bound  # out of reach from the base frame's origin: 0.333 m below
+    check_arm_reach(arm, ring)  # within reach from the first joint: accepted
+
+
+def test_a_reach_peak_between_the_samples_and_the_knots_is_found():
+    from rik.beyond.urdf import panda
+    from rik.beyond.urdf.reach import check_arm_reach
+    from rik.core.paths import path_from_points
+    from rik.core.setups import ReachError
+
+    arm = panda()
+    c, reach = arm.base_point(), arm.reach_bound
+    t = np.deg2rad([0, 20, 40, 200])  # the long piece bulges out between its knots
+
+    def path(scale):
+        pts = c + scale * reach * np.c_[np.cos(t), np.sin(t), 0 * t]
+        return path_from_points(np.vstack([pts, pts[:1]]))
+
+    s = np.linspace(0, 1, 200_001)
+    peak = np.linalg.norm(path(1.0)(s) - c, axis=1).max() / reach
+    p = path(1.002 / peak)  # the peak 0.2 % beyond the reach, the waypoints within it
+    dist = np.linalg.norm(p(np.r_[np.arange(7) / 6, p.knots]) - c, axis=1)
+    assert dist.max() < reach < np.linalg.norm(p(s) - c, axis=1).max()
+    with pytest.raises(ReachError, match="leaves the panda's reach"):
+        check_arm_reach(arm, p, n=6)
+
+
+@pytest.mark.parametrize("a", [(0, 0, 1), (0, 0, -1), (1, 0, 0), (0.3, -0.5, 0.2), (0, 0.6, -0.8)])
+def test_rotation_onto_z_is_a_rotation_taking_z_onto_the_axis(a):
+    from rik.beyond.urdf.rotations import _rotation_onto_z
+
+    a = np.asarray(a, dtype=float)
+    C = _rotation_onto_z(a)
+    np.testing.assert_allclose(C @ C.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(C) == pytest.approx(1.0)
+    np.testing.assert_allclose(C @ [0, 0, 1], a / np.linalg.norm(a), atol=1e-12)
+
+
+def test_so3_log_has_the_sign_of_every_axis():
+    from scipy.spatial.transform import Rotation
+
+    from rik.beyond.urdf import so3_log
+
+    rv = np.array([[0.2, -0.5, 0.7], [-1.0, 0.3, 0.4], [0.0, 2.5, 0.0], [0.1, 0.0, -2.9]])
+    np.testing.assert_allclose(so3_log(Rotation.from_rotvec(rv).as_matrix()), rv, atol=1e-12)
+
+
+def _root(joints):
+    import xml.etree.ElementTree as ET
+
+    return ET.fromstring(f'<robot name="r"><link name="a"/><link name="b"/>{joints}</robot>')
+
+
+def test_an_axis_element_without_xyz_is_a_zero_axis():
+    from rik.beyond.urdf.reading import _check_joints
+
+    root = _root('<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis/>'
+                 '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>')
+    assert _check_joints("f.urdf", root) == {"j": "has a zero axis"}
+
+
+def test_a_continuous_joint_that_mimics_another_is_one_rik_cannot_plan():
+    from rik.beyond.urdf.reading import _check_joints
+
+    root = _root('<joint name="j" type="continuous"><parent link="a"/><child link="b"/>'
+                 '<axis xyz="0 0 1"/><mimic joint="k"/></joint>')
+    assert _check_joints("f.urdf", root) == {"j": "mimics another joint; rik plans independent joints"}
+
+
+def test_a_roslaunch_substitution_marks_a_xacro_file():
+    from rik.beyond.urdf import UrdfError
+    from rik.beyond.urdf.reading import _check_not_xacro
+
+    root = _root('<joint name="j" type="fixed"><parent link="a"/><child link="b"/>'
+                 '<origin xyz="$(arg x) 0 0"/></joint>')
+    with pytest.raises(UrdfError, match=r"is a xacro file \(substitution '\$\(arg x\) 0 0'"):
+        _check_not_xacro("f.urdf", root)
+
+
+# --- rik.beyond.urdf.start: room for the turns of a loop round the base ---------------------
+
+@dataclasses.dataclass(frozen=True)
+class _OneJoint:
+    """A stand-in arm of one joint: only its limits and neutral posture are read here."""
+    lower: np.ndarray
+    upper: np.ndarray
+    neutral: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(1))
+
+
+def test_a_clockwise_turn_is_given_room_below_the_start(monkeypatch):
+    # k = -1: the loop covers q0 - 2π .. q0, so a start 0.5 rad above a lower limit of -1 is
+    # moved a whole turn up (to 0.5 + 2π, within the upper limit 7), where the loop fits
+    from rik.beyond.urdf import start
+
+    monkeypatch.setattr(start, "_turns", lambda robot, path, q0, every=True: np.array([-1]))
+    arm = _OneJoint(np.array([-1.0]), np.array([7.0]))
+    np.testing.assert_allclose(start._room_for_the_turns(arm, None, np.array([0.5])),
+                               [0.5 + 2 * np.pi])
+
+
+@pytest.mark.parametrize("low, high, excess", [(-4.0, 0.5, 1.0), (-1.0, 3.5, 0.5), (-2, 2, 0)])
+def test_a_turn_beyond_either_limit_is_an_excess(monkeypatch, low, high, excess):
+    from rik.beyond.urdf import start
+
+    monkeypatch.setattr(start, "_turn_spans", lambda robot, path, q0: [(0, low, high)])
+    arm = _OneJoint(np.array([-3.0]), np.array([3.0]))
+    assert start._turns_excess(arm, None, np.zeros(1)) == pytest.approx(excess)
+
+
+def test_the_limits_are_narrowed_on_the_side_each_turn_goes(monkeypatch):
+    # an anticlockwise turn from q0 = 1 covers 1 .. 1 + 2π: a start within the narrowed limits
+    # leaves that room, so the upper limit comes down by 2π and the lower one stays
+    from rik.beyond.urdf import start
+
+    monkeypatch.setattr(start, "_turn_spans", lambda robot, path, q0: [(0, 1.0, 1.0 + 2 * np.pi)])
+    arm = _OneJoint(np.array([-10.0]), np.array([10.0]), np.array([5.0]))
+    narrowed = start._narrowed_for_the_turns(arm, None, np.array([1.0]))
+    np.testing.assert_allclose([narrowed.lower[0], narrowed.upper[0]], [-10, 10 - 2 * np.pi])
+    np.testing.assert_allclose(narrowed.neutral, [10 - 2 * np.pi])  # brought within them
+    small = _OneJoint(np.array([0.0]), np.array([6.0]))  # a range shorter than the turn
+    assert start._narrowed_for_the_turns(small, None, np.array([1.0])) is None

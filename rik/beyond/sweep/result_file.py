@@ -183,6 +183,7 @@ class _ResultFile:
             why = self.layout.damage(row)
             if why:
                 raise SweepError(f"{self.path}: line {n} {why}; the file is damaged")
+            # a cell's first row is its result; a later one (files joined by hand) is not
             self.done.setdefault(self.layout.match(row[: self.n_in]), row[self.n_in:])
         if cut:  # only once every whole row has been read: a refused file is left as it was
             self.path.write_bytes(raw[: raw.rfind(b"\n") + 1])

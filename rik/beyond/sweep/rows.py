@@ -98,6 +98,8 @@ def _value(text: str):
     """An output read back from the file: a float where it is a number, else the text."""
     if text == "":
         return float("nan")
+    if "_" in text:  # '1_0' is 10 to float, but no number the file writes (nor a spreadsheet)
+        return text
     try:
         return float(text)
     except ValueError:

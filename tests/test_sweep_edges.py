@@ -1,0 +1,407 @@
+"""The sweep runner at its edges: which cells it runs, reuses and reports lost, how its result
+file reads rows written by hand or by other programs, the local cluster's caps and Ctrl-C, and
+the sweep command's own checks. Most run inline or with the cluster stood in for."""
+import csv
+import os
+from dataclasses import dataclass
+
+import pytest
+
+from rik.beyond.sweep import SweepError, run_sweep, runner
+
+
+@dataclass(frozen=True)
+class Cell:
+    a: int
+    b: float
+
+
+def product(cell):
+    return {"product": cell.a * cell.b}
+
+
+GRID = [Cell(a, b) for a in range(3) for b in (0.5, 2.0)]
+
+
+def rows_of(path):
+    with open(path, newline="") as fh:
+        return list(csv.reader(fh))
+
+
+class _NoCluster(Exception):
+    """Raised by a stand-in for local_cluster: no Dask cluster starts in these tests."""
+
+
+def test_the_lost_cells_error_names_the_first_lost_cell_in_grid_order(monkeypatch):
+    # the cluster reports its lost cells in the order it lost them, not in grid order
+    def lose(task, cells, todo, columns, record, *rest):
+        for k in todo:
+            if k not in (1, 4):
+                record(k, runner.row_texts(runner.run_cell(task, cells[k]), columns))
+        return [(4, "'killed'"), (1, "'dropped'")]
+
+    monkeypatch.setattr(runner, "_run_on_dask", lose)
+    with pytest.raises(SweepError) as exc:
+        run_sweep(product, GRID, ("product",))
+    text = str(exc.value)
+    assert text.startswith("2 of 6 cells could not run on the cluster (first: {'a': 0, 'b': 2.0}: "
+                           "'dropped'); the others are lost")
+
+
+def test_a_finished_sweep_reads_its_file_back_without_checking_it_can_be_written(
+        tmp_path, monkeypatch):
+    # a complete result file on a read-only share (or one chmod'ed 444) still reads back
+    out = tmp_path / "s.csv"
+    first = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+
+    def refuse(self):
+        raise SweepError(f"cannot write the result file {self.path}: Read-only file system")
+
+    monkeypatch.setattr("rik.beyond.sweep.result_file._ResultFile.check_writable", refuse)
+    again = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 6}
+    assert list(again["product"]) == list(first["product"])
+    with pytest.raises(SweepError, match="Read-only file system"):  # a cell to compute: refused
+        run_sweep(product, GRID + [Cell(9, 1.0)], ("product",), out=out, scheduler="inline")
+
+
+@dataclass(frozen=True)
+class Named:
+    name: object
+    b: float
+
+
+def named_task(cell):
+    return {"product": 2 * cell.b}
+
+
+def test_an_input_that_is_a_number_in_some_cells_only_is_compared_as_text(tmp_path):
+    # name is 1 in one cell and the text '1.0' in another: two cells, not one
+    out = tmp_path / "s.csv"
+    grid = [Named(1, 1.0), Named("1.0", 1.0), Named("x", 2.0)]
+    df = run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    assert df.attrs == {"computed": 3, "reused": 0} and list(df["product"]) == [2.0, 2.0, 4.0]
+    assert [r[0] for r in rows_of(out)[1:]] == ["1", "1.0", "x"]
+    again = run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 3}
+
+
+def test_a_local_cluster_too_large_for_the_cores_is_refused_however_few_the_cells(
+        tmp_path, monkeypatch):
+    # the cap on a local cluster's processes is checked as given, before the file is touched;
+    # not only after the count is cut down to the cells left to compute
+    def no_cluster(workers=None, **kw):
+        raise _NoCluster(workers)
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(runner, "local_cluster", no_cluster)
+    out = tmp_path / "s.csv"
+    with pytest.raises(ValueError, match="9 worker processes on 2 cores"):
+        run_sweep(product, GRID[:2], ("product",), out=out, workers=9)
+    assert not out.exists()
+
+
+def test_a_local_cluster_starts_no_more_workers_than_cells_left(tmp_path, monkeypatch):
+    started = []
+
+    def no_cluster(workers=None, **kw):
+        started.append(workers)
+        raise _NoCluster(workers)
+
+    monkeypatch.setattr(runner, "local_cluster", no_cluster)
+    out = tmp_path / "s.csv"
+    run_sweep(product, GRID[:5], ("product",), out=out, scheduler="inline")
+    with pytest.raises(_NoCluster):
+        run_sweep(product, GRID, ("product",), out=out, workers=4)
+    with pytest.raises(_NoCluster):
+        run_sweep(product, GRID[:2], ("product",), workers=4)
+    assert started == [1, 2]
+
+
+def test_the_cells_not_handed_out_include_those_waiting_for_a_retry():
+    from rik.beyond.sweep.runner import _Groups
+
+    groups = _Groups(range(10))
+    groups.next(1)  # [0]
+    groups.finished([0.001])
+    group = groups.next(1)  # a group of several cells, which the cluster then fails
+    assert len(group) > 1
+    groups.retry(group)
+    retried = groups.next(1)  # the first of them goes out alone; the scheduler then goes away
+    assert retried == group[:1]
+    rest = groups.rest()
+    assert rest == group[1:] + list(range(group[-1] + 1, 10))
+    assert groups.next(1) == [] and groups.rest() == []
+
+
+def test_a_group_is_bounded_by_the_largest_group_back_not_the_last():
+    from rik.beyond.sweep.runner import RAMP, _Groups
+
+    groups = _Groups(range(1000))
+    one, two = groups.next(1), groups.next(1)  # nothing measured yet: one cell each
+    assert one == [0] and two == [1]
+    groups.finished([0.001])
+    four = groups.next(1)
+    assert len(four) == RAMP
+    groups.finished([0.001] * RAMP)  # the group of four is back
+    groups.finished([0.001])  # then the second single cell, which took longer to come back
+    assert len(groups.next(1)) == RAMP * RAMP
+
+
+def _interrupting(cell):
+    raise KeyboardInterrupt
+
+
+def test_a_keyboard_interrupt_in_a_cell_on_a_worker_fails_that_cell():
+    try:
+        rows = runner.run_group(_interrupting, GRID[:2], ["product", "status", "reason"])
+    except KeyboardInterrupt:  # caught here: let through, it would stop the test session
+        pytest.fail("run_group let a cell's KeyboardInterrupt through (it kills the worker)")
+    assert [texts for texts, _ in rows] == [["", "failed", "KeyboardInterrupt: "]] * 2
+
+
+def test_the_first_of_two_rows_of_one_cell_is_the_one_read_back(tmp_path):
+    # pins the current choice: a cell written twice (files joined by hand) keeps its first row
+    out = tmp_path / "s.csv"
+    run_sweep(product, GRID[:2], ("product",), out=out, scheduler="inline")
+    with open(out, "a", newline="") as fh:
+        fh.write("0,0.5,7.0,ok,\n")
+    df = run_sweep(product, GRID[:2], ("product",), out=out, scheduler="inline")
+    assert df.attrs["reused"] == 2 and list(df["product"]) == [0.0, 0.0]
+
+
+def _two_line_failure(cell):
+    raise ValueError("first line\nsecond line")
+
+
+def test_a_reason_with_a_line_break_is_one_line_of_the_file(tmp_path):
+    out = tmp_path / "s.csv"
+    df = run_sweep(_two_line_failure, GRID[:2], ("product",), out=out, scheduler="inline")
+    assert list(df["reason"]) == ["ValueError: first line second line"] * 2
+    assert out.read_text().count("\n") == 3  # the header and one line per cell
+
+
+def test_a_number_with_an_underscore_is_not_the_number_of_a_cell(tmp_path):
+    # '1_0' is 10 to Python's int and float, but no number a file of rik's (or a spreadsheet)
+    # holds: the row is not taken as the cell a = 10's
+    out = tmp_path / "s.csv"
+    grid = [Cell(10, 0.5)]
+    run_sweep(product, grid, ("product",), out=out, scheduler="inline")
+    rows = rows_of(out)
+    rows[1][0] = "1_0"
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    assert run_sweep(product, grid, ("product",), out=out, scheduler="inline").attrs == {
+        "computed": 1, "reused": 0}
+
+
+def test_an_output_written_nan_by_another_program_reads_back_as_nan(tmp_path):
+    # 'nan' is refused in a number input only: there it would match no cell
+    import math
+
+    out = tmp_path / "s.csv"
+    run_sweep(product, GRID[2:4], ("product",), out=out, scheduler="inline")
+    rows = rows_of(out)
+    rows[1][2] = "nan"
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    df = run_sweep(product, GRID[2:4], ("product",), out=out, scheduler="inline")
+    assert df.attrs["reused"] == 2 and math.isnan(df["product"][0]) and df["product"][1] == 2.0
+
+
+@dataclass(frozen=True)
+class Flagged:
+    flag: bool
+    b: float
+
+
+def test_a_yes_no_input_written_with_spaces_around_still_matches(tmp_path):
+    out = tmp_path / "s.csv"
+    grid = [Flagged(True, 1.0), Flagged(False, 2.0)]
+    run_sweep(lambda c: {"y": c.b}, grid, ("y",), out=out, scheduler="inline")
+    rows = rows_of(out)
+    rows[1][0], rows[2][0] = " TRUE", "false "
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    again = run_sweep(lambda c: {"y": c.b}, grid, ("y",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 2} and list(again["y"]) == [1.0, 2.0]
+
+
+@pytest.mark.parametrize("workers", [0, -1])
+def test_workers_below_one_are_refused_whatever_the_scheduler(workers):
+    with pytest.raises(ValueError, match="workers must be a whole number of processes, at least 1"):
+        run_sweep(product, GRID, ("product",), scheduler="inline", workers=workers)
+
+
+def test_a_local_cluster_may_start_up_to_the_cap_of_processes_per_core(monkeypatch):
+    from rik.beyond.sweep import WORKERS_PER_CORE, check_local_workers
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    check_local_workers(2 * WORKERS_PER_CORE)  # at the cap: allowed
+    with pytest.raises(ValueError, match="a local cluster starts at most"):
+        check_local_workers(2 * WORKERS_PER_CORE + 1)
+
+
+class _FakeComm:
+    def __init__(self, reply):
+        self.reply = reply
+
+    async def write(self, msg):
+        pass
+
+    async def read(self):
+        return self.reply
+
+    def abort(self):
+        pass
+
+
+@pytest.mark.parametrize("reply", [{"address": "tcp://127.0.0.1:1"}, {"workers": {}},
+                                   {"type": "Worker", "id": "w"}])
+def test_a_reply_without_the_scheduler_s_workers_and_address_is_not_a_scheduler(
+        monkeypatch, reply):
+    import distributed.comm
+
+    from rik.beyond.sweep.cluster import _ask_scheduler
+
+    async def fake_connect(address, timeout=None, **kw):
+        return _FakeComm(reply)
+
+    monkeypatch.setattr(distributed.comm, "connect", fake_connect)
+    with pytest.raises(SweepError, match="answers, but not as a Dask scheduler .*another reply"):
+        _ask_scheduler("tcp://127.0.0.1:1", 1.0)
+
+
+def test_a_second_ctrl_c_while_a_local_cluster_starts_interrupts_it_at_once():
+    import signal
+    import threading
+    import time
+
+    from rik.beyond.sweep.cluster import _ctrl_c_held
+
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        pytest.skip("needs Python's own Ctrl-C handler in the main thread")
+
+    def ctrl_c():
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(100):  # the handler runs between two bytecodes of the main thread
+            time.sleep(0.001)
+
+    with pytest.raises(KeyboardInterrupt):
+        with _ctrl_c_held() as held:
+            ctrl_c()
+            assert held == [signal.SIGINT]  # the first is held
+            ctrl_c()  # the second is not
+            pytest.fail("the second Ctrl-C was held too")
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def _sweep_args(**given):
+    import argparse
+
+    args = dict(kind="placement", robot="pendulum", path=None, grid=None, levels=None,
+                out=None, scheduler=None, workers=None)
+    return argparse.Namespace(**{**args, **given})
+
+
+def test_a_grid_of_exactly_the_largest_number_of_cells_is_taken():
+    from rik.cli.arguments import UsageError
+    from rik.cli.sweep import MAX_SWEEP_CELLS, _check_sweep_args
+
+    side = int(MAX_SWEEP_CELLS ** 0.5)
+    assert side * side == MAX_SWEEP_CELLS
+    args = _sweep_args(grid=f"{side}x{side}")
+    _check_sweep_args(args)
+    assert args.grid == (side, side) and args.levels == 6
+    with pytest.raises(UsageError, match="split the grid"):
+        _check_sweep_args(_sweep_args(grid=f"{side + 1}x{side}"))
+
+
+def test_sweep_readings_runs_the_set_ups_of_the_robot_and_the_path_asked_for(monkeypatch):
+    from rik import paper
+    from rik.cli.sweep import _run_readings
+
+    asked = []
+    monkeypatch.setattr("rik.report.readings.reading_effects",
+                        lambda keys, **run: asked.append(keys) or "table")
+    for robot, path in [("pendulum", 1), ("puma", None), (None, 2), (None, None)]:
+        assert _run_readings(_sweep_args(kind="readings", robot=robot, path=path), {}) == "table"
+        assert asked.pop() == [k for k in paper.SETUP_KEYS
+                               if robot in (None, k[0]) and path in (None, k[1])]
+    assert len(paper.SETUP_KEYS) > 2
+
+
+def test_a_sweep_warning_takes_the_progress_line_off_first(capsys):
+    import warnings
+
+    from rik.beyond.sweep import SweepWarning
+    from rik.cli.sweep import _sweep_warnings_on_one_line
+
+    calls = []
+
+    class Line:
+        def clear(self):
+            calls.append("clear")
+
+    with _sweep_warnings_on_one_line(Line()):
+        warnings.warn("the cluster has no workers yet", SweepWarning, stacklevel=1)
+    assert calls == ["clear"]
+    assert capsys.readouterr().err == "rik: warning: the cluster has no workers yet\n"
+
+
+def test_the_cli_summary_names_the_shortest_loop_of_the_map(tmp_path, capsys):
+    import pandas as pd
+
+    from rik import cli
+
+    out = tmp_path / "map.csv"
+    assert cli.main(["sweep", "placement", "--robot", "pendulum", "--grid", "3x1", "--levels",
+                     "3", "--scheduler", "inline", "--out", str(out)]) == 0
+    df = pd.read_csv(out)
+    ok = df[df["status"] == "ok"]
+    assert ok["length_deg"].nunique() > 1  # else any cell would be the shortest
+    best = ok.loc[ok["length_deg"].idxmin()]
+    line = next(s for s in capsys.readouterr().out.splitlines() if "shortest" in s)
+    assert line.split("shortest [deg]  ")[1] == (f"{best['length_deg']:.2f} at x = {best['x']:.3g}, "
+                                                 f"y = {best['y']:.3g}")
+
+
+def test_sweep_start_takes_as_many_starts_as_the_curve_has_points(monkeypatch):
+    from rik.beyond.start import self_motion_curve
+    from rik.cli.arguments import UsageError
+    from rik.cli.sweep import _run_start
+    from rik.core.setups import paper_setup
+
+    st = paper_setup("pendulum", 1)
+    n = len(self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=2.0))
+    scanned = []
+    monkeypatch.setattr("rik.beyond.start.start_scan",
+                        lambda robot, path, starts, levels, **run: scanned.append(len(starts)))
+    _run_start(_sweep_args(kind="start", grid=(n,), levels=5), {})
+    assert scanned == [n]
+    with pytest.raises(UsageError, match=f"has {n} points; ask for at most that many"):
+        _run_start(_sweep_args(kind="start", grid=(n + 1,), levels=5), {})
+
+
+@dataclass(frozen=True)
+class Labelled:
+    name: str
+    b: float
+
+
+@pytest.mark.parametrize("column, text", [(1, "1_0.0"), (2, "2_0.0")])
+def test_a_number_with_an_underscore_in_a_row_of_the_sweep_is_damage(tmp_path, column, text):
+    # in a number input of one of this sweep's rows (matched by its text input) or in a number
+    # output, '1_0.0' is text, as 'zz' is: the file is damaged, the row not silently kept
+    out = tmp_path / "s.csv"
+    grid = [Labelled("left", 10.0), Labelled("right", 2.0)]
+    run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+    rows = rows_of(out)
+    rows[1][column] = text
+    with open(out, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    name = ("b", "product")[column - 1]
+    with pytest.raises(SweepError, match=f"line 2 has {name} = '{text}', not a number; the file is "
+                                         "damaged"):
+        run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
