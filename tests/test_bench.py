@@ -117,3 +117,49 @@ def test_panda_records_divide_each_method_s_seconds_by_the_tracker_s(monkeypatch
     lines = arm_bench.panda_target_report(records)
     assert "panda described scheme2 / pinv <= 2: 0/2 tasks (worst 3.00)" in lines
     assert "panda described optimal / pinv <= 1: 2/2 tasks (worst 0.50)" in lines
+
+
+def test_the_scaling_report_gives_rik_s_methods_a_verdict_and_ipopt_none():
+    from rik.bench import scaling_report
+
+    records = [{"study": "scaling", "robot": "pendulum", "path": "path1", "method": m,
+                "n_points": n, "seconds": n ** k * 1e-4}
+               for m, k in (("optimal", 1.0), ("ipopt", 1.5)) for n in (65, 129)]
+    lines = scaling_report(records)
+    ipopt = next(ln for ln in lines if " ipopt:" in ln)
+    optimal = next(ln for ln in lines if " optimal:" in ln)
+    assert "target" not in ipopt and optimal.endswith("(target <= 1.1: met)")
+
+
+def test_the_optimum_lines_quote_the_whole_loop_s_lowest_speed_up():
+    from rik.bench import optimum_target_lines
+
+    records = [{"speedup_vs_ipopt_solve": 3.0, "loop_speedup_vs_ipopt_solve": 1.5},
+               {"speedup_vs_ipopt_solve": 2.5, "loop_speedup_vs_ipopt_solve": 1.25}]
+    (line,) = optimum_target_lines(records)
+    assert "2/2 set-ups (lowest 2.50x; the whole optimal loop: lowest 1.25x)" in line
+
+
+def test_the_speed_targets_count_the_batched_cells_only():
+    from rik.bench import target_report
+
+    def rec(batch, ratio):
+        return {"robot": "pendulum", "variant": "described", "method": "scheme2", "batch": batch,
+                "ratio_to_pinv": ratio}
+
+    lines = target_report([rec(True, 3.0), rec(False, 40.0)])
+    assert "described scheme2 / pinv <= 4: 1/1 set-ups (worst 3.00)" in lines
+
+
+def test_the_sweep_verdict_is_on_the_measured_ratio():
+    from rik.bench import format_sweep
+
+    r = {"cells": 4, "workers": 2, "pool_seconds": 1.0, "runner_seconds": 1.1,
+         "runner_startup_seconds": 0.1, "same_map": True, "pool_cpu_seconds": 1.0,
+         "runner_cpu_seconds": 1.0, "cpu_ratio": 1.0, "pool_cell_cpu_seconds": 1.0,
+         "runner_cell_cpu_seconds": 1.0, "pool_overhead_seconds": 0.1,
+         "runner_overhead_seconds": 0.1, "dask_import_seconds": 0.1, "paired_ratios": [1.1],
+         "work_seconds": 1.0, "same_work_ratio": 0.9, "ratio": 1.1, "repeat": 1,
+         "load_before": [0.0], "load_after": [0.0]}
+    last = format_sweep([r]).splitlines()[-1]
+    assert last.startswith("runner / pool <= 1: not met (1.100, median of 1, but met on the same work")

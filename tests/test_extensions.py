@@ -1,4 +1,6 @@
 """The extensions of Sections 3 and 4: obstacles, the choice of q(0), the placement of the path."""
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -189,3 +191,44 @@ def test_the_start_search_s_first_simplex_spans_spread_deg_in_radians(monkeypatc
     st = rik.paper_setup("pendulum", 2)
     start.optimise_start(st.robot, st.path, st.q0, levels=3, spread_deg=5.0, max_evals=1)
     assert np.asarray(seen["simplex"]).ravel() == pytest.approx([0.0, np.deg2rad(5.0)], abs=1e-15)
+
+
+def test_a_joint_limited_on_one_side_only_is_penalised_at_that_limit():
+    from rik.beyond.limits import JointLimitTerm
+
+    arm = SimpleNamespace(lower=np.array([-1.0, -np.inf]), upper=np.array([np.inf, 1.0]),
+                          joint_kinds=("revolute", "revolute"))
+    term = JointLimitTerm(arm, margin=0.5, weight=2.0)
+    assert float(term.value(np.array([-1.0, 0.0]))) == pytest.approx(2.0)
+    assert float(term.value(np.array([0.0, 1.0]))) == pytest.approx(2.0)
+    np.testing.assert_allclose(term.gradient(np.array([-1.0, 0.75])), [-8.0, 4.0])
+
+
+def test_a_term_quality_s_gradient_is_the_difference_of_its_value():
+    from rik.beyond.limits import JointLimitTerm, TermQuality
+
+    arm = SimpleNamespace(lower=np.array([-1.0, -1.0, -1.0]), upper=np.array([1.0, 1.0, 1.0]),
+                          joint_kinds=("revolute",) * 3)
+    base = SimpleNamespace(value=lambda q, rows, state: (q ** 2).sum(-1) + q[..., 0] ** 3,
+                           gradient=lambda q, rows, state: 2 * q + np.array([3 * q[0] ** 2, 0, 0]))
+    f = TermQuality([JointLimitTerm(arm, margin=0.5)], base)
+    q = np.array([0.7, -0.8, 0.1])
+    h = 1e-6
+    fd = [(f.value(q + h * e, None, None) - f.value(q - h * e, None, None)) / (2 * h)
+          for e in np.eye(3)]
+    np.testing.assert_allclose(f.gradient(q, None, None), fd, atol=1e-6)
+
+
+def test_loop_clearance_samples_between_the_nodes():
+    from rik.beyond.obstacles import Disc, clearance, loop_clearance
+    from rik.beyond.optimal import interpolate
+
+    arm = rik.PlanarPendulum()
+    q = np.array([[0.0, 0.0, 0.0], [np.pi, 0.0, 0.0]])  # swings over (0, 3): nodes miss the disc
+    s = np.array([0.0, 1.0])
+    loop = SimpleNamespace(n_points=2, q=q, at=lambda t: interpolate(s, q, np.asarray(t)))
+    disc = Disc((0.0, 2.0), 0.3)
+    dense = min(float(clearance(arm, interpolate(s, q, np.array([t])), disc)[0])
+                for t in np.linspace(0, 1, 21))
+    assert loop_clearance(arm, loop, disc, samples=20) == pytest.approx(dense)
+    assert dense < 0 < float(clearance(arm, q, disc).min())

@@ -151,3 +151,18 @@ def test_d_of_eq_12_is_the_largest_midpoint_distance_by_hand():
     assert terms == pytest.approx([3.0, 5 ** 0.5], rel=1e-12)
     loop = make_loop(arm, origin, [0.0, 0.5, 1.0], q, method="by hand", check=False)
     assert loop.max_mid_error == pytest.approx(3.0, rel=1e-12)
+
+
+def test_a_loop_whose_joint_steps_more_than_half_a_turn_is_refused():
+    from rik.core.result import LoopError, check_loop
+
+    pendulum = rik.paper_setup("pendulum", 1)
+    s = np.array([0.0, 0.5, 1.0])
+    d = np.zeros(2)  # no midpoint error: only the joint step is judged
+    for step_deg, refused in ((170.0, False), (200.0, True)):
+        q = np.array([pendulum.q0, pendulum.q0 + [np.deg2rad(step_deg), 0, 0], pendulum.q0])
+        if refused:
+            with pytest.raises(LoopError, match="a joint jumps by 200°"):
+                check_loop(pendulum.robot, pendulum.path, s, q, d)
+        else:
+            check_loop(pendulum.robot, pendulum.path, s, q, d)

@@ -479,7 +479,8 @@ def scaling_figure(records, exponents):
                              squeeze=False)
     names = {**METHOD_LABELS, "ipopt": "IPOPT (solve call)"}
     for ax, (robot, path) in zip(axes[0], robots):
-        methods = list(dict.fromkeys(r["method"] for r in records if r["robot"] == robot))
+        methods = list(dict.fromkeys(r["method"] for r in records
+                                     if (r["robot"], r["path"]) == (robot, path)))
         for k, m in enumerate(methods):
             rows = [r for r in records if (r["robot"], r["path"], r["method"]) == (robot, path, m)]
             n = [r["n_points"] for r in rows]
