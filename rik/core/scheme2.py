@@ -43,6 +43,8 @@ def scheme2(robot, path, q0, options: Scheme2Options = Scheme2Options(), progres
     loop = CurrentLoop(robot, path, q0, 2 ** options.levels, q_end=q0 + winding_offset(k))
     if options.schedule == "all":
         _all_at_once(loop, q0, options)
+        if progress:  # one batch: its one step
+            progress(1, 1)
     else:
         _level_by_level(loop, q0, options, progress)
     s, q, phases = loop.nodes()
