@@ -7,13 +7,9 @@ from dataclasses import dataclass
 
 import pytest
 
+from test_sweep import Cell, Named, named_task, rows_of
+
 from rik.beyond.sweep import SweepError, run_sweep, runner
-
-
-@dataclass(frozen=True)
-class Cell:
-    a: int
-    b: float
 
 
 def product(cell):
@@ -21,11 +17,6 @@ def product(cell):
 
 
 GRID = [Cell(a, b) for a in range(3) for b in (0.5, 2.0)]
-
-
-def rows_of(path):
-    with open(path, newline="") as fh:
-        return list(csv.reader(fh))
 
 
 class _NoCluster(Exception):
@@ -63,16 +54,6 @@ def test_a_finished_sweep_reads_its_file_back_without_checking_it_can_be_written
     assert list(again["product"]) == list(first["product"])
     with pytest.raises(SweepError, match="Read-only file system"):  # a cell to compute: refused
         run_sweep(product, GRID + [Cell(9, 1.0)], ("product",), out=out, scheduler="inline")
-
-
-@dataclass(frozen=True)
-class Named:
-    name: object
-    b: float
-
-
-def named_task(cell):
-    return {"product": 2 * cell.b}
 
 
 def test_an_input_that_is_a_number_in_some_cells_only_is_compared_as_text(tmp_path):
@@ -384,18 +365,12 @@ def test_sweep_start_takes_as_many_starts_as_the_curve_has_points(monkeypatch):
         _run_start(_sweep_args(kind="start", grid=(n + 1,), levels=5), {})
 
 
-@dataclass(frozen=True)
-class Labelled:
-    name: str
-    b: float
-
-
 @pytest.mark.parametrize("column, text", [(1, "1_0.0"), (2, "2_0.0")])
 def test_a_number_with_an_underscore_in_a_row_of_the_sweep_is_damage(tmp_path, column, text):
     # in a number input of one of this sweep's rows (matched by its text input) or in a number
     # output, '1_0.0' is text, as 'zz' is: the file is damaged, the row not silently kept
     out = tmp_path / "s.csv"
-    grid = [Labelled("left", 10.0), Labelled("right", 2.0)]
+    grid = [Named("left", 10.0), Named("right", 2.0)]
     run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
     rows = rows_of(out)
     rows[1][column] = text
