@@ -25,8 +25,8 @@ def energy(s, q) -> float:
     """The integral of eq. (5) for a loop linear between its nodes, rad².
 
     ∫ ⟨∂q/∂s, ∂q/∂s⟩ ds = Σ_k ‖q_{k+1} − q_k‖² / (s_{k+1} − s_k). The optimal loop
-    (:mod:`rik.beyond.optimal`) minimises it; on a uniform grid that is Σ‖q_{k+1} − q_k‖²
-    times N.
+    (:mod:`rik.beyond.optimal`) minimises it; on a uniform grid of N segments that is
+    Σ‖q_{k+1} − q_k‖² times N.
 
     >>> import numpy as np
     >>> energy(np.array([0.0, 0.5, 1.0]), np.array([[0.0], [1.0], [0.0]]))
