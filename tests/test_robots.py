@@ -134,9 +134,15 @@ def test_robot_constants_are_class_constants_not_arguments():
         rik.Puma(name="other")
 
 
-def test_the_puma_s_reach_is_its_stretched_arm_by_hand():
+def test_the_puma_s_reach_is_the_wrist_centre_s_plus_the_tool_by_hand():
     r, p = rik.Puma(), paper.PUMA_PARAMETERS
-    by_hand = np.hypot(p["d2"], p["a2"] + p["d4"] + p["d6"])  # eq. (19), all links in line
+    by_hand = np.hypot(p["d2"], p["a2"] + p["d4"]) + p["d6"]  # eq. (19): wrist centre, then d6
     assert r.reach == pytest.approx(by_hand, rel=1e-12)
-    assert np.linalg.norm(r.fk(np.array([0, 0, np.pi / 2, 0, 0, 0]))) == pytest.approx(by_hand,
-                                                                                      rel=1e-12)
+    # attained: the approach along the wrist centre's direction (a stretched arm is shorter)
+    q = np.array([-0.9783, -0.4380, 1.5708, 1.5708, 0.0860, -1.6231])
+    assert np.linalg.norm(r.fk(q)) == pytest.approx(by_hand, rel=1e-9)
+    stretched = np.linalg.norm(r.fk(np.array([0, 0, np.pi / 2, 0, 0, 0])))
+    assert stretched == pytest.approx(np.hypot(p["d2"], p["a2"] + p["d4"] + p["d6"]), rel=1e-12)
+    assert stretched < r.reach
+    samples = np.random.default_rng(0).uniform(-np.pi, np.pi, (20000, 6))
+    assert np.linalg.norm(r.fk(samples), axis=1).max() <= r.reach

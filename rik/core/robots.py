@@ -189,8 +189,10 @@ class Puma:
 
     @property
     def reach(self) -> float:
-        """An upper bound of the end-effector's distance from the base (triangle inequality)."""
-        return float(np.hypot(self.d2, self.a2 + self.d4 + self.d6))
+        """The end-effector's largest distance from the base: the wrist centre's, at most
+        hypot(d2, a2 + d4), plus d6 along the approach (triangle inequality; attained, with
+        the approach along the wrist centre's direction)."""
+        return float(np.hypot(self.d2, self.a2 + self.d4) + self.d6)
 
     def _trig(self, q):
         # one cos and one sin call for all joints (numpy call overhead dominates small batches)
