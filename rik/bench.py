@@ -387,7 +387,7 @@ def sweep_bench(n=None, workers=2, levels=None, repeat=1, progress=None) -> list
     arm = PlanarPendulum()
     grid = placement.centres(arm, n, paper.PATH_RADIUS)
     cells = placement.cells(arm, 1, grid, grid, radius=paper.PATH_RADIUS, levels=levels)
-    outputs = ("length_deg", "cell_cpu_seconds")
+    outputs = (*placement.OUTPUTS, "cell_cpu_seconds")
 
     def pool():
         rows = _pool_map(timed_loop_at, cells, workers)

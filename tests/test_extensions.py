@@ -5,6 +5,8 @@ import numpy as np
 import pytest
 
 import rik
+from rik import paper
+from rik.core.setups import robot_start
 from rik.beyond.obstacles import Disc, ObstacleTerm, clearance, loop_clearance
 from rik.beyond.placement import Placement, loop_at, summary, sweep
 from rik.beyond.start import (loop_length_from, manifold_lengths, null_space_basis,
@@ -70,6 +72,19 @@ def test_placement_sweep_marks_unreachable_placements():
     assert info["n_ok"] == 1 and info["n_out"] == 1
     one = loop_at(Placement(arm, 1, (1.0, 1.0, 0.0), 0.9, 4))
     assert one["length_deg"] == df["length_deg"][0]  # the same cell, in or out of the runner
+    assert one["max_mid_error"] == df["max_mid_error"][0] and np.isnan(df["max_mid_error"][1])
+
+
+def test_a_placement_row_shows_how_far_a_coarse_loop_strays_from_its_path():
+    # d of eq. (12) is each row's max_mid_error: the loop solve() gives there; 3 nodes stray
+    # far from the circle between them (its radius is 0.9), 17 much less
+    arm = rik.PlanarPendulum()
+    df = sweep(arm, 1, [1.0], [1.0], levels=1, scheduler="inline")
+    fine = sweep(arm, 1, [1.0], [1.0], levels=4, scheduler="inline")
+    path = rik.make_path(1, center=(1.0, 1.0, 0.0), radius=paper.PATH_RADIUS, dim=2)
+    loop = rik.solve(arm, path, robot_start(arm, path), "optimal", levels=1)
+    assert df["max_mid_error"][0] == loop.max_mid_error > 0.5
+    assert fine["max_mid_error"][0] < df["max_mid_error"][0] / 10
 
 
 def test_start_scan_gives_the_loop_from_each_start():
@@ -82,6 +97,8 @@ def test_start_scan_gives_the_loop_from_each_start():
     assert list(df["start"]) == [0, 1, 2] and set(df["status"]) == {"ok"}
     assert np.allclose(df[["q1_deg", "q2_deg", "q3_deg"]], np.rad2deg(starts))
     assert df["length_deg"][1] == loop_length_from(st.robot, st.path, starts[1], levels=4)
+    loop = rik.solve(st.robot, st.path, starts[1], "optimal", levels=4)
+    assert df["max_mid_error"][1] == loop.max_mid_error > 0
     lengths = manifold_lengths(st.robot, st.path, starts, levels=4, scheduler="inline")
     assert np.array_equal(lengths, df["length_deg"].to_numpy())
 
@@ -127,8 +144,9 @@ def test_a_result_file_from_before_the_digests_is_refused_saying_so(tmp_path):
     out = tmp_path / "map.csv"
     out.write_text("robot,path,x,y,z,radius,levels,length_deg,status,reason\n"
                    "pendulum,1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
-    with pytest.raises(SweepError, match=r"has this sweep's columns but its robot_digest \(a file "
-                                         "that rik wrote before it added them"):
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its robot_digest and "
+                                         r"max_mid_error \(a file that rik wrote before it "
+                                         "added them"):
         sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
               scheduler="inline")
 

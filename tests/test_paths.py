@@ -92,6 +92,15 @@ def test_repeats_closer_than_a_given_tol_name_it():
         rik.path_from_points(pts, tol=1e9)
 
 
+
+def test_a_repeat_names_the_size_of_the_path_as_it_was_given():
+    # the closing row lies just outside the other rows' box: the tolerance is still a part of
+    # the size of the rows as given (the box's diagonal, sqrt(2) here), not the rounding
+    pts = [[0, 0], [1, 0], [1, 1], [0.5, 0.5], [0.5, 0.5], [-1e-7, 0]]
+    with pytest.raises(PathError, match=r"rows 4 and 5 repeat the same point \(closer than "
+                                        r"1\.41e-06, a 1e-06 part of the path's size\)"):
+        rik.path_from_points(pts)
+
 def test_a_path_callable_must_give_arrays_of_points():
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(PathError, match="the path must return a numpy array for an array of s, "

@@ -84,3 +84,16 @@ def test_the_report_s_puma_scheme_2_offset_is_the_tables_reading_s():
     numbers = verdicts.report_numbers(stand_in_loops(scale))
     assert numbers["puma_s2_offset_max"] == pytest.approx(0.2, abs=1e-9)
     assert numbers["diff_puma1_scheme2_described"] == pytest.approx(0.4, abs=1e-9)
+
+
+def test_the_described_rows_missed_are_counted_once_for_the_brief_and_the_report():
+    # the tolerance is 0.5 %: 0.6 % off misses, 0.4 % off does not
+    scale = {(P1, "described", "scheme1"): 1.006, (P1, "described", "scheme2"): 1.004,
+             (("puma", 2), "described", "scheme2"): 0.994}
+    loops = stand_in_loops(scale)
+    assert verdicts.described_missed(loops) == [(P1, "scheme1"), (("puma", 2), "scheme2")]
+    numbers = verdicts.report_numbers(loops)
+    assert numbers["n_scheme_rows"] == 8
+    assert numbers["n_described_ok"] == verdicts.in_brief(loops)["desc_ok"] == 6
+    assert numbers["described_missed"] == ("the pendulum's Scheme 1 on Path 1 (+0.6 %); "
+                                           "the PUMA's Scheme 2 on Path 2 (-0.6 %)")

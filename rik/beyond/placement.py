@@ -29,6 +29,9 @@ if TYPE_CHECKING:  # the sweep imports pandas where it runs
 # and of ``python -m rik bench --sweep``: MAP_SIDE x MAP_SIDE centres, loops of
 # 2**MAP_LEVELS + 1 nodes
 MAP_SIDE, MAP_LEVELS = 15, 6
+# each cell's outputs: the loop's length and its d of eq. (12), which shows a crude loop (few
+# nodes, far off the path between them) that its length alone would not
+OUTPUTS = ("length_deg", "max_mid_error")
 
 
 def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
@@ -64,20 +67,24 @@ class Placement:
 
 
 def loop_at(job: Placement) -> dict:
-    """The optimal loop's length for one placement, or NaN with the status and the reason."""
+    """The optimal loop's length and its d of eq. (12) (``max_mid_error``: how far the loop
+    strays from the path between its nodes) for one placement, or NaN with the status and the
+    reason."""
     robot = job.robot
     path = make_path(job.path_number, center=job.center, radius=job.radius, dim=robot.task_dim)
     try:
         check_reach(robot, path)
     except ReachError as exc:
-        return {"length_deg": np.nan, "status": "out of reach", "reason": str(exc)}
+        return {"length_deg": np.nan, "max_mid_error": np.nan, "status": "out of reach",
+                "reason": str(exc)}
     try:
         q0 = robot_start(robot, path)  # a URDF arm's start keeps off its limits
-        length = solve(robot, path, q0, "optimal", levels=job.levels).length_deg
+        loop = solve(robot, path, q0, "optimal", levels=job.levels)
     except (ReachError, NewtonError, OptimalError, LoopError, np.linalg.LinAlgError) as exc:
-        return {"length_deg": np.nan, "status": "no loop found",
+        return {"length_deg": np.nan, "max_mid_error": np.nan, "status": "no loop found",
                 "reason": f"{type(exc).__name__}: {exc}"}
-    return {"length_deg": length, "status": "ok", "reason": ""}
+    return {"length_deg": loop.length_deg, "max_mid_error": loop.max_mid_error, "status": "ok",
+            "reason": ""}
 
 
 def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0,
@@ -104,8 +111,9 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MA
     :func:`rik.beyond.sweep.run_sweep` (``out``, ``scheduler``, ``workers`` and ``progress``
     are its options: by default a local Dask cluster on all cores). Returns columns robot,
     robot_digest (which tells robots of one name apart in a result file), path, x, y, z,
-    radius, levels, length_deg (NaN where there is none), status ('ok', 'out of reach', 'no
-    loop found') and reason.
+    radius, levels, length_deg (NaN where there is none), max_mid_error (the loop's d of eq.
+    (12), in the task's units: a coarse grid's loop strays from the path between its nodes),
+    status ('ok', 'out of reach', 'no loop found') and reason.
 
     >>> from rik import PlanarPendulum
     >>> df = sweep(PlanarPendulum(), 1, [0.0, 2.5], [0.0], levels=3, scheduler="inline")
@@ -113,7 +121,7 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MA
     [[0.0, 'ok'], [2.5, 'out of reach']]
     """
     return run_sweep(loop_at, cells(robot, path_number, xs, ys, radius, z, levels),
-                     ("length_deg",), out=out, scheduler=scheduler, workers=workers,
+                     OUTPUTS, out=out, scheduler=scheduler, workers=workers,
                      progress=progress)
 
 

@@ -17,6 +17,8 @@ from ..core.options import OptionError
 from ..core.solve import options_for, solve
 from .sweep import path_digest, robot_digest, run_sweep
 
+OUTPUTS = ("length_deg", "max_mid_error")  # each start's loop: its length and d of eq. (12)
+
 
 def project(robot, x, q, tol=1e-9):
     """The configuration on k(q) = x reached from q by plain Newton (a retraction)."""
@@ -121,15 +123,16 @@ class Start:
 
 
 def loop_from_start(cell: Start) -> dict:
-    """The optimal loop's length from one start, or NaN with the reason it failed."""
+    """The optimal loop's length and d of eq. (12) from one start, or NaN with the reason it
+    failed."""
     try:
         loop = solve(cell.robot, cell.path, np.array(cell.q0), "optimal", levels=cell.levels)
     except OptionError:
         raise  # the same options fail from every start: not a property of this cell
     except (RuntimeError, ValueError) as exc:  # Newton or SQP failures, a start off the path
-        return {"length_deg": np.nan, "status": "no loop found",
+        return {"length_deg": np.nan, "max_mid_error": np.nan, "status": "no loop found",
                 "reason": f"{type(exc).__name__}: {exc}"}
-    return {"length_deg": loop.length_deg}
+    return {"length_deg": loop.length_deg, "max_mid_error": loop.max_mid_error}
 
 
 def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=None,
@@ -138,7 +141,7 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
 
     Returns columns robot, robot_digest, path, path_digest (the digests tell robots and paths
     of one name apart in a result file), start (index along ``curve``), q1_deg …, levels,
-    length_deg (NaN on failure), status and reason.
+    length_deg (NaN on failure), max_mid_error (the loop's d of eq. (12)), status and reason.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -150,7 +153,7 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
     digests = (robot_digest(robot), path_digest(path))
     cells = [Start(robot, path, k, tuple(map(float, q)), levels, digests)
              for k, q in enumerate(curve)]
-    return run_sweep(loop_from_start, cells, ("length_deg",), out=out, scheduler=scheduler,
+    return run_sweep(loop_from_start, cells, OUTPUTS, out=out, scheduler=scheduler,
                      workers=workers, progress=progress)
 
 

@@ -157,9 +157,12 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     if len(pts) < 3:  # before the closing row is taken off: one row is one waypoint, not 0
         raise PathError(f"{where}a closed path needs at least 3 distinct waypoints, got "
                         f"{len(pts)} row{'s' * (len(pts) != 1)}")
-    explicit = tol is not None
+    basis = "tol"  # what the tolerance comes from, said when a repeat is refused
     if tol is None:  # relative to the path's size, not below the rounding of its coordinates
-        tol = max(SAME_POINT_REL * path_size(pts), ROUNDING * float(np.abs(pts).max()))
+        relative, rounding = SAME_POINT_REL * path_size(pts), ROUNDING * float(np.abs(pts).max())
+        tol = max(relative, rounding)
+        basis = (f"a {SAME_POINT_REL:g} part of the path's size" if relative >= rounding
+                 else "the rounding of its coordinates")
     if not np.ptp(pts, axis=0).any():
         raise PathError(f"{where}every row is the same point: a path needs at least 3 "
                         "distinct waypoints")
@@ -175,10 +178,8 @@ def path_from_points(points, *, name="user path", close=False, tol=None, source=
     if (steps <= tol).any():
         r = int(np.argmax(steps <= tol))
         other = r + 2 if r + 1 < len(pts) else 1
-        why = ("tol" if explicit else f"a {SAME_POINT_REL:g} part of the path's size"
-               if tol == SAME_POINT_REL * path_size(pts) else "the rounding of its coordinates")
         raise PathError(f"{where}rows {r + 1} and {other} repeat the same point (closer than "
-                        f"{tol:.3g}, {why})")
+                        f"{tol:.3g}, {basis})")
     return SplinePath(pts, name=name, source=source)
 
 

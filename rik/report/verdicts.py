@@ -98,11 +98,18 @@ def in_brief(loops_by_key) -> dict:
         return sum(nearest_printed(k, loops_by_key[k][(preset, m)].length_deg) == m
                    for k, m in rows)
 
-    tol = TOLERANCES["scheme_length_rel"]
     return {"n": len(substantive), "ok": int((substantive["verdict"] == "reproduced").sum()),
             "scheme_n": len(rows), "table_own": own("table"), "desc_own": own("described"),
-            "desc_ok": sum(abs(loops_by_key[k][("described", m)].length_deg
-                               / paper.TABLES[k][m].length_deg - 1) <= tol for k, m in rows)}
+            "desc_ok": len(rows) - len(described_missed(loops_by_key))}
+
+
+def described_missed(loops_by_key) -> list:
+    """The scheme rows, as (set-up, method), whose length the preset as described does not
+    bring within the tolerance of the printed one (the scheme-length check's)."""
+    tol = TOLERANCES["scheme_length_rel"]
+    return [(k, m) for k in loops_by_key for m in ("scheme1", "scheme2")
+            if abs(loops_by_key[k][("described", m)].length_deg
+                   / paper.TABLES[k][m].length_deg - 1) > tol]
 
 
 def report_numbers(loops_by_key, checks=None) -> dict:
@@ -150,7 +157,7 @@ def report_numbers(loops_by_key, checks=None) -> dict:
     # which scheme rows the described preset reproduces too, at the same tolerance
     tol_pct = 100 * TOLERANCES["scheme_length_rel"]
     rows = [(k, m) for k in table for m in ("scheme1", "scheme2")]
-    missed = [(k, m) for k, m in rows if abs(diff(k, f"{m}_described")) > tol_pct]
+    missed = described_missed(loops_by_key)
     robot_of = {"puma": "the PUMA", "pendulum": "the pendulum"}
     brief = in_brief(loops_by_key)
     out.update({
