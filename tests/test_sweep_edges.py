@@ -343,9 +343,14 @@ def test_the_cli_summary_names_the_shortest_loop_of_the_map(tmp_path, capsys):
     ok = df[df["status"] == "ok"]
     assert ok["length_deg"].nunique() > 1  # else any cell would be the shortest
     best = ok.loc[ok["length_deg"].idxmin()]
-    line = next(s for s in capsys.readouterr().out.splitlines() if "shortest" in s)
+    lines = capsys.readouterr().out.splitlines()
+    line = next(s for s in lines if "shortest" in s)
     assert line.split("shortest [deg]  ")[1] == (f"{best['length_deg']:.2f} at x = {best['x']:.3g}, "
                                                  f"y = {best['y']:.3g}")
+    # the worst of the loops' d of eq. (12), which a coarse grid makes large
+    assert ok["max_mid_error"].nunique() > 1
+    line = next(s for s in lines if "largest d" in s)
+    assert line == f"largest d, eq. (12)  {ok['max_mid_error'].max():.3g}"
 
 
 def test_sweep_start_takes_as_many_starts_as_the_curve_has_points(monkeypatch):

@@ -170,6 +170,8 @@ def cmd_sweep(args):
             where = (f"x = {best['x']:.3g}, y = {best['y']:.3g}" if args.kind == "placement"
                      else f"start {int(best['start'])}")
             info.append(("shortest [deg]", f"{best['length_deg']:.2f} at {where}"))
+            # how far the loops stray from the path between nodes: large on a coarse grid
+            info.append(("largest d, eq. (12)", f"{ok['max_mid_error'].max():.3g}"))
         for k, v in info:
-            print(f"{k:>18}  {v}")
-    print(f"{'written':>18}  {args.out}")
+            print(f"{k:>19}  {v}")
+    print(f"{'written':>19}  {args.out}")
