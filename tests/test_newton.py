@@ -299,3 +299,56 @@ def test_a_refused_full_step_halves_its_own_length_not_the_cap():
         delta = o.step if moved else 0.5 * length
         assert np.allclose(q, batch.path[t][0], atol=1e-12), t
     assert shortened_refused >= 1 and batch.error[0] < o.tol
+
+
+class LinearArm:
+    """k(q) = Aq: the least ‖q − a‖ on k(q) = x is a + A#(x − k(a)), exactly."""
+
+    name, n_joints, task_dim = "linear", 3, 2
+    A = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 2.0]])
+
+    def fk(self, q):
+        return np.asarray(q) @ self.A.T
+
+    def jacobian(self, q):
+        return np.broadcast_to(self.A, np.shape(q)[:-1] + (2, 3)).copy()
+
+
+def test_a_null_space_step_of_rounding_is_no_step():
+    from rik.core.newton import NULL_RTOL, null_space_step, rounding_floor
+
+    J = LinearArm.A
+    Jp = np.linalg.pinv(J)
+    in_rows = J.T @ np.array([0.3, -0.7])  # ∂f/∂q in the range of Jᵀ: its projection is rounding
+    assert 0 < np.linalg.norm(Jp @ J @ in_rows - in_rows) < NULL_RTOL * np.linalg.norm(in_rows)
+    assert null_space_step(J, Jp, in_rows).tolist() == [0.0, 0.0, 0.0]
+    g = 1e-16 * np.array([1.0, 2.0, -1.0])  # the rounding of a vanished gradient; f = 0.5
+    floor = rounding_floor(0.5, 0.0087)
+    assert floor == pytest.approx(1e-12 * 0.5 / 0.0087)
+    assert null_space_step(J, Jp, g).any() and not null_space_step(J, Jp, g, floor).any()
+    g = np.array([1.0, 2.0, 0.0])  # a real direction is kept, whole
+    assert np.array_equal(null_space_step(J, Jp, g, floor), Jp @ J @ g - g)
+
+
+def test_newton_on_a_linear_arm_finds_the_least_distance_exactly():
+    # f = ‖q − a‖ pulls along the Newton step, whose projection on the null space is rounding:
+    # scaled up to a unit step it sent every step 0.43° into noise, 262 iterations, 4e-8° off
+    arm, a = LinearArm(), np.array([0.4, 0.3, -0.3])
+    goal = arm.fk(a) + np.array([0.5, -0.4])
+    r = newton(arm, a, goal, AnchorDistance(np.array([[a, a]])), NewtonOptions(tol=1e-9))
+    exact = a + np.linalg.pinv(arm.A) @ (goal - arm.fk(a))
+    assert np.abs(r.q - exact).max() < 1e-12
+    assert r.iterations[0] < 150
+
+
+def test_a_node_started_between_its_anchors_does_not_follow_rounding():
+    # at q_ini of eq. (8) on the segment between the anchors of eq. (10), ∂f/∂q vanishes to
+    # rounding: a change of an anchor by 1e-15 rad moved the node by 0.037° before
+    st = rik.paper_setup("pendulum", 1)
+    qa = st.q0
+    qb = newton(st.robot, qa, st.path(0.5), AnchorDistance(np.array([[qa, qa]]))).q
+    nodes = []
+    for eps in (0.0, 1e-15, -1e-15, 3e-15):
+        anchors = np.array([[qa, qb + [0.0, 0.0, eps]]])
+        nodes.append(newton(st.robot, 0.5 * (qa + qb), st.path(0.25), AnchorDistance(anchors)).q)
+    assert np.abs(np.ptp(np.array(nodes), axis=0)).max() < 1e-12

@@ -133,9 +133,29 @@ def test_scheme1_adds_the_furthest_point_first():
     first = got.s[got.phase == 1]
     st = rik.paper_setup("pendulum", 2)
     grid = np.arange(201) / 200
-    far = grid[np.argmax(np.linalg.norm(st.path(grid) - st.path(0.0), axis=1))]
-    assert list(first) == [far]
+    dist = np.linalg.norm(st.path(grid) - st.path(0.0), axis=1)
+    # Path 2 is symmetric about the vertical through x(0): two points are furthest from it, to
+    # rounding, and the tie goes to the first, not to the rounding
+    far = np.flatnonzero(dist >= dist.max() - 1e-12)
+    assert grid[far].tolist() == [0.37, 0.63] and dist.max() > 1.2
+    assert list(first) == [0.37]
     assert sorted(set(got.phase)) == list(range(got.phase.max() + 1))  # phases 0, 1, 2, ...
+
+
+def test_of_two_points_equally_far_from_a_chord_scheme1_takes_the_first():
+    from rik.core.scheme1 import furthest_node
+
+    # a circle's points at s = 1/8 and 2/8 of a segment from s = 0 to 3/8 are equally far
+    # from its chord; rounding makes one of them further by about 1e-16, either way
+    s = np.arange(4) / 8
+    for centre in ((0.0, 0.0), (0.3, -0.7), (1e3, 2e3), (-5.0, 9.0)):
+        targets = np.c_[np.cos(2 * np.pi * s), np.sin(2 * np.pi * s)] + centre
+        chord, rel = targets[3] - targets[0], targets[[1, 2]] - targets[0]
+        d = np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0])
+        assert d[0] == pytest.approx(d[1], rel=1e-9)
+        assert furthest_node(None, targets, 0, 3) == 1
+    targets[2] += 1e-6 * (targets[2] - targets[0])  # a real difference is not a tie
+    assert furthest_node(None, targets, 0, 3) == 2
 
 
 def test_scheme2_levels_are_dyadic():

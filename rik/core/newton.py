@@ -33,6 +33,13 @@ __all__ = ["NewtonError", "NewtonOptions", "NewtonResult", "newton", "newton_ste
 # creeping towards the floor until max_iter. A converging run gains far more per step.
 STALL_GAIN = 1e-4
 STALL_WINDOW = 50
+# Δq² of eq. (15) is rounding, not a direction (and is taken as zero):
+# - where it is shorter than NULL_RTOL ‖∂f/∂q‖: the rounding of the projection (∂f/∂q lies in
+#   the range of Jᵀ: a linear arm, or f pulling along the Newton step), or
+# - where a whole step Δ along it would change f by less than F_RTOL of f: the rounding of
+#   ∂f/∂q itself (at the start of eq. (8), on the segment between f's anchors, it vanishes).
+# Scaled up to a unit step, that noise would choose the null-space motion, and so the node.
+NULL_RTOL, F_RTOL = 1e-10, 1e-12
 
 
 class NewtonError(RuntimeError):
@@ -147,10 +154,13 @@ def range_step(Jp, e):
     return (Jp @ e[..., :, None])[..., 0]
 
 
-def null_space_step(J, Jp, grad):
+def null_space_step(J, Jp, grad, floor=0.0):
     """Δq² = −(I − J#J) ∂f/∂q, the null-space component of eq. (6): eq. (15).
 
-    The sign makes Δq² a descent direction of f (rik always minimises f; open point 3).
+    The sign makes Δq² a descent direction of f (rik always minimises f; open point 3). A Δq²
+    no longer than ``floor`` (per row: :func:`rounding_floor`) or than ``NULL_RTOL`` ‖∂f/∂q‖
+    is rounding, not a direction, and is returned as zero: :func:`split_steps` would
+    otherwise scale that noise up to a step.
     ``J`` (..., m, n), ``Jp`` (..., n, m), ``grad`` (..., n) -> (..., n).
 
     >>> import numpy as np
@@ -159,8 +169,18 @@ def null_space_step(J, Jp, grad):
     >>> dq = null_space_step(J, np.linalg.pinv(J), grad)
     >>> bool(np.allclose(J @ dq, 0)), bool(dq @ grad < 0)  # moves no task, lowers f
     (True, True)
+    >>> null_space_step(J, np.linalg.pinv(J), np.array([1.0, 2.0, 1.0])).tolist()  # in J's rows
+    [0.0, 0.0, 0.0]
     """
-    return (Jp @ (J @ grad[..., :, None]))[..., 0] - grad
+    dq2 = (Jp @ (J @ grad[..., :, None]))[..., 0] - grad
+    n2 = _norm(dq2)
+    return np.where(((n2 > NULL_RTOL * _norm(grad)) & (n2 > floor))[..., None], dq2, 0.0)
+
+
+def rounding_floor(f, step):
+    """The length of Δq² below which a step ``step`` along it changes f (its value ``f`` at the
+    iterate) by less than its rounding, ``F_RTOL`` |f|: for :func:`null_space_step`."""
+    return F_RTOL * np.abs(f) / step
 
 
 def split_steps(dq1, dq2, length, n_search):
@@ -238,7 +258,8 @@ def newton_step(robot, q, goal, quality=None, delta=None, options: NewtonOptions
         candidates = (q + length * _unit(dq1, _norm(dq1)))[None]
     else:
         grad = quality.gradient(q[None], np.array([0]), q[None])[0]
-        dq2 = null_space_step(J, Jp, grad)                                  # eq. (15)
+        f_now = quality.value(q[None, None], np.array([0]), q[None])[0, 0]
+        dq2 = null_space_step(J, Jp, grad, rounding_floor(f_now, opt.step))  # eq. (15)
         candidates = q + split_steps(dq1, dq2, length, opt.n_search)        # eq. (16)
     errors = task_distance(robot, goal, robot.fk(candidates))
     ok = admissible(error, errors, opt.decrease)                            # eq. (17)
@@ -441,7 +462,8 @@ def _candidates(robot, q, active, goals, x, delta, quality, opt):
     length = np.minimum(delta, n1) if opt.full_step else delta
     if quality is None:
         return (qa + length[:, None] * _unit(dq1, n1))[None], length, damped
-    dq2 = null_space_step(J, Jp, quality.gradient(qa, active, q))           # eq. (15)
+    floor = rounding_floor(quality.value(qa[None], active, q)[0], opt.step)
+    dq2 = null_space_step(J, Jp, quality.gradient(qa, active, q), floor)    # eq. (15)
     return qa + split_steps(dq1, dq2, length, opt.n_search), length, damped  # eq. (16)
 
 

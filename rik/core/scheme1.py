@@ -21,11 +21,20 @@ def chord_distance(points, a, b):
     return np.linalg.norm(rel - np.outer(rel @ u, u), axis=-1)
 
 
+# grid nodes whose distances from the chord differ by less than this part of the points'
+# coordinates are equally far (their difference is rounding): a path symmetric about the chord's
+# bisector has two such nodes in a segment of an odd number of grid steps, and Path 2 two
+# furthest from x(0)
+TIE_RTOL = 1e-12
+
+
 def furthest_node(loop: CurrentLoop, targets, a, b) -> int:
-    """The grid node j in (a, b) whose point x(s_j) is furthest from the chord x(s_a)x(s_b)."""
+    """The grid node j in (a, b) whose point x(s_j) is furthest from the chord x(s_a)x(s_b);
+    of nodes equally far (to ``TIE_RTOL`` of the coordinates), the first: a rule for ties the
+    paper leaves open, so that rounding does not choose."""
     inner = np.arange(a + 1, b)
     d = chord_distance(targets[inner], targets[a], targets[b])
-    return int(inner[np.argmax(d)])
+    return int(inner[np.argmax(d >= d.max() - TIE_RTOL * np.abs(targets[inner]).max())])
 
 
 def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progress=None):
