@@ -179,7 +179,7 @@ def null_space_step(J, Jp, grad, floor=0.0):
 
 def rounding_floor(f, step):
     """The length of Δq² below which a step ``step`` along it changes f (its value ``f`` at the
-    iterate) by less than its rounding, ``F_RTOL`` |f|: for :func:`null_space_step`."""
+    iterate) by less than its rounding, ``F_RTOL`` times abs(f): for :func:`null_space_step`."""
     return F_RTOL * np.abs(f) / step
 
 
