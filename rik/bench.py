@@ -502,7 +502,9 @@ def target_report(records) -> list[str]:
         lowest = min(r["speedup_vs_ipopt"] for r in opt)
         lines.append(f"optimal vs IPOPT (build + solve) >= {OPTIMUM_SPEEDUP_TARGET:g}x: "
                      f"{met}/{len(opt)} set-ups (lowest {lowest:.1f}x)")
-        lines += optimum_target_lines(records)
+    # the end-to-end target is against the tracker: it stands without IPOPT (no CasADi) too
+    lines += optimum_target_lines(records)
+    if opt:
         agree = [abs(r["length_diff_to_optimal_deg"]) for r in records
                  if r["method"] == "ipopt" and "length_diff_to_optimal_deg" in r]
         lines.append(f"optimal vs IPOPT length: largest difference {max(agree):.2e} deg")

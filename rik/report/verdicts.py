@@ -190,7 +190,8 @@ def _robot_word(key):
 
 def check_summary(checks) -> pd.DataFrame:
     """:func:`reproduction_checks` by class: how many checks, how many reproduced, the worst
-    |difference| as a fraction of its tolerance, and what kind of check they are."""
+    |difference| as a fraction of its tolerance (an exact check, of tolerance 0, counts 0 when
+    it holds and inf when it does not), and what kind of check they are."""
     rows = []
     for cls in CHECK_CLASSES:
         part = checks[checks["class"] == cls]
@@ -198,11 +199,13 @@ def check_summary(checks) -> pd.DataFrame:
             sub = part[part["kind"] == kind]
             if sub.empty:
                 continue
-            ratio = (sub["difference"].abs() / sub["tolerance"].where(sub["tolerance"] > 0))
+            diff, tol = sub["difference"].abs().to_numpy(), sub["tolerance"].to_numpy()
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(tol > 0, diff / tol, np.where(diff == 0, 0.0, np.inf))
             rows.append({"class": cls, "kind": kind, "checks": len(sub),
                          "reproduced": int((sub["verdict"] == "reproduced").sum()),
-                         "worst |ours − paper| / tolerance": float(ratio.max())
-                         if ratio.notna().any() else 0.0})
+                         "worst |ours − paper| / tolerance":
+                             float(np.nanmax(ratio)) if not np.isnan(ratio).all() else 0.0})
     return pd.DataFrame(rows)
 
 
