@@ -9,6 +9,8 @@ import rik
 from rik import bench
 from rik.bench import format_table, run_bench
 
+from test_sweep import _sweep_record
+
 
 def test_records_have_the_documented_fields():
     records = run_bench(repeat=1, setups=[rik.paper_setup("pendulum", 1)], variants=("described",),
@@ -326,19 +328,8 @@ def test_a_ratio_a_ten_millionth_from_the_target_shows_seven_decimals():
     assert bench._ratio_text(1.00000012) == "1.0000001"
 
 
-def _sweep_record(ratio, same_work_ratio):
-    return {"cells": 225, "workers": 2, "repeat": 5, "pool_seconds": 4.6,
-            "runner_seconds": 4.6 * ratio, "runner_startup_seconds": 0.06, "same_map": False,
-            "pool_cpu_seconds": 8.9, "runner_cpu_seconds": 9.0, "cpu_ratio": 9.0 / 8.9,
-            "pool_cell_cpu_seconds": 8.6, "runner_cell_cpu_seconds": 8.5,
-            "pool_overhead_seconds": 0.23, "runner_overhead_seconds": 0.37,
-            "dask_import_seconds": 0.2, "paired_ratios": [ratio], "work_seconds": 4.28,
-            "ratio": ratio, "same_work_ratio": same_work_ratio, "load_before": [0.5] * 3,
-            "load_after": [1.2] * 3}
-
-
 def test_the_sweep_text_on_a_different_map_and_a_same_work_ratio_at_the_target():
-    lines = bench.format_sweep([_sweep_record(1.1, 1.0)]).splitlines()
+    lines = bench.format_sweep([{**_sweep_record(1.1, 1.0), "same_map": False}]).splitlines()
     assert lines[0] == ("placement map 15x15, 2 workers: pool 4.60 s, runner 5.06 s (cluster "
                         "start 0.06 s), same map: NO")
     assert lines[-1] == ("runner / pool <= 1: not met (1.100, median of 5, but met on the same "
