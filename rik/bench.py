@@ -368,7 +368,7 @@ def sweep_bench(n=None, workers=2, levels=None, repeat=1, progress=None) -> list
     run, by more than the two methods differ; the overheads are measured against each run's
     own cells, and ``same_work_ratio`` is the ratio the two would have on the same work:
     (work + runner overhead) / (work + pool overhead), ``work_seconds`` the median cells' CPU
-    time of all runs shared over the workers. Then same_map (identical lengths and statuses)
+    time of all runs shared over the workers. Then same_map (identical outputs and statuses)
     and the load averages before and after.
     """
     import numpy as np
@@ -415,8 +415,8 @@ def sweep_bench(n=None, workers=2, levels=None, repeat=1, progress=None) -> list
             if progress:
                 progress(sum(map(len, runs.values())), 2 * repeat)
     df, rows = results["runner"], results["pool"]
-    same = (list(df["status"]) == [r["status"] for r in rows]
-            and np.array_equal(df["length_deg"], [r["length_deg"] for r in rows], equal_nan=True))
+    same = list(df["status"]) == [r["status"] for r in rows] and all(
+        np.array_equal(df[c], [r[c] for r in rows], equal_nan=True) for c in placement.OUTPUTS)
 
     def median(name, k):
         return statistics.median(r[k] for r in runs[name])

@@ -315,19 +315,70 @@ class LinearArm:
 
 
 def test_a_null_space_step_of_rounding_is_no_step():
-    from rik.core.newton import NULL_RTOL, null_space_step, rounding_floor
+    from rik.core.newton import GRAD_RTOL, NULL_RTOL, gradient_floor, null_space_step
 
     J = LinearArm.A
     Jp = np.linalg.pinv(J)
     in_rows = J.T @ np.array([0.3, -0.7])  # ∂f/∂q in the range of Jᵀ: its projection is rounding
     assert 0 < np.linalg.norm(Jp @ J @ in_rows - in_rows) < NULL_RTOL * np.linalg.norm(in_rows)
     assert null_space_step(J, Jp, in_rows).tolist() == [0.0, 0.0, 0.0]
-    g = 1e-16 * np.array([1.0, 2.0, -1.0])  # the rounding of a vanished gradient; f = 0.5
-    floor = rounding_floor(0.5, 0.0087)
-    assert floor == pytest.approx(1e-12 * 0.5 / 0.0087)
-    assert null_space_step(J, Jp, g).any() and not null_space_step(J, Jp, g, floor).any()
+    # at the midpoint of two anchors the gradient's two unit vectors cancel to rounding
+    f = AnchorDistance(np.array([[[0.0, 0.0, 0.0], [0.2, 0.4, -0.2]]]))
+    mid = np.array([[0.1, 0.2, -0.1]])
+    assert f.gradient_scale(mid, np.array([0]), None).tolist() == [2.0]
+    two = AnchorDistance(np.array([[[0.0] * 3, [0.2, 0.4, -0.2]]] * 2), squared=True)
+    assert two.gradient_scale(np.zeros((2, 3)), np.array([0, 1]), None) == pytest.approx(
+        [2 * np.sqrt(0.24)] * 2)  # 2‖q − q_a‖ per anchor; the one q meets adds 0
+    floor = gradient_floor(f, mid, np.array([0]), None)
+    assert floor.tolist() == [2 * GRAD_RTOL]
+    g = 1e-16 * np.array([1.0, 2.0, -1.0])  # such rounding, in the null space
+    assert null_space_step(J, Jp, g).any() and not null_space_step(J, Jp, g, floor[0]).any()
     g = np.array([1.0, 2.0, 0.0])  # a real direction is kept, whole
-    assert np.array_equal(null_space_step(J, Jp, g, floor), Jp @ J @ g - g)
+    assert np.array_equal(null_space_step(J, Jp, g, floor[0]), Jp @ J @ g - g)
+    nan = null_space_step(J, Jp, np.array([np.nan, 0.0, 0.0]), floor[0])
+    assert np.isnan(nan).all()  # a broken gradient is not taken for rounding
+
+
+class Shifted:
+    """f + C: the same gradient, so the same run, whatever C."""
+
+    def __init__(self, base, c):
+        self.base, self.c = base, c
+
+    def value(self, q, rows, state):
+        return self.base.value(q, rows, state) + self.c
+
+    def gradient(self, q, rows, state):
+        return self.base.gradient(q, rows, state)
+
+    def gradient_scale(self, q, rows, state):
+        return self.base.gradient_scale(q, rows, state)
+
+
+@pytest.mark.parametrize("c", [1e10, -1.0])
+def test_a_constant_added_to_f_changes_no_node(c):
+    st = rik.paper_setup("pendulum", 1)
+    qa = st.q0
+    qb = newton(st.robot, qa, st.path(0.5), AnchorDistance(np.array([[qa, qa]]))).q
+    f = AnchorDistance(np.array([[qa, qb]]))
+    start, goal = 0.5 * (qa + qb), st.path(0.25)
+    if c < 0:  # the excess length, 0 on the segment between the anchors
+        c = -float(f.value(start[None, None], np.array([0]), None)[0, 0])
+    plain = newton(st.robot, start, goal, f)
+    shifted = newton(st.robot, start, goal, Shifted(f, c))
+    assert np.abs(plain.q - shifted.q).max() < 1e-12
+    assert shifted.iterations[0] == plain.iterations[0]
+
+
+def test_a_gradient_that_is_not_finite_stops_newton():
+    st = rik.paper_setup("pendulum", 1)
+
+    class Broken(AnchorDistance):
+        def gradient(self, q, rows, state):
+            return np.full_like(q, np.nan)
+
+    with pytest.raises(NewtonError, match="NaN or infinite point"):
+        newton(st.robot, st.q0, st.path(0.25), Broken(np.array([[st.q0, st.q0]])))
 
 
 def test_newton_on_a_linear_arm_finds_the_least_distance_exactly():

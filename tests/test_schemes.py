@@ -156,6 +156,17 @@ def test_of_two_points_equally_far_from_a_chord_scheme1_takes_the_first():
         assert furthest_node(None, targets, 0, 3) == 1
     targets[2] += 1e-6 * (targets[2] - targets[0])  # a real difference is not a tie
     assert furthest_node(None, targets, 0, 3) == 2
+    # the chord's ends round the distances too: ends (-1, 1) and (1, 1), two points beside the
+    # bisector 1e-5 from it, turned through 400 angles
+    for angle in np.linspace(0.0, 2 * np.pi, 400):
+        c, s_ = np.cos(angle), np.sin(angle)
+        pts = np.array([[-1.0, 1.0], [-1e-5, 0.0], [1e-5, 0.0], [1.0, 1.0]]) @ [[c, s_], [-s_, c]]
+        assert furthest_node(None, pts, 0, 3) == 1
+    # far from the origin the tie is still a few dozen rounding steps wide, no more: a circle
+    # of radius 1 at (1e6, 1e6) whose second point is 4e-7 further off the chord
+    targets = np.c_[np.cos(2 * np.pi * s), np.sin(2 * np.pi * s)] + (1e6, 1e6)
+    targets[2] += 4e-7 * np.array([np.cos(np.pi / 2), np.sin(np.pi / 2)])
+    assert furthest_node(None, targets, 0, 3) == 2
 
 
 def test_scheme2_levels_are_dyadic():

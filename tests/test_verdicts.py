@@ -198,3 +198,13 @@ def test_an_exact_check_that_fails_is_the_worst_of_its_class_not_zero():
     assert row["worst |ours − paper| / tolerance"] == np.inf
     held = verdicts.check_summary(verdicts.reproduction_checks(stand_in_loops()))
     assert held[held["class"] == "point counts"].iloc[0]["worst |ours − paper| / tolerance"] == 0
+
+
+def test_a_check_that_could_not_be_computed_is_the_worst_of_its_class():
+    loops = stand_in_loops()
+    loops[P1][("table", "scheme2")].length_deg = float("nan")  # a loop without a length
+    summary = verdicts.check_summary(verdicts.reproduction_checks(loops))
+    row = summary[(summary["class"] == "pendulum scheme lengths")
+                  & (summary["kind"] == verdicts.SUBSTANTIVE)].iloc[0]
+    assert (row["checks"], row["reproduced"]) == (4, 3)
+    assert row["worst |ours − paper| / tolerance"] == np.inf

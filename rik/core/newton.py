@@ -36,10 +36,11 @@ STALL_WINDOW = 50
 # Δq² of eq. (15) is rounding, not a direction (and is taken as zero):
 # - where it is shorter than NULL_RTOL ‖∂f/∂q‖: the rounding of the projection (∂f/∂q lies in
 #   the range of Jᵀ: a linear arm, or f pulling along the Newton step), or
-# - where a whole step Δ along it would change f by less than F_RTOL of f: the rounding of
-#   ∂f/∂q itself (at the start of eq. (8), on the segment between f's anchors, it vanishes).
+# - where it is shorter than GRAD_RTOL times the parts ∂f/∂q sums (the quality function's
+#   gradient_scale): the rounding of ∂f/∂q itself, whose parts cancel (at the start of eq. (8),
+#   on the segment between the anchors of eq. (10), it is two opposite unit vectors).
 # Scaled up to a unit step, that noise would choose the null-space motion, and so the node.
-NULL_RTOL, F_RTOL = 1e-10, 1e-12
+NULL_RTOL, GRAD_RTOL = 1e-10, 1e-13
 
 
 class NewtonError(RuntimeError):
@@ -158,9 +159,9 @@ def null_space_step(J, Jp, grad, floor=0.0):
     """Δq² = −(I − J#J) ∂f/∂q, the null-space component of eq. (6): eq. (15).
 
     The sign makes Δq² a descent direction of f (rik always minimises f; open point 3). A Δq²
-    no longer than ``floor`` (per row: :func:`rounding_floor`) or than ``NULL_RTOL`` ‖∂f/∂q‖
+    no longer than ``floor`` (per row: :func:`gradient_floor`) or than ``NULL_RTOL`` ‖∂f/∂q‖
     is rounding, not a direction, and is returned as zero: :func:`split_steps` would
-    otherwise scale that noise up to a step.
+    otherwise scale that noise up to a step. A NaN stays NaN (the step then fails).
     ``J`` (..., m, n), ``Jp`` (..., n, m), ``grad`` (..., n) -> (..., n).
 
     >>> import numpy as np
@@ -174,13 +175,16 @@ def null_space_step(J, Jp, grad, floor=0.0):
     """
     dq2 = (Jp @ (J @ grad[..., :, None]))[..., 0] - grad
     n2 = _norm(dq2)
-    return np.where(((n2 > NULL_RTOL * _norm(grad)) & (n2 > floor))[..., None], dq2, 0.0)
+    rounding = (n2 <= NULL_RTOL * _norm(grad)) | (n2 <= floor)  # False for NaN: kept
+    return np.where(rounding[..., None], 0.0, dq2)
 
 
-def rounding_floor(f, step):
-    """The length of Δq² below which a step ``step`` along it changes f (its value ``f`` at the
-    iterate) by less than its rounding, ``F_RTOL`` times abs(f): for :func:`null_space_step`."""
-    return F_RTOL * np.abs(f) / step
+def gradient_floor(quality, q, rows, state):
+    """The length of Δq² below which it is the rounding of ∂f/∂q: ``GRAD_RTOL`` times the size
+    of the parts the gradient sums (``quality.gradient_scale``; 0 for a quality function
+    without one). For :func:`null_space_step`; ``q`` (b, n) -> (b,)."""
+    scale = getattr(quality, "gradient_scale", None)
+    return 0.0 if scale is None else GRAD_RTOL * scale(q, rows, state)
 
 
 def split_steps(dq1, dq2, length, n_search):
@@ -258,8 +262,8 @@ def newton_step(robot, q, goal, quality=None, delta=None, options: NewtonOptions
         candidates = (q + length * _unit(dq1, _norm(dq1)))[None]
     else:
         grad = quality.gradient(q[None], np.array([0]), q[None])[0]
-        f_now = quality.value(q[None, None], np.array([0]), q[None])[0, 0]
-        dq2 = null_space_step(J, Jp, grad, rounding_floor(f_now, opt.step))  # eq. (15)
+        floor = gradient_floor(quality, q[None], np.array([0]), q[None])
+        dq2 = null_space_step(J, Jp, grad, np.squeeze(floor))               # eq. (15)
         candidates = q + split_steps(dq1, dq2, length, opt.n_search)        # eq. (16)
     errors = task_distance(robot, goal, robot.fk(candidates))
     ok = admissible(error, errors, opt.decrease)                            # eq. (17)
@@ -462,7 +466,7 @@ def _candidates(robot, q, active, goals, x, delta, quality, opt):
     length = np.minimum(delta, n1) if opt.full_step else delta
     if quality is None:
         return (qa + length[:, None] * _unit(dq1, n1))[None], length, damped
-    floor = rounding_floor(quality.value(qa[None], active, q)[0], opt.step)
+    floor = gradient_floor(quality, qa, active, q)
     dq2 = null_space_step(J, Jp, quality.gradient(qa, active, q), floor)    # eq. (15)
     return qa + split_steps(dq1, dq2, length, opt.n_search), length, damped  # eq. (16)
 

@@ -4,7 +4,15 @@ A quality function is an object with two batched methods used by :func:`rik.core
 
 ``value(q, rows, state)``     q (K, b, n): K candidate configurations of b batch rows
                                -> f values (K, b);
-``gradient(q, rows, state)``  q (b, n) -> ∂f/∂q (b, n).
+``gradient(q, rows, state)``  q (b, n) -> ∂f/∂q (b, n);
+
+and optionally a third:
+
+``gradient_scale(q, rows, state)``  q (b, n) -> (b,): the size of the parts that ∂f/∂q sums
+                               (its rounding is relative to them, not to the sum). Where the
+                               parts cancel, Newton takes the null-space step as rounding
+                               (:func:`rik.core.newton.gradient_floor`); without the method
+                               only the rounding of the projection is caught.
 
 ``rows`` (b,) are the indices of those rows in the batch and ``state`` (B, n) holds the
 current iterates of the whole batch (so f of one goal may depend on its neighbours' iterates).
@@ -59,6 +67,12 @@ class AnchorDistance:
         # the distance is not differentiable where q meets an anchor: use 0 there
         return np.where(d > 0, diff / np.where(d > 0, d, 1.0), 0.0).sum(1)
 
+    def gradient_scale(self, q, rows, state):
+        """The parts :meth:`gradient` sums: a unit vector per anchor away from q (their sum
+        vanishes on the segment between two anchors), or 2‖q − q_a‖ each, squared."""
+        d = _distances(q, self._anchors(rows, state))  # (b, A)
+        return (2.0 * d).sum(-1) if self.squared else (d > 0).sum(-1).astype(float)
+
 
 class NeighbourCoupling(AnchorDistance):
     """Eq. (11): f(q) = ‖q − q(s_{i−1})‖ + ‖q − q(s_{i+1})‖ with the neighbours' *current* iterates.
@@ -111,3 +125,11 @@ class WithTerms:
 
     def gradient(self, q, rows, state):
         return self.base.gradient(q, rows, state) + sum(t.gradient(q) for t in self.terms)
+
+    def gradient_scale(self, q, rows, state):
+        """The base's parts (its own ``gradient_scale``, else its gradient's norm) and each
+        term's gradient."""
+        own = getattr(self.base, "gradient_scale", None)
+        base = (own(q, rows, state) if own is not None
+                else np.linalg.norm(self.base.gradient(q, rows, state), axis=-1))
+        return base + sum(np.linalg.norm(t.gradient(q), axis=-1) for t in self.terms)

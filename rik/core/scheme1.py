@@ -25,7 +25,7 @@ def chord_distance(points, a, b):
 # coordinates are equally far (their difference is rounding): a path symmetric about the chord's
 # bisector has two such nodes in a segment of an odd number of grid steps, and Path 2 two
 # furthest from x(0)
-TIE_RTOL = 1e-12
+TIE_RTOL = 1e-14  # some 45 rounding steps of the largest coordinate
 
 
 def furthest_node(loop: CurrentLoop, targets, a, b) -> int:
@@ -34,7 +34,8 @@ def furthest_node(loop: CurrentLoop, targets, a, b) -> int:
     paper leaves open, so that rounding does not choose."""
     inner = np.arange(a + 1, b)
     d = chord_distance(targets[inner], targets[a], targets[b])
-    return int(inner[np.argmax(d >= d.max() - TIE_RTOL * np.abs(targets[inner]).max())])
+    scale = np.abs(targets[a:b + 1]).max()  # d rounds with the chord's ends too
+    return int(inner[np.argmax(d >= d.max() - TIE_RTOL * scale)])
 
 
 def scheme1(robot, path, q0, options: Scheme1Options = Scheme1Options(), progress=None):

@@ -191,7 +191,8 @@ def _robot_word(key):
 def check_summary(checks) -> pd.DataFrame:
     """:func:`reproduction_checks` by class: how many checks, how many reproduced, the worst
     |difference| as a fraction of its tolerance (an exact check, of tolerance 0, counts 0 when
-    it holds and inf when it does not), and what kind of check they are."""
+    it holds and inf when it does not; a NaN difference counts inf), and what kind of check
+    they are."""
     rows = []
     for cls in CHECK_CLASSES:
         part = checks[checks["class"] == cls]
@@ -202,10 +203,11 @@ def check_summary(checks) -> pd.DataFrame:
             diff, tol = sub["difference"].abs().to_numpy(), sub["tolerance"].to_numpy()
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = np.where(tol > 0, diff / tol, np.where(diff == 0, 0.0, np.inf))
+            # a difference that could not be computed (a NaN length) is no match either
+            ratio = np.where(np.isnan(diff), np.inf, ratio)
             rows.append({"class": cls, "kind": kind, "checks": len(sub),
                          "reproduced": int((sub["verdict"] == "reproduced").sum()),
-                         "worst |ours − paper| / tolerance":
-                             float(np.nanmax(ratio)) if not np.isnan(ratio).all() else 0.0})
+                         "worst |ours − paper| / tolerance": float(ratio.max())})
     return pd.DataFrame(rows)
 
 
