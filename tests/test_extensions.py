@@ -250,3 +250,17 @@ def test_loop_clearance_samples_between_the_nodes():
                 for t in np.linspace(0, 1, 21))
     assert loop_clearance(arm, loop, disc, samples=20) == pytest.approx(dense)
     assert dense < 0 < float(clearance(arm, q, disc).min())
+
+
+def test_a_placement_file_from_before_the_d_column_is_refused_naming_it(tmp_path):
+    # a 0.2.0 map: its rows have the digest but not the loop's d of eq. (12)
+    from rik.beyond.sweep import robot_digest
+
+    arm = rik.PlanarPendulum()
+    out = tmp_path / "map.csv"
+    out.write_text("robot,robot_digest,path,x,y,z,radius,levels,length_deg,status,reason\n"
+                   f"pendulum,{robot_digest(arm)},1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its max_mid_error \(a "
+                                         "file that rik wrote before it added it, or another"):
+        sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    assert out.read_text().count("\n") == 2  # left as it was

@@ -170,7 +170,8 @@ class _ResultFile:
             # placement map or start scan): a file from before them, whose rows lack them
             added = [c for c in self.columns if c not in first]
             what = (f"has this sweep's columns but its {' and '.join(added)} (a file that rik "
-                    "wrote before it added them, or another sweep's)"
+                    f"wrote before it added {'it' if len(added) == 1 else 'them'}, or another "
+                    "sweep's)"
                     if added and first == [c for c in self.columns if c not in added]
                     else "holds another sweep")
             raise SweepError(f"{self.path} {what} (columns {', '.join(first)}; this one writes "
