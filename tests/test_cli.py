@@ -132,14 +132,25 @@ def test_unknown_robot(run_cli):
 
 
 @pytest.mark.parametrize("method", ["pinv", "scheme2"])
-def test_puma_point_out_of_reach_by_newton(run_cli, tmp_path, method):
+def test_puma_point_out_of_reach_near_its_base_axis(run_cli, tmp_path, method):
     # within the PUMA's distance bound, but on its base axis, which the shoulder offset d2
-    # keeps it from: Newton stalls and the error names the node point
+    # keeps the tool d2 − d6 from: refused before any Newton run (it used to stall there)
     (tmp_path / "p.csv").write_text("x,y,z\n0.1,0.1,0\n0,0,0.5\n-0.1,0.1,0\n0.1,-0.1,0\n0.1,0.1,0\n")
     res = run_cli("solve", "--robot", "puma", "--path-file", "p.csv", "--method", method,
                   "--out", "o.csv")
     assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
-    assert re.match(r"rik: error: node point s = 0\.3\d*: Newton did not reach goal", res.stderr)
+    assert re.match(r"rik: error: the path comes too near the z axis for the puma at s = 0\.3\d*, "
+                    r"near row 2: .* the arm keeps at least 0\.0185 away$", res.stderr)
+    assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("method, s", [("pinv", "0.005"), ("scheme2", "0.5")])
+def test_a_newton_run_that_fails_is_one_line_naming_the_node_point(run_cli, tmp_path, method, s):
+    res = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", method,
+                  "--set", "max_iter=1", "--out", "o.csv")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith(f"rik: error: node point s = {s}: Newton did not reach goal (")
+    assert "no convergence in 1 iteration; residual" in res.stderr
     assert not (tmp_path / "o.csv").exists()
 
 

@@ -72,6 +72,9 @@ def test_cycles_must_be_positive():
     st = rik.paper_setup("pendulum", 1)
     with pytest.raises(ValueError, match="cycles"):
         repeat_path(st.robot, st.path, st.q0, "pinv", cycles=0)
+    for bad in (True, float("nan"), "3", 2.5):  # True was one cycle; NaN a numpy message
+        with pytest.raises(ValueError, match="cycles must be a whole number from 1 to"):
+            repeat_path(st.robot, st.path, st.q0, "pinv", cycles=bad)
 
 
 def test_cli_drift_json(run_cli):

@@ -9,8 +9,9 @@ from rik import paper
 from rik.core.setups import robot_start
 from rik.beyond.obstacles import Disc, ObstacleTerm, clearance, loop_clearance
 from rik.beyond.placement import Placement, loop_at, summary, sweep
-from rik.beyond.start import (loop_length_from, manifold_lengths, null_space_basis,
-                              optimise_start, self_motion_curve, start_scan, starts_along)
+from rik.beyond.start import (loop_length_from, manifold_lengths, manifold_minimum,
+                              null_space_basis, optimise_start, self_motion_curve, start_scan,
+                              starts_along)
 from rik.beyond.sweep import SweepError, path_digest
 
 
@@ -42,8 +43,9 @@ def test_obstacle_term_refuses_a_spatial_arm():
 def test_self_motion_curve_stays_over_x0_and_closes():
     st = rik.paper_setup("pendulum", 1)
     curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=10.0)
-    # every traced point is projected onto x(0); the first is the paper's rounded q(0)
-    assert np.abs(st.robot.fk(curve[1:]) - st.path(0.0)).max() < 1e-8
+    # every traced point is projected onto x(0), the first too (the paper's q(0) is rounded)
+    assert np.abs(st.robot.fk(curve) - st.path(0.0)).max() < 1e-8
+    assert np.linalg.norm(curve[0] - st.q0) < 1e-3
     assert len(curve) > 10
     # closes: the last point is within one step of the first (angles wrapped), and the curve
     # goes round (its points are not all near the start)
@@ -264,3 +266,106 @@ def test_a_placement_file_from_before_the_d_column_is_refused_naming_it(tmp_path
                                          "file that rik wrote before it added it, or another"):
         sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
     assert out.read_text().count("\n") == 2  # left as it was
+
+
+def test_self_motion_curve_from_a_start_off_x0_is_traced_on_x0_and_closes():
+    # the trace used to start at q itself: 0.06 off x(0), the scan's first start failed, and
+    # 0.2 rad off the closure test compared against a point off the curve and never held
+    st = rik.paper_setup("pendulum", 1)
+    x0 = st.path(0.0)
+    on = self_motion_curve(st.robot, x0, st.q0, step_deg=10.0)
+    for shift in (0.05, 0.2):
+        curve = self_motion_curve(st.robot, x0, st.q0 + shift, step_deg=10.0)
+        assert np.abs(st.robot.fk(curve) - x0).max() < 1e-8
+        gap = np.linalg.norm(np.angle(np.exp(1j * (curve[-1] - curve[0]))))
+        assert gap < 2 * np.deg2rad(10.0) and abs(len(curve) - len(on)) <= 1
+
+
+def test_self_motion_curve_and_manifold_minimum_refuse_what_they_cannot_trace():
+    st, puma = rik.paper_setup("pendulum", 1), rik.paper_setup("puma", 1)
+    x0 = st.path(0.0)
+    for bad in (0, -2.0, 200.0, float("nan"), True):
+        with pytest.raises(ValueError, match="step_deg must be a number of degrees in"):
+            self_motion_curve(st.robot, x0, st.q0, step_deg=bad)
+        with pytest.raises(ValueError, match="step_deg must be a number of degrees in"):
+            manifold_minimum(st.robot, x0, st.q0, lambda q: q[0], step_deg=bad)
+    with pytest.raises(ValueError, match="max_points must be a whole number >= 4"):
+        self_motion_curve(st.robot, x0, st.q0, max_points=3)
+    # the PUMA has three degrees of redundancy: it used to follow one null vector silently
+    with pytest.raises(ValueError, match="n − m = 6 − 3 = 3"):
+        manifold_minimum(puma.robot, puma.path(0.0), puma.q0, lambda q: q[0])
+    with pytest.raises(ValueError, match="n − m = 6 − 3 = 3"):
+        self_motion_curve(puma.robot, puma.path(0.0), puma.q0)
+    # stretched out straight, J has rank 1 and a 2-D null space: named as a singularity
+    with pytest.raises(ValueError, match=r"J is singular at q = \[0.0, 0.0, 0.0\]° \(rank 1"):
+        self_motion_curve(st.robot, np.array([3.0, 0.0]), np.zeros(3))
+
+
+def test_starts_along_gives_no_start_twice():
+    st = rik.paper_setup("pendulum", 1)
+    curve = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=30.0)
+    assert len(np.unique(starts_along(curve, len(curve)), axis=0)) == len(curve)
+    with pytest.raises(ValueError, match=f"the curve has {len(curve)} points"):
+        starts_along(curve, len(curve) + 1)
+    with pytest.raises(ValueError, match="whole number of starts"):
+        starts_along(curve, 2.0)
+
+
+def test_a_path_within_the_inner_reach_is_out_of_reach_not_a_failed_loop():
+    # a link longer than the other two together keeps the tool 0.4 from the base: a circle
+    # inside that hole was 'no loop found', one partly inside it too
+    arm = rik.PlanarPendulum(a=(1.0, 0.3, 0.3))
+    df = sweep(arm, 1, [0.0, 1.0], [0.0], radius=0.2, levels=3, scheduler="inline")
+    assert list(df["status"]) == ["out of reach", "ok"]
+    assert "too near the base for the pendulum" in df["reason"][0]
+    assert "keeps at least 0.4 away" in df["reason"][0]
+
+
+def test_a_puma_path_near_its_z_axis_is_out_of_reach():
+    # Path 2 at the origin (R = 0.09) comes 0.018 m from the z axis, which the tool cannot
+    # come nearer than d2 − d6 = 0.0185 m: it was an 'ok' row of 515° with d = 0.09 m
+    puma = rik.Puma()
+    row = loop_at(Placement(puma, 2, (0.0, 0.0, 0.0), 0.09, 3))
+    assert row["status"] == "out of reach" and "too near the z axis for the puma" in row["reason"]
+    assert "keeps at least 0.0185 away" in row["reason"]
+
+
+def test_an_optimal_failure_at_the_edge_of_the_reach_is_no_placement_without_a_loop():
+    # the book's map: the circle centred (0, -2.1) touches the reach 3, where the arm is
+    # stretched straight; the optimal method's SQP stalls there, Scheme 2 closes a loop
+    arm = rik.PlanarPendulum()
+    job = Placement(arm, 1, (0.0, -2.1, 0.0), 0.9, 6)
+    failed = loop_at(job)
+    assert failed["status"] == "no loop found" and "OptimalError: SQP stopped" in failed["reason"]
+    closed = loop_at(job, method="scheme2")
+    assert closed["status"] == "ok" and np.isfinite(closed["length_deg"])
+    path = rik.make_path(1, center=job.center, radius=0.9, dim=2)
+    assert closed["length_deg"] == rik.solve(arm, path, robot_start(arm, path), "scheme2",
+                                             levels=6).length_deg
+
+
+def test_placement_grids_are_checked_before_any_cell_runs():
+    from rik.beyond.placement import cells, centres
+
+    arm = rik.PlanarPendulum()
+    for n in (0, -1, True, 2.0):
+        with pytest.raises(ValueError, match="number of centres must be a whole number"):
+            centres(arm, n)
+    with pytest.raises(ValueError, match="does not fit within the pendulum's reach 3"):
+        centres(arm, 3, radius=3.5)
+    for xs, ys, radius, match in (([], [0.0], 0.9, "the grid has no cells"),
+                                  ([np.nan], [0.0], 0.9, "three finite numbers"),
+                                  ([0.0], [np.inf], 0.9, "three finite numbers"),
+                                  ([0.0], [0.0], -1.0, "radius must be a positive number"),
+                                  ([[0.0]], [0.0], 0.9, "flat sequences of centres")):
+        with pytest.raises(ValueError, match=match):
+            cells(arm, 1, xs, ys, radius=radius)
+    with pytest.raises(ValueError, match="unknown path 3"):
+        cells(arm, 3, [0.0], [0.0])
+
+
+def test_placement_summary_of_a_map_without_loops():
+    info = summary(sweep(rik.PlanarPendulum(), 1, [2.5], [0.0], levels=3, scheduler="inline"),
+                   0.9)
+    assert (info["n"], info["n_ok"], info["n_out"]) == (1, 0, 1)
+    assert np.isnan(info["best_length"]) and np.isnan(info["best_x"])

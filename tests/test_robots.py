@@ -146,3 +146,23 @@ def test_the_puma_s_reach_is_the_wrist_centre_s_plus_the_tool_by_hand():
     assert stretched < r.reach
     samples = np.random.default_rng(0).uniform(-np.pi, np.pi, (20000, 6))
     assert np.linalg.norm(r.fk(samples), axis=1).max() <= r.reach
+
+
+def test_inner_reach_is_a_bound_and_attained():
+    # the PUMA: x² + y² = A² + B² with B = d2 + d6 s4 s5; A = 0 at q2 = 0, q3 = −π/2 (a2 = d4),
+    # s4 s5 = −1 at q4 = π/2, q5 = −π/2: the tool is d2 − d6 from the z axis
+    r, p = rik.Puma(), paper.PUMA_PARAMETERS
+    assert r.inner_reach == pytest.approx(p["d2"] - p["d6"], rel=1e-12)
+    q = np.array([0.0, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, 0.0])
+    assert np.hypot(*r.fk(q)[:2]) == pytest.approx(r.inner_reach, rel=1e-9)
+    samples = np.random.default_rng(1).uniform(-np.pi, np.pi, (20000, 6))
+    assert np.hypot(*r.fk(samples)[:, :2].T).min() >= r.inner_reach
+    assert rik.Puma(d6=0.1).inner_reach == 0.0  # a tool longer than the offset reaches the axis
+    # the pendulum: a link longer than the other two together, folded back on them
+    arm = rik.PlanarPendulum(a=(1.0, 0.3, 0.3))
+    assert arm.inner_reach == pytest.approx(0.4, rel=1e-12)
+    assert np.linalg.norm(arm.fk(np.array([0.0, np.pi, 0.0]))) == pytest.approx(0.4, rel=1e-12)
+    samples = np.random.default_rng(2).uniform(-np.pi, np.pi, (20000, 3))
+    assert np.linalg.norm(arm.fk(samples), axis=1).min() >= arm.inner_reach
+    assert rik.PlanarPendulum().inner_reach == 0.0 and rik.PlanarPendulum(
+        a=(0.3, 1.0, 0.3)).inner_reach == pytest.approx(0.4, rel=1e-12)

@@ -54,7 +54,11 @@ def test_the_repetitive_motion_predictor_steps_to_its_own_goal(gain):
 def test_a_tracker_that_fails_names_the_s_of_the_goal_it_missed():
     pts = np.array([[0.1, 0.1, 0.0], [0.0, 0.0, 0.5], [-0.1, 0.1, 0.0], [0.1, -0.1, 0.0]])
     path = rik.path_from_points(pts, close=True)
-    st, _ = rik.user_setup(rik.Puma(), path)
+
+    class NoInnerReach(rik.Puma):  # so the axis the path crosses is left to Newton to find
+        inner_reach = 0.0
+
+    st, _ = rik.user_setup(NoInnerReach(), path)
     with pytest.raises(rik.NewtonError) as info:
         rik.solve(st.robot, path, st.q0, "pinv")
     err = info.value

@@ -83,8 +83,9 @@ def repeat_path(robot, path, q0, method, cycles=10, variant=None, progress=None,
     >>> tracker[1]["gap_deg"] > tracker[0]["gap_deg"] > 1  # it drifts further each cycle
     True
     """
-    if int(cycles) != cycles or not 1 <= cycles <= MAX_CYCLES:
-        raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles}")
+    if (isinstance(cycles, bool) or not isinstance(cycles, (int, float, np.integer, np.floating))
+            or not (np.isfinite(cycles) and int(cycles) == cycles and 1 <= cycles <= MAX_CYCLES)):
+        raise ValueError(f"cycles must be a whole number from 1 to {MAX_CYCLES}, got {cycles!r}")
     if posture_cost is not None and method != "pink":
         raise OptionError("posture_cost is an option of method 'pink' only")
     if method == "pink":

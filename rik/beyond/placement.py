@@ -43,7 +43,12 @@ def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
     >>> centres(PlanarPendulum(), 3).round(6).tolist()
     [-2.1, 0.0, 2.1]
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"the number of centres must be a whole number >= 1, got {n!r}")
     span = robot.reach - radius
+    if not span >= 0:  # also a NaN radius
+        raise ValueError(f"a circle of radius {radius!r} does not fit within the {robot.name}'s "
+                         f"reach {robot.reach:g} wherever its centre is")
     return np.linspace(-span, span, n) if n > 1 else np.zeros(1)
 
 
@@ -66,10 +71,16 @@ class Placement:
                 "radius": self.radius, "levels": self.levels}
 
 
-def loop_at(job: Placement) -> dict:
+def loop_at(job: Placement, method="optimal") -> dict:
     """The optimal loop's length and its d of eq. (12) (``max_mid_error``: how far the loop
     strays from the path between its nodes) for one placement, or NaN with the status and the
-    reason."""
+    reason: 'out of reach' (:func:`rik.core.setups.check_reach`) or 'no loop found' (the
+    method found none from the start: no start on x(0) from the neutral posture, or its run
+    failed, e.g. an SQP that does not converge where the circle touches the edge of the
+    reach and the arm is stretched straight).
+
+    ``method`` is another method that reads ``levels`` ('scheme2') for the same placement,
+    start and node count: it tells whether a loop exists where the optimal one failed."""
     robot = job.robot
     path = make_path(job.path_number, center=job.center, radius=job.radius, dim=robot.task_dim)
     try:
@@ -79,7 +90,7 @@ def loop_at(job: Placement) -> dict:
                 "reason": str(exc)}
     try:
         q0 = robot_start(robot, path)  # a URDF arm's start keeps off its limits
-        loop = solve(robot, path, q0, "optimal", levels=job.levels)
+        loop = solve(robot, path, q0, method, levels=job.levels)
     except (ReachError, NewtonError, OptimalError, LoopError, np.linalg.LinAlgError) as exc:
         return {"length_deg": np.nan, "max_mid_error": np.nan, "status": "no loop found",
                 "reason": f"{type(exc).__name__}: {exc}"}
@@ -91,14 +102,24 @@ def cells(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0,
           levels=MAP_LEVELS) -> list[Placement]:
     """The sweep's cells: x varies fastest, then y.
 
-    A bad ``levels`` is refused here, before any cell runs, and so is a ``z`` other than 0 for
-    an arm whose task is the plane (its paths have no z, and every row would say the same)."""
+    A bad ``levels``, path number, radius or centre (not finite) is refused here, before any
+    cell runs, and so is an empty grid and a ``z`` other than 0 for an arm whose task is the
+    plane (its paths have no z, and every row would say the same)."""
     options_for("optimal", levels=levels)
     if robot.task_dim == 2 and z != 0:
         raise ValueError(f"z={z!r}: the {robot.name}'s task is the plane, its paths have no z")
+    xs, ys = np.atleast_1d(xs), np.atleast_1d(ys)
+    if xs.ndim != 1 or ys.ndim != 1:
+        raise ValueError(f"xs and ys are flat sequences of centres, got shapes {xs.shape} and "
+                         f"{ys.shape}")
+    if not (xs.size and ys.size):
+        raise ValueError(f"the grid has no cells: {xs.size} x and {ys.size} y values")
+    centres = [(x, y, z) for y in ys for x in xs]
+    for c in centres:  # the path's own checks: its number, radius and centre
+        make_path(path_number, center=c, radius=radius, dim=robot.task_dim)
     digest = robot_digest(robot)
-    return [Placement(robot, path_number, (float(x), float(y), float(z)), float(radius), levels,
-                      digest) for y in ys for x in xs]
+    return [Placement(robot, path_number, tuple(map(float, c)), float(radius), levels, digest)
+            for c in centres]
 
 
 def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MAP_LEVELS,
@@ -126,10 +147,12 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MA
 
 
 def summary(df, radius) -> dict:
-    """Mean lengths of placements whose circle encloses the base and of the others, and the best."""
+    """Mean lengths of placements whose circle encloses the base and of the others, and the
+    best (NaN where no placement gave a loop)."""
     ok = df[df["status"] == "ok"]
     encloses = np.hypot(ok["x"], ok["y"]) < radius
-    best = ok.loc[ok["length_deg"].idxmin()]
+    best = ok.loc[ok["length_deg"].idxmin()] if len(ok) else dict.fromkeys(
+        ("length_deg", "x", "y"), np.nan)
     return {"n": int(len(df)), "n_ok": int(len(ok)),
             "n_out": int((df["status"] == "out of reach").sum()),
             "n_failed": int((df["status"] == "no loop found").sum()),

@@ -33,22 +33,49 @@ def null_space_basis(robot, q):
     return Vt[rank:].T
 
 
+def null_direction(robot, q) -> np.ndarray:
+    """The unit vector spanning the null space of J(q), or a ValueError that says why there is
+    not exactly one (n − m ≠ 1, or J singular at q)."""
+    basis = null_space_basis(robot, q)
+    if basis.shape[1] != 1:
+        n, m = robot.n_joints, robot.task_dim
+        why = (f"the {robot.name} has n − m = {n} − {m} = {n - m}" if n - m != 1 else
+               f"J is singular at q = {np.round(np.rad2deg(q), 4).tolist()}° (rank "
+               f"{n - basis.shape[1]} < {m}): start from a configuration off the singularity")
+        raise ValueError(f"the self-motion manifold is traced where it is a curve, with exactly "
+                         f"one degree of redundancy: {why}")
+    return basis[:, 0]
+
+
+def _check_step(who, name, value, high=90.0):
+    if (isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating))
+            or not 0 < value <= high):
+        raise ValueError(f"{who}: {name} must be a number of degrees in (0, {high:g}], "
+                         f"got {value!r}")
+
+
 def self_motion_curve(robot, x, q, step_deg=2.0, max_points=2000):
     """Trace the one-dimensional self-motion manifold through q (n − m = 1) until it closes.
 
-    Steps of ``step_deg`` along the null-space direction, each projected back onto k(q) = x.
-    Returns the configurations (N, n) in order, starting at q; raises RuntimeError when the
-    curve has not closed after ``max_points`` points.
+    The trace starts at the projection of q onto k(q) = x (:func:`project`: q itself to
+    rounding when it is on it) and steps ``step_deg`` along the null-space direction, each step
+    projected back onto k(q) = x. It follows the connected piece of the manifold through q:
+    where the manifold has more than one (the paper's pendulum when ‖x‖ < a1, one per sign of
+    the elbow), the others are not visited. Returns the configurations (N, n) in order;
+    raises RuntimeError when the curve has not closed after ``max_points`` points.
     """
+    _check_step("self_motion_curve", "step_deg", step_deg)
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) \
+            or max_points < 4:
+        raise ValueError(f"self_motion_curve: max_points must be a whole number >= 4, got "
+                         f"{max_points!r}")
+    x = np.asarray(x, dtype=float)
     h = np.deg2rad(step_deg)
-    pts = [np.asarray(q, dtype=float)]
-    direction = null_space_basis(robot, pts[0])[:, 0]
+    pts = [project(robot, x, joint_angles(q, robot, name="q"))]
+    direction = null_direction(robot, pts[0])
     for _ in range(max_points):
-        basis = null_space_basis(robot, pts[-1])
-        if basis.shape[1] != 1:
-            raise ValueError("self_motion_curve needs exactly one degree of redundancy")
-        d = basis[:, 0] * np.sign(basis[:, 0] @ direction)
-        nxt = project(robot, x, pts[-1] + h * d)
+        d = null_direction(robot, pts[-1])
+        nxt = project(robot, x, pts[-1] + h * d * np.sign(d @ direction))
         direction = nxt - pts[-1]
         if len(pts) > 3 and np.linalg.norm(np.angle(np.exp(1j * (nxt - pts[0])))) < h:
             return np.array(pts)
@@ -72,7 +99,7 @@ def optimise_start(robot, path, q0, method="optimal", spread_deg=5.0, max_evals=
 
     Nelder–Mead over coordinates α of the null space of J at q0 (initial simplex of
     ``spread_deg``), each trial start projected back onto x(0). Returns (best q0, best length,
-    length from the given q0).
+    length from q0 projected onto x(0), the first trial start).
     """
     x0 = path(0.0)
     q0 = joint_angles(q0, robot)
@@ -95,9 +122,12 @@ def optimise_start(robot, path, q0, method="optimal", spread_deg=5.0, max_evals=
 
 
 def starts_along(curve, n):
-    """``n`` starts spread evenly (by index) along a closed traced curve, the first at curve[0]."""
-    if n < 1:
-        raise ValueError(f"need at least one start, got {n}")
+    """``n`` starts spread evenly (by index) along a closed traced curve, the first at curve[0]
+    (at most one per point of the curve: more would repeat starts)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"need a whole number of starts >= 1, got {n!r}")
+    if n > len(curve):
+        raise ValueError(f"the curve has {len(curve)} points; ask for at most that many starts")
     idx = np.floor(np.linspace(0, len(curve), n, endpoint=False)).astype(int)
     return np.asarray(curve)[idx]
 
@@ -176,14 +206,16 @@ def manifold_minimum(robot, x, q, f, span_deg=3.0, step_deg=0.01):
     where a Newton run with null-space optimisation stops relative to the best configuration
     it could have reached.
     """
-    q = project(robot, x, np.asarray(q, dtype=float))
+    _check_step("manifold_minimum", "step_deg", step_deg)
+    _check_step("manifold_minimum", "span_deg", span_deg, high=360.0)
+    q = project(robot, x, joint_angles(q, robot, name="q"))
     h = np.deg2rad(step_deg)
-    d0 = null_space_basis(robot, q)[:, 0]
+    d0 = null_direction(robot, q)
     pts, arcs = [q], [0.0]
     for sign in (1.0, -1.0):
         cur, direction = q, sign * d0
         for k in range(1, int(round(span_deg / step_deg)) + 1):
-            basis = null_space_basis(robot, cur)[:, 0]
+            basis = null_direction(robot, cur)
             nxt = project(robot, x, cur + h * basis * np.sign(basis @ direction))
             direction, cur = nxt - cur, nxt
             pts.append(cur)

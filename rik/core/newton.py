@@ -362,7 +362,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
         over = active[iters[active] >= opt.max_iter]
         if over.size:
             i = over[0]
-            raise NewtonError(f"no convergence in {opt.max_iter} iterations", i, goals[i],
+            plural = "s" if opt.max_iter != 1 else ""
+            raise NewtonError(f"no convergence in {opt.max_iter} iteration{plural}", i, goals[i],
                               err[i], q[i])
         erra = err[active]
         cand, length, damped = _candidates(robot, q, active, goals[active], x[active],

@@ -1,11 +1,13 @@
-"""A drift-free local tracker: the repetitive-motion scheme of Zhang et al.
+"""A local tracker that pulls back towards q(0): the repetitive-motion scheme of Zhang et al.
 
 It minimises ½‖q̇ + κ(q − q(0))‖² subject to J q̇ = ẋ, whose closed form
 
     q̇ = J#ẋ − κ (I − J#J)(q − q(0))
 
 pulls the configuration back towards q(0) inside the null space while the tool follows the
-path. It does not close the loop in one cycle, but the gap shrinks from cycle to cycle.
+path. It does not close the loop: a strong enough gain κ holds the gap to q(0) at a small
+constant cycle after cycle, where the pseudo-inverse tracker drifts; a weak one lets the
+posture slide away along the self-motion manifold (the book's chapter 7 measures both).
 """
 from __future__ import annotations
 

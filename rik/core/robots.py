@@ -99,6 +99,12 @@ class PlanarPendulum:
         """Largest distance from the base the end-effector can reach."""
         return float(sum(self.a))
 
+    @property
+    def inner_reach(self) -> float:
+        """Smallest distance from the base the end-effector can reach: a link longer than the
+        other two together cannot fold back to the base (0 for the paper's equal links)."""
+        return float(max(0.0, 2 * max(self.a) - sum(self.a)))
+
     def _angles(self, q):
         q = _as_config(q, 3)
         return np.cumsum(q, axis=-1)  # q1, q1+q2, q1+q2+q3
@@ -193,6 +199,13 @@ class Puma:
         hypot(d2, a2 + d4), plus d6 along the approach (triangle inequality; attained, with
         the approach along the wrist centre's direction)."""
         return float(np.hypot(self.d2, self.a2 + self.d4) + self.d6)
+
+    @property
+    def inner_reach(self) -> float:
+        """The end-effector's smallest distance from the z axis (joint 1's): in eq. (19)
+        x² + y² = A² + B² ≥ B² with B = d2 + d6 s4 s5 ≥ d2 − d6, attained where A = 0 and
+        s4 s5 = −1 (0 when d6 ≥ d2)."""
+        return float(max(0.0, self.d2 - self.d6))
 
     def _trig(self, q):
         # one cos and one sin call for all joints (numpy call overhead dominates small batches)

@@ -136,7 +136,10 @@ def check_reach(robot, path, n=PATH_SAMPLES):
 
     ‖x(s)‖ is checked at s = j/n and, for a spline path, at every knot and every critical
     point of ‖x(s)‖² inside its pieces (where the spline may bulge out between samples).
-    A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot with a
+    A point up to ``REACH_REL`` of the reach beyond it counts as rounding. A robot that
+    states an ``inner_reach`` (the smallest distance from joint 1's axis, the z axis, that its
+    tool can have: a planar arm's from its base) has the path's distance from that axis
+    checked the same way, from below. A robot with a
     ``check_reach(path)`` method of its own (an arm from URDF, whose reach is measured from
     its first joint) is checked by it instead, given ``n`` too where it takes it
     (``check_reach(path, n=...)``).
@@ -160,22 +163,38 @@ def check_reach(robot, path, n=PATH_SAMPLES):
             own(path, n=n)
         return
     reach = getattr(robot, "reach", None)
-    if reach is None:
+    inner = getattr(robot, "inner_reach", 0.0)
+    if reach is None and not inner:
         return
-    s = np.concatenate([np.arange(n + 1) / n, getattr(path, "knots", []), critical_points(path)])
+    knots = getattr(path, "knots", None)
+    s = np.concatenate([np.arange(n + 1) / n, knots if knots is not None else [],
+                        critical_points(path), critical_points(path, dims=2) if inner else []])
     s = np.unique(np.clip(s, 0.0, 1.0))
-    dist = np.linalg.norm(path(s), axis=1)
-    out = np.flatnonzero(dist > reach * (1 + REACH_REL))
-    if out.size:
-        j = out[0]
+    x = path(s)
+
+    def where(j):
         near = ""
-        knots = getattr(path, "knots", None)
         if knots is not None:
             near = f", near row {int(np.argmin(np.abs(knots - s[j]))) % (len(knots) - 1) + 1}"
-        point = ", ".join(f"{v:.4g}" for v in path(s[j]))
-        d_txt, r_txt = digits_apart(dist[j], reach)
-        raise ReachError(f"the path leaves the {robot.name}'s reach at s = {s[j]:.4g}{near}: "
-                         f"({point}) is {d_txt} from the base, the arm reaches {r_txt}")
+        return f"s = {s[j]:.4g}{near}: ({', '.join(f'{v:.4g}' for v in x[j])})"
+
+    if reach is not None:
+        dist = np.linalg.norm(x, axis=1)
+        out = np.flatnonzero(dist > reach * (1 + REACH_REL))
+        if out.size:
+            j = out[0]
+            d_txt, r_txt = digits_apart(dist[j], reach)
+            raise ReachError(f"the path leaves the {robot.name}'s reach at {where(j)} is {d_txt} "
+                             f"from the base, the arm reaches {r_txt}")
+    if inner:  # the hole round joint 1's axis (the base of a planar arm) the tool cannot enter
+        axis = np.linalg.norm(x[:, :2], axis=1)
+        out = np.flatnonzero(axis < inner * (1 - REACH_REL))
+        if out.size:
+            j = out[0]
+            d_txt, r_txt = digits_apart(axis[j], inner)
+            what = "the base" if x.shape[1] == 2 else "the z axis"
+            raise ReachError(f"the path comes too near {what} for the {robot.name} at {where(j)} "
+                             f"is {d_txt} from {what}, the arm keeps at least {r_txt} away")
 
 
 START_TOL = 1e-6  # how close to x(0) start_on_path puts q(0), whatever the sweep's tolerance
