@@ -455,7 +455,7 @@ def test_user_setup_keeps_its_tolerance_and_refuses_a_bad_one():
 @pytest.mark.parametrize("change, words", [
     ({"tol": 10 ** 400}, "tol must be finite, got a whole number of 401 digits"),
     ({"tol": 10 ** 5000}, "tol must be finite, got a whole number of more digits than"),
-    ({"singular_threshold": 1e300}, r"singular_threshold must be <= 1e\+150"),
+    ({"singular_threshold": 1e300}, r"singular_threshold is a fraction of ‖J‖ and must lie in"),
 ])
 def test_settings_beyond_a_float_are_refused_by_name(change, words):
     with pytest.raises(OptionError, match=words):
@@ -482,3 +482,36 @@ def test_pink_is_pointed_to_its_own_functions_and_its_option_refused_by_name():
 
     with pytest.raises(OptionError, match="posture_cost is an option of method 'pink' only"):
         repeat_path(ST.robot, ST.path, ST.q0, "pinv", cycles=1, posture_cost=1.0)
+
+
+@pytest.mark.parametrize("tol", [1e-7, 1e-9])
+def test_user_setup_finds_a_start_its_own_tolerance_accepts(tol):
+    # the start was found to START_TOL = 1e-6 whatever the tolerance: a tighter one refused it
+    path = rik.make_path(1, dim=2)
+    st, found = rik.user_setup(rik.PlanarPendulum(), path, tol=tol)
+    assert found and np.linalg.norm(st.robot.fk(st.q0) - path(0.0)) < 0.1 * tol
+    assert st.solve("scheme2", levels=3).max_node_error < tol
+    loose, _ = rik.user_setup(rik.PlanarPendulum(), path, tol=1e-3)  # START_TOL, as before
+    assert np.array_equal(loose.q0, rik.core.setups.start_on_path(loose.robot, path))
+
+
+def test_a_robot_s_own_start_is_given_the_tolerance_where_it_takes_it():
+    from rik.core.setups import robot_start
+
+    seen = []
+
+    class Own(rik.PlanarPendulum):
+        def start_on(self, path, tol=None):
+            seen.append(tol)
+            return rik.core.setups.start_on_path(self, path)
+
+    class PathOnly(rik.PlanarPendulum):
+        def start_on(self, path):
+            seen.append("path only")
+            return rik.core.setups.start_on_path(self, path)
+
+    path = rik.make_path(1, dim=2)
+    robot_start(Own(), path, tol=1e-8)
+    robot_start(Own(), path)
+    robot_start(PathOnly(), path, tol=1e-8)
+    assert seen == [1e-9, 1e-6, "path only"]

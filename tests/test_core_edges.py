@@ -30,7 +30,10 @@ def test_min_step_equal_to_step_is_refused():
 
 def test_upper_bounds_are_inclusive():
     assert NewtonOptions(n_search=MAX_SEARCH).n_search == MAX_SEARCH
-    assert NewtonOptions(singular_threshold=1e150).singular_threshold == 1e150
+    assert NewtonOptions(singular_threshold=0.999).singular_threshold == 0.999
+    with pytest.raises(OptionError, match=r"singular_threshold is a fraction of ‖J‖ and must lie "
+                                          r"in \(0, 1\), got 1"):
+        NewtonOptions(singular_threshold=1)
     assert Scheme2Options(levels=MAX_LEVELS).levels == MAX_LEVELS
 
 
@@ -42,11 +45,46 @@ def test_an_empty_winding_class_is_refused():
 # --- the damped pseudo-inverse's screen ------------------------------------------------------------------
 
 def test_small_trace_does_not_pass_the_screen():
-    # σ_min = √5e-7 ≈ 7.1e-4 < 1e-3 while tr(JJᵀ) = 0.1: λ_min ≥ det/tr^(m−1) must not be
-    # loosened to det/tr^m
-    J = np.array([[np.sqrt(0.1), 0.0, 0.0], [0.0, np.sqrt(5e-7), 0.0]])
+    # σ_min = 3e-4 < 1e-3·‖J‖ = 3.16e-4 while tr(JJᵀ) = 0.1: the screen det ≥ thr²·tr^m (from
+    # λ_min ≥ det/tr^(m−1)) must not be loosened to det ≥ thr²·tr^(m+1)
+    J = np.array([[np.sqrt(0.1), 0.0, 0.0], [0.0, 3e-4, 0.0]])
     _, damped = pseudo_inverse(J)
     assert bool(damped)
+    _, damped = pseudo_inverse(np.array([[np.sqrt(0.1), 0.0, 0.0], [0.0, 3.2e-4, 0.0]]))
+    assert not bool(damped)
+
+
+def test_the_damped_pseudo_inverse_does_not_depend_on_the_unit_of_length():
+    # a batch of regular, near-singular (0.01° from stretched) and singular Jacobians: scaled
+    # by c, J# scales by 1/c and the same rows are damped (an absolute threshold damped every
+    # row of a millimetre arm, and a damping γ in length² swamped its JJᵀ)
+    qs = np.deg2rad([[30.0, 40.0, 50.0], [30.0, 0.01, 0.0], [30.0, 0.0, 0.0]])
+    J = PEND.jacobian(qs)
+    Jp, damped = pseudo_inverse(J)
+    assert damped.tolist() == [False, True, True]
+    for c in (1e-3, 1e3):
+        Jc, dc = pseudo_inverse(c * J)
+        assert dc.tolist() == damped.tolist()
+        assert np.abs(Jc * c - Jp).max() < 1e-12 * np.abs(Jp).max()  # rounding only
+
+
+def test_a_zero_jacobian_is_damped_to_a_zero_inverse():
+    Jp, damped = pseudo_inverse(np.zeros((2, 2, 3)))
+    assert damped.tolist() == [True, True] and np.array_equal(Jp, np.zeros((2, 3, 2)))
+
+
+@pytest.mark.parametrize("method", ["pinv", "scheme1", "scheme2", "rmp"])
+def test_an_arm_a_thousand_times_smaller_gives_the_same_loop(method):
+    # the paper's pendulum and Path 1, links, path and tolerance times 1e-3: the loop was up to
+    # 0.58° off (pinv: 44 196 Newton iterations instead of 596), every J# damped
+    st = rik.paper_setup("pendulum", 1)
+    q0 = rik.core.setups.start_on_path(st.robot, st.path, guess=st.q0)
+    small = rik.PlanarPendulum(tuple(1e-3 * a for a in st.robot.a))
+    path = rik.make_path(1, center=(1e-3, 1e-3, 0.0), radius=0.9e-3, dim=2)
+    one = rik.solve(st.robot, st.path, q0, method, tol=1e-3)
+    other = rik.solve(small, path, q0, method, tol=1e-6)
+    assert other.iterations == one.iterations
+    assert np.abs(other.q - one.q).max() < 1e-10
 
 
 # --- the Newton iteration: caps, step rules, NaN --------------------------------------------------

@@ -76,8 +76,25 @@ def test_a_tolerance_below_the_rounding_is_named_as_the_cause():
                                           r"here; ask for 2.8e-14 or more") as exc:
         newton(PEND, Q, GOAL, options=NewtonOptions(tol=1e-18))
     assert exc.value.residual < 1e-14
-    with pytest.raises(NewtonError, match=r"\(goal out of reach, or a local minimum"):
-        newton(PEND, Q, [3.5, 0.0])  # far above the rounding: the reason as before
+    # far above the rounding: the arm ends stretched towards a goal beyond its reach
+    with pytest.raises(NewtonError, match=r"at a posture near a singular one \(σ_min\(J\)/‖J‖ = "
+                                          r".*\): the goal is out of reach, or steps of at most"):
+        newton(PEND, Q, [3.5, 0.0])
+
+
+def test_a_stall_names_a_near_singular_posture_only_where_j_is_near_singular():
+    from rik.core.newton import NEAR_SINGULAR, _stall_reason
+
+    goal = np.array([1.0, 1.0])
+    regular = PEND.jacobian(np.deg2rad([30.0, 40.0, 50.0]))
+    assert _stall_reason("stop", 0.1, goal, 1e-3, regular).endswith(
+        "stop (goal out of reach, or a local minimum of the error)")
+    assert _stall_reason("stop", 0.1, goal, 1e-3) == _stall_reason("stop", 0.1, goal, 1e-3,
+                                                                   regular)
+    # σ_min/‖J‖ just below and just above the bound, on a diagonal J
+    for r, near in ((0.99 * NEAR_SINGULAR, True), (1.01 * NEAR_SINGULAR, False)):
+        J = np.diag([1.0, r / np.sqrt(1 - r * r)])  # σ_min / ‖J‖_F = r
+        assert ("near a singular one" in _stall_reason("stop", 0.1, goal, 1e-3, J)) == near
 
 
 def test_iteration_cap_raises():
@@ -90,7 +107,8 @@ def test_damped_pseudo_inverse_near_a_singular_configuration():
     J = PEND.jacobian(stretched)
     Jp, damped = rik.pseudo_inverse(J, singular_threshold=1e-3, damping=1e-4)
     assert damped and np.isfinite(Jp).all()
-    lam = 1e-4
+    lam = 1e-4 * (J ** 2).sum()  # γ relative to ‖J‖² = 14: the links 3, 2, 1 from each joint
+    assert (J ** 2).sum() == pytest.approx(14.0)
     assert np.allclose(Jp, J.T @ np.linalg.inv(J @ J.T + lam * np.eye(2)))
     # the run from a singular start still reaches a reachable goal
     r = newton(PEND, stretched, [1.5, 1.5])
@@ -100,13 +118,14 @@ def test_damped_pseudo_inverse_near_a_singular_configuration():
 @pytest.mark.parametrize("bend_deg, damped", [(0.01, True), (0.5, False), (1.0, False)])
 def test_damping_starts_near_a_singular_configuration_at_the_default_threshold(bend_deg, damped):
     # the smallest singular value of J at q = (30°, bend, 0) is 0.0104·bend/° (to 1 % up to
-    # 1°): 1.04e-4 at 0.01°, below the default threshold 1e-3 although det(JJᵀ) = 1.5e-7 > 0;
-    # 5.2e-3 at 0.5° and 1.04e-2 at 1°, above it (0.5° is below ten times it, 1° just above)
+    # 1°) and ‖J‖ = √14 = 3.74: 1.04e-4 at 0.01°, below the default threshold 1e-3·‖J‖ =
+    # 3.7e-3 although det(JJᵀ) = 1.5e-7 > 0; 5.2e-3 at 0.5° and 1.04e-2 at 1°, above it
     q = np.deg2rad([30.0, bend_deg, 0.0])
     J = PEND.jacobian(q)
     sigma = np.linalg.svd(J, compute_uv=False)[-1]
     assert np.isclose(sigma, 0.0104 * bend_deg, rtol=0.01)
-    assert (sigma < NewtonOptions().singular_threshold) == damped
+    assert np.isclose(np.linalg.norm(J), np.sqrt(14.0), rtol=1e-3)
+    assert (sigma < NewtonOptions().singular_threshold * np.linalg.norm(J)) == damped
     # a goal 2e-3 from k(q) along J's range: one Newton step, damped or not, reaches it
     u = np.linalg.svd(J)[0][:, 0]
     out = newton(PEND, q, PEND.fk(q) + 2e-3 * u)
@@ -203,7 +222,7 @@ def test_damped_pseudo_inverse_of_an_exactly_singular_pose_jacobian():
     J[4, [1, 3, 5]] = 1.0  # ... and turn it about y: rank 3, JJᵀ singular
     Jp, damped = rik.pseudo_inverse(J)
     assert damped and np.isfinite(Jp).all()
-    gamma = NewtonOptions().damping  # the damped inverse Jᵀ(JJᵀ + γI)⁻¹
+    gamma = NewtonOptions().damping * (J ** 2).sum()  # Jᵀ(JJᵀ + γ‖J‖²I)⁻¹
     assert np.allclose(Jp, J.T @ np.linalg.inv(J @ J.T + gamma * np.eye(6)))
     # in a batch, the regular rows keep the exact J# = Jᵀ(JJᵀ)⁻¹
     regular = np.eye(6, 7)

@@ -272,11 +272,28 @@ def test_the_coarsest_grids_the_options_accept_give_a_loop(robot, grid):
 
 def test_a_loose_kkt_tol_cannot_return_nodes_off_the_path():
     st = rik.paper_setup("pendulum", 2)
-    with pytest.raises(OptimalError, match=r"with a node 0\.1\d* off the path, beyond the "
-                                           r"tolerance 0\.001; lower kkt_tol"):
+    with pytest.raises(OptimalError, match=r"with a node 0\.1\d* off the path, not within "
+                                           r"the tolerance 0\.001; lower kkt_tol"):
         st.solve("optimal", levels=5, kkt_tol=1.0)
     loop = st.solve("optimal", levels=5, kkt_tol=1e-3)  # loose, but its nodes are on the path
-    assert loop.max_node_error <= st.tol
+    assert loop.max_node_error < st.tol
+
+
+def test_an_optimal_node_exactly_at_the_tolerance_is_not_within_it(monkeypatch):
+    # Newton stops only below the tolerance (err < tol); the optimal loop accepted err == tol
+    import rik.beyond.optimal as optimal
+
+    made = optimal.make_loop
+
+    def at_tol(*args, **kwargs):
+        loop = made(*args, **kwargs)
+        loop.max_node_error = 1e-3
+        return loop
+
+    monkeypatch.setattr(optimal, "make_loop", at_tol)
+    st = rik.paper_setup("pendulum", 1)
+    with pytest.raises(OptimalError, match=r"with a node 0\.001 off the path, not within"):
+        st.solve("optimal", levels=3)
 
 
 def test_the_optimal_loop_s_progress_ends_complete():

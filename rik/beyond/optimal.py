@@ -651,10 +651,10 @@ def _optimal_loop(robot, path, q0, options, warm, progress):
     loop = make_loop(robot, path, s, q, method="optimal", seconds=clock() - t0,
                      iterations=iterations, fk_evals=fk_evals, options=options.as_dict(),
                      winding=k)
-    if loop.max_node_error > options.newton.tol:  # a loose kkt_tol let the nodes stay off
+    if not loop.max_node_error < options.newton.tol:  # a loose kkt_tol left the nodes off
         raise OptimalError(f"the SQP stopped at a KKT residual of {kkt:.3g} (kkt_tol "
                            f"{tol:g}) with a node {loop.max_node_error:.3g} off the path, "
-                           f"beyond the tolerance {options.newton.tol:g}; lower kkt_tol")
+                           f"not within the tolerance {options.newton.tol:g}; lower kkt_tol")
     loop.info = {"kkt_residual": kkt, "sqp_iterations": iterations, "energy": loop.energy,
                  "warm_start": label, "warm_length_deg": trajectory_length(wq),
                  "warm_seconds": warm_seconds, "sqp_seconds": sqp_seconds[-1],

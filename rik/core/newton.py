@@ -100,11 +100,14 @@ class NewtonResult:
 
 def pseudo_inverse(J, singular_threshold=NewtonOptions.singular_threshold,
                    damping=NewtonOptions.damping):
-    """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γI)⁻¹ near singular configurations.
+    """J# = Jᵀ(JJᵀ)⁻¹ of eq. (6), damped to Jᵀ(JJᵀ + γ‖J‖²I)⁻¹ near singular configurations.
 
     Batched over leading axes. A matrix counts as near-singular when its smallest singular
-    value, √λ_min(JJᵀ), is below ``singular_threshold``; γ is ``damping``. The defaults are
-    those of :class:`NewtonOptions`.
+    value, √λ_min(JJᵀ), is below ``singular_threshold`` times its size ‖J‖, the Frobenius norm
+    √tr(JJᵀ); γ is ``damping``. Both are relative to ‖J‖, so neither depends on the task's unit
+    of length: an arm and the same arm drawn a thousand times smaller get the same steps (an
+    absolute threshold damped every step of a small arm). A zero J is damped (its J# is 0).
+    The defaults are those of :class:`NewtonOptions`.
 
     Returns
     -------
@@ -120,16 +123,19 @@ def pseudo_inverse(J, singular_threshold=NewtonOptions.singular_threshold,
     Jt = np.swapaxes(J, -1, -2)
     G = J @ Jt
     m, limit = G.shape[-1], singular_threshold ** 2
+    size = G.diagonal(0, -2, -1).sum(-1)  # ‖J‖² = tr(JJᵀ)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         G_inv, det = inverse_and_det(G)
-        # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so only rows failing it need λ_min
-        # (a zero Jacobian passes the screen as 0 >= 0: det > 0 sends it to λ_min, and damping)
-        maybe = ~((det >= limit * G.diagonal(0, -2, -1).sum(-1) ** (m - 1)) & (det > 0))
+        # cheap screen first: λ_min ≥ det(G) / tr(G)^(m−1), so λ_min ≥ limit·tr(G) holds where
+        # det(G) ≥ limit·tr(G)^m; only rows failing it need λ_min (a zero J fails: det = 0)
+        maybe = ~((det >= limit * size ** m) & (det > 0))
     damped = np.zeros(det.shape, dtype=bool)
     if maybe.any():
-        damped[maybe] = ~(smallest_eigenvalue(G[maybe]) >= limit)
+        damped[maybe] = ~((smallest_eigenvalue(G[maybe]) >= limit * size[maybe])
+                          & (size[maybe] > 0))
         if damped.any():
-            G_inv[damped] = inverse(G[damped] + damping * np.eye(m))
+            gamma = damping * np.where(size[damped] > 0, size[damped], 1.0)
+            G_inv[damped] = inverse(G[damped] + gamma[..., None, None] * np.eye(m))
     return Jt @ G_inv, damped
 
 
@@ -396,8 +402,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
             i = floor[0]
             raise NewtonError(_stall_reason(
                 f"the error stopped decreasing: even the pure Newton step gained less than "
-                f"{STALL_GAIN:g} of it over {STALL_WINDOW} steps", err[i], goals[i], opt.tol),
-                i, goals[i], err[i], q[i])
+                f"{STALL_GAIN:g} of it over {STALL_WINDOW} steps", err[i], goals[i], opt.tol,
+                robot.jacobian(q[i])), i, goals[i], err[i], q[i])
         for i in stuck[delta[stuck] < opt.min_step]:
             # an exactly singular start (a stretched arm) can sit on a saddle of the error
             # where J#e = 0: try one step along J's right singular vectors before giving up
@@ -407,7 +413,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                 fk_evals += 2 * robot.n_joints
                 continue
             raise NewtonError(_stall_reason("the error stopped decreasing", err[i], goals[i],
-                                            opt.tol), i, goals[i], err[i], q[i])
+                                            opt.tol, robot.jacobian(q[i])),
+                              i, goals[i], err[i], q[i])
         if record:
             path.append(q.copy())
         active = active[~(err[active] < opt.tol)]
@@ -424,14 +431,27 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
 ROUNDING_STEPS = 64
 
 
-def _stall_reason(what, residual, goal, tol) -> str:
-    """Why a run stopped short: a goal out of reach or a local minimum of the error, or, with
-    the residual at the rounding of the coordinates, a tolerance below what double precision
+# below this σ_min(J)/‖J‖ where a run stalls, the stall is named as a near-singular posture
+NEAR_SINGULAR = 0.05
+
+
+def _stall_reason(what, residual, goal, tol, J=None) -> str:
+    """Why a run stopped short: a goal out of reach or a local minimum of the error, a posture
+    near a singular one (``J`` there, when σ_min(J)/‖J‖ < NEAR_SINGULAR: steps of at most Δ
+    along J#e then barely move the tool, though the goal may be reachable), or, with the
+    residual at the rounding of the coordinates, a tolerance below what double precision
     reaches (a stall no other start or method would get past)."""
     floor = ROUNDING_STEPS * np.finfo(float).eps * max(1.0, float(np.abs(goal).max()))
     if residual <= floor:
         return (f"{what} at the rounding of the coordinates: the tolerance {tol:.3g} is below "
                 f"what double precision reaches here; ask for {floor:.2g} or more")
+    if J is not None:
+        sv = np.linalg.svd(J, compute_uv=False)
+        ratio = sv[-1] / max(np.sqrt((sv ** 2).sum()), np.finfo(float).tiny)
+        if np.isfinite(ratio) and ratio < NEAR_SINGULAR:
+            return (f"{what} at a posture near a singular one (σ_min(J)/‖J‖ = {ratio:.2g}): "
+                    f"the goal is out of reach, or steps of at most Δ barely move the tool "
+                    f"here (another start may reach it)")
     return f"{what} (goal out of reach, or a local minimum of the error)"
 
 

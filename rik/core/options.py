@@ -132,10 +132,13 @@ class NewtonOptions:
     n_search : int
         Number of candidate splits of the 1-D search of eqs. (16)-(17).
     singular_threshold : float
-        Below this smallest singular value of J the damped pseudo-inverse Jᵀ(JJᵀ + γI)⁻¹
-        replaces J#; it must be > 0 (at 0 a singular J would be inverted undamped).
+        Where the smallest singular value of J is below this fraction of ‖J‖ (its Frobenius
+        norm) the damped pseudo-inverse Jᵀ(JJᵀ + γ‖J‖²I)⁻¹ replaces J#
+        (:func:`rik.core.newton.pseudo_inverse`); in (0, 1): at 0 a singular J would be
+        inverted undamped, and no J's smallest singular value reaches ‖J‖.
     damping : float
-        γ of the damped pseudo-inverse.
+        γ of the damped pseudo-inverse, relative to ‖J‖² (so that neither depends on the
+        task's unit of length).
     max_iter : int
         Iteration cap per goal; reaching it raises :class:`rik.core.newton.NewtonError`.
     min_step : float
@@ -162,9 +165,10 @@ class NewtonOptions:
         if not self.decrease < 1:
             raise OptionError(f"{who}: decrease must lie in [0, 1), got {self.decrease!r}")
         check_number(who, "n_search", self.n_search, low=2, high=MAX_SEARCH, integer=True)
-        # squared against λ_min(JJᵀ): beyond 1e150 its square is no longer a float
-        check_number(who, "singular_threshold", self.singular_threshold, low=0, low_open=True,
-                     high=1e150)
+        check_number(who, "singular_threshold", self.singular_threshold, low=0, low_open=True)
+        if not self.singular_threshold < 1:
+            raise OptionError(f"{who}: singular_threshold is a fraction of ‖J‖ and must lie in "
+                              f"(0, 1), got {self.singular_threshold!r}")
         check_number(who, "damping", self.damping, low=0, low_open=True)
         check_number(who, "max_iter", self.max_iter, low=1, integer=True)
         check_number(who, "min_step", self.min_step, low=0, low_open=True)

@@ -197,7 +197,7 @@ def check_reach(robot, path, n=PATH_SAMPLES):
                              f"is {d_txt} from {what}, the arm keeps at least {r_txt} away")
 
 
-START_TOL = 1e-6  # how close to x(0) start_on_path puts q(0), whatever the sweep's tolerance
+START_TOL = 1e-6  # how close to x(0) a start rik finds lies (robot_start: or 0.1 of a smaller tol)
 
 
 def start_on_path(robot, path, guess=None, options=None):
@@ -223,11 +223,26 @@ def start_on_path(robot, path, guess=None, options=None):
         raise ReachError(f"no start configuration found on x(0): {err}") from None
 
 
-def robot_start(robot, path) -> np.ndarray:
+def robot_start(robot, path, tol=None) -> np.ndarray:
     """A start on x(0) for ``robot``: its own ``start_on(path)`` where it has one (an arm from
-    URDF keeps it off its joint limits), else :func:`start_on_path` from its neutral posture."""
+    URDF keeps it off its joint limits), else :func:`start_on_path` from its neutral posture.
+
+    The start lies within START_TOL of x(0), or within a tenth of the Newton tolerance ``tol``
+    a run will use where that is smaller (so that the run accepts it); a robot's own
+    ``start_on`` is given it as ``start_on(path, tol=...)`` where it takes it."""
+    from .newton import NewtonOptions
+
+    near = START_TOL if tol is None else min(START_TOL, 0.1 * tol)
     start_on = getattr(robot, "start_on", None)
-    return start_on(path) if start_on is not None else start_on_path(robot, path)
+    if start_on is None:
+        return start_on_path(robot, path, options=NewtonOptions(tol=near))
+    import inspect
+
+    try:  # a start of one's own may take the path only (or have no signature to read)
+        inspect.signature(start_on).bind(path, tol=near)
+    except (TypeError, ValueError):
+        return start_on(path)
+    return start_on(path, tol=near)
 
 
 def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
@@ -250,7 +265,7 @@ def user_setup(robot, path, q0=None, tol=None) -> tuple[Setup, bool]:
     check_reach(robot, path)
     found = q0 is None
     if found:
-        q0 = robot_start(robot, path)
+        q0 = robot_start(robot, path, tol)
     else:  # n finite angles, as solve will want them (whether on x(0) is solve's to say)
         from .band import StartError, joint_angles
 

@@ -463,12 +463,13 @@ class UrdfRobot:
                 "m": float(over[~rev].max()) if (~rev).any() else None}
 
 
-    def start_on(self, path) -> np.ndarray:
-        """A start configuration on x(0) kept off the joint limits (:func:`arm_start`); what
-        :func:`rik.core.setups.user_setup` uses when no q(0) is given."""
+    def start_on(self, path, tol=None) -> np.ndarray:
+        """A start configuration on x(0) (to ``tol``) kept off the joint limits
+        (:func:`arm_start`); what :func:`rik.core.setups.user_setup` uses when no q(0) is
+        given."""
         from .start import arm_start
 
-        return arm_start(self, path)
+        return arm_start(self, path, tol=tol)
 
     def check_reach(self, path, n=None) -> None:
         """ReachError where the path leaves the arm's reach (:func:`check_arm_reach`, at

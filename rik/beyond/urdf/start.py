@@ -14,8 +14,9 @@ from .robot import limit_excess
 if TYPE_CHECKING:
     from .robot import UrdfRobot
 
-def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
-    """A configuration on x(0) (to 1e-6) by Newton from ``guess`` (the robot's neutral posture by
+def arm_start(robot: UrdfRobot, path, guess=None, margin=None, tol=None) -> np.ndarray:
+    """A configuration on x(0) (to ``tol``, by default :data:`rik.core.setups.START_TOL`) by
+    Newton from ``guess`` (the robot's neutral posture by
     default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
     the start keeps off the joint limits where it can. Should it land beyond them, Newton
     starts again (up to START_RETRIES times) from that posture pulled 10 % of each range
@@ -37,9 +38,10 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
     >>> bool(np.linalg.norm(arm.fk(q0) - ring(0.0)) < 1e-6), arm.joints_beyond_limits(q0)
     (True, ())
     """
-    from ...core.setups import ReachError
+    from ...core.setups import START_TOL, ReachError
 
-    q0 = _room_for_the_turns(robot, path, _start_on_x0(robot, path, guess, margin))
+    tol = START_TOL if tol is None else tol
+    q0 = _room_for_the_turns(robot, path, _start_on_x0(robot, path, guess, margin, tol))
     if guess is None and _turns_excess(robot, path, q0) > 0:
         # No whole turn of the winding joint makes room for the loop's turn from this start,
         # but another posture on x(0) may (the arm reaching over from the other side, say):
@@ -47,14 +49,15 @@ def arm_start(robot: UrdfRobot, path, guess=None, margin=None) -> np.ndarray:
         narrowed = _narrowed_for_the_turns(robot, path, q0)
         if narrowed is not None:
             with contextlib.suppress(ReachError):
-                q = _room_for_the_turns(robot, path, _start_on_x0(narrowed, path, None, margin))
+                q = _room_for_the_turns(robot, path, _start_on_x0(narrowed, path, None, margin,
+                                                                    tol))
                 if (_worst_excess(robot, q) <= _worst_excess(robot, q0)
                         and _turns_excess(robot, path, q) < _turns_excess(robot, path, q0)):
                     q0 = q
     return q0
 
 
-def _start_on_x0(robot, path, guess, margin):
+def _start_on_x0(robot, path, guess, margin, tol):
     """arm_start's search on x(0), before the room for the turns."""
     from ...core.newton import NewtonError, NewtonOptions, newton
     from ...core.setups import ReachError
@@ -63,7 +66,7 @@ def _start_on_x0(robot, path, guess, margin):
     quality = TermQuality([JointLimitTerm(robot, **({} if margin is None else {"margin": margin}))])
 
     def start_from(q, step=None):
-        options = NewtonOptions(tol=1e-6, **({} if step is None else {"step": step}))
+        options = NewtonOptions(tol=tol, **({} if step is None else {"step": step}))
         try:
             q = newton(robot, q, path(0.0), quality, options).q
         except NewtonError as err:
