@@ -227,3 +227,18 @@ def test_a_small_circle_round_the_base_winds_once_exactly():
 
     ring = rik.make_path(1, center=(-0.2, 0.0, 0.0), radius=0.3, dim=2)
     assert path_winding(rik.PlanarPendulum(), ring).tolist() == [1, 0, 0]
+
+
+@pytest.mark.parametrize("method", ["scheme1", "scheme2"])
+def test_start_q0_round_the_base_is_refused_naming_the_start(method):
+    # every node's run starts at q(0): the nodes near s = 1 cannot turn on to q(0) + 2π; the
+    # refusal used to say only that a joint jumps by 360°
+    arm = rik.PlanarPendulum()
+    path = rik.make_path(1, center=(0.0, 0.0, 0.0), radius=2.0, dim=2)
+    q0 = rik.core.setups.robot_start(arm, path)
+    with pytest.raises(rik.LoopError, match=r"a joint jumps by .*; with start='q0' every node's "
+                                            r"Newton run starts at q\(0\), .* q\(0\) \+ "
+                                            r"2π·\(1, 0, 0\): on a path round the base use "
+                                            r"start='trajectory'"):
+        rik.solve(arm, path, q0, method, "table")
+    assert rik.solve(arm, path, q0, method).closed

@@ -379,7 +379,16 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
     if not (np.isfinite(q).all() and np.isfinite(x).all()):
         raise LoopError(f"{method}: the loop has a NaN or infinite configuration")
     if check:
-        check_loop(robot, path, s, q, d_terms, task_distance(robot, target, x))
+        try:
+            check_loop(robot, path, s, q, d_terms, task_distance(robot, target, x))
+        except LoopError as exc:
+            if (options or {}).get("start") == "q0" and k.any():
+                # every node's run starts at q(0): those near s = 1 cannot turn on to q(0) + 2πk
+                raise LoopError(f"{exc}; with start='q0' every node's Newton run starts at "
+                                "q(0), so the nodes near s = 1 stay near q(0) instead of the "
+                                f"loop's end q(0) + 2π·{tuple(int(v) for v in k)}: on a path "
+                                "round the base use start='trajectory'") from None
+            raise
     return Loop(
         method=method, robot=robot.name, path=getattr(path, "name", "path"), s=s, q=q, x=x,
         target=target, phase=np.zeros(len(s), int) if phase is None else np.asarray(phase),
