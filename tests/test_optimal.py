@@ -48,7 +48,7 @@ def test_full_steps_are_kept_near_the_optimum(solved, key):
     # Newton's quadratic convergence survives the line search (second-order corrections)
     _, _, best = solved[key]
     assert best.info["sqp_iterations"] <= TOLERANCES["sqp_iterations_from_scheme2"]
-    assert best.info["full_kkt_steps"] == 0
+    assert best.info["fallback_steps"] == 0
 
 
 @pytest.mark.parametrize("key", paper.SETUP_KEYS)
@@ -330,3 +330,50 @@ def test_a_warm_loop_of_one_class_leaves_the_warm_start_settings_to_the_other_cl
     with pytest.raises(rik.OptionError, match="'coarse_levels': it sets the warm start"):
         optimal_loop(arm, ring, q0, OptimalOptions(levels=5, coarse_levels=2, winding="path"),
                      warm=warm)
+
+
+def test_the_sqp_convexifies_a_step_away_from_a_minimum(monkeypatch):
+    # six of the 78 starts of the book's Path 2 scan (15° apart, 33 nodes) stalled at a KKT
+    # residual of 0.04-0.06 however many iterations: ZᵀHZ was not positive definite, the full
+    # KKT step went uphill for the merit function and the line search cut it to nothing. Start
+    # 17: an independent SLSQP finds a loop of 351.2° there
+    from rik.beyond import optimal
+    from rik.beyond.start import self_motion_curve
+
+    st = rik.paper_setup("pendulum", 2)
+    q0 = self_motion_curve(st.robot, st.path(0.0), st.q0, step_deg=15.0)[17]
+    shifts = []
+    reduced = optimal.reduced_step
+
+    def spy(*args, **kwargs):
+        shifts.append(args[7] if len(args) > 7 else kwargs.get("shift", 0.0))
+        return reduced(*args, **kwargs)
+
+    monkeypatch.setattr(optimal, "reduced_step", spy)
+    loop = rik.solve(st.robot, st.path, q0, "optimal", levels=5)
+    assert any(s > 0 for s in shifts)  # a convexified step was taken on the way
+    assert loop.info["kkt_residual"] < 1e-9 and loop.length_deg == pytest.approx(351.2, abs=0.05)
+    band = rik.solve(st.robot, st.path, q0, "scheme2", levels=5)
+    assert loop.energy < band.energy  # least energy: below the elastic band's loop
+    assert np.abs(st.robot.fk(loop.q) - st.path(loop.s)).max() < 1e-9
+
+
+def test_fallback_step_takes_the_smallest_shift_that_makes_the_step_positive_definite(
+        monkeypatch):
+    from rik.beyond import optimal
+
+    tried = []
+
+    def reduced(robot, Q, J, lam, g, c, basis, shift=0.0):
+        tried.append(shift)
+        if shift < optimal.CONVEXIFY_SHIFTS[2]:
+            raise np.linalg.LinAlgError("not positive definite")
+        return "step", shift
+
+    monkeypatch.setattr(optimal, "reduced_step", reduced)
+    assert optimal.fallback_step(None, None, None, None, None, None, ("pinv", "Z"), None, 1) == (
+        "step", optimal.CONVEXIFY_SHIFTS[2])
+    assert tried == list(optimal.CONVEXIFY_SHIFTS[:3])
+    # no basis (a Jacobian lost rank): the full KKT matrix
+    monkeypatch.setattr(optimal, "full_kkt_step", lambda *a: "full")
+    assert optimal.fallback_step(None, None, None, None, None, None, None, None, 1) == "full"

@@ -335,7 +335,7 @@ def banded_cholesky_solve(ab, rhs):
     return x
 
 
-def reduced_step(robot, Q, J, lam, g, c, basis):
+def reduced_step(robot, Q, J, lam, g, c, basis, shift=0.0):
     """The SQP step (dQ, λ_new) in the null space of the linearised constraints.
 
     dq_i = −J_i⁺ c_i + Z_i z_i satisfies J_i dq_i = −c_i; the z_i solve
@@ -352,7 +352,7 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     WZ, WY = WD[:, :, :d], WD[:, :, d]
     Zt = np.swapaxes(Z, 1, 2)
     diag = Zt @ WZ
-    diag = 0.5 * (diag + np.swapaxes(diag, 1, 2))
+    diag = 0.5 * (diag + np.swapaxes(diag, 1, 2)) + shift * np.eye(d)
     off = -2.0 * (Zt[:-1] @ Z[1:])
     rhs = -(Zt @ (g + WY - 2.0 * _neighbours(Yp))[:, :, None])[:, :, 0]
     u, (rd, cd), (ro, co), (a, cc) = _band_index(b, d)
@@ -364,6 +364,29 @@ def reduced_step(robot, Q, J, lam, g, c, basis):
     Hdq = WY + (WZ @ z[:, :, None])[:, :, 0] - 2.0 * _neighbours(dQ)
     lam_new = -(np.swapaxes(pinv, 1, 2) @ (g + Hdq)[:, :, None])[:, :, 0]
     return dQ, lam_new
+
+
+# shifts tried, in units of the energy's own curvature 4 (per node), where ZᵀHZ is not positive
+# definite: the smallest that makes it so convexifies the step
+CONVEXIFY_SHIFTS = tuple(4.0 * 10.0 ** k for k in range(-4, 7))
+
+
+def fallback_step(robot, Q, J, lam, g, c, basis, s, iteration):
+    """The SQP step where :func:`reduced_step` fails. Where ZᵀHZ is not positive definite (the
+    iterate is not near a minimum: a full KKT step would head for a saddle of the Lagrangian,
+    uphill for the merit function, and the line search would stall) ZᵀHZ + δI with the
+    smallest δ of CONVEXIFY_SHIFTS that makes it positive definite; where a Jacobian has
+    lost rank (no ``basis``), the full KKT matrix (:func:`full_kkt_step`)."""
+    if basis is not None:
+        for shift in CONVEXIFY_SHIFTS:
+            try:
+                return reduced_step(robot, Q, J, lam, g, c, basis, shift)
+            except LinAlgError:
+                continue
+    try:
+        return full_kkt_step(robot, Q, J, lam, g, c)
+    except LinAlgError:
+        raise OptimalError(singular_kkt_message(J, s[1:-1], iteration)) from None
 
 
 def full_kkt_step(robot, Q, J, lam, g, c):
@@ -398,7 +421,8 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
 
     Returns (Q, kkt_residual, iterations, fk_evals, fallbacks); raises OptimalError when the
     KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is still above ``tol`` after ``max_iter``
-    steps. ``fallbacks`` counts steps taken with the full KKT matrix.
+    steps. ``fallbacks`` counts the steps :func:`fallback_step` took (a convexified reduced step
+    or the full KKT matrix) where the reduced step could not be taken.
     """
     Q = np.array(Q, dtype=float)
     X = path(s[1:-1])
@@ -440,10 +464,7 @@ def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None)
                 raise LinAlgError("a constraint Jacobian lost rank")
             dQ, lam_new = reduced_step(robot, Q, J, lam, g, c, basis)
         except LinAlgError:
-            try:
-                dQ, lam_new = full_kkt_step(robot, Q, J, lam, g, c)
-            except LinAlgError:
-                raise OptimalError(singular_kkt_message(J, s[1:-1], it)) from None
+            dQ, lam_new = fallback_step(robot, Q, J, lam, g, c, basis, s, it)
             fallbacks += 1
         # backtracking on the l1 merit function E + μ‖c‖₁ (μ above ‖λ‖∞, the exact-penalty
         # bound; never lowered, so that every step is judged by the same function or a stricter
@@ -572,7 +593,8 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     end (the warm start included when computed here); ``info`` holds the warm start's share,
     the KKT residual (it must fall below ``options.kkt_tol``), the SQP iteration count and the
     time of the SQP call on the final grid (``sqp_seconds``, what IPOPT's solve call compares
-    with) and the energy.
+    with), the energy and the final grid's ``fallback_steps`` (:func:`fallback_step`: 0 where
+    every step was the reduced Newton step of a minimum's neighbourhood).
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)
@@ -658,7 +680,7 @@ def _optimal_loop(robot, path, q0, options, warm, progress):
     loop.info = {"kkt_residual": kkt, "sqp_iterations": iterations, "energy": loop.energy,
                  "warm_start": label, "warm_length_deg": trajectory_length(wq),
                  "warm_seconds": warm_seconds, "sqp_seconds": sqp_seconds[-1],
-                 "full_kkt_steps": fallbacks}
+                 "fallback_steps": fallbacks}
     return loop
 
 
