@@ -30,4 +30,4 @@ from .beyond.obstacles import Disc, ObstacleTerm
 from .beyond.optimal import OptimalError, OptimalOptions, optimal_loop
 from .beyond.urdf import UrdfError, UrdfRobot  # Pinocchio only when a URDF file is read
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"

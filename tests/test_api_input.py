@@ -515,3 +515,13 @@ def test_a_robot_s_own_start_is_given_the_tolerance_where_it_takes_it():
     robot_start(Own(), path)
     robot_start(PathOnly(), path, tol=1e-8)
     assert seen == [1e-9, 1e-6, "path only"]
+
+
+def test_a_start_for_a_tolerance_near_the_rounding_is_not_asked_for_below_it():
+    # links of hundreds of units: x(0)'s rounding is 2.7e-12; a tenth of tol = 3e-13 is below
+    # it, and the start search failed naming a tolerance the user never gave
+    big = rik.PlanarPendulum(a=(300.0, 200.0, 100.0))
+    path = rik.make_path(1, center=(100.0, 100.0, 0.0), radius=90.0, dim=2)
+    st, _ = rik.user_setup(big, path, tol=3e-13)
+    assert np.linalg.norm(big.fk(st.q0) - path(0.0)) < 3e-13
+    assert st.solve("pinv", grid=20).max_node_error < 3e-13

@@ -146,9 +146,9 @@ def test_a_result_file_from_before_the_digests_is_refused_saying_so(tmp_path):
     out = tmp_path / "map.csv"
     out.write_text("robot,path,x,y,z,radius,levels,length_deg,status,reason\n"
                    "pendulum,1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
-    with pytest.raises(SweepError, match=r"has this sweep's columns but its robot_digest and "
-                                         r"max_mid_error \(a file that rik wrote before it "
-                                         "added them"):
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its robot_digest, "
+                                         r"rik_version and max_mid_error \(a file that rik "
+                                         "wrote before it added them"):
         sweep(rik.PlanarPendulum(), 1, [1.0], [1.0], radius=0.3, levels=4, out=out,
               scheduler="inline")
 
@@ -262,10 +262,35 @@ def test_a_placement_file_from_before_the_d_column_is_refused_naming_it(tmp_path
     out = tmp_path / "map.csv"
     out.write_text("robot,robot_digest,path,x,y,z,radius,levels,length_deg,status,reason\n"
                    f"pendulum,{robot_digest(arm)},1,1.0,1.0,0.0,0.3,4,250.0,ok,\n")
-    with pytest.raises(SweepError, match=r"has this sweep's columns but its max_mid_error \(a "
-                                         "file that rik wrote before it added it, or another"):
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its rik_version and "
+                                         r"max_mid_error \(a file that rik wrote before it "
+                                         "added them, or another"):
         sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
     assert out.read_text().count("\n") == 2  # left as it was
+
+
+def test_a_placement_file_of_another_rik_is_not_reused(tmp_path):
+    # a 0.3.0 map has every column but rik_version: its PUMA row at the origin said 'ok'
+    # (515°) where 0.4.0 finds the path out of reach, and a rerun kept it
+    from rik.beyond.sweep import robot_digest
+
+    arm = rik.PlanarPendulum()
+    out = tmp_path / "map.csv"
+    cols = "robot,robot_digest,path,x,y,z,radius,levels,length_deg,max_mid_error,status,reason"
+    out.write_text(f"{cols}\npendulum,{robot_digest(arm)},1,1.0,1.0,0.0,0.3,4,250.0,0.1,ok,\n")
+    with pytest.raises(SweepError, match=r"has this sweep's columns but its rik_version \(a "
+                                         "file that rik wrote before it added it, or another"):
+        sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    # a row of another version, in a file with the column: computed again, not reused
+    out.unlink()
+    first = sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    assert list(first["rik_version"]) == [rik.__version__]
+    text = out.read_text().replace(f",{rik.__version__},", ",0.3.9,")
+    out.write_text(text.replace(repr(first["length_deg"][0]), "250.0"))
+    again = sweep(arm, 1, [1.0], [1.0], radius=0.3, levels=4, out=out, scheduler="inline")
+    assert again.attrs == {"computed": 1, "reused": 0}
+    assert again["length_deg"][0] == first["length_deg"][0]
+    assert out.read_text().count("\n") == 3  # the other version's row is kept, not read
 
 
 def test_self_motion_curve_from_a_start_off_x0_is_traced_on_x0_and_closes():
@@ -291,6 +316,26 @@ def test_self_motion_curve_and_manifold_minimum_refuse_what_they_cannot_trace():
             manifold_minimum(st.robot, x0, st.q0, lambda q: q[0], step_deg=bad)
     with pytest.raises(ValueError, match="max_points must be a whole number >= 4"):
         self_motion_curve(st.robot, x0, st.q0, max_points=3)
+    with pytest.raises(ValueError, match=r"span_deg \(3\) must be at least one step \(10\)"):
+        manifold_minimum(st.robot, x0, st.q0, lambda q: q[0], span_deg=3.0, step_deg=10.0)
+    # n = m = 2 stretched out (singular) has a 1-D null space, but no self-motion curve
+
+    class TwoLinks:
+        name, n_joints, task_dim = "two-link arm", 2, 2
+
+        def fk(self, q):
+            c = np.cumsum(q, axis=-1)
+            return np.stack([np.cos(c).sum(-1), np.sin(c).sum(-1)], axis=-1)
+
+        def jacobian(self, q):
+            c = np.cumsum(q, axis=-1)
+            s, k = np.sin(c), np.cos(c)
+            return np.stack([-np.cumsum(s[..., ::-1], -1)[..., ::-1],
+                             np.cumsum(k[..., ::-1], -1)[..., ::-1]], axis=-2)
+
+    assert null_space_basis(TwoLinks(), np.zeros(2)).shape == (2, 1)
+    with pytest.raises(ValueError, match="n − m = 2 − 2 = 0"):
+        self_motion_curve(TwoLinks(), np.array([2.0, 0.0]), np.zeros(2))
     # the PUMA has three degrees of redundancy: it used to follow one null vector silently
     with pytest.raises(ValueError, match="n − m = 6 − 3 = 3"):
         manifold_minimum(puma.robot, puma.path(0.0), puma.q0, lambda q: q[0])
@@ -353,6 +398,9 @@ def test_placement_grids_are_checked_before_any_cell_runs():
             centres(arm, n)
     with pytest.raises(ValueError, match="does not fit within the pendulum's reach 3"):
         centres(arm, 3, radius=3.5)
+    for radius in (-1.0, 0.0, float("nan"), "1"):
+        with pytest.raises(ValueError, match="the radius must be a positive number"):
+            centres(arm, 3, radius=radius)
     for xs, ys, radius, match in (([], [0.0], 0.9, "the grid has no cells"),
                                   ([np.nan], [0.0], 0.9, "three finite numbers"),
                                   ([0.0], [np.inf], 0.9, "three finite numbers"),

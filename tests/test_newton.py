@@ -77,8 +77,9 @@ def test_a_tolerance_below_the_rounding_is_named_as_the_cause():
         newton(PEND, Q, GOAL, options=NewtonOptions(tol=1e-18))
     assert exc.value.residual < 1e-14
     # far above the rounding: the arm ends stretched towards a goal beyond its reach
-    with pytest.raises(NewtonError, match=r"at a posture near a singular one \(σ_min\(J\)/‖J‖ = "
-                                          r".*\): the goal is out of reach, or steps of at most"):
+    with pytest.raises(NewtonError, match=r"at a posture near a singular one \(σ_min\(J\)/‖J‖ "
+                                          r"fell from 0.\d+ at the start to .*\): the goal is out "
+                                          r"of reach, or steps of at most"):
         newton(PEND, Q, [3.5, 0.0])
 
 
@@ -90,11 +91,19 @@ def test_a_stall_names_a_near_singular_posture_only_where_j_is_near_singular():
     assert _stall_reason("stop", 0.1, goal, 1e-3, regular).endswith(
         "stop (goal out of reach, or a local minimum of the error)")
     assert _stall_reason("stop", 0.1, goal, 1e-3) == _stall_reason("stop", 0.1, goal, 1e-3,
-                                                                   regular)
-    # σ_min/‖J‖ just below and just above the bound, on a diagonal J
-    for r, near in ((0.99 * NEAR_SINGULAR, True), (1.01 * NEAR_SINGULAR, False)):
-        J = np.diag([1.0, r / np.sqrt(1 - r * r)])  # σ_min / ‖J‖_F = r
-        assert ("near a singular one" in _stall_reason("stop", 0.1, goal, 1e-3, J)) == near
+                                                                   regular, regular)
+
+    def diagonal(r):  # σ_min / ‖J‖_F = r
+        return np.diag([1.0, r / np.sqrt(1 - r * r)])
+
+    # the ratio at the stop just below and just above NEAR_SINGULAR times the start's
+    for r, near in ((0.99 * NEAR_SINGULAR * 0.3, True), (1.01 * NEAR_SINGULAR * 0.3, False)):
+        words = _stall_reason("stop", 0.1, goal, 1e-3, diagonal(r), diagonal(0.3))
+        assert ("near a singular one" in words) == near
+    # a small ratio where the run started from one as small (a pose task's ρ-scaled rows) is
+    # no singularity
+    assert "near a singular" not in _stall_reason("stop", 0.1, goal, 1e-3, diagonal(0.01),
+                                                  diagonal(0.012))
 
 
 def test_iteration_cap_raises():

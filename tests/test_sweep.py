@@ -270,7 +270,7 @@ def test_a_second_sweep_on_a_file_in_use_is_refused_and_each_cell_is_written_onc
     assert len(refused) == 1 and str(out) in refused[0]
     assert len(CALLS) == len(GRID) - 3 * existing  # the refused sweep computed nothing
     keys = [tuple(r[:2]) for r in rows_of(out)[1:]]
-    assert rows_of(out)[0] == ["a", "b", "product", "half", "status", "reason"]
+    assert rows_of(out)[0] == ["a", "b", "rik_version", "product", "half", "status", "reason"]
     assert len(keys) == len(set(keys)) == len(GRID)  # each cell once, under one header
     # the sweep over, its lock is released: a rerun finds every cell in the file
     assert counting(out).attrs == {"computed": 0, "reused": len(GRID)}
@@ -1150,10 +1150,10 @@ def test_a_file_of_another_kind_is_refused_and_left_as_it_was(counting, tmp_path
 
 def test_a_header_cut_mid_write_a_bom_and_a_blank_line_are_read(counting, tmp_path):
     out = tmp_path / "s.csv"
-    out.write_text("a,b,pro")  # the sweep was killed while it wrote its header
+    out.write_text("a,b,rik_ver")  # the sweep was killed while it wrote its header
     counting(out)
-    assert len(CALLS) == len(GRID) and rows_of(out)[0] == ["a", "b", "product", "half",
-                                                           "status", "reason"]
+    assert len(CALLS) == len(GRID) and rows_of(out)[0] == ["a", "b", "rik_version", "product",
+                                                           "half", "status", "reason"]
     out.write_bytes(b"\xef\xbb\xbf" + out.read_bytes() + b"\n")  # as a spreadsheet saves it
     df = counting(out)
     assert CALLS == [] and df.attrs["reused"] == len(GRID)
@@ -1203,7 +1203,7 @@ def test_text_where_a_number_belongs_is_a_damaged_file(counting, tmp_path):
     out = tmp_path / "s.csv"
     counting(out)
     rows = rows_of(out)
-    rows[3][2] = "abc"  # a product edited by hand
+    rows[3][3] = "abc"  # a product edited by hand (after a, b and rik_version)
     with open(out, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
     with pytest.raises(SweepError, match="line 4 has product = 'abc', not a number"):

@@ -9,6 +9,7 @@ import pytest
 
 from test_sweep import Cell, Named, named_task, rows_of
 
+import rik
 from rik.beyond.sweep import SweepError, run_sweep, runner
 
 
@@ -146,7 +147,7 @@ def test_the_first_of_two_rows_of_one_cell_is_the_one_read_back(tmp_path):
     out = tmp_path / "s.csv"
     run_sweep(product, GRID[:2], ("product",), out=out, scheduler="inline")
     with open(out, "a", newline="") as fh:
-        fh.write("0,0.5,7.0,ok,\n")
+        fh.write(f"0,0.5,{rik.__version__},7.0,ok,\n")
     df = run_sweep(product, GRID[:2], ("product",), out=out, scheduler="inline")
     assert df.attrs["reused"] == 2 and list(df["product"]) == [0.0, 0.0]
 
@@ -183,7 +184,7 @@ def test_an_output_written_nan_by_another_program_reads_back_as_nan(tmp_path):
     out = tmp_path / "s.csv"
     run_sweep(product, GRID[2:4], ("product",), out=out, scheduler="inline")
     rows = rows_of(out)
-    rows[1][2] = "nan"
+    rows[1][3] = "nan"  # the product (after a, b and rik_version)
     with open(out, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
     df = run_sweep(product, GRID[2:4], ("product",), out=out, scheduler="inline")
@@ -370,7 +371,7 @@ def test_sweep_start_takes_as_many_starts_as_the_curve_has_points(monkeypatch):
         _run_start(_sweep_args(kind="start", grid=(n + 1,), levels=5), {})
 
 
-@pytest.mark.parametrize("column, text", [(1, "1_0.0"), (2, "2_0.0")])
+@pytest.mark.parametrize("column, text", [(1, "1_0.0"), (3, "2_0.0")])  # b; the product
 def test_a_number_with_an_underscore_in_a_row_of_the_sweep_is_damage(tmp_path, column, text):
     # in a number input of one of this sweep's rows (matched by its text input) or in a number
     # output, '1_0.0' is text, as 'zz' is: the file is damaged, the row not silently kept
@@ -381,7 +382,7 @@ def test_a_number_with_an_underscore_in_a_row_of_the_sweep_is_damage(tmp_path, c
     rows[1][column] = text
     with open(out, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
-    name = ("b", "product")[column - 1]
+    name = {1: "b", 3: "product"}[column]
     with pytest.raises(SweepError, match=f"line 2 has {name} = '{text}', not a number; the file is "
                                          "damaged"):
         run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")

@@ -70,7 +70,9 @@ class OptimalOptions(MethodOptions):
     intervals : int or None
         N, the number of intervals of the grid.
     kkt_tol : float
-        The SQP stops when the KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is below it.
+        The SQP stops when the KKT residual max(‖∇E + Jᵀλ‖∞, ‖k(q) − x‖∞) is below it (its
+        first part does not depend on the task's unit of length, its second is in that unit:
+        for an arm far smaller or larger than the paper's, scale it with ``tol``).
     sqp_max_iter : int
         SQP iteration cap per grid; reaching it raises :class:`OptimalError` (``max_iter`` is
         the Newton setting of the warm start).

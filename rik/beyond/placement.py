@@ -45,8 +45,11 @@ def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"the number of centres must be a whole number >= 1, got {n!r}")
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer,
+                                                          np.floating)) or not radius > 0:
+        raise ValueError(f"the radius must be a positive number, got {radius!r}")
     span = robot.reach - radius
-    if not span >= 0:  # also a NaN radius
+    if not span >= 0:
         raise ValueError(f"a circle of radius {radius!r} does not fit within the {robot.name}'s "
                          f"reach {robot.reach:g} wherever its centre is")
     return np.linspace(-span, span, n) if n > 1 else np.zeros(1)

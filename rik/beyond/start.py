@@ -37,8 +37,8 @@ def null_direction(robot, q) -> np.ndarray:
     """The unit vector spanning the null space of J(q), or a ValueError that says why there is
     not exactly one (n − m ≠ 1, or J singular at q)."""
     basis = null_space_basis(robot, q)
-    if basis.shape[1] != 1:
-        n, m = robot.n_joints, robot.task_dim
+    n, m = robot.n_joints, robot.task_dim
+    if basis.shape[1] != 1 or n - m != 1:
         why = (f"the {robot.name} has n − m = {n} − {m} = {n - m}" if n - m != 1 else
                f"J is singular at q = {np.round(np.rad2deg(q), 4).tolist()}° (rank "
                f"{n - basis.shape[1]} < {m}): start from a configuration off the singularity")
@@ -208,6 +208,9 @@ def manifold_minimum(robot, x, q, f, span_deg=3.0, step_deg=0.01):
     """
     _check_step("manifold_minimum", "step_deg", step_deg)
     _check_step("manifold_minimum", "span_deg", span_deg, high=360.0)
+    if span_deg < step_deg:
+        raise ValueError(f"manifold_minimum: span_deg ({span_deg:g}) must be at least one step "
+                         f"({step_deg:g}), or nothing is traced")
     q = project(robot, x, joint_angles(q, robot, name="q"))
     h = np.deg2rad(step_deg)
     d0 = null_direction(robot, q)

@@ -339,6 +339,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     opt = options
     single = np.ndim(q_start) == 1
     q = np.array(np.atleast_2d(q_start), dtype=float)
+    q_first = q.copy()  # where each run started: a stall's J is compared with its J there
     goals = np.atleast_2d(np.asarray(goals, dtype=float))
     if goals.shape[0] == 1 and q.shape[0] > 1:
         goals = np.repeat(goals, q.shape[0], axis=0)
@@ -403,7 +404,7 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
             raise NewtonError(_stall_reason(
                 f"the error stopped decreasing: even the pure Newton step gained less than "
                 f"{STALL_GAIN:g} of it over {STALL_WINDOW} steps", err[i], goals[i], opt.tol,
-                robot.jacobian(q[i])), i, goals[i], err[i], q[i])
+                robot.jacobian(q[i]), robot.jacobian(q_first[i])), i, goals[i], err[i], q[i])
         for i in stuck[delta[stuck] < opt.min_step]:
             # an exactly singular start (a stretched arm) can sit on a saddle of the error
             # where J#e = 0: try one step along J's right singular vectors before giving up
@@ -413,7 +414,8 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
                 fk_evals += 2 * robot.n_joints
                 continue
             raise NewtonError(_stall_reason("the error stopped decreasing", err[i], goals[i],
-                                            opt.tol, robot.jacobian(q[i])),
+                                            opt.tol, robot.jacobian(q[i]),
+                                            robot.jacobian(q_first[i])),
                               i, goals[i], err[i], q[i])
         if record:
             path.append(q.copy())
@@ -431,27 +433,34 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
 ROUNDING_STEPS = 64
 
 
-# below this σ_min(J)/‖J‖ where a run stalls, the stall is named as a near-singular posture
-NEAR_SINGULAR = 0.05
+# a stall is named a near-singular posture where σ_min(J)/‖J‖ has fallen below this fraction
+# of its value at the run's start: a ratio alone says little where the task's rows have
+# different scales (a pose task's orientation rows, times ρ, are small at any posture)
+NEAR_SINGULAR = 0.1
 
 
-def _stall_reason(what, residual, goal, tol, J=None) -> str:
+def _singular_ratio(J) -> float:
+    sv = np.linalg.svd(J, compute_uv=False)
+    return float(sv[-1] / max(np.sqrt((sv ** 2).sum()), np.finfo(float).tiny))
+
+
+def _stall_reason(what, residual, goal, tol, J=None, J_start=None) -> str:
     """Why a run stopped short: a goal out of reach or a local minimum of the error, a posture
-    near a singular one (``J`` there, when σ_min(J)/‖J‖ < NEAR_SINGULAR: steps of at most Δ
-    along J#e then barely move the tool, though the goal may be reachable), or, with the
-    residual at the rounding of the coordinates, a tolerance below what double precision
-    reaches (a stall no other start or method would get past)."""
+    near a singular one (σ_min(J)/‖J‖ at the stop, ``J``, below NEAR_SINGULAR times its value
+    at the start, ``J_start``: steps of at most Δ along J#e then barely move the tool, though
+    the goal may be reachable), or, with the residual at the rounding of the coordinates, a
+    tolerance below what double precision reaches (a stall no other start or method would
+    get past)."""
     floor = ROUNDING_STEPS * np.finfo(float).eps * max(1.0, float(np.abs(goal).max()))
     if residual <= floor:
         return (f"{what} at the rounding of the coordinates: the tolerance {tol:.3g} is below "
                 f"what double precision reaches here; ask for {floor:.2g} or more")
-    if J is not None:
-        sv = np.linalg.svd(J, compute_uv=False)
-        ratio = sv[-1] / max(np.sqrt((sv ** 2).sum()), np.finfo(float).tiny)
-        if np.isfinite(ratio) and ratio < NEAR_SINGULAR:
-            return (f"{what} at a posture near a singular one (σ_min(J)/‖J‖ = {ratio:.2g}): "
-                    f"the goal is out of reach, or steps of at most Δ barely move the tool "
-                    f"here (another start may reach it)")
+    if J is not None and J_start is not None:
+        ratio, first = _singular_ratio(J), _singular_ratio(J_start)
+        if np.isfinite(ratio) and np.isfinite(first) and ratio < NEAR_SINGULAR * first:
+            return (f"{what} at a posture near a singular one (σ_min(J)/‖J‖ fell from "
+                    f"{first:.2g} at the start to {ratio:.2g}): the goal is out of reach, or "
+                    f"steps of at most Δ barely move the tool here (another start may reach it)")
     return f"{what} (goal out of reach, or a local minimum of the error)"
 
 

@@ -135,7 +135,8 @@ class NewtonOptions:
         Where the smallest singular value of J is below this fraction of ‖J‖ (its Frobenius
         norm) the damped pseudo-inverse Jᵀ(JJᵀ + γ‖J‖²I)⁻¹ replaces J#
         (:func:`rik.core.newton.pseudo_inverse`); in (0, 1): at 0 a singular J would be
-        inverted undamped, and no J's smallest singular value reaches ‖J‖.
+        inverted undamped, and as σ_min(J) ≤ ‖J‖/√m, a threshold of 1/√m or more damps
+        every J of an m-dimensional task.
     damping : float
         γ of the damped pseudo-inverse, relative to ‖J‖² (so that neither depends on the
         task's unit of length).

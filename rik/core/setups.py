@@ -228,11 +228,16 @@ def robot_start(robot, path, tol=None) -> np.ndarray:
     URDF keeps it off its joint limits), else :func:`start_on_path` from its neutral posture.
 
     The start lies within START_TOL of x(0), or within a tenth of the Newton tolerance ``tol``
-    a run will use where that is smaller (so that the run accepts it); a robot's own
+    a run will use where that is smaller (so that the run accepts it), but not nearer than
+    twice the rounding of x(0)'s coordinates where ``tol`` leaves room for that (a tenth of a
+    tolerance near the rounding is below what double precision reaches); a robot's own
     ``start_on`` is given it as ``start_on(path, tol=...)`` where it takes it."""
-    from .newton import NewtonOptions
+    from .newton import ROUNDING_STEPS, NewtonOptions
 
-    near = START_TOL if tol is None else min(START_TOL, 0.1 * tol)
+    near = START_TOL
+    if tol is not None:
+        rounding = ROUNDING_STEPS * np.finfo(float).eps * max(1.0, float(np.abs(path(0.0)).max()))
+        near = min(START_TOL, max(0.1 * tol, min(2 * rounding, 0.5 * tol)))
     start_on = getattr(robot, "start_on", None)
     if start_on is None:
         return start_on_path(robot, path, options=NewtonOptions(tol=near))

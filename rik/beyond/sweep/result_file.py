@@ -169,7 +169,9 @@ class _ResultFile:
             # this sweep's columns but for some that a later rik added (the digests of a
             # placement map or start scan): a file from before them, whose rows lack them
             added = [c for c in self.columns if c not in first]
-            what = (f"has this sweep's columns but its {' and '.join(added)} (a file that rik "
+            named = ", ".join(added[:-1]) + (" and " if len(added) > 1 else "") + added[-1] \
+                if added else ""
+            what = (f"has this sweep's columns but its {named} (a file that rik "
                     f"wrote before it added {'it' if len(added) == 1 else 'them'}, or another "
                     "sweep's)"
                     if added and first == [c for c in self.columns if c not in added]

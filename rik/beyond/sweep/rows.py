@@ -64,6 +64,10 @@ def path_digest(path) -> str:
     return _digest([path(np.arange(DIGEST_SAMPLES + 1) / DIGEST_SAMPLES)])
 
 
+# the input column of every row that names the rik that computed it (:func:`run_sweep`)
+VERSION_COLUMN = "rik_version"
+
+
 def cell_inputs(cell) -> dict:
     """The values that identify ``cell`` in the result file (column name -> scalar).
 
@@ -175,7 +179,9 @@ class _Layout:
         self.numbers = [self.columns.index(c) for c in numbers]
         self.input_numbers = [self.columns.index(c) for c in input_numbers]
         self.input_bools = [self.columns.index(c) for c in input_bools]
-        self.others = [j for j in range(self.n_in) if j not in self.input_numbers]
+        # the text inputs that tell this sweep's rows from another's (rik's version does not)
+        self.others = [j for j in range(self.n_in) if j not in self.input_numbers
+                       and self.columns[j] != VERSION_COLUMN]
         # the other inputs' texts of this sweep's cells, as rows are matched (match)
         words = [k for k, j in enumerate(self.others) if j in self.input_bools]
         self.own = {tuple(t.strip().lower() if k in words else t for k, t in enumerate(o))

@@ -12,11 +12,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ... import __version__
 from .cluster import CONNECT_TIMEOUT, _check_workers, check_local_workers, connect, local_cluster
 from .errors import SweepError, SweepWarning
 from .result_file import _ResultFile
-from .rows import (STATUS, _failed, _is_number, _Layout, _names, _text, _value, cell_inputs,
-                   row_texts, run_cell)
+from .rows import (STATUS, VERSION_COLUMN, _failed, _is_number, _Layout, _names, _text, _value,
+                   cell_inputs, row_texts, run_cell)
 
 if TYPE_CHECKING:  # pandas is imported where a sweep runs: a command that never sweeps
     import pandas as pd  # need not load it
@@ -54,7 +55,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     outputs : sequence of str
         The task's output columns.
     out : path, optional
-        The result CSV. Cells already in it (same inputs) are not computed again. The sweep
+        The result CSV. Cells already in it (same inputs, and the same version of rik: each
+        row's ``rik_version``, since another version may compute the cell otherwise) are not
+        computed again. The sweep
         holds the file's lock while it runs: another sweep on the same file meanwhile raises
         SweepError (where the system has file locks).
     scheduler : None, str or Client
@@ -79,8 +82,9 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     Returns
     -------
     pandas.DataFrame
-        One row per cell in grid order: inputs, outputs, status, reason. ``attrs`` holds
-        ``computed`` and ``reused`` (how many cells were run now and found in ``out``).
+        One row per cell in grid order: inputs (the last, ``rik_version``), outputs, status,
+        reason. ``attrs`` holds ``computed`` and ``reused`` (how many cells were run now and
+        found in ``out``).
 
     Examples
     --------
@@ -116,6 +120,12 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     for cell, row in zip(cells, inputs):
         if list(row) != names:
             raise ValueError(f"cells of one sweep share their inputs; {cell!r} has {list(row)}")
+    if VERSION_COLUMN in names:
+        raise ValueError(f"{VERSION_COLUMN!r} is the column the runner writes rik's version in; "
+                         "name the cell's input otherwise")
+    # a row is a cell's result under the rik that computed it: another version's is no match
+    inputs = [{**row, VERSION_COLUMN: __version__} for row in inputs]
+    names.append(VERSION_COLUMN)
     clash = [c for c in outputs if c in names or c in STATUS]
     if clash:
         raise ValueError(f"output {clash[0]!r} has the name of a cell input or of the columns "
@@ -129,7 +139,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     # too (a row edited by hand would otherwise match no cell and stay there, unnoticed)
     numeric = [c for c in names if all(_is_number(row[c]) for row in inputs)]
     bools = [c for c in names if all(isinstance(row[c], (bool, np.bool_)) for row in inputs)]
-    others = [k for k, c in enumerate(names) if c not in numeric]
+    others = [k for k, c in enumerate(names) if c not in numeric and c != VERSION_COLUMN]
     layout = _Layout(names, out_cols, [c for c in outputs if c not in text], numeric,
                      own={tuple(key[k] for k in others) for key in keys}, input_bools=bools)
     match = [layout.match(key) for key in keys]  # as the file's rows are compared with them
@@ -173,7 +183,7 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     if lost:
         k, why = min(lost)  # the first lost cell in grid order
         raise SweepError(f"{len(lost)} of {len(todo)} cells could not run on the cluster "
-                         f"(first: {inputs[k]}: {why}); the others are "
+                         f"(first: {cell_inputs(cells[k])}: {why}); the others are "
                          f"{'in ' + str(out) if out else 'lost'}; rerun to compute the rest")
     rows = [{**row, **{c: (t if c in STATUS else _value(t)) for c, t in zip(out_cols, done[key])}}
             for row, key in zip(inputs, match)]
