@@ -343,8 +343,8 @@ def reduced_step(robot, Q, J, lam, g, c, basis, shift=0.0):
     dq_i = −J_i⁺ c_i + Z_i z_i satisfies J_i dq_i = −c_i; the z_i solve
     Zᵀ H Z z = −Zᵀ (∇E + H Y p), block-tridiagonal with blocks (n − m) × (n − m) and positive
     definite near a minimum: one banded Cholesky solve. The new multipliers follow from the
-    first KKT row, λ_i = −J_i⁺ᵀ (∇E + H dq)_i. Raises LinAlgError when Zᵀ H Z is not
-    positive definite.
+    first KKT row, λ_i = −J_i⁺ᵀ (∇E + H dq)_i. Raises LinAlgError when Zᵀ H Z (plus
+    ``shift`` times the identity, :func:`fallback_step`) is not positive definite.
     """
     pinv, Z = basis
     b, _, d = Z.shape
@@ -369,7 +369,11 @@ def reduced_step(robot, Q, J, lam, g, c, basis, shift=0.0):
 
 
 # shifts tried, in units of the energy's own curvature 4 (per node), where ZᵀHZ is not positive
-# definite: the smallest that makes it so convexifies the step
+# definite: the smallest that makes it so convexifies the step. A shift δ = β − λ_min(ZᵀHZ)
+# instead (β a fraction 1e-3, 1e-2, 1e-1 of its largest diagonal entry) bounds the step better
+# (16 rad at most against 228 on the book's Path 2 scan at 5° steps), but took up to 10 SQP
+# iterations against 5, and at 1e-3 and 1e-1 lost 2 of those 381 starts that this list keeps
+CONVEXIFY_SHIFTS = tuple(4.0 * 10.0 ** k for k in range(-4, 7))
 CONVEXIFY_SHIFTS = tuple(4.0 * 10.0 ** k for k in range(-4, 7))
 
 
@@ -417,7 +421,8 @@ def singular_kkt_message(J, s, iteration) -> str:
 
 def sqp(robot, path, q0, s, Q, tol=1e-9, max_iter=50, progress=None, q_end=None):
     """Newton's method on the KKT conditions of eq. (5) on the uniform grid s (s_i = i/N), from
-    interior nodes Q.
+    interior nodes Q; away from a minimum, where the reduced Hessian is not positive definite,
+    with it shifted to be so (:func:`fallback_step`).
 
     The loop runs from q0 to ``q_end`` (q0 + 2πk on a winding path; q0 by default).
 
@@ -595,8 +600,9 @@ def optimal_loop(robot, path, q0, options: OptimalOptions = OptimalOptions(), wa
     end (the warm start included when computed here); ``info`` holds the warm start's share,
     the KKT residual (it must fall below ``options.kkt_tol``), the SQP iteration count and the
     time of the SQP call on the final grid (``sqp_seconds``, what IPOPT's solve call compares
-    with), the energy and the final grid's ``fallback_steps`` (:func:`fallback_step`: 0 where
-    every step was the reduced Newton step of a minimum's neighbourhood).
+    with), the energy and ``fallback_steps``, how many of the final grid's SQP steps were not
+    the reduced Newton step of a minimum's neighbourhood (:func:`fallback_step`; the warm
+    start's coarser grids are not counted).
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)

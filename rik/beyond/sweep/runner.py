@@ -129,7 +129,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     clash = [c for c in outputs if c in names or c in STATUS]
     if clash:
         raise ValueError(f"output {clash[0]!r} has the name of a cell input or of the columns "
-                         f"{', '.join(STATUS)} the runner writes; name it otherwise")
+                         f"{', '.join((*STATUS, VERSION_COLUMN))} the runner writes; name it "
+                         "otherwise")
     out_cols = list(outputs) + list(STATUS)
     keys = [tuple(_text(v) for v in row.values()) for row in inputs]
     unknown = [c for c in text if c not in outputs]
