@@ -371,9 +371,9 @@ def reduced_step(robot, Q, J, lam, g, c, basis, shift=0.0):
 # shifts tried, in units of the energy's own curvature 4 (per node), where ZᵀHZ is not positive
 # definite: the smallest that makes it so convexifies the step. A shift δ = β − λ_min(ZᵀHZ)
 # instead (β a fraction 1e-3, 1e-2, 1e-1 of its largest diagonal entry) bounds the step better
-# (16 rad at most against 228 on the book's Path 2 scan at 5° steps), but took up to 10 SQP
-# iterations against 5, and at 1e-3 and 1e-1 lost 2 of those 381 starts that this list keeps
-CONVEXIFY_SHIFTS = tuple(4.0 * 10.0 ** k for k in range(-4, 7))
+# (at 1e-2: 16 rad at most against 228 over the 381 starts of both paths' scans at 5° steps,
+# 33 nodes), but took up to 10 SQP iterations against 5, and at 1e-3 and 1e-1 it lost 2 of
+# those starts, all of which this list keeps
 CONVEXIFY_SHIFTS = tuple(4.0 * 10.0 ** k for k in range(-4, 7))
 
 
