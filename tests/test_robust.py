@@ -283,13 +283,32 @@ def test_out_through_a_symlink_keeps_the_link(run_cli, tmp_path):
     assert (tmp_path / "target.csv").read_text().startswith("s,q1_deg,q2_deg,q3_deg")
 
 
+@pytest.mark.parametrize("unnamed", [True, False])  # Linux's O_TMPFILE, or a named file
 @pytest.mark.parametrize("umask", [0o022, 0o077])
-def test_out_gets_the_mode_the_umask_gives(tmp_path, umask):
+def test_out_gets_the_mode_the_umask_gives(tmp_path, umask, unnamed):
     # before: mkstemp's 0600 whatever the umask
     code = (f"import os; os.umask({umask}); "
-            "from rik.core.result import write_atomic; write_atomic('o.csv', 'a\\n')")
-    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True)
+            + ("" if unnamed else "os.__dict__.pop('O_TMPFILE', None); ")
+            + "from rik.core.result import write_atomic; write_atomic('o.csv', 'a\\n'); "
+            "print(oct(os.umask(0)))")
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True,
+                         capture_output=True, text=True)
     assert stat.S_IMODE(os.stat(tmp_path / "o.csv").st_mode) == 0o666 & ~umask
+    assert [p.name for p in tmp_path.iterdir()] == ["o.csv"]
+    assert res.stdout == f"{oct(umask)}\n"  # the process's umask as it was
+
+
+def test_writing_a_new_file_never_changes_the_umask(tmp_path, monkeypatch):
+    # the umask is the process's, shared by its threads: setting it even for a moment (to
+    # read it) could leave another thread's files world-writable
+    def refuse(mask):
+        raise AssertionError("os.umask called")
+
+    monkeypatch.setattr(os, "umask", refuse)
+    write_atomic(tmp_path / "o.csv", "a\n")
+    monkeypatch.delattr(os, "O_TMPFILE", raising=False)
+    write_atomic(tmp_path / "p.csv", "b\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv", "p.csv"]
 
 
 def test_out_keeps_an_existing_files_mode(tmp_path):
@@ -617,3 +636,20 @@ def test_random_closed_paths_give_a_clear_error_or_a_good_loop(robot):
     every_method()
     # the property holds vacuously if every path is refused: each method must also make loops
     assert all(loops[m] >= PROPERTY.max_examples // 2 for m in METHOD_OPTIONS), loops
+
+
+@pytest.mark.skipif(not hasattr(os, "O_TMPFILE"), reason="no unnamed files on this system")
+def test_a_write_killed_outright_leaves_the_old_file_and_nothing_beside_it(tmp_path):
+    import subprocess
+    import sys
+
+    # SIGKILL while the new text is flushed to disk (the longest step): no handler runs
+    (tmp_path / "loop.csv").write_text("old\n")
+    code = ("import os, signal\n"
+            "from rik.core import result\n"
+            "os.fsync = lambda fd: os.kill(os.getpid(), signal.SIGKILL)\n"
+            "result.write_atomic('loop.csv', 'new\\n' * 100000)\n")
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, timeout=300)
+    assert res.returncode == -9
+    assert [p.name for p in tmp_path.iterdir()] == ["loop.csv"]
+    assert (tmp_path / "loop.csv").read_text() == "old\n"

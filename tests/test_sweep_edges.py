@@ -386,3 +386,133 @@ def test_a_number_with_an_underscore_in_a_row_of_the_sweep_is_damage(tmp_path, c
     with pytest.raises(SweepError, match=f"line 2 has {name} = '{text}', not a number; the file is "
                                          "damaged"):
         run_sweep(named_task, grid, ("product",), out=out, scheduler="inline")
+
+
+def test_a_cut_off_last_row_is_dropped_in_place_not_by_writing_the_file_again(
+        tmp_path, monkeypatch):
+    # a file written anew is empty for a moment: a kill then would lose every row before
+    import pathlib
+
+    out = tmp_path / "s.csv"
+    run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    whole = out.read_bytes()
+    out.write_bytes(whole[:-3])
+
+    def rewrite(self, data):
+        raise AssertionError(f"{self} written anew")
+
+    monkeypatch.setattr(pathlib.Path, "write_bytes", rewrite)
+    df = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert df.attrs == {"computed": 1, "reused": 5} and out.read_bytes() == whole
+    with open(out, "wb") as fh:  # the header cut off: dropped whole, in place too
+        fh.write(whole[:5])
+    df = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert df.attrs == {"computed": 6, "reused": 0} and out.read_bytes() == whole
+
+
+@pytest.mark.parametrize("keep", [2, -3])  # the header cut off, the last row cut off
+def test_a_cut_off_row_that_cannot_be_dropped_is_a_one_line_error(tmp_path, monkeypatch, keep):
+    out = tmp_path / "s.csv"
+    run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    cut = out.read_bytes()[:keep]
+    out.write_bytes(cut)
+
+    def refuse(path, size):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(os, "truncate", refuse)  # a file that may only be read
+    with pytest.raises(SweepError, match=r"^cannot drop the row cut off at the end of .*s\.csv: "
+                                         r"Permission denied$"):
+        run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert out.read_bytes() == cut
+
+
+def test_a_result_file_is_utf_8_whatever_the_locale(tmp_path):
+    import subprocess
+    import sys
+
+    # a reason with °, Δ and − (as rik's own reasons have), written where the locale is ASCII
+    script = ("from dataclasses import dataclass\n"
+              "from rik.beyond.sweep import run_sweep\n"
+              "@dataclass\n"
+              "class Cell:\n"
+              "    k: int\n"
+              "def fail(cell):\n"
+              "    raise ValueError('off by 2\\u00b0 (\\u0394 \\u22121)')\n"
+              "for _ in range(2):\n"
+              "    df = run_sweep(fail, [Cell(1), Cell(2)], ('length',), out='s.csv', scheduler='inline')\n"
+              "print(df.attrs['reused'], df['reason'][0].encode('ascii', 'replace').decode())\n")
+    env = dict(os.environ, LC_ALL="C", LANG="C", PYTHONCOERCECLOCALE="0", PYTHONUTF8="0",
+               PYTHONIOENCODING="utf-8")
+    res = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, text=True,
+                         capture_output=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout == "2 ValueError: off by 2? (? ?1)\n"
+    assert "off by 2° (Δ −1)" in (tmp_path / "s.csv").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name", ["/dev/stdout", "map.csv"])
+def test_a_result_file_that_is_the_standard_output_is_refused(tmp_path, name):
+    import subprocess
+    import sys
+
+    # `--out /dev/stdout > map.csv` or `--out map.csv > map.csv`: the summary printed at the
+    # end would overwrite the file's first rows
+    with open(tmp_path / "map.csv", "w") as fh:
+        res = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
+                              "pendulum", "--grid", "2x1", "--levels", "2", "--scheduler",
+                              "inline", "--out", name], stdout=fh, stderr=subprocess.PIPE,
+                             text=True, cwd=tmp_path, timeout=300)
+    assert res.returncode == 2
+    assert res.stderr == (f"rik: error: the result file {name} is where this process prints "
+                          "(its standard output or error); give another file's name, or no "
+                          "file to have the rows printed\n")
+    assert (tmp_path / "map.csv").read_text() == ""
+
+
+def test_a_dangling_link_as_result_file_creates_its_target(tmp_path):
+    out, target = tmp_path / "link.csv", tmp_path / "rows" / "s.csv"
+    target.parent.mkdir()
+    out.symlink_to(target)
+    df = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert out.is_symlink() and len(rows_of(target)) == 1 + len(GRID)
+    again = run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert again.attrs == {"computed": 0, "reused": 6}
+    assert list(again["product"]) == list(df["product"])
+
+
+def test_the_cli_summary_says_when_the_file_was_only_read(tmp_path, capsys):
+    from rik import cli
+
+    out = tmp_path / "map.csv"
+    args = ["sweep", "placement", "--robot", "pendulum", "--grid", "2x1", "--levels", "2",
+            "--scheduler", "inline", "--out", str(out)]
+    assert cli.main(args) == 0
+    assert capsys.readouterr().out.splitlines()[-1].split(None, 1) == ["written", str(out)]
+    assert cli.main(args) == 0  # every cell is in the file already
+    assert capsys.readouterr().out.splitlines()[-1].strip() == f"read, unchanged  {out}"
+
+
+def test_connecting_to_a_scheduler_leaves_dask_s_settings_as_they_were(monkeypatch):
+    # a setting changed for the connection holds for every thread meanwhile, and two sweeps
+    # connecting at once from two threads could each restore the other's value for good
+    import dask
+    import dask.distributed as distributed
+    from dask.distributed import LocalCluster
+
+    from rik.beyond.sweep import connect
+
+    key = "distributed.comm.timeouts.connect"
+    before, seen = dask.config.get(key), []
+    make = distributed.Client
+
+    def client(*args, **kwargs):
+        seen.append(dask.config.get(key))  # what another thread sees while rik connects
+        return make(*args, **kwargs)
+
+    monkeypatch.setattr(distributed, "Client", client)
+    with LocalCluster(n_workers=0, processes=False, host="127.0.0.1", protocol="tcp",
+                      dashboard_address=None) as cluster:
+        with connect(cluster.scheduler_address, timeout=2.5) as c:
+            assert c.scheduler_info()["address"] == cluster.scheduler_address
+    assert seen == [before] and dask.config.get(key) == before

@@ -911,3 +911,28 @@ def test_drift_s_slide_gap_after_the_second_cycle_is_to_the_first_q0(tmp_path):
     want = abs(end2[2] - q0[2])
     assert want != pytest.approx(abs(end2[2] - end1[2]), rel=0.1)  # the two readings differ
     assert records[1]["gap_m"] == pytest.approx(want, rel=1e-12)
+
+
+def test_urdf_files_read_from_many_threads_at_once_keep_stderr_and_their_reasons(tmp_path):
+    # Pinocchio's diagnostics are caught by redirecting file descriptor 2, the process's:
+    # two overlapping captures would each restore the other's copy, leaving fd 2 on a
+    # deleted file (every later error lost) and a failure's reason caught by the other read
+    from concurrent.futures import ThreadPoolExecutor
+
+    text, words = MALFORMED["missing parent link"]
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(text)
+    good = rik.beyond.urdf.data_file("panda.urdf")
+    stderr = os.fstat(2)
+
+    def read(k):
+        if k % 4:
+            return UrdfRobot.from_urdf(good, "panda_link8").n_joints
+        with pytest.raises(UrdfError) as err:
+            UrdfRobot.from_urdf(str(bad), "tip")
+        return str(err.value)
+
+    with ThreadPoolExecutor(8) as pool:
+        got = list(pool.map(read, range(64)))
+    assert got == [f"{bad}{words}" if k % 4 == 0 else 7 for k in range(64)]
+    assert os.path.samestat(os.fstat(2), stderr)

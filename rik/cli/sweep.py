@@ -147,6 +147,7 @@ def cmd_sweep(args):
             Progress(f"sweep {args.kind}") as progress, _sweep_warnings_on_one_line(progress):
         run = {"out": args.out, "scheduler": args.scheduler, "workers": args.workers,
                "progress": progress}
+        before = _file_state(args.out)
         try:
             df = runner[args.kind](args, run)
         except KeyboardInterrupt:
@@ -174,4 +175,16 @@ def cmd_sweep(args):
             info.append(("largest d, eq. (12)", f"{ok['max_mid_error'].max():.3g}"))
         for k, v in info:
             print(f"{k:>19}  {v}")
-    print(f"{'written':>19}  {args.out}")
+    # a file that held every cell already is only read (it may be one that cannot be written)
+    done = "written" if _file_state(args.out) != before else "read, unchanged"
+    print(f"{done:>19}  {args.out}")
+
+
+def _file_state(name):
+    """What tells whether a sweep changed its result file: (size, modification time), or
+    None where there is no such file (yet)."""
+    try:
+        info = os.stat(name) if name else None
+    except OSError:
+        return None
+    return info and (info.st_size, info.st_mtime_ns)

@@ -6,7 +6,6 @@ import errno
 import json
 import os
 import stat
-import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -269,12 +268,6 @@ class Loop:
         write_atomic(filename, self.to_frame().to_csv(index=False))
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def _descriptor_of(filename):
     """The file descriptor of this process that ``filename`` names (/dev/stdout, /dev/fd/3,
     /proc/self/fd/1, or a link to one of them), else None."""
@@ -296,7 +289,9 @@ def write_atomic(filename, text: str) -> None:
 
     * A regular file (or a new name) is written as a temporary file in the same folder,
       flushed to disk and renamed over the target: a failure (disk full, no permission)
-      leaves the old file as it was and no temporary file behind. A file this user may not
+      leaves the old file as it was and no temporary file behind. On Linux the temporary
+      file has no name until it is complete, so that even a process killed outright
+      (SIGKILL) while writing leaves nothing behind. A file this user may not
       write (read-only) is refused as ``open`` would refuse it, not replaced. The new file
       gets the mode an existing file had, else the one the umask gives (0666 & ~umask), as
       ``open`` would.
@@ -331,35 +326,82 @@ def write_atomic(filename, text: str) -> None:
     if info is not None and stat.S_ISDIR(info.st_mode):
         raise IsADirectoryError(errno.EISDIR, "is a folder", os.fspath(filename))
     if info is not None and not stat.S_ISREG(info.st_mode):
-        with open(target, "w", newline="") as fh:  # a device or FIFO: write through
+        with open(target, "w", newline="", encoding="utf-8") as fh:  # a device or FIFO
             fh.write(text)
         return
     if info is not None and not os.access(target, os.W_OK):
         # a file one may not write (chmod a-w): open() would refuse it, so a rename over it
         # (the folder is writable) must not replace it
         raise PermissionError(errno.EACCES, "Permission denied", os.fspath(filename))
-    mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
+    # a new file's mode is the one the umask gives: the kernel applies it as the file is made
+    # (reading the umask would mean setting it, for every thread of the process, a moment)
+    mode = stat.S_IMODE(info.st_mode) if info is not None else None
+    folder = os.path.dirname(target)
     try:
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=".rik-", suffix=".tmp")
+        fd, tmp = _unnamed_file(folder)
     except OSError as exc:  # the folder is missing or not writable: name the file asked for
         raise type(exc)(exc.errno, exc.strerror, os.fspath(filename)) from None
     try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            os.fchmod(fh.fileno(), mode)
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+            if mode is not None:
+                os.fchmod(fh.fileno(), mode)
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+            if tmp is None:  # named only now, complete: a kill before leaves nothing behind
+                tmp = _name_of(fh.fileno(), folder)
         os.replace(tmp, target)
     except BaseException:
-        if os.path.exists(tmp):
+        if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def _unnamed_file(folder):
+    """(descriptor, None) of a new file in ``folder`` that has no name yet (Linux's
+    O_TMPFILE: if the process is killed, it vanishes), else (descriptor, name) of a new
+    hidden file there; either with the mode ``open`` gives a new file (0666 & ~umask)."""
+    if hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd"):
+        try:
+            return os.open(folder, os.O_TMPFILE | os.O_WRONLY, 0o666), None
+        except OSError as exc:  # a file system without it: a named file, as below
+            if exc.errno not in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL):
+                raise
+    for _ in range(100):
+        name = os.path.join(folder, f".rik-{os.urandom(6).hex()}.tmp")
+        try:
+            return os.open(name, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no free temporary name", folder)
+
+
+def _name_of(fd, folder) -> str:
+    """Give the unnamed file open on ``fd`` a hidden name in ``folder``, and return it."""
+    # linkat(..., AT_SYMLINK_FOLLOW) links the file /proc/self/fd/N stands for; Python calls
+    # it only when given a dir_fd (else link(2), which would link the /proc entry itself)
+    where = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        for _ in range(100):
+            name = f".rik-{os.urandom(6).hex()}.tmp"
+            try:
+                os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=where, follow_symlinks=True)
+                return os.path.join(folder, name)
+            except FileExistsError:
+                continue
+    finally:
+        os.close(where)
+    raise FileExistsError(errno.EEXIST, "no free temporary name", folder)
 
 
 def clock() -> float:
     """The clock every method reads its :attr:`Loop.seconds` from: this process's CPU time
     (``time.process_time``), not the wall's, so that what else runs on the machine meanwhile
     (the other chapters of a book built in parallel, a sweep's workers) does not count in it.
+    What the process's other threads compute meanwhile does count: a solve in one of several
+    threads that compute at once (a Dask worker with ``--nthreads`` above one) reports their
+    time too. (A thread's own clock would miss the work that numerical libraries hand to their
+    helper threads.)
     """
     return time.process_time()
 

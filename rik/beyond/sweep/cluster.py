@@ -350,17 +350,20 @@ def _ask_scheduler(address, timeout):
 
 @contextlib.contextmanager
 def connect(address, timeout=CONNECT_TIMEOUT):
-    """A Dask client on the running scheduler at ``address``; SweepError if none answers soon."""
-    import dask
+    """A Dask client on the running scheduler at ``address``; SweepError if none answers soon.
+
+    Dask's settings are left as they are (the client's own ``timeout`` bounds its connection):
+    a change to them would hold for every thread of the process while it lasted, and two
+    sweeps connecting at once from two threads could leave it changed.
+    """
     from dask.distributed import Client
 
     _ask_scheduler(address, timeout)
-    with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
-        try:
-            client = Client(address, timeout=f"{timeout}s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SweepError(f"no Dask scheduler answers at {address} within {timeout:g} s "
-                             f"({type(exc).__name__})") from None
+    try:
+        client = Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"no Dask scheduler answers at {address} within {timeout:g} s "
+                         f"({type(exc).__name__})") from None
     with client:
         yield client
 

@@ -38,6 +38,13 @@ class _ResultFile:
         self.path, self.layout = Path(path), layout
         if str(path) == "":
             raise SweepError("the result file's name is empty")
+        if self.path.is_symlink() and not self.path.exists():  # a dangling link: its target
+            self.path = Path(os.path.realpath(self.path))       # is the file to create
+        if _names_a_standard_stream(self.path):
+            # the summary printed after the sweep would overwrite the rows at the file's start
+            raise SweepError(f"the result file {path} is where this process prints (its "
+                             "standard output or error); give another file's name, or no "
+                             "file to have the rows printed")
         if self.path.is_dir():
             raise SweepError(f"the result file {str(path)!r} is a folder, not a file")
         if self.path.exists() and not self.path.is_file():
@@ -162,7 +169,7 @@ class _ResultFile:
             if not header.startswith(text):
                 raise SweepError(f"{self.path} is not a result file of this sweep (it does not "
                                  f"start with the header {header.strip()}); choose another file")
-            self.path.write_bytes(b"")
+            self._cut(0)
             return
         first = next(csv.reader([text[: text.index("\n")]]), [])
         if first != self.columns:  # checked before anything is changed in the file
@@ -189,7 +196,16 @@ class _ResultFile:
             # a cell's first row is its result; a later one (files joined by hand) is not
             self.done.setdefault(self.layout.match(row[: self.n_in]), row[self.n_in:])
         if cut:  # only once every whole row has been read: a refused file is left as it was
-            self.path.write_bytes(raw[: raw.rfind(b"\n") + 1])
+            self._cut(raw.rfind(b"\n") + 1)
+
+    def _cut(self, size):
+        """Drop what follows the file's first ``size`` bytes (a row cut off mid-write) in one
+        call: the rows before stay on disk whenever this is interrupted."""
+        try:
+            os.truncate(self.path, size)
+        except OSError as exc:  # a file that can only be read, say
+            raise SweepError(f"cannot drop the row cut off at the end of {self.path}: "
+                             f"{exc.strerror or exc}") from None
 
     def _header(self) -> str:
         buf = io.StringIO()
@@ -212,7 +228,9 @@ class _ResultFile:
         """Open the file for appending, with the header first if it is new."""
         if self._fh is None:
             new = not self.path.exists() or self.path.stat().st_size == 0
-            self._fh = open(self.path, "a", newline="")  # noqa: SIM115 -- open across appends
+            # UTF-8 whatever the locale: the file is read back as UTF-8 (a reason may hold °)
+            self._fh = open(self.path, "a", newline="",  # noqa: SIM115 -- open across appends
+                            encoding="utf-8")
             if new:
                 self._fh.write(self._header())
 
@@ -249,6 +267,19 @@ class _ResultFile:
                                      f"{exc.strerror or exc}") from None
         finally:
             self._release(remove=True)
+
+
+def _names_a_standard_stream(path) -> bool:
+    """Whether ``path`` is the file this process's standard output or error is open on."""
+    try:
+        info = os.stat(path)
+    except OSError:
+        return False
+    for fd in (1, 2):
+        with contextlib.suppress(OSError):
+            if os.path.samestat(info, os.fstat(fd)) and stat.S_ISREG(info.st_mode):
+                return True
+    return False
 
 
 def _before_fork():

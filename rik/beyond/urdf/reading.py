@@ -1,6 +1,8 @@
 """Reading a URDF file: what Pinocchio would crash on or misread, refused first, in one line."""
 from __future__ import annotations
 
+import os
+import threading
 from importlib import resources
 
 import numpy as np
@@ -48,7 +50,6 @@ def _read_model(pin, path):
 
 def _check_file(path):
     """A regular file, or one line saying what it is instead."""
-    import os
     import stat
 
     try:
@@ -155,30 +156,54 @@ def _floats(text):
         return None
 
 
+# file descriptor 2 is the process's: one capture at a time (two overlapping ones, in two
+# threads reading URDF files, would each restore the other's copy, and leave fd 2 on a
+# deleted file)
+_STDERR_CAPTURE = threading.Lock()
+
+
+def _after_fork_in_child():
+    global _STDERR_CAPTURE
+    _STDERR_CAPTURE = threading.Lock()  # held, at the fork, by a thread the child has not
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 class _captured_stderr:
     """Catch what C++ libraries write on file descriptor 2 inside a with block (in ``.text``),
-    instead of letting it reach the terminal."""
+    instead of letting it reach the terminal.
+
+    While it lasts, what other threads of the process write on file descriptor 2 is caught
+    too (and dropped): the block is short (Pinocchio reading one URDF file).
+    """
 
     def __enter__(self):
-        import os
         import sys
         import tempfile
 
-        sys.stderr.flush()
-        self.text = ""
-        self._file = tempfile.TemporaryFile()
-        self._saved = os.dup(2)
-        os.dup2(self._file.fileno(), 2)
+        _STDERR_CAPTURE.acquire()
+        try:
+            sys.stderr.flush()
+            self.text = ""
+            self._file = tempfile.TemporaryFile()
+            self._saved = os.dup(2)
+            os.dup2(self._file.fileno(), 2)
+        except BaseException:
+            _STDERR_CAPTURE.release()
+            raise
         return self
 
     def __exit__(self, *exc):
-        import os
-
-        os.dup2(self._saved, 2)
-        os.close(self._saved)
-        self._file.seek(0)
-        self.text = self._file.read(1 << 16).decode("utf-8", "replace")
-        self._file.close()
+        try:
+            os.dup2(self._saved, 2)
+            os.close(self._saved)
+            self._file.seek(0)
+            self.text = self._file.read(1 << 16).decode("utf-8", "replace")
+            self._file.close()
+        finally:
+            _STDERR_CAPTURE.release()
         return False
 
 
