@@ -1401,8 +1401,8 @@ else:  # a handler stuck writing to a pipe nobody reads
     time.sleep(0.5)  # until the pipe is full
     for _ in range(3):
         fork_once()
-print("ok")
-os._exit(0)
+print("ok", flush=True)  # os._exit flushes nothing: without this, "ok" is lost unless the
+os._exit(0)              # environment says PYTHONUNBUFFERED
 """
 
 

@@ -516,3 +516,18 @@ def test_connecting_to_a_scheduler_leaves_dask_s_settings_as_they_were(monkeypat
         with connect(cluster.scheduler_address, timeout=2.5) as c:
             assert c.scheduler_info()["address"] == cluster.scheduler_address
     assert seen == [before] and dask.config.get(key) == before
+
+
+def test_a_file_of_other_columns_some_of_the_sweep_s_is_another_sweep_s_not_an_old_one(tmp_path):
+    # a path file (x, y) given as a placement map's result file: its columns are some of the
+    # map's, but the ones it lacks are not those a later rik added (the digests, the version)
+    from rik.beyond import placement
+
+    out = tmp_path / "circle.csv"
+    out.write_text("x,y\n1.0,0.0\n0.0,1.0\n")
+    with pytest.raises(SweepError) as err:
+        placement.sweep(rik.PlanarPendulum(), 1, [0.0], [0.0], levels=2, out=out,
+                        scheduler="inline")
+    assert str(err.value).startswith(f"{out} holds another sweep (columns x, y; this one "
+                                     "writes robot, robot_digest, path, x, y, z, radius,")
+    assert out.read_text() == "x,y\n1.0,0.0\n0.0,1.0\n"

@@ -52,6 +52,9 @@ def centres(robot, n, radius=paper.PATH_RADIUS) -> np.ndarray:
     if not span >= 0:
         raise ValueError(f"a circle of radius {radius!r} does not fit within the {robot.name}'s "
                          f"reach {robot.reach:g} wherever its centre is")
+    if span == 0 and n > 1:  # the circle fits only at the base: one centre, not n copies
+        raise ValueError(f"a circle of radius {radius!r} fits within the {robot.name}'s reach "
+                         f"{robot.reach:g} only centred at the base: ask for 1 centre, not {n}")
     return np.linspace(-span, span, n) if n > 1 else np.zeros(1)
 
 

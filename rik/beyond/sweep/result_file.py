@@ -11,6 +11,10 @@ import weakref
 from pathlib import Path
 
 from .errors import SweepError
+from .rows import VERSION_COLUMN
+
+# the columns a later rik added to its sweeps' files: a file without them is an older one's
+LATER_COLUMNS = {"robot_digest", "path_digest", "max_mid_error", VERSION_COLUMN}
 
 
 # the result files this process's sweeps hold locked: a forked child closes its copies as
@@ -178,11 +182,11 @@ class _ResultFile:
             added = [c for c in self.columns if c not in first]
             named = ", ".join(added[:-1]) + (" and " if len(added) > 1 else "") + added[-1] \
                 if added else ""
+            older = (added and set(added) <= LATER_COLUMNS
+                     and first == [c for c in self.columns if c not in added])
             what = (f"has this sweep's columns but its {named} (a file that rik "
                     f"wrote before it added {'it' if len(added) == 1 else 'them'}, or another "
-                    "sweep's)"
-                    if added and first == [c for c in self.columns if c not in added]
-                    else "holds another sweep")
+                    "sweep's)" if older else "holds another sweep")
             raise SweepError(f"{self.path} {what} (columns {', '.join(first)}; this one writes "
                              f"{', '.join(self.columns)}); choose another file")
         cut = not text.endswith("\n")  # the last row was cut off mid-write
