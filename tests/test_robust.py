@@ -653,3 +653,81 @@ def test_a_write_killed_outright_leaves_the_old_file_and_nothing_beside_it(tmp_p
     assert res.returncode == -9
     assert [p.name for p in tmp_path.iterdir()] == ["loop.csv"]
     assert (tmp_path / "loop.csv").read_text() == "old\n"
+
+
+def _created_modes(monkeypatch):
+    """The modes write_atomic's os.open calls create files with (flags with O_CREAT or
+    O_TMPFILE)."""
+    real, modes = os.open, []
+
+    def spy(path, flags, mode=0o777, **kw):
+        tmpfile = getattr(os, "O_TMPFILE", 0)  # its bits include O_DIRECTORY's
+        if flags & os.O_CREAT or (tmpfile and flags & tmpfile == tmpfile):
+            modes.append(mode)
+        return real(path, flags, mode, **kw)
+
+    monkeypatch.setattr(os, "open", spy)
+    return modes
+
+
+@pytest.mark.parametrize("unnamed", [True, False])
+def test_the_new_text_of_a_private_file_is_never_readable_by_others(tmp_path, monkeypatch,
+                                                                     unnamed):
+    # the copy is made 0600, then given the file's mode: made 0666 & ~umask, another user
+    # could open it (and keep reading) before its mode was narrowed
+    f = tmp_path / "o.csv"
+    f.write_text("old\n")
+    f.chmod(0o600)
+    if not unnamed:
+        monkeypatch.delattr(os, "O_TMPFILE", raising=False)
+    modes = _created_modes(monkeypatch)
+    write_atomic(f, "secret\n")
+    assert modes == [0o600] and stat.S_IMODE(f.stat().st_mode) == 0o600
+    assert f.read_text() == "secret\n"
+    write_atomic(tmp_path / "new.csv", "x\n")  # a new file: as open() makes it
+    assert modes[1:] == [0o666]
+
+
+@pytest.mark.skipif(not hasattr(os, "O_TMPFILE"), reason="no unnamed files on this system")
+def test_a_refused_link_falls_back_to_a_named_file(tmp_path, monkeypatch):
+    # a file system or a security policy may allow O_TMPFILE but not linkat
+    def refuse(*args, **kwargs):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr(os, "link", refuse)
+    write_atomic(tmp_path / "o.csv", "a\n")
+    assert [p.name for p in tmp_path.iterdir()] == ["o.csv"]
+    assert (tmp_path / "o.csv").read_text() == "a\n"
+
+
+@pytest.mark.skipif(not hasattr(os, "O_PATH"), reason="no O_PATH on this system")
+def test_a_folder_that_may_be_written_but_not_listed_takes_the_file(tmp_path, monkeypatch):
+    # a drop box (mode 0333): opening the folder to read it is refused, O_PATH is not
+    real = os.open
+    box = str(tmp_path)
+
+    def no_listing(path, flags, *args, **kw):
+        listing = flags & os.O_DIRECTORY and flags & os.O_TMPFILE != os.O_TMPFILE
+        if path == box and listing and not flags & os.O_PATH:
+            raise PermissionError(13, "Permission denied", path)
+        return real(path, flags, *args, **kw)
+
+    monkeypatch.setattr(os, "open", no_listing)
+    write_atomic(tmp_path / "o.csv", "a\n")
+    assert [p.name for p in tmp_path.iterdir()] == ["o.csv"]
+
+
+@pytest.mark.skipif(not hasattr(os, "O_TMPFILE"), reason="no unnamed files on this system")
+def test_a_ctrl_c_just_after_the_file_is_named_leaves_nothing_beside_it(tmp_path, monkeypatch):
+    (tmp_path / "o.csv").write_text("old\n")
+    real = os.link
+
+    def link_then_interrupt(*args, **kwargs):
+        real(*args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "link", link_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        write_atomic(tmp_path / "o.csv", "new\n")
+    assert [p.name for p in tmp_path.iterdir()] == ["o.csv"]
+    assert (tmp_path / "o.csv").read_text() == "old\n"

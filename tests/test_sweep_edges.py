@@ -531,3 +531,40 @@ def test_a_file_of_other_columns_some_of_the_sweep_s_is_another_sweep_s_not_an_o
     assert str(err.value).startswith(f"{out} holds another sweep (columns x, y; this one "
                                      "writes robot, robot_digest, path, x, y, z, radius,")
     assert out.read_text() == "x,y\n1.0,0.0\n0.0,1.0\n"
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="making a link another user's needs root")
+def test_a_dangling_link_of_another_user_s_is_not_followed(tmp_path):
+    # in a shared folder someone may plant a link to a file of theirs choosing: the kernel's
+    # protected_symlinks would refuse to follow it, and rik does not resolve it itself
+    out, target = tmp_path / "map.csv", tmp_path / "planted.csv"
+    out.symlink_to(target)
+    os.lchown(out, 1000, 1000)
+    with pytest.raises(SweepError):
+        run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert not target.exists()
+
+
+def test_a_row_cut_off_inside_a_character_is_dropped_as_any_cut_row(tmp_path):
+    # a failed cell's reason may hold ° (rik's own reasons do): a full disk can stop a write
+    # between the two bytes of that character
+    def fail_in_degrees(cell):
+        raise ValueError("off by 2°")
+
+    out = tmp_path / "s.csv"
+    run_sweep(fail_in_degrees, GRID, ("product",), out=out, scheduler="inline")
+    whole = out.read_bytes()
+    cut = whole.rindex("°".encode()) + 1  # after the first of its two bytes
+    out.write_bytes(whole[:cut])
+    df = run_sweep(fail_in_degrees, GRID, ("product",), out=out, scheduler="inline")
+    assert df.attrs == {"computed": 1, "reused": 5} and out.read_bytes() == whole
+
+
+@pytest.mark.parametrize("data", [b"\xff\xfe", b"\x00\x01\x02", b"robot\xff"])
+def test_a_short_file_that_is_not_text_is_refused_and_left_as_it_was(tmp_path, data):
+    # a file without a whole line is taken for a header cut off only where it is text
+    out = tmp_path / "s.csv"
+    out.write_bytes(data)
+    with pytest.raises(SweepError, match="is not a text file|is not a result file"):
+        run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
+    assert out.read_bytes() == data

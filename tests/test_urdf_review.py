@@ -936,3 +936,57 @@ def test_urdf_files_read_from_many_threads_at_once_keep_stderr_and_their_reasons
         got = list(pool.map(read, range(64)))
     assert got == [f"{bad}{words}" if k % 4 == 0 else 7 for k in range(64)]
     assert os.path.samestat(os.fstat(2), stderr)
+
+
+def test_a_urdf_read_inside_another_read_of_the_same_thread_does_not_wait_on_it(monkeypatch):
+    # a read from a signal handler that interrupted a read (or any nested read) in the same
+    # thread: the capture is re-entrant, and the nested one restores fd 2 in stack order
+    import threading
+
+    from rik.beyond.urdf import reading
+
+    good = rik.beyond.urdf.data_file("panda.urdf")
+    stderr, nested, inner = os.fstat(2), [], []
+    real = reading._captured_stderr.__enter__
+
+    def enter_then_read(self):
+        entered = real(self)
+        if not nested:  # the outer read only
+            nested.append(True)
+            inner.append(UrdfRobot.from_urdf(good, "panda_link8").n_joints)
+        return entered
+
+    monkeypatch.setattr(reading._captured_stderr, "__enter__", enter_then_read)
+    done = []
+    worker = threading.Thread(
+        target=lambda: done.append(UrdfRobot.from_urdf(good, "panda_link8").n_joints),
+        daemon=True)
+    worker.start()
+    worker.join(60)
+    assert done == [7] and inner == [7]
+    assert os.path.samestat(os.fstat(2), stderr)
+
+
+def test_a_capture_left_held_by_another_thread_delays_a_read_but_never_hangs_it(monkeypatch):
+    # a Ctrl-C between a with block's start and its body can leave the lock taken
+    import threading
+
+    from rik.beyond.urdf import reading
+
+    monkeypatch.setattr(reading, "CAPTURE_WAIT", 0.2)
+    taken, done = threading.Event(), threading.Event()
+
+    def hold():  # the lock, taken and kept until the read below is over (then released, so
+        with reading._STDERR_CAPTURE:  # that the other tests of this process find it free)
+            taken.set()
+            done.wait(60)
+
+    holder = threading.Thread(target=hold, daemon=True)
+    holder.start()
+    assert taken.wait(10)
+    try:
+        robot = UrdfRobot.from_urdf(rik.beyond.urdf.data_file("panda.urdf"), "panda_link8")
+    finally:
+        done.set()
+        holder.join(10)
+    assert robot.n_joints == 7

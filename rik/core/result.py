@@ -291,7 +291,8 @@ def write_atomic(filename, text: str) -> None:
       flushed to disk and renamed over the target: a failure (disk full, no permission)
       leaves the old file as it was and no temporary file behind. On Linux the temporary
       file has no name until it is complete, so that even a process killed outright
-      (SIGKILL) while writing leaves nothing behind. A file this user may not
+      (SIGKILL) while writing leaves nothing behind (but in the moment between naming it
+      and renaming it over the target). A file this user may not
       write (read-only) is refused as ``open`` would refuse it, not replaced. The new file
       gets the mode an existing file had, else the one the umask gives (0666 & ~umask), as
       ``open`` would.
@@ -336,11 +337,25 @@ def write_atomic(filename, text: str) -> None:
     # a new file's mode is the one the umask gives: the kernel applies it as the file is made
     # (reading the umask would mean setting it, for every thread of the process, a moment)
     mode = stat.S_IMODE(info.st_mode) if info is not None else None
-    folder = os.path.dirname(target)
     try:
-        fd, tmp = _unnamed_file(folder)
-    except OSError as exc:  # the folder is missing or not writable: name the file asked for
+        try:
+            _write_and_replace(target, text, mode, unnamed=True)
+        except _LinkRefused:  # a file system, or a policy, without links: a named file
+            _write_and_replace(target, text, mode, unnamed=False)
+    except OSError as exc:  # the folder is missing or not writable, ...: name the file asked for
         raise type(exc)(exc.errno, exc.strerror, os.fspath(filename)) from None
+
+
+class _LinkRefused(Exception):
+    """The unnamed file could not be given a name (linkat refused)."""
+
+
+def _write_and_replace(target, text, mode, unnamed):
+    """Write ``text`` to a new file beside ``target``, flush it to disk and rename it over
+    ``target``; with ``unnamed``, the file has no name until it is complete (Linux)."""
+    folder = os.path.dirname(target)
+    fd, tmp = _new_file(folder, mode, unnamed)
+    mine, names = os.fstat(fd), [tmp] if tmp else []
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             if mode is not None:
@@ -349,46 +364,59 @@ def write_atomic(filename, text: str) -> None:
             fh.flush()
             os.fsync(fh.fileno())
             if tmp is None:  # named only now, complete: a kill before leaves nothing behind
-                tmp = _name_of(fh.fileno(), folder)
+                tmp = _link_unnamed(fh.fileno(), folder, names)
         os.replace(tmp, target)
     except BaseException:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+        for name in names:  # each name this file may have been given, if it still has it
+            with contextlib.suppress(OSError):
+                if os.path.samestat(os.lstat(name), mine):
+                    os.unlink(name)
         raise
 
 
-def _unnamed_file(folder):
+def _new_file(folder, mode, unnamed):
     """(descriptor, None) of a new file in ``folder`` that has no name yet (Linux's
     O_TMPFILE: if the process is killed, it vanishes), else (descriptor, name) of a new
-    hidden file there; either with the mode ``open`` gives a new file (0666 & ~umask)."""
-    if hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd"):
+    hidden file there. It is made as ``open`` makes a new file (0666 & ~umask) where the
+    target is new, else 0600 (then given the target's ``mode``): an existing file's new text
+    is never readable by more users than its old one, even for a moment."""
+    create = 0o600 if mode is not None else 0o666
+    if unnamed and hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd"):
         try:
-            return os.open(folder, os.O_TMPFILE | os.O_WRONLY, 0o666), None
+            return os.open(folder, os.O_TMPFILE | os.O_WRONLY, create), None
         except OSError as exc:  # a file system without it: a named file, as below
             if exc.errno not in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL):
                 raise
     for _ in range(100):
         name = os.path.join(folder, f".rik-{os.urandom(6).hex()}.tmp")
         try:
-            return os.open(name, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666), name
+            return os.open(name, os.O_CREAT | os.O_EXCL | os.O_WRONLY, create), name
         except FileExistsError:
             continue
     raise FileExistsError(errno.EEXIST, "no free temporary name", folder)
 
 
-def _name_of(fd, folder) -> str:
-    """Give the unnamed file open on ``fd`` a hidden name in ``folder``, and return it."""
+def _link_unnamed(fd, folder, names) -> str:
+    """Give the unnamed file open on ``fd`` a hidden name in ``folder`` and return it; each
+    name is added to ``names`` before it is tried. _LinkRefused where no link can be made."""
     # linkat(..., AT_SYMLINK_FOLLOW) links the file /proc/self/fd/N stands for; Python calls
-    # it only when given a dir_fd (else link(2), which would link the /proc entry itself)
-    where = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    # it only when given a dir_fd (else link(2), which would link the /proc entry itself).
+    # O_PATH: a folder one may enter and write but not list (a drop box) is opened too
+    try:
+        where = os.open(folder, getattr(os, "O_PATH", os.O_RDONLY) | os.O_DIRECTORY)
+    except OSError as exc:
+        raise _LinkRefused from exc
     try:
         for _ in range(100):
             name = f".rik-{os.urandom(6).hex()}.tmp"
+            names.append(os.path.join(folder, name))
             try:
                 os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=where, follow_symlinks=True)
-                return os.path.join(folder, name)
+                return names[-1]
             except FileExistsError:
                 continue
+            except OSError as exc:
+                raise _LinkRefused from exc
     finally:
         os.close(where)
     raise FileExistsError(errno.EEXIST, "no free temporary name", folder)

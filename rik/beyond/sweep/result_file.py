@@ -42,8 +42,8 @@ class _ResultFile:
         self.path, self.layout = Path(path), layout
         if str(path) == "":
             raise SweepError("the result file's name is empty")
-        if self.path.is_symlink() and not self.path.exists():  # a dangling link: its target
-            self.path = Path(os.path.realpath(self.path))       # is the file to create
+        if self.path.is_symlink() and not self.path.exists() and _own_link(self.path):
+            self.path = Path(os.path.realpath(self.path))  # a dangling link: make its target
         if _names_a_standard_stream(self.path):
             # the summary printed after the sweep would overwrite the rows at the file's start
             raise SweepError(f"the result file {path} is where this process prints (its "
@@ -163,14 +163,19 @@ class _ResultFile:
 
     def _read(self):
         raw = self.path.read_bytes()
-        try:
-            text = raw.decode("utf-8-sig")  # a BOM from a spreadsheet is not part of a name
+        whole = raw[: raw.rfind(b"\n") + 1]  # what follows, a row cut off mid-write, may end
+        try:                                  # inside a character: it is not decoded whole
+            text = whole.decode("utf-8-sig")  # a BOM from a spreadsheet is not part of a name
         except UnicodeDecodeError:
             raise SweepError(f"{self.path} is not a text file (not UTF-8), so not a result "
                              "file of rik's; choose another file") from None
         header = self._header()
-        if "\n" not in text:  # no whole line: this sweep's header cut off mid-write, or not ours
-            if not header.startswith(text):
+        if not whole:  # no whole line: this sweep's header cut off mid-write, or not ours
+            start = _text_cut_off(raw)
+            if start is None:
+                raise SweepError(f"{self.path} is not a text file (not UTF-8), so not a result "
+                                 "file of rik's; choose another file")
+            if not header.startswith(start):
                 raise SweepError(f"{self.path} is not a result file of this sweep (it does not "
                                  f"start with the header {header.strip()}); choose another file")
             self._cut(0)
@@ -189,8 +194,8 @@ class _ResultFile:
                     "sweep's)" if older else "holds another sweep")
             raise SweepError(f"{self.path} {what} (columns {', '.join(first)}; this one writes "
                              f"{', '.join(self.columns)}); choose another file")
-        cut = not text.endswith("\n")  # the last row was cut off mid-write
-        rows = list(csv.reader(io.StringIO(text[: text.rfind("\n") + 1], newline="")))
+        cut = len(whole) < len(raw)  # the last row was cut off mid-write
+        rows = list(csv.reader(io.StringIO(text, newline="")))
         for n, row in enumerate(rows[1:], 2):
             if not row:  # a blank line, as an editor may leave at the end
                 continue
@@ -200,7 +205,7 @@ class _ResultFile:
             # a cell's first row is its result; a later one (files joined by hand) is not
             self.done.setdefault(self.layout.match(row[: self.n_in]), row[self.n_in:])
         if cut:  # only once every whole row has been read: a refused file is left as it was
-            self._cut(raw.rfind(b"\n") + 1)
+            self._cut(len(whole))
 
     def _cut(self, size):
         """Drop what follows the file's first ``size`` bytes (a row cut off mid-write) in one
@@ -271,6 +276,26 @@ class _ResultFile:
                                      f"{exc.strerror or exc}") from None
         finally:
             self._release(remove=True)
+
+
+def _text_cut_off(data):
+    """The text of UTF-8 ``data`` whose last character may be cut off mid-write (those bytes
+    left out), else None: bytes that are no UTF-8, nor the start of a character, are not."""
+    import codecs
+
+    try:
+        return codecs.getincrementaldecoder("utf-8-sig")().decode(data, final=False)
+    except UnicodeDecodeError:
+        return None
+
+
+def _own_link(path) -> bool:
+    """Whether the link ``path`` is this user's: one another user made (in a shared folder)
+    is not followed to where it points, as the kernel's protected_symlinks would not."""
+    try:
+        return os.lstat(path).st_uid == os.geteuid()
+    except (OSError, AttributeError):  # no such link now, or no user ids here
+        return False
 
 
 def _names_a_standard_stream(path) -> bool:

@@ -156,15 +156,19 @@ def _floats(text):
         return None
 
 
-# file descriptor 2 is the process's: one capture at a time (two overlapping ones, in two
-# threads reading URDF files, would each restore the other's copy, and leave fd 2 on a
-# deleted file)
-_STDERR_CAPTURE = threading.Lock()
+# file descriptor 2 is the process's: one thread's capture at a time (two overlapping ones,
+# in two threads reading URDF files, would each restore the other's copy, and leave fd 2 on a
+# deleted file); re-entrant, since a thread's nested captures (a read in a signal handler
+# that interrupted a read) restore fd 2 in the order they took it. A thread waits at most
+# CAPTURE_WAIT seconds for another's: a capture left unreleased (a Ctrl-C between a with
+# block's start and its body) delays reads, never hangs them
+_STDERR_CAPTURE = threading.RLock()
+CAPTURE_WAIT = 5.0
 
 
 def _after_fork_in_child():
     global _STDERR_CAPTURE
-    _STDERR_CAPTURE = threading.Lock()  # held, at the fork, by a thread the child has not
+    _STDERR_CAPTURE = threading.RLock()  # held, at the fork, by a thread the child has not
 
 
 if hasattr(os, "register_at_fork"):
@@ -183,28 +187,41 @@ class _captured_stderr:
         import sys
         import tempfile
 
-        _STDERR_CAPTURE.acquire()
+        self.text, self._saved, self._file, self._locked = "", None, None, False
         try:
+            self._locked = _STDERR_CAPTURE.acquire(timeout=CAPTURE_WAIT)
             sys.stderr.flush()
-            self.text = ""
             self._file = tempfile.TemporaryFile()
             self._saved = os.dup(2)
             os.dup2(self._file.fileno(), 2)
         except BaseException:
-            _STDERR_CAPTURE.release()
+            self._restore()
             raise
         return self
 
     def __exit__(self, *exc):
         try:
             os.dup2(self._saved, 2)
-            os.close(self._saved)
             self._file.seek(0)
             self.text = self._file.read(1 << 16).decode("utf-8", "replace")
-            self._file.close()
         finally:
-            _STDERR_CAPTURE.release()
+            self._restore()
         return False
+
+    def _restore(self):
+        """fd 2 back where it was, the capture's file closed, the lock released."""
+        try:
+            if self._saved is not None:
+                os.dup2(self._saved, 2)
+                os.close(self._saved)
+                self._saved = None
+            if self._file is not None:
+                self._file.close()
+                self._file = None
+        finally:
+            if self._locked:
+                self._locked = False
+                _STDERR_CAPTURE.release()
 
 
 # urdfdom's messages that only say that an earlier one failed
