@@ -58,6 +58,17 @@ def run_bench(repeat=3, setups=None, variants=VARIANTS, progress=None, arms=None
     paper_ratio (the paper's time over its pseudo-inverse time, Tables 1-2), iterations,
     fk_evals, length_deg, n_points; batched Scheme 2 also has speedup_vs_node_by_node, and the
     node-by-node record max_q_difference (radians) to the batched loop.
+
+    Per set-up then two records of the optimum (:func:`_optimum_records`), with ``repeat``
+    (the runs timed): method 'optimal' adds kkt_residual, end_to_end_seconds and
+    end_to_end_ratio_to_pinv (its own warm start included), warm_seconds,
+    end_to_end_length_diff_deg (its length from that start minus its length from the full
+    Scheme 2 start), and, with CasADi, speedup_vs_ipopt (IPOPT's build + solve over the whole
+    optimal loop), sqp_seconds, speedup_vs_ipopt_solve (IPOPT's solve call over the SQP call)
+    and loop_speedup_vs_ipopt_solve; method 'ipopt' has solve_seconds, build_seconds, status
+    and length_diff_to_optimal_deg. With ``arms``, the Panda's records
+    (:func:`rik.beyond.arm_bench.panda_records`): task and target_ratio per method, and one
+    'fk+jacobian' record with batch_size, configs_per_second and target_configs_per_second.
     """
     if arms is None:  # the full bench (no set-ups chosen) also times the Panda from URDF
         arms = setups is None
@@ -374,12 +385,16 @@ def sweep_bench(n=None, workers=2, levels=None, repeat=1, progress=None) -> list
     import numpy as np
 
     from .beyond import placement
-    from .beyond.sweep import check_local_workers, local_cluster, run_sweep
+    from .beyond.sweep import SweepError, check_local_workers, local_cluster, run_sweep
     from .core.robots import PlanarPendulum
 
     check_local_workers(workers)  # before the pool's run, not after it
     t0 = time.perf_counter()
-    import dask.distributed  # noqa: F401  (loaded before timing: see the docstring)
+    try:
+        import dask.distributed  # noqa: F401  (loaded before timing: see the docstring)
+    except ImportError:
+        raise SweepError("the sweep bench times the sweep runner on Dask, which is not "
+                         "installed (pip install 'rik[sweep]')") from None
     import pandas  # noqa: F401
     dask_import = time.perf_counter() - t0
     n = placement.MAP_SIDE if n is None else n

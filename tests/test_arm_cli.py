@@ -12,8 +12,8 @@ from rik import paper
 pytest.importorskip("pinocchio")
 
 ROOT = os.path.dirname(os.path.dirname(__file__))
-POSITION = os.path.join(ROOT, "book", "data", "panda_loop.csv")
-POSE = os.path.join(ROOT, "book", "data", "panda_loop_pose.csv")
+POSITION = os.path.join(ROOT, "rik", "data", "panda_loop.csv")
+POSE = os.path.join(ROOT, "rik", "data", "panda_loop_pose.csv")
 ARM7 = os.path.join(ROOT, "tests", "data", "arm7.urdf")
 RAIL = os.path.join(ROOT, "tests", "data", "rail.urdf")
 TOL = paper.NEWTON_TOL  # task units; for a pose sqrt(dp^2 + (rho dtheta)^2)

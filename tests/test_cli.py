@@ -283,7 +283,25 @@ def test_solve_help_names_the_default_method_and_every_column_of_out(capsys):
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ELLIPSE = os.path.join(ROOT, "book", "data", "ellipse.csv")
-POSITION = os.path.join(ROOT, "book", "data", "panda_loop.csv")
+POSITION = os.path.join(ROOT, "rik", "data", "panda_loop.csv")
+
+
+@pytest.mark.parametrize("method", ["scheme2", "optimal"])
+def test_a_failure_from_the_start_rik_found_names_that_start(run_cli, method):
+    # its note is held back so that a failure is one line: the line then said "another start
+    # may reach it" without saying which start failed
+    res = run_cli("solve", "--robot", "pendulum", "--path-file", ELLIPSE, "--method", method,
+                  "--set", "max_iter=2")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.endswith("no convergence in 2 iterations; residual 1.18; from q0 = "
+                               "(-27.71, 49.34, 63.49)°, the start rik found (give another "
+                               "with --q0)\n")
+    given = run_cli("solve", "--robot", "pendulum", "--path-file", ELLIPSE, "--method", method,
+                    "--set", "max_iter=2", "--q0=-27.71,49.34,63.49")
+    assert given.returncode == 2 and given.stderr.endswith("; residual 1.18\n"), given.stderr
+    paper = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", method,
+                    "--set", "max_iter=1")
+    assert paper.returncode == 2 and "the start rik found" not in paper.stderr, paper.stderr
 
 
 @pytest.mark.parametrize("out", ["ellipse.csv", "./ellipse.csv", "link.csv"])

@@ -45,7 +45,7 @@ def test_the_start_keeps_off_the_limits_where_plain_newton_does_not():
     from rik.core.setups import start_on_path
 
     robot = UrdfRobot.from_urdf(ARM7, "tool", "pose")
-    path = read_arm_path_csv(os.path.join(os.path.dirname(ARM7), "..", "..", "book", "data",
+    path = read_arm_path_csv(os.path.join(os.path.dirname(ARM7), "..", "..", "rik", "data",
                                           "panda_loop_pose.csv"), "pose")
     plain = start_on_path(robot, path)
     kept = arm_start(robot, path)

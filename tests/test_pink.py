@@ -20,7 +20,7 @@ ROOT = os.path.dirname(os.path.dirname(__file__))
 @pytest.fixture(scope="module")
 def panda_setup():
     robot = panda()
-    path = read_arm_path_csv(os.path.join(ROOT, "book", "data", "panda_loop.csv"))
+    path = read_arm_path_csv(os.path.join(ROOT, "rik", "data", "panda_loop.csv"))
     return robot, path, arm_start(robot, path)
 
 
@@ -248,7 +248,7 @@ def test_pink_follows_a_pose_path_in_orientation_too():
     # the target's rotation is x(s)[3:] row by row: read as its transpose, pink aims at the
     # wrong orientation and misses most goals
     robot = panda("pose")
-    path = read_arm_path_csv(os.path.join(ROOT, "book", "data", "panda_loop_pose.csv"), "pose")
+    path = read_arm_path_csv(os.path.join(ROOT, "rik", "data", "panda_loop_pose.csv"), "pose")
     loop = pink_loop(robot, path, arm_start(robot, path), grid=20)
     assert loop.info["goals_missed"] == 0
     assert loop.max_node_error < paper.NEWTON_TOL
@@ -267,7 +267,7 @@ def test_pink_s_orientation_cost_is_the_pose_distance_s_rho(monkeypatch):
 
     monkeypatch.setattr(pink.tasks, "FrameTask", Recorded)
     robot = panda("pose")
-    path = read_arm_path_csv(os.path.join(ROOT, "book", "data", "panda_loop_pose.csv"), "pose")
+    path = read_arm_path_csv(os.path.join(ROOT, "rik", "data", "panda_loop_pose.csv"), "pose")
     pink_loop(robot, path, arm_start(robot, path), grid=4)
     assert made == [{"position_cost": 1.0, "orientation_cost": robot.length_scale}]
     assert robot.length_scale == 0.1

@@ -67,12 +67,12 @@ def test_a_pose_coordinate_beyond_the_limit_names_its_row():
         pose_path_from_rows(huge)
 
 
-BOOK_DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data")
+DATA = os.path.join(os.path.dirname(__file__), "..", "rik", "data")
 
 
 def _pipe(file):
     """A pipe holding the file's text, as /dev/fd/N: it can be read once, like /dev/stdin."""
-    with open(os.path.join(BOOK_DATA, file), "rb") as fh:
+    with open(os.path.join(DATA, file), "rb") as fh:
         data = fh.read()
     r, w = os.pipe()
     os.write(w, data)  # a few kB: within the pipe's buffer
@@ -89,7 +89,7 @@ def test_an_arm_path_file_is_read_once_so_a_pipe_works(file, task):
         piped = read_arm_path_csv(f"/dev/fd/{r}", task)
     finally:
         os.close(r)
-    plain = read_arm_path_csv(os.path.join(BOOK_DATA, file), task)
+    plain = read_arm_path_csv(os.path.join(DATA, file), task)
     s = np.linspace(0, 1, 17)
     assert np.array_equal(piped(s), plain(s))
 
@@ -100,7 +100,7 @@ def test_the_cli_solves_a_urdf_arm_path_piped_to_dev_stdin(file, note, tmp_path)
     import sys
 
     pytest.importorskip("pinocchio")
-    with open(os.path.join(BOOK_DATA, file)) as fh:
+    with open(os.path.join(DATA, file)) as fh:
         text = fh.read()
     done = subprocess.run([sys.executable, "-m", "rik", "solve", "--robot", "panda", "--path-file",
                            "/dev/stdin", "--method", "pinv"], input=text, capture_output=True,

@@ -269,8 +269,15 @@ def test_a_joint_with_no_range_is_refused_as_locked(tmp_path):
     file = tmp_path / "arm7.urdf"
     file.write_text(text.replace(one, '<limit lower="0" upper="0"', 1))  # joint a1
     with pytest.raises(UrdfError, match=f"^{file}: joint 'a1' on the chain to 'tool' has no range "
-                                        r"\(lower = upper = 0\): a joint with no range is locked; "
-                                        'make it type="fixed"'):
+                                        r"\(lower = upper = 0\); give the range it moves in "
+                                        r'\(or type="continuous" if it turns without end\), or '
+                                        'make it type="fixed" if it does not move$'):
+        UrdfRobot.from_urdf(str(file), "tool", "position")
+    # a limit of effort and velocity only: URDF's lower and upper default to 0
+    file.write_text(text.replace(one, "<limit", 1))
+    with pytest.raises(UrdfError, match="joint 'a1' on the chain to 'tool' has no range: its "
+                                        "<limit> gives no lower or upper, which URDF reads as 0; "
+                                        "give the range it moves in"):
         UrdfRobot.from_urdf(str(file), "tool", "position")
 
 

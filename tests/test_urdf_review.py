@@ -18,7 +18,7 @@ from rik.core.winding import joint_turns, path_winding
 
 HERE = os.path.dirname(__file__)
 RAIL = os.path.join(HERE, "data", "rail.urdf")
-POSE = os.path.join(os.path.dirname(HERE), "book", "data", "panda_loop_pose.csv")
+POSE = os.path.join(os.path.dirname(HERE), "rik", "data", "panda_loop_pose.csv")
 TOL = paper.NEWTON_TOL
 
 # a UR5-like arm (the reviewer's): shoulder pan about z, 0.089 m above the mount
@@ -854,7 +854,7 @@ def test_loop_winding_adds_no_turns_for_a_position_task_or_a_path_clear_of_the_b
 
 # ---------------------------------------------------------------- starts within the limits
 PANDA_URDF = os.path.join(HERE, "..", "rik", "data", "panda.urdf")
-BOOK_DATA = os.path.join(HERE, "..", "book", "data")
+DATA = os.path.join(HERE, "..", "rik", "data")
 
 
 @pytest.mark.parametrize("tip, task, file", [
@@ -869,7 +869,7 @@ def test_the_automatic_start_of_a_urdf_arm_is_within_its_limits(tip, task, file)
     # from the URDF alone the neutral posture is Pinocchio's zero, clipped: joint 4 at its limit
     robot = UrdfRobot.from_urdf(PANDA_URDF, tip, task)
     assert robot.neutral[3] == robot.upper[3]
-    path = read_arm_path_csv(os.path.join(BOOK_DATA, file), task)
+    path = read_arm_path_csv(os.path.join(DATA, file), task)
     q0 = arm_start(robot, path)
     assert robot.joints_beyond_limits(q0) == () and robot.limit_violation(q0)["deg"] == 0.0
     assert task_distance(robot, path(0.0), robot.fk(q0)) < 1e-6
@@ -990,3 +990,88 @@ def test_a_capture_left_held_by_another_thread_delays_a_read_but_never_hangs_it(
         done.set()
         holder.join(10)
     assert robot.n_joints == 7
+
+
+# ---------------------------------------------------------------- other robots' files
+# (a review of rik on UR5, Kinova, Baxter, Talos, Tiago, PR2, Z1 and Bravo7 files)
+FLANGE = ('<link name="flange"/><joint name="{joint}" type="fixed"><parent link="tip"/>'
+          '<child link="flange"/><origin xyz="0 0.05 0.1" rpy="0.3 0 0"/></joint>')
+
+
+def test_a_tip_named_like_its_fixed_joint_is_the_link(tmp_path):
+    # the Z1's "gripperStator" is a fixed joint's name and its child link's: Pinocchio's
+    # getFrameId refused it ("Several frames match the filter"), a ValueError not a UrdfError
+    robots = []
+    for joint in ("flange", "flange_joint"):
+        file = tmp_path / f"{joint}.urdf"
+        file.write_text(_arm(extra=FLANGE.format(joint=joint)))
+        robots.append(UrdfRobot.from_urdf(str(file), "flange", "position"))
+    q = np.random.default_rng(3).uniform(-1, 1, (4, robots[0].n_joints))
+    assert np.array_equal(robots[0].fk(q), robots[1].fk(q))
+    R, p, J = robots[0].pinocchio_tip(q[0])
+    assert np.allclose(robots[0].fk(q[0]), p, atol=1e-14)
+
+
+def test_a_name_of_several_frames_none_of_them_a_link_is_refused_by_name():
+    pin = pytest.importorskip("pinocchio")
+    from rik.beyond.urdf.robot import _tip_frame
+
+    model = pin.Model()
+    for kind in (pin.FrameType.OP_FRAME, pin.FrameType.SENSOR):  # Pinocchio keeps one per kind
+        model.addFrame(pin.Frame("marker", 0, 0, pin.SE3.Identity(), kind))
+    with pytest.raises(UrdfError, match=r"^arm.urdf: 2 frames are named 'marker' \(OP_FRAME, "
+                                        r"SENSOR\); rik cannot tell which is the tip"):
+        _tip_frame(pin, model, "marker", "arm.urdf")
+
+
+def test_an_unknown_tip_names_the_nearest_frames_and_says_how_many_links_are_unlisted(tmp_path):
+    # PR2's 82 links were cut at 40, alphabetically, with no word that more exist
+    from rik.beyond.urdf.robot import LISTED_NAMES
+
+    file = tmp_path / "long.urdf"
+    joints = LISTED_NAMES + 5
+    file.write_text(_arm(joints=joints))
+    with pytest.raises(UrdfError) as err:
+        UrdfRobot.from_urdf(str(file), "l4_", "position")
+    text = str(err.value)
+    assert text.startswith(f"{file}: no frame 'l4_' (nearest: 'l4', ")
+    links = joints + 1  # base, l1 ... l{joints - 1}, tip
+    assert f"; its {links} links: base, l1, l10, " in text
+    assert text.endswith(f", and {links - LISTED_NAMES} more; and {joints} other frames")
+
+
+def test_a_floating_mount_is_named_as_the_file_names_it(tmp_path):
+    file = tmp_path / "floating.urdf"
+    file.write_text(_arm(swap=('<link name="base"/>', '<link name="world"/><link name="base"/>'
+                               '<joint name="mount" type="floating"><parent link="world"/>'
+                               '<child link="base"/></joint>')))
+    with pytest.raises(UrdfError, match="joint 'mount' \\(type=\"floating\"\\) is not a revolute, "
+                                        "continuous or prismatic joint; rik plans arms on a fixed "
+                                        'base: a joint that mounts the arm is type="fixed"$'):
+        UrdfRobot.from_urdf(str(file), "tip", "position")
+
+
+def test_an_arm_on_a_track_beyond_its_limits_is_told_which_turn_to_try(run_cli, tmp_path):
+    # a slide across the pan axis (a track): rik plans no whole turn, and the loop round the
+    # base sent the track 1.3 m beyond its ±0.1 m; a turn of the pan joint keeps within them
+    track = ('<joint name="track" type="prismatic"><parent link="world"/><child link="base_link"/>'
+             '<axis xyz="1 0 0"/><limit lower="-0.1" upper="0.1" effort="1" velocity="1"/></joint>')
+    (tmp_path / "track.urdf").write_text(
+        re.sub(r'<joint name="world_joint".*?</joint>', track, UR5, flags=re.S))
+    rows = _circle([0, 0, 0.4], [0, 0, 1], 0.45)
+    (tmp_path / "ring.csv").write_text(
+        "x,y,z\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in np.vstack([rows, rows[:1]]).tolist()))
+    args = ["solve", "--urdf", "track.urdf", "--tip", "tool0", "--path-file", "ring.csv",
+            "--method", "scheme2"]
+    plain = run_cli(*args)
+    assert plain.returncode == 0, plain.stderr
+    warning = plain.stderr.splitlines()[-1]
+    assert warning.startswith("rik: warning: the loop takes track beyond its limits, by up to ")
+    assert warning.endswith("; if the path goes round the axis of shoulder_pan_joint, a loop that "
+                            "turns shoulder_pan_joint once may keep within them (--set "
+                            "winding=[0,1,0,0,0,0,0]; -1 for the other way round)")
+    turned = run_cli(*args, "--set", "winding=[0,1,0,0,0,0,0]", "--json")
+    assert turned.returncode == 0 and "warning" not in turned.stderr, turned.stderr
+    assert json.loads(turned.stdout)["info"]["joints_beyond_limits"] == []
+    pinv = run_cli(*args[:-1], "pinv")  # a tracker has no winding class to name
+    assert "beyond its limits" in pinv.stderr and "--set winding" not in pinv.stderr

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ..core.solve import solve
+from .urdf import data_file
 
 # targets (issue 12): Scheme 2 within 2x of the tracker, the optimal loop within 1x, and the
 # fk + Jacobian throughput
@@ -17,26 +17,19 @@ THROUGHPUT_TARGET = 500_000
 PATHS = {"position": "panda_loop.csv", "pose": "panda_loop_pose.csv"}
 
 
-def _path_file(name):
-    return Path(__file__).resolve().parents[2] / "book" / "data" / name
-
-
 def panda_records(repeat=3, batch=10_000) -> list[dict]:
     """Median seconds of the tracker, described Scheme 2 and the optimal loop (its warm start
     included) on the shipped Panda path, for the position and the pose task; then the
-    fk + Jacobian throughput on ``batch`` random configurations. Empty without Pinocchio or
-    outside a source checkout (the path lives in book/data)."""
+    fk + Jacobian throughput on ``batch`` random configurations. Empty without Pinocchio."""
     try:
         from .posepath import read_arm_path_csv
         from .urdf import arm_start, panda
     except ImportError:
         return []
-    if not _path_file(PATHS["position"]).exists():
-        return []
     records = []
     for task, name in PATHS.items():
         robot = panda(task)
-        path = read_arm_path_csv(_path_file(name), task)
+        path = read_arm_path_csv(data_file(name), task)
         q0 = arm_start(robot, path)
         solve(robot, path, q0, "pinv")  # warm-up
         times, loops = {}, {}

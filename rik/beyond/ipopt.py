@@ -37,9 +37,14 @@ def ipopt_loop(robot, path, q0, warm, tol=1e-10):
 
     Returns (q, info): q (N+1, n) on warm's grid s, info with 'seconds' (the IPOPT solve
     alone, in CPU seconds as rik's loops: :func:`rik.core.result.clock`), 'build_seconds'
-    (building the symbolic problem), 'iterations' and 'status'.
+    (building the symbolic problem), 'iterations' and 'status'. Without CasADi, a
+    ModuleNotFoundError that names the extra to install.
     """
-    import casadi as ca
+    try:
+        import casadi as ca
+    except ImportError:
+        raise ModuleNotFoundError("the IPOPT comparison needs CasADi: pip install 'rik[check]'",
+                                  name="casadi") from None
 
     t0 = clock()
     s = warm.s

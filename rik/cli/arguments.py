@@ -133,11 +133,16 @@ def _setup(args):
         setup, found = user_setup(robot, path, q0, tol=NewtonOptions().tol)
         how = "" if found else None
     if how is not None:
-        q = _format_q(robot, setup.q0)
-        unit = "°" if revolute_joints(robot).all() else " [deg, m]"
-        notes.insert(0, f"rik: no --q0 given; q0 = ({q}){unit} "
+        notes.insert(0, f"rik: no --q0 given; q0 = {_start_text(robot, setup.q0)} "
                         f"found on x(0) by Newton from {origin}{how}")
     return setup, "\n".join(notes) or None
+
+def _start_text(robot, q) -> str:
+    """A configuration as the start's notes give it: (a, b, c)°, or (a, b, c) [deg, m] for an
+    arm with slides."""
+    unit = "°" if revolute_joints(robot).all() else " [deg, m]"
+    return f"({_format_q(robot, q)}){unit}"
+
 
 def _within_limits(arm, q0) -> str:
     """What the start note says of a start within an arm's limits: that it is (naming the
@@ -171,4 +176,6 @@ def _error_text(exc) -> str:
     text, hint = str(exc), getattr(exc, "hint", None)
     if hint:  # (the Python remedy the message names, the command line's)
         text = text.replace(*hint)
+    for note in getattr(exc, "__notes__", ()):  # what the command line knows of the failure
+        text += f"; {note}"
     return text

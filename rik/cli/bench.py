@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 import json
-
+import sys
+from importlib.util import find_spec
 
 from ..progress import Progress
 from .arguments import UsageError
@@ -11,6 +12,9 @@ from .arguments import UsageError
 # bench --repeat: a median of more runs moves by less than the machine's noise; a slip
 # (1000 for 10) would run for hours
 MAX_REPEAT = 100
+# the parts of the bench that need an optional package: without it they are left out
+OPTIONAL_PARTS = (("IPOPT (the optimal loop's comparison)", "casadi", "check"),
+                  ("the Panda from its URDF file", "pinocchio", "urdf"))
 
 def cmd_bench(args):
     from ..bench import format_sweep, format_table, run_bench, sweep_bench
@@ -34,3 +38,7 @@ def cmd_bench(args):
         with Progress("scaling") as progress:
             records += run_scaling(repeat=args.repeat or 3, progress=progress)
     print(json.dumps(records, indent=1) if args.json else format_table(records))
+    for part, module, extra in OPTIONAL_PARTS:
+        if find_spec(module) is None:
+            print(f"rik: note: {part} not timed: {module} is not installed "
+                  f"(pip install 'rik[{extra}]')", file=sys.stderr)

@@ -8,12 +8,14 @@ from dataclasses import replace
 
 
 from ..progress import Progress
-from ..core.newton import NewtonOptions
+from ..beyond.optimal import OptimalError
+from ..core.newton import NewtonError, NewtonOptions
+from ..core.result import LoopError
 from ..core.robots import task_distance
 from ..core.options import NEWTON_FIELDS
 from ..core.setups import ReachError, start_on_path
 from ..core.solve import options_for, solve
-from .arguments import _format_q, _setup, _units, UsageError
+from .arguments import _format_q, _setup, _start_text, _units, UsageError
 
 
 def cmd_solve(args):
@@ -31,8 +33,14 @@ def cmd_solve(args):
         changes = dict(chosen)
         if getattr(setup, "tol", None) is not None and "tol" not in changes:
             changes["tol"] = setup.tol  # the paper's tolerance in the robot's units
-        loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
-                     progress=progress, **changes)
+        try:
+            loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
+                         progress=progress, **changes)
+        except (NewtonError, LoopError, OptimalError) as exc:
+            if args.path_file and args.q0 is None:  # the start note is held back: name it
+                exc.add_note(f"from q0 = {_start_text(setup.robot, setup.q0)}, the start rik "
+                             "found (give another with --q0)")
+            raise
     if hasattr(setup.robot, "joint_kinds"):  # a robot from URDF: task, tip, limits, errors
         from ..beyond.urdf import arm_report
 
@@ -49,7 +57,7 @@ def cmd_solve(args):
     if note:  # after the solve and --out, so that a failing run still prints one line only
         print(note, file=sys.stderr)
     if loop.info.get("joints_beyond_limits"):
-        _warn_beyond_limits(setup.robot, "the loop", [loop.info])
+        _warn_beyond_limits(setup.robot, "the loop", [loop.info], _turn_hint(setup.robot, loop))
     if args.json:
         print(document)
     else:
@@ -160,9 +168,24 @@ def _spans(numbers) -> str:
             spans.append([n, n])
     return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
 
-def _warn_beyond_limits(robot, what, records):
+def _turn_hint(robot, loop) -> str:
+    """For a loop beyond the limits of an arm that rik plans without whole turns (a slide
+    across its first revolute joint's axis: no ``winding_axis``), the class to try instead."""
+    if ("winding" not in loop.options or getattr(robot, "winding_axis", True) is not None
+            or any(loop.winding)):
+        return ""
+    k = [0] * robot.n_joints
+    k[robot.winding_joint] = 1
+    joint = robot.joint_names[robot.winding_joint]
+    return (f"; if the path goes round the axis of {joint}, a loop that turns {joint} once may "
+            f"keep within them (--set winding={json.dumps(k, separators=(',', ':'))}; -1 for "
+            "the other way round)")
+
+
+def _warn_beyond_limits(robot, what, records, hint=""):
     """One stderr line when ``records`` (arm reports or drift cycles) take joints beyond their
-    limits: the table says so in numbers, but a result the arm cannot follow deserves a word."""
+    limits: the table says so in numbers, but a result the arm cannot follow deserves a word;
+    ``hint``, what may help, ends it."""
     joints = [j for j in robot.joint_names
               if any(j in r.get("joints_beyond_limits", ()) for r in records)]
     if not joints:
@@ -172,4 +195,4 @@ def _warn_beyond_limits(robot, what, records):
               if (worst := max((r.get(key) or 0.0) for r in records)) > 0]
     print(f"rik: warning: {what} takes {', '.join(joints)} beyond "
           f"{'its' if len(joints) == 1 else 'their'} limits, by up to {' and '.join(excess)}: "
-          f"the {robot.name} cannot follow it", file=sys.stderr)
+          f"the {robot.name} cannot follow it{hint}", file=sys.stderr)

@@ -23,17 +23,14 @@ if TYPE_CHECKING:  # pandas is imported where a sweep runs: a command that never
     import pandas as pd  # need not load it
 
 INLINE = "inline"  # scheduler value: run the cells here, one after another, without Dask
+INLINE_HINT = (f"scheduler={INLINE!r}", f"--scheduler {INLINE}")  # in Python, on the command line
 
 
 @contextlib.contextmanager
 def _client(scheduler, workers, connect_timeout):
     if scheduler is None:
-        try:
-            with local_cluster(workers) as client:
-                yield client
-        except ImportError:
-            raise SweepError("sweeps on Dask need dask and distributed "
-                             "(pip install rik[sweep]); or use scheduler='inline'") from None
+        with local_cluster(workers) as client:
+            yield client
     elif isinstance(scheduler, str):
         with connect(scheduler, connect_timeout) as client:
             yield client
@@ -304,7 +301,13 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
     the cells the cluster lost, with the reasons."""
     import time
 
-    from dask.distributed import as_completed
+    try:
+        from dask.distributed import as_completed
+    except ImportError:  # before any cluster or connection: none of them can work
+        err = SweepError(f"sweeps on Dask need dask and distributed (pip install 'rik[sweep]'); "
+                         f"or use {INLINE_HINT[0]}, which runs the cells here, one by one")
+        err.hint = INLINE_HINT  # the command line's spelling
+        raise err from None
 
     lost = []
     tag = uuid.uuid4().hex[:8]

@@ -11,7 +11,8 @@ from .errors import UrdfError
 
 
 def data_file(name: str) -> str:
-    """Path of a URDF file shipped in rik/data (e.g. 'panda.urdf')."""
+    """Path of a file shipped in rik/data: the URDF files ('panda.urdf') and the Panda's
+    closed paths ('panda_loop.csv', 'panda_loop_pose.csv')."""
     return str(resources.files("rik").joinpath("data", name))
 
 
@@ -144,8 +145,13 @@ def _check_joints(path, root) -> dict:
         elif low and up and low[0] > up[0]:
             problems[name] = f"has its lower limit {low[0]:g} above its upper limit {up[0]:g}"
         elif low and up and low[0] == up[0] and limit is not None and kind != "continuous":
-            problems[name] = (f"has no range (lower = upper = {low[0]:g}): a joint with no range is "
-                              f"locked; make it type=\"fixed\"")
+            unset = limit.get("lower") is None and limit.get("upper") is None
+            problems[name] = (
+                ("has no range: its <limit> gives no lower or upper, which URDF reads as 0"
+                 if unset else f"has no range (lower = upper = {low[0]:g})")
+                + "; give the range it moves in"
+                + (' (or type="continuous" if it turns without end)' if kind == "revolute"
+                   else "") + ', or make it type="fixed" if it does not move')
     return problems
 
 

@@ -21,6 +21,47 @@ CHUNK = 1024  # rows per numpy pass in fk and jacobian
 LIMIT_SLACK = 1e-6
 
 
+# the URDF joint types Pinocchio reads as joints of more than one degree of freedom
+URDF_TYPES = {"JointModelFreeFlyer": 'type="floating"', "JointModelPlanar": 'type="planar"'}
+# how many names a "no frame" error lists
+LISTED_NAMES = 40
+
+
+def _tip_frame(pin, model, tip, source) -> int:
+    """The index of the frame ``tip`` in a Pinocchio model; UrdfError when it has none.
+
+    A name may be a link's and a joint's at once (a fixed joint named after its child link):
+    the two frames lie at the same place, and the link's is taken.
+    """
+    found = [i for i, f in enumerate(model.frames) if f.name == tip]
+    if len(found) > 1:
+        found = [i for i in found if model.frames[i].type == pin.FrameType.BODY] or found
+    if len(found) == 1:
+        return found[0]
+    if found:  # several frames of that name, none or several of them links
+        kinds = ", ".join(str(model.frames[i].type).rsplit(".", 1)[-1] for i in found)
+        raise UrdfError(f"{source}: {len(found)} frames are named {tip!r} ({kinds}); rik cannot "
+                        "tell which is the tip: rename one in the file")
+    raise UrdfError(f"{source}: no frame {tip!r}{_other_names(pin, model, tip)}")
+
+
+def _other_names(pin, model, tip) -> str:
+    """The end of a "no frame" error: the names nearest ``tip``, then the links (the frames a
+    tip usually is), as many as LISTED_NAMES, and how many more there are."""
+    import difflib
+
+    names = sorted({f.name for f in model.frames if f.name != "universe"})
+    near = difflib.get_close_matches(tip, names, n=3)
+    links = sorted({f.name for f in model.frames
+                    if f.type == pin.FrameType.BODY and f.name != "universe"})
+    text = f" (nearest: {', '.join(map(repr, near))})" if near else ""
+    more = len(links) - LISTED_NAMES
+    text += (f"; its {len(links)} links: {', '.join(links[:LISTED_NAMES])}"
+             + (f", and {more} more" if more > 0 else ""))
+    others = len(names) - len(links)  # joints' frames (and others a tip may be too)
+    return text + (f"; and {others} other frames" if others > 0 else "")
+
+
 def limit_excess(q, lower, upper) -> np.ndarray:
     """max(lower − q, q − upper, 0) per joint."""
     q = np.asarray(q, dtype=float)
@@ -82,11 +123,8 @@ class UrdfRobot:
             raise UrdfError(f"the length scale must be a positive number (metres), got "
                             f"{length_scale!r}")
         full, problems = _read_model(pin, path)
-        if not full.existFrame(tip):
-            names = sorted({f.name for f in full.frames if f.name != "universe"})
-            raise UrdfError(f"{path}: no frame {tip!r}; frames: {', '.join(names[:40])}")
         chain = []
-        j = full.frames[full.getFrameId(tip)].parentJoint
+        j = full.frames[_tip_frame(pin, full, tip, path)].parentJoint
         while j > 0:
             chain.append(j)
             j = full.parents[j]
@@ -127,8 +165,11 @@ class UrdfRobot:
             jm = model.joints[j]
             S = np.array(data.joints[j].S).ravel()  # motion subspace: (linear, angular)
             if jm.nv != 1 or not (np.allclose(S[:3], 0) or np.allclose(S[3:], 0)):
-                raise UrdfError(f"{source}: joint {model.names[j]!r} ({jm.shortname()}) is not a "
-                                f"revolute, continuous or prismatic joint")
+                kind = URDF_TYPES.get(jm.shortname(), jm.shortname())
+                raise UrdfError(f"{source}: joint {model.names[j]!r} ({kind}) is not a revolute, "
+                                f"continuous or prismatic joint"
+                                + ("; rik plans arms on a fixed base: a joint that mounts the "
+                                   'arm is type="fixed"' if kind in URDF_TYPES.values() else ""))
             revolute = np.allclose(S[:3], 0)
             kinds.append(REVOLUTE if revolute else PRISMATIC)
             axes.append(S[3:] if revolute else S[:3])
@@ -142,7 +183,7 @@ class UrdfRobot:
                 upper.append(up if np.isfinite(up) and abs(up) < 1e10 else np.inf)
                 neutral.append(float(np.clip(q_ref[iq], lower[-1], upper[-1])))
         placements = np.array([model.jointPlacements[j].homogeneous for j in range(1, model.njoints)])
-        frame = model.frames[model.getFrameId(tip)]
+        frame = model.frames[_tip_frame(pin, model, tip, source)]
         if frame.parentJoint != model.njoints - 1:
             raise UrdfError(f"{source}: the chain to {tip!r} is not a serial chain")
         return cls(name=name, task=task, tip=tip, joint_names=tuple(names), joint_kinds=tuple(kinds),
@@ -434,7 +475,7 @@ class UrdfRobot:
         pin = _pinocchio()
         data = self.model.createData()
         qp = self.pinocchio_q(q)
-        fid = self.model.getFrameId(self.tip)
+        fid = _tip_frame(pin, self.model, self.tip, self.source)
         pin.framesForwardKinematics(self.model, data, qp)
         M = pin.updateFramePlacement(self.model, data, fid)
         J = pin.computeFrameJacobian(self.model, data, qp, fid, pin.LOCAL_WORLD_ALIGNED)
