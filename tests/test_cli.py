@@ -614,3 +614,21 @@ def test_one_fifo_named_twice_is_not_one_regular_file(tmp_path):
     assert not _same_regular_file(os.devnull, os.devnull)
     (tmp_path / "f.csv").write_text("x,y\n")
     assert _same_regular_file(tmp_path / "f.csv", tmp_path / "." / "f.csv")
+
+
+def test_version_and_the_installed_script_name_themselves(run_cli, tmp_path):
+    # pip installs a `rik` script, whose usage said "python -m rik"; there was no --version,
+    # and a loop's JSON did not say which rik computed it
+    import subprocess
+
+    res = run_cli("--version")
+    assert (res.returncode, res.stdout) == (0, f"rik {rik.__version__}\n")
+    record = run_cli("solve", "--robot", "pendulum", "--path", "1", "--method", "pinv", "--json")
+    assert json.loads(record.stdout)["rik_version"] == rik.__version__  # the rik that wrote it
+    script = os.path.join(os.path.dirname(sys.executable), "rik")
+    if not os.path.exists(script):
+        pytest.skip("no rik script beside this interpreter (rik not installed by pip)")
+    done = subprocess.run([script, "--help"], capture_output=True, text=True, cwd=tmp_path,
+                          timeout=120)
+    assert done.returncode == 0 and done.stdout.startswith("usage: rik [-h] [--version] ")
+    assert run_cli("--help").stdout.startswith("usage: python -m rik [-h] [--version] ")

@@ -109,9 +109,17 @@ PATH_FILE_HELP = ("your closed path: CSV with header x,y[,z] (a pose task: x,y,z
 VARIANT_HELP = ("described: the algorithms as Section 2 describes them (default); table: the "
                 "readings that reproduce Tables 1-2 (pinv, scheme1, scheme2)")
 
+def _program() -> str:
+    """How the user started rik: the ``rik`` script that pip installs, or ``python -m rik``."""
+    return "rik" if os.path.basename(sys.argv[0] or "") == "rik" else "python -m rik"
+
+
 def build_parser():
-    p = _Parser(prog="python -m rik", description="Repeatable inverse kinematics by the "
+    from .. import __version__
+
+    p = _Parser(prog=_program(), description="Repeatable inverse kinematics by the "
                 "elastic band method (Duleba & Opałka, 2013).")
+    p.add_argument("--version", action="version", version=f"rik {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("solve", help="compute a loop for one robot and path")

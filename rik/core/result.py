@@ -231,11 +231,15 @@ class Loop:
 
     def to_dict(self) -> dict:
         """Summary plus the trajectory (s, q in degrees), JSON-ready; with ``joint_units``
-        when the robot says which joints turn (an arm from URDF)."""
+        when the robot says which joints turn (an arm from URDF), and ``rik_version``, the
+        rik that wrote it."""
+        from .. import __version__  # (rik's __init__ imports this module first)
+
         record = {**self.summary(), "energy": self.energy, "info": self.info,
                   "options": self.options, "s": self.s.tolist(), "q_deg": self.q_deg.tolist()}
         if len(self.revolute):
             record["joint_units"] = self.joint_units
+        record["rik_version"] = __version__
         return record
 
     def to_json(self, **kw) -> str:
