@@ -632,3 +632,29 @@ def test_version_and_the_installed_script_name_themselves(run_cli, tmp_path):
                           timeout=120)
     assert done.returncode == 0 and done.stdout.startswith("usage: rik [-h] [--version] ")
     assert run_cli("--help").stdout.startswith("usage: python -m rik [-h] [--version] ")
+
+
+def test_drift_failing_from_the_start_rik_found_names_that_start(run_cli):
+    res = run_cli("drift", "--robot", "pendulum", "--path-file", ELLIPSE, "--methods",
+                  "scheme2", "--set", "max_iter=2")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.endswith("; residual 1.18; from q0 = (-27.71, 49.34, 63.49)°, the start "
+                               "rik found (give another with --q0)\n")
+
+
+def test_the_turn_hint_names_no_class_where_one_turn_alone_cannot_help():
+    from types import SimpleNamespace
+
+    from rik.cli.solve import _turn_hint
+
+    loop = SimpleNamespace(options={"winding": "best"}, winding=(0, 0, 0))
+    arm = dict(winding_axis=None, n_joints=3, winding_joint=1, joint_names=("x", "pan", "w"),
+               revolute=(False, True, True), task="position")
+    assert "--set winding=[0,1,0]" in _turn_hint(SimpleNamespace(**arm), loop)
+    # a pose loop that turns the pan joint must turn the tool back too; an arm of slides has
+    # no joint to turn (its winding_joint is a slide); a loop that turns already
+    assert _turn_hint(SimpleNamespace(**{**arm, "task": "pose"}), loop) == ""
+    assert _turn_hint(SimpleNamespace(**{**arm, "revolute": (False,) * 3}), loop) == ""
+    assert _turn_hint(SimpleNamespace(**arm), SimpleNamespace(**{**vars(loop),
+                                                                "winding": (0, 1, 0)})) == ""
+    assert _turn_hint(SimpleNamespace(**arm), SimpleNamespace(options={}, winding=())) == ""

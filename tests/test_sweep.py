@@ -8,6 +8,7 @@ import csv
 import errno
 import re
 import os
+import shutil
 import signal
 import socket
 import stat
@@ -1540,3 +1541,114 @@ def test_the_book_s_map_centres_keep_every_circle_within_reach_along_the_axes():
     grid = placement.centres(arm, placement.MAP_SIDE)
     assert len(grid) == placement.MAP_SIDE and grid[-1] + rik.paper.PATH_RADIUS == arm.reach
     assert np.allclose(grid, -grid[::-1]) and placement.centres(arm, 1).tolist() == [0.0]
+
+
+# ---------------------------------------------------------------- workers that cannot help
+# (a review of sweeps on external clusters): a worker without rik, or with another rik, and a
+# cluster whose every worker died mid-sweep
+class _Cluster:
+    """A `dask scheduler` on 127.0.0.1 and workers started on demand (each in ``cwd``, so that
+    the repository is not on its path unless ``pythonpath`` puts it there); all torn down."""
+
+    def __init__(self, cwd):
+        self.cwd, self.procs, self.port = cwd, [], free_port()
+        self.address = f"tcp://127.0.0.1:{self.port}"
+        # the scheduler unpickles the tasks too: it needs this rik, and the tests' own cells
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(map(str, (ROOT / "tests", ROOT)))}
+        self.procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+             "--port", str(self.port), "--no-dashboard", "--no-show"], cwd=cwd, env=env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        wait_for(lambda: _answers(self.port), what="scheduler")
+
+    def worker(self, pythonpath, wait=True):
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(map(str, pythonpath))}
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", self.address, "--host",
+             "127.0.0.1", "--nthreads", "1", "--no-nanny", "--no-dashboard"], cwd=self.cwd,
+            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.procs.append(proc)
+        if wait:
+            from dask.distributed import Client
+
+            with Client(self.address, timeout="30s") as client:
+                client.wait_for_workers(len(self.procs) - 1, timeout=120)
+        return proc
+
+    def close(self):
+        for p in self.procs:
+            p.kill()
+            p.wait()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["another version", "no rik"])
+def test_a_worker_with_another_rik_or_none_stops_the_sweep_with_no_row(tmp_path, which):
+    # another rik's rows went into the file as this rik's (its version column is the
+    # client's), and reruns reused them; a worker without rik died on the first task, and the
+    # sweep waited for workers without a word
+    other = tmp_path / "other"
+    if which == "another version":
+        shutil.copytree(ROOT / "rik", other / "rik", ignore=shutil.ignore_patterns("__pycache__"))
+        init = other / "rik" / "__init__.py"
+        init.write_text(init.read_text().replace(f'__version__ = "{rik.__version__}"',
+                                                 '__version__ = "9.9.9"'))
+        words = f"runs rik 9.9.9, not this rik, {rik.__version__}: its rows would not be"
+    else:
+        (other / "rik").mkdir(parents=True)
+        (other / "rik" / "__init__.py").write_text("raise ImportError('no rik here')\n")
+        words = (f"cannot run rik (ImportError('no rik here')); each worker needs this rik, "
+                 f"{rik.__version__}")
+    cluster = _Cluster(tmp_path)
+    try:
+        cluster.worker([other])
+        run = subprocess.run([sys.executable, "-m", "rik", "sweep", "placement", "--robot",
+                              "pendulum", "--path", "1", "--grid", "4x4", "--out", "map.csv",
+                              "--scheduler", cluster.address], capture_output=True, text=True,
+                             cwd=tmp_path, timeout=300)
+    finally:
+        cluster.close()
+    assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
+    assert run.stderr.startswith("rik: error: the worker at tcp://127.0.0.1:") and words in run.stderr
+    assert not (tmp_path / "map.csv").exists() or len(rows_of(tmp_path / "map.csv")) <= 1
+
+
+@pytest.mark.slow
+def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one_joins(
+        tmp_path, monkeypatch):
+    from rik.beyond.sweep import SweepWarning, runner
+
+    monkeypatch.setattr(runner, "WATCH_SECONDS", 0.5)
+    out = tmp_path / "s.csv"
+    grid = [Cell(a, 1.0) for a in range(400)]
+    outcome = {}
+
+    def sweep():
+        try:
+            outcome["df"] = run_sweep(_slow_task, grid, ("product", "half"), out=out,
+                                      scheduler=cluster.address, connect_timeout=30)
+        except BaseException as exc:  # noqa: B902 (reported below)
+            outcome["error"] = exc
+
+    cluster = _Cluster(tmp_path)
+    path = [ROOT / "tests", ROOT]
+    try:
+        first = cluster.worker(path)
+        with pytest.warns(SweepWarning, match="has no workers now") as seen:
+            thread = threading.Thread(target=sweep, daemon=True)
+            thread.start()
+            wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
+            first.kill()
+            wait_for(lambda: any("no workers now" in str(w.message) for w in seen),
+                     timeout=60, what="the warning")
+            rows = len(rows_of(out))
+            time.sleep(1.0)
+            assert len(rows_of(out)) == rows  # nothing ran meanwhile
+            cluster.worker(path, wait=False)
+            thread.join(timeout=240)
+    finally:
+        cluster.close()
+    assert not thread.is_alive() and "error" not in outcome, outcome.get("error")
+    assert outcome["df"]["product"].tolist() == [float(a) for a in range(400)]
+    written = rows_of(out)[1:]
+    assert len(written) == 400 and len({tuple(r[:2]) for r in written}) == 400

@@ -3,6 +3,7 @@ file reads rows written by hand or by other programs, the local cluster's caps a
 the sweep command's own checks. Most run inline or with the cluster stood in for."""
 import csv
 import os
+import warnings
 from dataclasses import dataclass
 
 import pytest
@@ -10,7 +11,7 @@ import pytest
 from test_sweep import Cell, Named, named_task, rows_of
 
 import rik
-from rik.beyond.sweep import SweepError, run_sweep, runner
+from rik.beyond.sweep import SweepError, SweepWarning, run_sweep, runner
 
 
 def product(cell):
@@ -136,10 +137,11 @@ def _interrupting(cell):
 
 def test_a_keyboard_interrupt_in_a_cell_on_a_worker_fails_that_cell():
     try:
-        rows = runner.run_group(_interrupting, GRID[:2], ["product", "status", "reason"])
+        version, rows = runner.run_group(_interrupting, GRID[:2], ["product", "status", "reason"])
     except KeyboardInterrupt:  # caught here: let through, it would stop the test session
         pytest.fail("run_group let a cell's KeyboardInterrupt through (it kills the worker)")
     assert [texts for texts, _ in rows] == [["", "failed", "KeyboardInterrupt: "]] * 2
+    assert version == rik.__version__  # the rik that computed them, for the client to compare
 
 
 def test_the_first_of_two_rows_of_one_cell_is_the_one_read_back(tmp_path):
@@ -568,3 +570,85 @@ def test_a_short_file_that_is_not_text_is_refused_and_left_as_it_was(tmp_path, d
     with pytest.raises(SweepError, match="is not a text file|is not a result file"):
         run_sweep(product, GRID, ("product",), out=out, scheduler="inline")
     assert out.read_bytes() == data
+
+
+# ---------------------------------------------------------------- a cluster of the caller's
+# (a review of sweeps on external clusters: a worker without rik, or with another rik, and a
+# cluster left with no worker that can run)
+class _Client:
+    """What the runner asks of a dask Client here: run() on every worker, scheduler_info()."""
+
+    def __init__(self, found=None, workers=None):
+        self.found, self.workers = found or {}, workers or {}
+        self.scheduler = type("Rpc", (), {"address": "tcp://10.0.0.1:8786"})()
+
+    def run(self, fn, on_error):
+        assert fn is runner.worker_rik and on_error == "return"
+        return self.found
+
+    def scheduler_info(self, n_workers):
+        return {"workers": self.workers}
+
+
+def test_a_worker_without_rik_or_with_another_rik_stops_the_sweep_before_it_starts():
+    ok = {"tcp://10.0.0.2:1": rik.__version__}
+    runner._check_cluster_rik(_Client(ok))
+    wrapped = Exception(ModuleNotFoundError("No module named 'rik'"))  # as Dask sends it
+    with pytest.raises(SweepError, match=r"^the worker at tcp://10.0.0.3:1 cannot run rik "
+                                         r"\(ModuleNotFoundError: No module named 'rik'\); each "
+                                         f"worker needs this rik, {rik.__version__}$"):
+        runner._check_cluster_rik(_Client({**ok, "tcp://10.0.0.3:1": wrapped}))
+    as_text = Exception("ModuleNotFoundError(\"No module named 'rik'\")")  # Dask's other way
+    with pytest.raises(SweepError, match=r"cannot run rik \(ModuleNotFoundError\(\"No module "
+                                         r"named 'rik'\"\)\); each worker"):
+        runner._check_cluster_rik(_Client({"tcp://10.0.0.3:1": as_text}))
+    with pytest.raises(SweepError, match=r"^the worker at tcp://10.0.0.4:1 runs rik 0.3.9, not "
+                                         rf"this rik, {rik.__version__}: its rows would not be "
+                                         "this rik's"):
+        runner._check_cluster_rik(_Client({**ok, "tcp://10.0.0.4:1": "0.3.9"}))
+
+
+def test_a_cluster_left_without_a_worker_that_can_run_is_said_once_per_state():
+    said = set()
+    with pytest.warns(SweepWarning, match=r"^the cluster at tcp://10.0.0.1:8786 has no workers "
+                                          r"now \(they left, or died on a task\): the sweep "
+                                          "waits until one can run its cells"):
+        runner._warn_if_stuck(_Client(workers={}), said)
+    paused = {"a": {"status": "paused"}, "b": {"status": "paused"}}
+    with pytest.warns(SweepWarning, match="has only paused workers"):
+        runner._warn_if_stuck(_Client(workers=paused), said)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # said already: not again; a running worker: nothing
+        runner._warn_if_stuck(_Client(workers={}), said)
+        runner._warn_if_stuck(_Client(workers={**paused, "c": {"status": "running"}}), set())
+
+
+def test_the_batches_call_idle_while_none_comes_and_end_with_the_futures():
+    import queue
+    import threading
+
+    class Pending:  # an as_completed: its queue, futures and condition
+        def __init__(self):
+            self.queue, self.futures = queue.Queue(), {"f": 1}
+            self.thread_condition = threading.Condition()
+
+        def next_batch(self, block):
+            assert block is False
+            batch = []
+            while not self.queue.empty():
+                batch.append(self.queue.get())
+            return batch
+
+        def is_empty(self):
+            return not self.futures and self.queue.empty()
+
+    pending, idle = Pending(), []
+
+    def on_idle():  # at the third call, the last result comes, and the futures are done
+        idle.append(1)
+        if len(idle) == 3:
+            pending.queue.put("result")
+            pending.futures.clear()
+
+    assert list(runner._batches(pending, on_idle, every=0.05)) == [["result"]]
+    assert len(idle) == 3

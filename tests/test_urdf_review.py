@@ -1010,6 +1010,17 @@ def test_a_tip_named_like_its_fixed_joint_is_the_link(tmp_path):
     assert np.array_equal(robots[0].fk(q), robots[1].fk(q))
     R, p, J = robots[0].pinocchio_tip(q[0])
     assert np.allclose(robots[0].fk(q[0]), p, atol=1e-14)
+    # pink looks the tip up by name in the robot's model: the joint's frame is renamed there
+    assert robots[0].model.getFrameId("flange") == robots[1].model.getFrameId("flange")
+    if __import__("importlib").util.find_spec("pink") is not None:
+        from rik.beyond.pink_ik import pink_loop
+
+        x0 = robots[0].fk(np.full(4, 0.3))
+        t = np.linspace(0, 2 * np.pi, 25)[:-1]
+        path = rik.path_from_points(x0 + 0.03 * np.c_[np.cos(t) - 1, np.sin(t), 0 * t],
+                                    close=True)
+        loops = [pink_loop(r, path, arm_start(r, path), grid=10) for r in robots]
+        assert np.array_equal(loops[0].q, loops[1].q)
 
 
 def test_a_name_of_several_frames_none_of_them_a_link_is_refused_by_name():
@@ -1036,8 +1047,12 @@ def test_an_unknown_tip_names_the_nearest_frames_and_says_how_many_links_are_unl
     text = str(err.value)
     assert text.startswith(f"{file}: no frame 'l4_' (nearest: 'l4', ")
     links = joints + 1  # base, l1 ... l{joints - 1}, tip
-    assert f"; its {links} links: base, l1, l10, " in text
+    assert f"; its {links} links: 'base', 'l1', 'l10', " in text
     assert text.endswith(f", and {links - LISTED_NAMES} more; and {joints} other frames")
+    file.write_text(_arm(joints=1))  # base -> tip through j1: "1 other frame"
+    with pytest.raises(UrdfError, match=r"no frame 'nope'; its 2 links: 'base', 'tip'; and 1 "
+                                        "other frame$"):
+        UrdfRobot.from_urdf(str(file), "nope", "position")
 
 
 def test_a_floating_mount_is_named_as_the_file_names_it(tmp_path):

@@ -119,3 +119,14 @@ def test_ipopt_without_casadi_names_the_extra():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert done.stdout == "the IPOPT comparison needs CasADi: pip install 'rik[check]' casadi\n"
+
+
+def test_the_panda_s_bench_without_pinocchio_is_left_out_not_an_error():
+    # with the paths shipped in the package, panda() was reached, and its UrdfError ended the
+    # whole bench after minutes
+    code = ("import sys; sys.modules['pinocchio'] = None\n"
+            "from rik.beyond.arm_bench import panda_records\n"
+            "print(panda_records(repeat=1))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert (done.stdout, done.stderr) == ("[]\n", "")

@@ -21,11 +21,12 @@ def panda_records(repeat=3, batch=10_000) -> list[dict]:
     """Median seconds of the tracker, described Scheme 2 and the optimal loop (its warm start
     included) on the shipped Panda path, for the position and the pose task; then the
     fk + Jacobian throughput on ``batch`` random configurations. Empty without Pinocchio."""
-    try:
-        from .posepath import read_arm_path_csv
-        from .urdf import arm_start, panda
-    except ImportError:
+    from importlib.util import find_spec
+
+    if find_spec("pinocchio") is None:  # (rik.beyond.urdf itself imports without it)
         return []
+    from .posepath import read_arm_path_csv
+    from .urdf import arm_start, panda
     records = []
     for task, name in PATHS.items():
         robot = panda(task)

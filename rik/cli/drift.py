@@ -11,7 +11,8 @@ from ..core.paths import parse_number
 from ..progress import Progress
 from ..core.solve import DEFAULT_VARIANT, METHODS
 from .arguments import _error_text, UsageError
-from .solve import _refuse_terms, _settings, _setup_for, _spans, _warn_beyond_limits
+from .solve import (_name_found_start, _refuse_terms, _settings, _setup_for, _spans,
+                    _warn_beyond_limits)
 
 
 DRIFT_EXTRA = (("gap_m", "gap [m]"), ("limit_violation_deg", "limit excess [deg]"),
@@ -74,6 +75,7 @@ def cmd_drift(args):
     if not records and len({_error_text(exc) for _, exc, _ in failed}) == 1:
         # one run, or every run failed alike before a cycle finished (a --q0 off the path):
         # the error alone, once
+        _name_found_start(failed[0][1], args, setup)
         raise failed[0][1]
     if note:
         print(note, file=sys.stderr)

@@ -11,7 +11,7 @@ from ..progress import Progress
 from ..beyond.optimal import OptimalError
 from ..core.newton import NewtonError, NewtonOptions
 from ..core.result import LoopError
-from ..core.robots import task_distance
+from ..core.robots import revolute_joints, task_distance
 from ..core.options import NEWTON_FIELDS
 from ..core.setups import ReachError, start_on_path
 from ..core.solve import options_for, solve
@@ -36,10 +36,8 @@ def cmd_solve(args):
         try:
             loop = solve(setup.robot, setup.path, setup.q0, args.method, args.variant,
                          progress=progress, **changes)
-        except (NewtonError, LoopError, OptimalError) as exc:
-            if args.path_file and args.q0 is None:  # the start note is held back: name it
-                exc.add_note(f"from q0 = {_start_text(setup.robot, setup.q0)}, the start rik "
-                             "found (give another with --q0)")
+        except FROM_START as exc:
+            _name_found_start(exc, args, setup)
             raise
     if hasattr(setup.robot, "joint_kinds"):  # a robot from URDF: task, tip, limits, errors
         from ..beyond.urdf import arm_report
@@ -168,11 +166,25 @@ def _spans(numbers) -> str:
             spans.append([n, n])
     return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
 
+# the failures of a run that another start may not meet
+FROM_START = (NewtonError, LoopError, OptimalError)
+
+
+def _name_found_start(exc, args, setup):
+    """Add to a failure from a start rik found (a path file, no --q0) which start it was: the
+    note that says so is held back, so that a failure is one line."""
+    if isinstance(exc, FROM_START) and args.path_file and args.q0 is None:
+        exc.add_note(f"from q0 = {_start_text(setup.robot, setup.q0)}, the start rik found "
+                     "(give another with --q0)")
+
+
 def _turn_hint(robot, loop) -> str:
     """For a loop beyond the limits of an arm that rik plans without whole turns (a slide
     across its first revolute joint's axis: no ``winding_axis``), the class to try instead."""
+    # (a pose loop that turns the joint must turn the tool back too: no class to name alone)
     if ("winding" not in loop.options or getattr(robot, "winding_axis", True) is not None
-            or any(loop.winding)):
+            or any(loop.winding) or getattr(robot, "task", None) == "pose"
+            or not revolute_joints(robot).any()):  # an arm of slides only has no turn
         return ""
     k = [0] * robot.n_joints
     k[robot.winding_joint] = 1

@@ -203,11 +203,17 @@ GROUP_SECONDS = 0.5
 RAMP = 4
 MAX_GROUP = 32
 SLOTS_SECONDS = 1.0  # how often the runner asks the scheduler how many worker threads it has
+# a sweep whose cells have not come back for this long asks whether the cluster can still run
+# them: with no worker left (all killed, or dead on a task they could not load), or every one
+# paused (its memory full), it would wait, unseen, for one that can
+WATCH_SECONDS = 5.0
 
 
-def run_group(task, cells, columns) -> list:
-    """[(texts, seconds)] for the cells of one Dask task, in order: each cell's row as the
-    texts the result file holds (:func:`row_texts`), so that any result can be sent back.
+def run_group(task, cells, columns) -> tuple:
+    """(rik_version, [(texts, seconds)]) for the cells of one Dask task, in order: each cell's
+    row as the texts the result file holds (:func:`row_texts`), so that any result can be
+    sent back, and the version of the rik that computed them (a worker's may not be the
+    client's: :func:`worker_rik`).
 
     A task that raises SystemExit or KeyboardInterrupt fails its cell here, as any other
     exception does: on a worker neither can come from outside (a signal reaches the main
@@ -224,7 +230,41 @@ def run_group(task, cells, columns) -> list:
         except (SystemExit, KeyboardInterrupt) as exc:
             result = _failed(exc)
         rows.append((row_texts(result, columns), time.perf_counter() - t0))
-    return rows
+    return __version__, rows
+
+
+def worker_rik() -> str:
+    """The version of rik in this process: what each worker of a cluster of the caller's is
+    asked before its cells go out (:func:`_check_cluster_rik`)."""
+    return __version__
+
+
+def _check_cluster_rik(client):
+    """SweepError when a worker of the cluster cannot run rik, or runs another version of it:
+    a worker without rik takes its first task down with it (and the sweep would wait for
+    workers that never come), and another version's rows are not this one's (the result file
+    would hold them as this version's)."""
+    for address, found in sorted(client.run(worker_rik, on_error="return").items()):
+        if isinstance(found, BaseException):
+            raise SweepError(f"the worker at {address} cannot run rik ({_reason(found)}); each "
+                             f"worker needs this rik, {__version__}")
+        _check_version(found, f"the worker at {address}")
+
+
+def _reason(exc) -> str:
+    """An error a worker sent back, in words: Dask sends one it cannot pickle as it was as an
+    Exception that holds it, or its repr."""
+    if type(exc) is Exception and len(exc.args) == 1:
+        if not isinstance(exc.args[0], BaseException):
+            return str(exc.args[0])
+        exc = exc.args[0]
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _check_version(version, who):
+    if version != __version__:
+        raise SweepError(f"{who} runs rik {version}, not this rik, {__version__}: its rows would "
+                         "not be this rik's; give the cluster workers with this rik")
 
 
 class _Groups:
@@ -281,6 +321,47 @@ class _Groups:
         return group
 
 
+def _batches(pending, idle, every=None):
+    """The batches of ``pending`` (an ``as_completed``) as they come, as its ``batches()``
+    yields them, calling ``idle()`` whenever none has come for ``every`` seconds (default
+    WATCH_SECONDS)."""
+    import time
+
+    every = WATCH_SECONDS if every is None else every
+    quiet = time.monotonic()
+    while True:
+        batch = pending.next_batch(block=False)
+        if batch:
+            quiet = time.monotonic()
+            yield batch
+        elif pending.is_empty():
+            return
+        else:  # as Dask's own wait for the next result: woken as one comes, or in 0.1 s
+            with pending.thread_condition:
+                pending.thread_condition.wait(timeout=0.1)
+            if time.monotonic() - quiet > every:
+                idle()
+                quiet = time.monotonic()
+
+
+def _warn_if_stuck(client, said):
+    """SweepWarning, once per state in ``said`` (a set), when the cluster has no worker or only
+    paused ones: the sweep's cells wait for one that can run them."""
+    workers = client.scheduler_info(n_workers=-1).get("workers", {})
+    if not workers:
+        state = "has no workers now (they left, or died on a task)"
+    elif all(w.get("status") == "paused" for w in workers.values()):
+        state = "has only paused workers (their memory is full)"
+    else:
+        return
+    if state not in said:
+        said.add(state)
+        address = getattr(client.scheduler, "address", None) or "the scheduler"
+        warnings.warn(f"the cluster at {address} {state}: the sweep waits until one can run its "
+                      "cells (Ctrl-C stops it; a rerun computes only the missing cells)",
+                      SweepWarning, stacklevel=2)
+
+
 def _warn_if_no_workers(client):
     """SweepWarning if the cluster has no worker: its cells wait, unseen, for one to join
     (workers not started yet, or started on another scheduler's address)."""
@@ -319,6 +400,7 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
     with _client(scheduler, workers, connect_timeout) as client:
         if scheduler is not None:  # a cluster of the caller's: its workers may be elsewhere
             _warn_if_no_workers(client)
+            _check_cluster_rik(client)
         known = {"slots": 1, "at": -math.inf}
 
         def slots():  # worker threads of the cluster (an external one may still be starting)
@@ -353,10 +435,13 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
         pending = as_completed([], with_results=True, raise_errors=False, loop=client.loop)
         try:
             submit()
-            for batch in pending.batches():
+            said = set()
+            for batch in _batches(pending, lambda: _warn_if_stuck(client, said)):
                 for fut, result in batch:
                     group = futures.pop(fut)
                     if fut.status == "finished":
+                        version, result = result  # a worker that joined later is asked here
+                        _check_version(version, "a worker of the cluster")
                         groups.finished([seconds for _, seconds in result])
                         for k, (row, _) in zip(group, result, strict=True):
                             record(k, row)

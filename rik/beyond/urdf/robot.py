@@ -45,6 +45,16 @@ def _tip_frame(pin, model, tip, source) -> int:
     raise UrdfError(f"{source}: no frame {tip!r}{_other_names(pin, model, tip)}")
 
 
+def _tip_name_alone(pin, model, tip, source):
+    """Rename, in the robot's model, the frames that share the tip's name but are not its
+    frame (a fixed joint named after its link becomes 'name#FIXED_JOINT'), so that whatever
+    looks the tip up by name (pink's FrameTask, Pinocchio's getFrameId) finds the one."""
+    keep = _tip_frame(pin, model, tip, source)
+    for i, frame in enumerate(model.frames):
+        if frame.name == tip and i != keep:
+            frame.name = f"{tip}#{str(frame.type).rsplit('.', 1)[-1]}"
+
+
 def _other_names(pin, model, tip) -> str:
     """The end of a "no frame" error: the names nearest ``tip``, then the links (the frames a
     tip usually is), as many as LISTED_NAMES, and how many more there are."""
@@ -56,10 +66,14 @@ def _other_names(pin, model, tip) -> str:
                     if f.type == pin.FrameType.BODY and f.name != "universe"})
     text = f" (nearest: {', '.join(map(repr, near))})" if near else ""
     more = len(links) - LISTED_NAMES
-    text += (f"; its {len(links)} links: {', '.join(links[:LISTED_NAMES])}"
+    text += (f"; its {_count(len(links), 'link')}: {', '.join(map(repr, links[:LISTED_NAMES]))}"
              + (f", and {more} more" if more > 0 else ""))
     others = len(names) - len(links)  # joints' frames (and others a tip may be too)
-    return text + (f"; and {others} other frames" if others > 0 else "")
+    return text + (f"; and {_count(others, 'other frame')}" if others > 0 else "")
+
+
+def _count(n, noun) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
 
 
 def limit_excess(q, lower, upper) -> np.ndarray:
@@ -134,6 +148,7 @@ class UrdfRobot:
                             f"{problems[bad[-1]]}")
         lock = [j for j in range(1, full.njoints) if j not in chain]
         model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
+        _tip_name_alone(pin, model, tip, str(path))
         robot = cls._from_model(pin, model, tip, task, length_scale, str(path),
                                 name or model.name or "urdf robot")
         if robot.n_joints <= TASKS[task]:
