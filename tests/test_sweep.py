@@ -520,9 +520,9 @@ def test_a_cluster_without_workers_is_said_in_one_line_and_the_sweep_waits_for_o
     asked = threading.Event()  # the sweep has asked the scheduler for its workers
     check = runner._warn_if_no_workers
 
-    def checked(client):
+    def checked(*args):
         try:
-            check(client)
+            check(*args)
         finally:
             asked.set()
 
@@ -1582,23 +1582,14 @@ class _Cluster:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("which", ["another version", "no rik"])
-def test_a_worker_with_another_rik_or_none_stops_the_sweep_with_no_row(tmp_path, which):
+def test_a_worker_with_another_rik_stops_the_sweep_with_no_row(tmp_path):
     # another rik's rows went into the file as this rik's (its version column is the
-    # client's), and reruns reused them; a worker without rik died on the first task, and the
-    # sweep waited for workers without a word
+    # client's), and reruns reused them
     other = tmp_path / "other"
-    if which == "another version":
-        shutil.copytree(ROOT / "rik", other / "rik", ignore=shutil.ignore_patterns("__pycache__"))
-        init = other / "rik" / "__init__.py"
-        init.write_text(init.read_text().replace(f'__version__ = "{rik.__version__}"',
-                                                 '__version__ = "9.9.9"'))
-        words = f"runs rik 9.9.9, not this rik, {rik.__version__}: its rows would not be"
-    else:
-        (other / "rik").mkdir(parents=True)
-        (other / "rik" / "__init__.py").write_text("raise ImportError('no rik here')\n")
-        words = (f"cannot run rik (ImportError('no rik here')); each worker needs this rik, "
-                 f"{rik.__version__}")
+    shutil.copytree(ROOT / "rik", other / "rik", ignore=shutil.ignore_patterns("__pycache__"))
+    init = other / "rik" / "__init__.py"
+    init.write_text(init.read_text().replace(f'__version__ = "{rik.__version__}"',
+                                             '__version__ = "9.9.9"'))
     cluster = _Cluster(tmp_path)
     try:
         cluster.worker([other])
@@ -1609,13 +1600,17 @@ def test_a_worker_with_another_rik_or_none_stops_the_sweep_with_no_row(tmp_path,
     finally:
         cluster.close()
     assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
-    assert run.stderr.startswith("rik: error: the worker at tcp://127.0.0.1:") and words in run.stderr
+    assert run.stderr.startswith("rik: error: a worker of the cluster runs rik 9.9.9, not this "
+                                 f"rik, {rik.__version__}: its rows would not be this rik's")
     assert not (tmp_path / "map.csv").exists() or len(rows_of(tmp_path / "map.csv")) <= 1
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("how", ["killed", "without rik"])
 def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one_joins(
-        tmp_path, monkeypatch):
+        tmp_path, monkeypatch, how):
+    # all workers killed, or one that cannot import rik (it dies on its first task): the
+    # sweep waited without a word
     from rik.beyond.sweep import SweepWarning, runner
 
     monkeypatch.setattr(runner, "WATCH_SECONDS", 0.5)
@@ -1632,13 +1627,17 @@ def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one
 
     cluster = _Cluster(tmp_path)
     path = [ROOT / "tests", ROOT]
+    broken = tmp_path / "broken"
+    (broken / "rik").mkdir(parents=True)
+    (broken / "rik" / "__init__.py").write_text("raise ImportError('no rik here')\n")
     try:
-        first = cluster.worker(path)
+        first = cluster.worker(path if how == "killed" else [ROOT / "tests", broken])
         with pytest.warns(SweepWarning, match="has no workers now") as seen:
             thread = threading.Thread(target=sweep, daemon=True)
             thread.start()
-            wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
-            first.kill()
+            if how == "killed":
+                wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
+                first.kill()
             wait_for(lambda: any("no workers now" in str(w.message) for w in seen),
                      timeout=60, what="the warning")
             rows = len(rows_of(out))

@@ -576,36 +576,28 @@ def test_a_short_file_that_is_not_text_is_refused_and_left_as_it_was(tmp_path, d
 # (a review of sweeps on external clusters: a worker without rik, or with another rik, and a
 # cluster left with no worker that can run)
 class _Client:
-    """What the runner asks of a dask Client here: run() on every worker, scheduler_info()."""
+    """What the runner asks of a dask Client here: scheduler_info()."""
 
-    def __init__(self, found=None, workers=None):
-        self.found, self.workers = found or {}, workers or {}
+    def __init__(self, workers=None):
+        self.workers = workers or {}
         self.scheduler = type("Rpc", (), {"address": "tcp://10.0.0.1:8786"})()
-
-    def run(self, fn, on_error):
-        assert fn is runner.worker_rik and on_error == "return"
-        return self.found
 
     def scheduler_info(self, n_workers):
         return {"workers": self.workers}
 
 
-def test_a_worker_without_rik_or_with_another_rik_stops_the_sweep_before_it_starts():
-    ok = {"tcp://10.0.0.2:1": rik.__version__}
-    runner._check_cluster_rik(_Client(ok))
-    wrapped = Exception(ModuleNotFoundError("No module named 'rik'"))  # as Dask sends it
-    with pytest.raises(SweepError, match=r"^the worker at tcp://10.0.0.3:1 cannot run rik "
-                                         r"\(ModuleNotFoundError: No module named 'rik'\); each "
-                                         f"worker needs this rik, {rik.__version__}$"):
-        runner._check_cluster_rik(_Client({**ok, "tcp://10.0.0.3:1": wrapped}))
-    as_text = Exception("ModuleNotFoundError(\"No module named 'rik'\")")  # Dask's other way
-    with pytest.raises(SweepError, match=r"cannot run rik \(ModuleNotFoundError\(\"No module "
-                                         r"named 'rik'\"\)\); each worker"):
-        runner._check_cluster_rik(_Client({"tcp://10.0.0.3:1": as_text}))
-    with pytest.raises(SweepError, match=r"^the worker at tcp://10.0.0.4:1 runs rik 0.3.9, not "
-                                         rf"this rik, {rik.__version__}: its rows would not be "
-                                         "this rik's"):
-        runner._check_cluster_rik(_Client({**ok, "tcp://10.0.0.4:1": "0.3.9"}))
+def test_rows_from_a_worker_of_another_rik_or_an_older_one_stop_the_sweep():
+    rows = [(["1.0", "ok", ""], 0.1)]
+    assert runner._rows_of((rik.__version__, rows)) is rows
+    with pytest.raises(SweepError, match=r"^a worker of the cluster runs rik 0.3.9, not this rik, "
+                                         rf"{rik.__version__}: its rows would not be this rik's"):
+        runner._rows_of(("0.3.9", rows))
+    # a rik before the version came with the rows: its groups were lists (one row is a tuple)
+    for old in (rows, rows * 2, []):
+        with pytest.raises(SweepError, match=r"^a worker of the cluster runs an older rik than "
+                                             rf"this one, {rik.__version__} \(its rows come "
+                                             r"without a version\)"):
+            runner._rows_of(old)
 
 
 def test_a_cluster_left_without_a_worker_that_can_run_is_said_once_per_state():
@@ -621,6 +613,13 @@ def test_a_cluster_left_without_a_worker_that_can_run_is_said_once_per_state():
         warnings.simplefilter("error")  # said already: not again; a running worker: nothing
         runner._warn_if_stuck(_Client(workers={}), said)
         runner._warn_if_stuck(_Client(workers={**paused, "c": {"status": "running"}}), set())
+    # a sweep that began with no worker said so ("no workers yet"): not "now" again
+    began = set()
+    with pytest.warns(SweepWarning, match="has no workers yet"):
+        runner._warn_if_no_workers(_Client(), began)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        runner._warn_if_stuck(_Client(), began)
 
 
 def test_the_batches_call_idle_while_none_comes_and_end_with_the_futures():

@@ -213,7 +213,7 @@ def run_group(task, cells, columns) -> tuple:
     """(rik_version, [(texts, seconds)]) for the cells of one Dask task, in order: each cell's
     row as the texts the result file holds (:func:`row_texts`), so that any result can be
     sent back, and the version of the rik that computed them (a worker's may not be the
-    client's: :func:`worker_rik`).
+    client's: :func:`_rows_of`).
 
     A task that raises SystemExit or KeyboardInterrupt fails its cell here, as any other
     exception does: on a worker neither can come from outside (a signal reaches the main
@@ -233,38 +233,19 @@ def run_group(task, cells, columns) -> tuple:
     return __version__, rows
 
 
-def worker_rik() -> str:
-    """The version of rik in this process: what each worker of a cluster of the caller's is
-    asked before its cells go out (:func:`_check_cluster_rik`)."""
-    return __version__
-
-
-def _check_cluster_rik(client):
-    """SweepError when a worker of the cluster cannot run rik, or runs another version of it:
-    a worker without rik takes its first task down with it (and the sweep would wait for
-    workers that never come), and another version's rows are not this one's (the result file
-    would hold them as this version's)."""
-    for address, found in sorted(client.run(worker_rik, on_error="return").items()):
-        if isinstance(found, BaseException):
-            raise SweepError(f"the worker at {address} cannot run rik ({_reason(found)}); each "
-                             f"worker needs this rik, {__version__}")
-        _check_version(found, f"the worker at {address}")
-
-
-def _reason(exc) -> str:
-    """An error a worker sent back, in words: Dask sends one it cannot pickle as it was as an
-    Exception that holds it, or its repr."""
-    if type(exc) is Exception and len(exc.args) == 1:
-        if not isinstance(exc.args[0], BaseException):
-            return str(exc.args[0])
-        exc = exc.args[0]
-    return f"{type(exc).__name__}: {exc}"
-
-
-def _check_version(version, who):
-    if version != __version__:
-        raise SweepError(f"{who} runs rik {version}, not this rik, {__version__}: its rows would "
-                         "not be this rik's; give the cluster workers with this rik")
+def _rows_of(result) -> list:
+    """The rows of a group that came back from the cluster (:func:`run_group`); SweepError
+    when a worker of another rik computed them: its rows are not this rik's, and the result
+    file would hold them as this rik's. (A worker is not asked before: one that is stuck would
+    hold up the whole sweep, and one joining later would not be asked.)"""
+    if not (isinstance(result, tuple) and len(result) == 2 and isinstance(result[0], str)):
+        version = f"an older rik than this one, {__version__} (its rows come without a version)"
+    elif result[0] != __version__:
+        version = f"rik {result[0]}, not this rik, {__version__}"
+    else:
+        return result[1]
+    raise SweepError(f"a worker of the cluster runs {version}: its rows would not be this "
+                     "rik's; give the cluster workers with this rik")
 
 
 class _Groups:
@@ -344,12 +325,16 @@ def _batches(pending, idle, every=None):
                 quiet = time.monotonic()
 
 
+NO_WORKERS = "has no workers now (they left, or died on a task)"
+
+
 def _warn_if_stuck(client, said):
     """SweepWarning, once per state in ``said`` (a set), when the cluster has no worker or only
-    paused ones: the sweep's cells wait for one that can run them."""
+    paused ones: the sweep's cells wait for one that can run them (a worker that cannot import
+    rik dies on its first task)."""
     workers = client.scheduler_info(n_workers=-1).get("workers", {})
     if not workers:
-        state = "has no workers now (they left, or died on a task)"
+        state = NO_WORKERS
     elif all(w.get("status") == "paused" for w in workers.values()):
         state = "has only paused workers (their memory is full)"
     else:
@@ -359,13 +344,15 @@ def _warn_if_stuck(client, said):
         address = getattr(client.scheduler, "address", None) or "the scheduler"
         warnings.warn(f"the cluster at {address} {state}: the sweep waits until one can run its "
                       "cells (Ctrl-C stops it; a rerun computes only the missing cells)",
-                      SweepWarning, stacklevel=2)
+                      SweepWarning, stacklevel=6)  # run_sweep's caller (via _batches)
 
 
-def _warn_if_no_workers(client):
+def _warn_if_no_workers(client, said):
     """SweepWarning if the cluster has no worker: its cells wait, unseen, for one to join
-    (workers not started yet, or started on another scheduler's address)."""
+    (workers not started yet, or started on another scheduler's address); noted in ``said``,
+    so that :func:`_warn_if_stuck` does not say it again."""
     if not client.scheduler_info(n_workers=0).get("total_threads"):
+        said.add(NO_WORKERS)
         address = getattr(client.scheduler, "address", None) or "the scheduler"
         warnings.warn(f"the cluster at {address} has no workers yet: the sweep waits until "
                       "one joins (Ctrl-C stops it)", SweepWarning, stacklevel=4)
@@ -398,9 +385,9 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
     if scheduler is None:  # a local cluster starts no process that would find no cell to run
         workers = min(workers or os.cpu_count() or 1, len(todo))
     with _client(scheduler, workers, connect_timeout) as client:
+        said = set()  # what the sweep has said of the cluster's workers
         if scheduler is not None:  # a cluster of the caller's: its workers may be elsewhere
-            _warn_if_no_workers(client)
-            _check_cluster_rik(client)
+            _warn_if_no_workers(client, said)
         known = {"slots": 1, "at": -math.inf}
 
         def slots():  # worker threads of the cluster (an external one may still be starting)
@@ -435,13 +422,11 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
         pending = as_completed([], with_results=True, raise_errors=False, loop=client.loop)
         try:
             submit()
-            said = set()
             for batch in _batches(pending, lambda: _warn_if_stuck(client, said)):
                 for fut, result in batch:
                     group = futures.pop(fut)
                     if fut.status == "finished":
-                        version, result = result  # a worker that joined later is asked here
-                        _check_version(version, "a worker of the cluster")
+                        result = _rows_of(result)
                         groups.finished([seconds for _, seconds in result])
                         for k, (row, _) in zip(group, result, strict=True):
                             record(k, row)
