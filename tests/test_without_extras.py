@@ -21,6 +21,12 @@ def _run_without(modules, args, cwd):
 NO_DASK = ("dask", "dask.distributed", "distributed")
 
 
+def _python(code):
+    """The script ``code`` run by this interpreter in a process of its own."""
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+
+
 @pytest.mark.parametrize("args", [
     ["sweep", "placement", "--robot", "pendulum", "--path", "1", "--grid", "2x2"],
     ["sweep", "placement", "--robot", "pendulum", "--path", "1", "--grid", "2x2",
@@ -63,8 +69,7 @@ def test_in_python_a_sweep_without_dask_is_a_sweep_error():
             "    run_sweep(lambda c: {'y': c.x}, [Cell(1), Cell(2)], ('y',))\n"
             "except SweepError as exc:\n"
             "    print(exc)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    done = _python(code)
     assert done.stdout == ("sweeps on Dask need dask and distributed (pip install 'rik[sweep]'); "
                            "or use scheduler='inline', which runs the cells here, one by one\n")
 
@@ -116,8 +121,7 @@ def test_ipopt_without_casadi_names_the_extra():
             "    ipopt_loop(st.robot, st.path, st.q0, st.solve('scheme2'))\n"
             "except ModuleNotFoundError as exc:\n"
             "    print(exc, exc.name)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    done = _python(code)
     assert done.stdout == "the IPOPT comparison needs CasADi: pip install 'rik[check]' casadi\n"
 
 
@@ -127,6 +131,5 @@ def test_the_panda_s_bench_without_pinocchio_is_left_out_not_an_error():
     code = ("import sys; sys.modules['pinocchio'] = None\n"
             "from rik.beyond.arm_bench import panda_records\n"
             "print(panda_records(repeat=1))\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    done = _python(code)
     assert (done.stdout, done.stderr) == ("[]\n", "")
