@@ -915,6 +915,8 @@ def _first_cell_kills_the_only_worker(tmp_path, hang):
 
 
 @pytest.mark.slow
+# a restart slower than WATCH_SECONDS is said (the cluster has no worker then): true, expected
+@pytest.mark.filterwarnings("ignore::rik.beyond.sweep.SweepWarning")
 def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not_a_hang(tmp_path):
     # the cell runs as soon as the cluster is up: its nanny must be ready to restart the worker
     _first_cell_kills_the_only_worker(
@@ -922,6 +924,8 @@ def test_a_first_cell_that_kills_the_only_worker_of_a_fresh_cluster_is_named_not
 
 
 @pytest.mark.slow
+# a restart slower than WATCH_SECONDS is said (the cluster has no worker then): true, expected
+@pytest.mark.filterwarnings("ignore::rik.beyond.sweep.SweepWarning")
 def test_a_worker_that_dies_again_and_again_is_not_dropped_from_the_local_cluster(tmp_path):
     # Dask closes a nanny whose worker is not back when its lost-worker timeout (15 s) comes:
     # a worker that a retried cell kills again and again is then often being restarted, and
