@@ -1,4 +1,6 @@
-"""``python -m rik bench``: every method of both presets on the paper's four set-ups.
+"""``python -m rik bench``: the paper's methods (the tracker, Scheme 1, Scheme 2) in both
+presets on its four set-ups, and the optimal loop (rik's repetitive-motion tracker ``rmp`` is
+not timed).
 
 Times are medians of ``repeat`` runs in one process after a warm-up, and each is also given
 as a ratio to the pseudo-inverse tracker's median in the same run — the only comparison with
@@ -504,8 +506,11 @@ def target_report(records) -> list[str]:
     records = [r for r in records if r.get("study") != "scaling"]
     lines = []
     for (variant, method), limit in TARGETS.items():
+        # the method as it runs by default: not Scheme 2's node-by-node run, kept for its
+        # comparison (Scheme 1 runs sequentially, batch False, by default); the Panda has
+        # its own targets
         cells = [r for r in records if r["variant"] == variant and r["method"] == method
-                 and r["batch"] and r["robot"] != "panda"]  # the Panda has its own targets
+                 and "max_q_difference" not in r and r["robot"] != "panda"]
         if cells:
             met = sum(r["ratio_to_pinv"] <= limit for r in cells)
             worst = max(r["ratio_to_pinv"] for r in cells)

@@ -7,10 +7,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-CITATION = ("I. Duleba, M. Opałka, On the application of the elastic band method to repeatable "
-            "inverse kinematics in robot manipulators, JAMRIS 7(4), 2013, "
-            "doi:10.14313/JAMRIS_4-2013/5")
-
 # Section 3: the settings of every run
 NEWTON_TOL = 0.001          # admissible error to reach a goal point
 NEWTON_STEP_DEG = 0.5       # Δ, the largest change of configuration in one iteration
@@ -62,5 +58,4 @@ TABLES = {
     ("puma", 2): {"pinv": TableRow(236.62, 201, 0.37), "scheme1": TableRow(249.12, 201, 7.14),
                   "scheme2": TableRow(237.84, 257, 1.47)},
 }
-TABLE_NUMBER = {"pendulum": 1, "puma": 2}
 SETUP_KEYS = tuple(Q0_DEG)

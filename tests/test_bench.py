@@ -144,15 +144,20 @@ def test_the_optimum_lines_quote_the_whole_loop_s_lowest_speed_up():
     assert "2/2 set-ups (lowest 2.50x; the whole optimal loop: lowest 1.25x)" in line
 
 
-def test_the_speed_targets_count_the_batched_cells_only():
+def test_the_speed_targets_count_each_method_as_it_runs_by_default():
     from rik.bench import target_report
 
-    def rec(batch, ratio):
-        return {"robot": "pendulum", "variant": "described", "method": "scheme2", "batch": batch,
-                "ratio_to_pinv": ratio}
+    def rec(method, batch, ratio, **more):
+        return {"robot": "pendulum", "variant": "described", "method": method, "batch": batch,
+                "ratio_to_pinv": ratio, **more}
 
-    lines = target_report([rec(True, 3.0), rec(False, 40.0)])
+    # Scheme 2 node by node is a comparison, no cell of the target; Scheme 1 is sequential
+    # (batch False) as it runs by default, and its target is reported
+    lines = target_report([rec("scheme2", True, 3.0), rec("scheme2", False, 40.0,
+                                                          max_q_difference=0.0),
+                           rec("scheme1", False, 2.5)])
     assert "described scheme2 / pinv <= 4: 1/1 set-ups (worst 3.00)" in lines
+    assert "described scheme1 / pinv <= 19: 1/1 set-ups (worst 2.50)" in lines
 
 
 def test_the_sweep_verdict_is_on_the_measured_ratio():
@@ -399,7 +404,9 @@ def test_bench_defaults_to_three_runs_and_prints_json_when_asked(monkeypatch, ca
     monkeypatch.setattr(bench, "run_bench", fake_bench)
     assert main(["bench", "--json"]) == 0
     assert seen == [3]
-    assert capsys.readouterr().out == json.dumps(records, indent=1) + "\n"
+    # each record names the rik it timed
+    stamped = [{**r, "rik_version": rik.__version__} for r in records]
+    assert capsys.readouterr().out == json.dumps(stamped, indent=1) + "\n"
 
 
 def test_the_end_to_end_target_is_reported_without_ipopt_too():

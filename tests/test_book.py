@@ -185,6 +185,7 @@ def test_the_front_page_states_the_report_s_verdict():
                                                      report["n_substantive_reproduced"])
     assert front["front_scheme_n"] == report["n_scheme_rows"]
     assert front["front_table_own"] == report["n_table_own"]
+    assert front["front_table_ok"] == front["front_scheme_n"]  # every scheme row reproduced
     assert (front["front_desc_ok"], front["front_desc_own"]) == (report["n_described_ok"],
                                                                  report["n_described_own"])
     # "the tracker is reproduced": every one of its substantive checks
@@ -196,6 +197,8 @@ def test_introduction_shows_the_open_and_the_closed_loop():
     g = executed("01-introduction")[0]
     assert g["intro_pinv_gap"] > 1.0 and g["intro_band_gap"] == 0.0
     assert g["intro_band_err"] < paper.NEWTON_TOL
+    assert g["intro_band_len"] < g["intro_pinv_len"]  # "it is even shorter"
+    assert g["intro_pinv_err"] < paper.NEWTON_TOL  # "to within the Newton tolerance"
 
 
 @pytest.mark.slow
@@ -301,7 +304,12 @@ def test_reproduction_report_verdicts():
     assert g["batch_same_loop"] is True
     # all but q(0) twice and the first node, s = 1/2, of the paper's 257-point Scheme 2 loop
     assert g["other_nodes"] == paper.TABLES[("pendulum", 1)]["scheme2"].n_points - 3
-    assert g["n_claims_hold"] == g["n_claims"] == 5
+    assert g["n_claims_hold_table"] == g["n_claims"] == 5
+    # as described the claims on lengths hold (those on times are the page's to say: the
+    # described Scheme 1 is not much slower than Scheme 2)
+    assert g["claims_failed_described"] == "all" or all(
+        c not in g["claims_failed_described"] for c in (
+            "the closed loops are shorter than the tracker's", "barely depend on the path"))
     # the paper's own spreads between its paths (Tables 1 and 2), which set the reading of
     # "almost the same": 253.05 / 253.78, 241.41 / 254.48 and 344.26 / 237.84
     assert g["pend_spread_pinv_paper"] == pytest.approx(0.288, abs=1e-3)
@@ -432,6 +440,8 @@ def test_the_extensions_of_section_4():
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
+    # the paper's placement is "more than the best on the grid": not itself better
+    assert g["place_paper_over_best"] > 0 and g["place_n_shorter"] < g["place_n_ok"]
     assert g["q0_scan_best_1"] <= g["q0_scan_paper_1"] and g["q0_scan_gain_1"] >= 0
     # "circles that enclose the base are the expensive ones", even with the class without a
     # turn of joint 1 computed for them (winding='best')

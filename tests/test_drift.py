@@ -86,6 +86,7 @@ def test_cli_drift_json(run_cli):
     recs = json.loads(res.stdout)
     assert {"method", "cycle", "gap_deg", "length_deg"} <= set(recs[0])
     assert [r["cycle"] for r in recs if r["method"] == "scheme2"] == [1, 2, 3]
+    assert {r["rik_version"] for r in recs} == {rik.__version__}  # as a loop's JSON names it
     bad = run_cli("drift", "--robot", "pendulum", "--methods", "magic")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
 

@@ -205,6 +205,15 @@ def test_table_summary_takes_the_least_scheme_1_ratio_over_the_tables():
     assert out["described_ratio_max"] == pytest.approx(8.0)
 
 
+def test_table_summary_says_whether_the_paper_s_ordering_in_time_holds():
+    tabs = {k: tables.table_comparison(k, _stand_in_tables()) for k in (("pendulum", 1),
+                                                                        ("pendulum", 2))}
+    assert tables.table_summary(tabs)["table_ordering_words"] == "holds"  # Scheme 1 2x Scheme 2
+    t = tabs[("pendulum", 2)]
+    t.loc["scheme1_table", "time_ours"] = 1.5 * t.loc["scheme2_table", "time_ours"]
+    assert tables.table_summary(tabs)["table_ordering_words"] == "does not hold in this run"
+
+
 def test_motion_split_projects_each_segment_at_its_midpoint(pendulum):
     robot = pendulum.robot
     q = np.array([[0.2, 0.9, 0.5], [0.9, 0.1, 1.3]])

@@ -950,9 +950,14 @@ def test_a_local_cluster_of_more_processes_than_a_few_per_core_is_refused_before
         run_sweep(counting_task, GRID, ("product", "half"), workers=9)
     assert CALLS == []
     assert cli.main(["bench", "--sweep", "--workers", "9"]) == 2
-    # no local cluster, no cap: the cells run here
-    df = run_sweep(counting_task, GRID, ("product", "half"), scheduler="inline", workers=9)
-    assert df.attrs["computed"] == len(GRID)
+    # no local cluster: workers would go unread, and are refused by name
+    with pytest.raises(ValueError, match=r"workers sizes the local cluster \(scheduler=None\); "
+                                         "'inline' runs the cells here"):
+        run_sweep(counting_task, GRID, ("product", "half"), scheduler="inline", workers=2)
+    with pytest.raises(ValueError, match="a cluster at an address or a Client has its own"):
+        run_sweep(counting_task, GRID, ("product", "half"), scheduler="tcp://127.0.0.1:1",
+                  workers=2)
+    assert CALLS == []
 
 
 @pytest.mark.slow
@@ -1103,6 +1108,8 @@ def test_a_scheduler_that_goes_away_ends_the_sweep_with_an_error_not_a_hang(tmp_
             p.kill()
             p.wait()
     assert "cells could not run on the cluster" in outcome["error"]
+    # the reason in words, not Dask's bare 'FutureCancelledError()'
+    assert "the connection to the scheduler was lost); the others are in" in outcome["error"]
     done = len(rows_of(out)) - 1
     assert 30 <= done < 1000 and f"{1000 - done} of 1000 cells" in outcome["error"]
 
@@ -1290,8 +1297,16 @@ def test_a_text_output_is_declared_and_text_where_a_number_belongs_fails_its_cel
 
 
 @pytest.mark.parametrize("address, message", [
-    ("localhost", "cannot connect to localhost: missing port"),
+    ("localhost", "cannot connect to localhost: missing port number in address 'localhost'; an "
+                  "address is host:port or protocol://"),
+    ("tcp://::1:8786", "ipv6 needs brackets"),  # Dask's own hint kept
+    ("tcp://127.0.0.1:x", "an address is host:port or protocol://host:port"),
     ("tls://127.0.0.1:1", "cannot connect to tls://127.0.0.1:1"),  # no TLS configured here
+    ("tcp://127.0.0.1:99999", "a port is a number from 1 to 65535, not 99999"),
+    (":8786", "no host before the port"),
+    ("inproc://x", r"over tcp://, tls://, ws://, wss://, not inproc://; a scheduler of this "
+                   r"process is reached through its Client \(in Python, scheduler=client\)"),
+    ("ucx://127.0.0.1:8786", "over tcp://, tls://, ws://, wss://, not ucx://$"),
 ])
 def test_an_address_dask_cannot_use_is_named(address, message):
     with pytest.raises(SweepError, match=message):

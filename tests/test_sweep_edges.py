@@ -41,6 +41,19 @@ def test_the_lost_cells_error_names_the_first_lost_cell_in_grid_order(monkeypatc
                            "'dropped'); the others are lost")
 
 
+def test_a_cancelled_task_is_lost_for_a_reason_in_words():
+    from types import SimpleNamespace
+
+    from distributed.client import FutureCancelledError
+
+    gone, up = SimpleNamespace(status="closed"), SimpleNamespace(status="running")
+    cancelled = FutureCancelledError("rik-x", "scheduler-connection-lost")
+    assert runner._why_lost(cancelled, gone) == "cancelled: the connection to the scheduler was lost"
+    assert runner._why_lost(cancelled, up) == ("cancelled by the cluster "
+                                               "(scheduler-connection-lost)")
+    assert runner._why_lost(MemoryError("full"), up) == "MemoryError('full')"
+
+
 def test_a_finished_sweep_reads_its_file_back_without_checking_it_can_be_written(
         tmp_path, monkeypatch):
     # a complete result file on a read-only share (or one chmod'ed 444) still reads back

@@ -12,7 +12,7 @@ from rik.tolerances import TOLERANCES
 
 P1 = ("pendulum", 1)
 RUNS = [("table", "pinv"), ("table", "scheme1"), ("described", "scheme1"), ("table", "scheme2"),
-        ("described", "scheme2")]
+        ("described", "scheme2")]  # the tracker runs once (run_setup)
 
 
 def stand_in_loops(scale=None, q_shift=None):
@@ -120,8 +120,11 @@ def test_in_brief_counts_the_rows_nearest_their_own_printed_length():
              # 1 % long: outside the tolerance, and nearest the tracker's printed row
              (("puma", 1), "described", "scheme2"): 1.01}
     brief = verdicts.in_brief(stand_in_loops(scale))
-    assert brief == {"n": 28, "ok": 28, "scheme_n": 8, "table_own": 8, "desc_own": 6,
-                     "desc_ok": 7}
+    assert brief == {"n": 28, "ok": 28, "scheme_n": 8, "table_ok": 8, "table_own": 8,
+                     "desc_own": 6, "desc_ok": 7}
+    # a table row 1 % long is no longer reproduced: the front page's count says so
+    missed = verdicts.in_brief(stand_in_loops({(P1, "table", "scheme2"): 1.01}))
+    assert (missed["table_ok"], missed["ok"]) == (7, 27)
 
 
 def test_in_brief_counts_a_described_row_exactly_at_the_tolerance_as_within(monkeypatch):
@@ -155,10 +158,24 @@ def test_path_spreads_are_the_longer_path_over_the_shorter():
 
 def test_section3_claims_on_the_printed_times():
     claims = verdicts.section3_claims(stand_in_loops())
+    assert claims["reading"].tolist() == ["the tables' reading"] * 5 + ["as described"] * 5
     assert claims["ours"].tolist() == claims["paper"].tolist()
     assert claims.loc[2, "ours"] == f"{2.30 / 0.59:.2f}" == "3.90"  # Path 2's is the least
     assert claims.loc[3, "ours"] == "yes"
-    assert claims["verdict"].tolist() == ["holds"] * 5
+    assert claims["verdict"].tolist() == ["holds"] * 10
+
+
+def test_each_reading_s_claims_are_judged_on_its_own_runs():
+    # the described Scheme 1 only 1.5 times Scheme 2's time: "much faster" fails there alone
+    loops = stand_in_loops()
+    for key in loops:
+        loops[key][("described", "scheme1")].seconds = 1.5 * loops[key][("described",
+                                                                        "scheme2")].seconds
+    claims = verdicts.section3_claims(loops).set_index(["reading", "claim"])["verdict"]
+    faster = "Scheme 2 is much faster than Scheme 1"
+    assert claims[("as described", faster)] == "does not hold"
+    assert claims[("the tables' reading", faster)] == "holds"
+    assert (claims.drop(("as described", faster)) == "holds").all()
 
 
 def test_a_figure_whose_schemes_do_not_close_does_not_hold():

@@ -116,8 +116,39 @@ class _NoAxis(rik.PlanarPendulum):
 
 def test_a_robot_without_winding_axis_on_a_path_round_the_base_is_told_what_to_give():
     st = around(_NoAxis())
-    with pytest.raises(rik.LoopError, match=r"jumps by \d+°.*give the robot a winding_axis"):
+    with pytest.raises(rik.LoopError, match=r"jumps by \d+°.*a loop that turns joint 1 once can "
+                       r"close without that jump \(the option winding=\(1, 0, 0\), -1 for the "
+                       r"other way round; or give the robot a winding_axis: "
+                       r"rik.core.winding\)$") as err:
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
+    from rik.cli.arguments import _error_text  # the command line's spelling of the class
+
+    text = _error_text(err.value)
+    assert text.endswith("(--set winding=[1,0,0], -1 for the other way round)")
+    assert "winding_axis" not in text
+    loop = rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6, winding=(1, 0, 0))
+    assert loop.winding == (1, 0, 0) and loop.closure_deg < 1e-9  # the hint's class closes
+    # the optimal loop jumps on another joint first: the class is the winding joint's all the
+    # same, and it closes
+    with pytest.raises(rik.LoopError, match=r"the option winding=\(1, 0, 0\)"):
+        rik.solve(st.robot, st.path, st.q0, "optimal", levels=6)
+    assert rik.solve(st.robot, st.path, st.q0, "optimal", levels=6,
+                     winding=(1, 0, 0)).closure_deg < 1e-9
+
+
+def test_the_winding_hint_is_left_out_where_it_cannot_help():
+    st = around(_NoAxis())
+    # the tables' reading starts every node at q(0): a class alone does not help, and the
+    # error names start='trajectory' instead, with no class
+    with pytest.raises(rik.LoopError) as err:
+        rik.solve(st.robot, st.path, st.q0, "scheme2", "table", levels=6, winding=(1, 0, 0))
+    assert "start='trajectory'" in str(err.value) and "the option winding" not in str(err.value)
+    # the trackers read no winding option: no class to name
+    with pytest.raises(rik.LoopError) as err:
+        rik.make_loop(st.robot, st.path, [0.0, 0.5, 1.0], np.deg2rad(
+            [[0.0, 10, 10], [200.0, 10, 10], [0.0, 10, 10]]), method="pinv",
+            options={"grid": 3})
+    assert "jumps by" in str(err.value) and "winding" not in str(err.value)
 
 
 def test_a_robot_with_winding_axis_gets_no_such_hint():

@@ -10,9 +10,10 @@ differences of its analytic Jacobian). Each node couples only to its neighbours,
 step costs O(N). It is taken in the null space of the constraints (:func:`reduced_step`): the
 linearised constraint J_i dq_i = −c_i fixes dq_i up to a move z_i in the null space of J_i,
 and the z_i solve a block-tridiagonal, symmetric positive definite system with blocks of size
-n − m — a banded Cholesky factorisation. Where that system is not positive definite (or a J_i
-loses rank) the step falls back to the full KKT matrix [[H, Aᵀ], [A, 0]], unknowns ordered
-[q_1, λ_1, q_2, λ_2, ...], factorised by banded LU.
+n − m — a banded Cholesky factorisation. Where that system is not positive definite the
+step is taken on it convexified, shifted by the smallest multiple of the identity that makes
+it so (:func:`fallback_step`); where a J_i loses rank (or no shift helps), on the full KKT
+matrix [[H, Aᵀ], [A, 0]], unknowns ordered [q_1, λ_1, q_2, λ_2, ...], factorised by banded LU.
 
 The default warm start is cheap (:func:`rik.beyond.optimal.cascade_warm_start`): a coarse
 Scheme 2 loop with large Newton steps, whose optimum is refined by doubling the grid
@@ -396,7 +397,8 @@ def fallback_step(robot, Q, J, lam, g, c, basis, s, iteration):
 
 
 def full_kkt_step(robot, Q, J, lam, g, c):
-    """The SQP step from the full KKT matrix (banded LU): the fallback of :func:`reduced_step`."""
+    """The SQP step from the full KKT matrix (banded LU): :func:`fallback_step`'s last resort,
+    where a Jacobian has lost rank or no shift makes the reduced system positive definite."""
     b, m, n = J.shape
     r_q = g + (np.swapaxes(J, 1, 2) @ lam[:, :, None])[:, :, 0]
     Hq = 4.0 * np.eye(n) + lagrangian_hessian(robot, Q, lam)
@@ -527,7 +529,7 @@ def _ends(q0, q_end, b):
 
 
 def interpolate(s, q, s_new):
-    """q at s_new, linear between the nodes (s, q), as :meth:`rik.result.Loop.at`."""
+    """q at s_new, linear between the nodes (s, q), as :meth:`rik.core.result.Loop.at`."""
     return np.stack([np.interp(s_new, s, q[:, j]) for j in range(q.shape[1])], -1)
 
 

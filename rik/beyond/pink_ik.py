@@ -182,7 +182,9 @@ def pink_cycle(robot, path, q0, posture_cost=None, grid=PINV_GRID, tol=paper.NEW
                          options={"grid": grid, "tol": tol, "max_steps": max_steps,
                                   "posture_cost": posture_cost or 0.0, "solver": "daqp"})
     except LoopError as exc:
-        raise LoopError(f"{exc}{_at_limits(robot, s, q)}") from None
+        err = LoopError(f"{exc}{_at_limits(robot, s, q)}")
+        err.hint = getattr(exc, "hint", None)  # the command line's remedy, if it names one
+        raise err from None
     loop.info = {"posture_cost": float(posture_cost or 0.0), "qp_steps": steps,
                  "goals_missed": missed}
     return loop

@@ -2,7 +2,7 @@
 
 The paper notes that the PUMA's loops are much longer on one path than on the other and asks
 path designers to place paths with care (end of Section 3). This module maps the length of
-the best closed loop (rik.optimal) over a grid of centres.
+the best closed loop (rik.beyond.optimal) over a grid of centres.
 """
 from __future__ import annotations
 
@@ -138,7 +138,8 @@ def sweep(robot, path_number, xs, ys, radius=paper.PATH_RADIUS, z=0.0, levels=MA
     :func:`rik.beyond.sweep.run_sweep` (``out``, ``scheduler``, ``workers`` and ``progress``
     are its options: by default a local Dask cluster on all cores). Returns columns robot,
     robot_digest (which tells robots of one name apart in a result file), path, x, y, z,
-    radius, levels, length_deg (NaN where there is none), max_mid_error (the loop's d of eq.
+    radius, levels, rik_version (of the rik that computed the row), length_deg (NaN where
+    there is none), max_mid_error (the loop's d of eq.
     (12), in the task's units: a coarse grid's loop strays from the path between its nodes),
     status ('ok', 'out of reach', 'no loop found') and reason.
 

@@ -99,7 +99,7 @@ def optimise_start(robot, path, q0, method="optimal", spread_deg=5.0, max_evals=
 
     Nelder–Mead over coordinates α of the null space of J at q0 (initial simplex of
     ``spread_deg``), each trial start projected back onto x(0). Returns (best q0, best length,
-    length from q0 projected onto x(0), the first trial start).
+    length from q0 projected onto x(0)).
     """
     x0 = path(0.0)
     q0 = joint_angles(q0, robot)
@@ -171,7 +171,8 @@ def start_scan(robot, path, curve, levels=5, out=None, scheduler=None, workers=N
 
     Returns columns robot, robot_digest, path, path_digest (the digests tell robots and paths
     of one name apart in a result file), start (index along ``curve``), q1_deg …, levels,
-    length_deg (NaN on failure), max_mid_error (the loop's d of eq. (12)), status and reason.
+    rik_version (of the rik that computed the row), length_deg (NaN on failure),
+    max_mid_error (the loop's d of eq. (12)), status and reason.
 
     >>> from rik import paper_setup
     >>> st = paper_setup("pendulum", 1)

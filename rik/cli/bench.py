@@ -5,6 +5,7 @@ import json
 import sys
 from importlib.util import find_spec
 
+from .. import __version__
 from ..progress import Progress
 from .arguments import UsageError
 
@@ -16,6 +17,11 @@ MAX_REPEAT = 100
 OPTIONAL_PARTS = (("IPOPT (the optimal loop's comparison)", "casadi", "check"),
                   ("the Panda from its URDF file", "pinocchio", "urdf"))
 
+def _json(records) -> str:
+    """The records as JSON, each naming the rik it timed."""
+    return json.dumps([{**r, "rik_version": __version__} for r in records], indent=1)
+
+
 def cmd_bench(args):
     from ..bench import format_sweep, format_table, run_bench, sweep_bench
 
@@ -26,7 +32,7 @@ def cmd_bench(args):
         with Progress("bench --sweep") as progress:
             records = sweep_bench(workers=args.workers or 2, repeat=args.repeat or 1,
                                   progress=progress)
-        print(json.dumps(records, indent=1) if args.json else format_sweep(records))
+        print(_json(records) if args.json else format_sweep(records))
         return
     if args.workers is not None:
         raise UsageError("--workers applies to bench --sweep only")
@@ -37,7 +43,7 @@ def cmd_bench(args):
 
         with Progress("scaling") as progress:
             records += run_scaling(repeat=args.repeat or 3, progress=progress)
-    print(json.dumps(records, indent=1) if args.json else format_table(records))
+    print(_json(records) if args.json else format_table(records))
     for part, module, extra in OPTIONAL_PARTS:
         if find_spec(module) is None:
             print(f"rik: note: {part} not timed: {module} is not installed "

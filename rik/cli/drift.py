@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+from .. import __version__
 from ..core.options import PRESETS, OptionError
 from ..core.paths import parse_number
 from ..progress import Progress
@@ -94,8 +95,8 @@ def cmd_drift(args):
             print(f"rik: warning: {label} misses goals of the path by more than the tolerance "
                   f"({cycles(missed)}; up to {max(r['goals_missed'] for r in missed)} of them, "
                   f"max error {max(r['max_error'] for r in missed):.3g})", file=sys.stderr)
-    if args.json:
-        print(json.dumps(records, allow_nan=False))
+    if args.json:  # each record names the rik that computed it, as a loop's JSON does
+        print(json.dumps([{**r, "rik_version": __version__} for r in records], allow_nan=False))
     elif records:
         # an arm from URDF adds its prismatic joints' gap and how far beyond its limits it goes
         extra = [(key, head) for key, head in DRIFT_EXTRA if any(key in r for r in records)]

@@ -200,9 +200,10 @@ def build_parser():
     w.add_argument("--workers", type=int, help="processes of the local cluster (default: cores)")
     w.set_defaults(func=cmd_sweep)
 
-    b = sub.add_parser("bench", help="time every method and preset on the paper's set-ups")
+    b = sub.add_parser("bench", help="time the paper's methods in both presets, and the optimal loop, on the "
+                         "paper's set-ups")
     b.add_argument("--repeat", type=int, help="runs per cell (default 3, the median counts; "
-                   "the optimal loop and IPOPT at least 9); with --sweep: runs of each, in "
+                   "the optimal loop and IPOPT of each set-up at least 9); with --sweep: runs of each, in "
                    "alternating order (default 1)")
     b.add_argument("--json", action="store_true", help="print a list of JSON records")
     b.add_argument("--scaling", action="store_true",

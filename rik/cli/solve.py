@@ -11,7 +11,8 @@ from ..progress import Progress
 from ..beyond.optimal import OptimalError
 from ..core.newton import NewtonError, NewtonOptions
 from ..core.result import LoopError
-from ..core.robots import revolute_joints, task_distance
+from ..core.robots import task_distance
+from ..core.winding import one_turn_class, turn_words
 from ..core.options import NEWTON_FIELDS
 from ..core.setups import ReachError, start_on_path
 from ..core.solve import options_for, solve
@@ -180,18 +181,14 @@ def _name_found_start(exc, args, setup):
 
 def _turn_hint(robot, loop) -> str:
     """For a loop beyond the limits of an arm that rik plans without whole turns (a slide
-    across its first revolute joint's axis: no ``winding_axis``), the class to try instead."""
-    # (a pose loop that turns the joint must turn the tool back too: no class to name alone)
-    if ("winding" not in loop.options or getattr(robot, "winding_axis", True) is not None
-            or any(loop.winding) or getattr(robot, "task", None) == "pose"
-            or not revolute_joints(robot).any()):  # an arm of slides only has no turn
+    across its first revolute joint's axis: no ``winding_axis``), the class to try instead
+    (:func:`rik.core.winding.one_turn_class`)."""
+    turn = one_turn_class(robot, loop.options, loop.winding)
+    if turn is None:
         return ""
-    k = [0] * robot.n_joints
-    k[robot.winding_joint] = 1
-    joint = robot.joint_names[robot.winding_joint]
+    joint, cli = turn_words(robot, turn)
     return (f"; if the path goes round the axis of {joint}, a loop that turns {joint} once may "
-            f"keep within them (--set winding={json.dumps(k, separators=(',', ':'))}; -1 for "
-            "the other way round)")
+            f"keep within them ({cli}; -1 for the other way round)")
 
 
 def _warn_beyond_limits(robot, what, records, hint=""):

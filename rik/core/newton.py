@@ -324,7 +324,9 @@ def newton(robot, q_start, goals, quality=None, options: NewtonOptions = NewtonO
     ------
     NewtonError
         If a goal cannot be reached: the step stalls below ``min_step`` (a point out of reach,
-        or a local minimum of the error) or ``max_iter`` iterations pass.
+        or a local minimum of the error), the error stops decreasing (even the pure Newton
+        step gains less than STALL_GAIN of it over STALL_WINDOW moves in a row: how a goal
+        out of reach usually ends), or ``max_iter`` iterations pass.
     ValueError
         If a start configuration or a goal has a NaN or infinite value, or shapes do not fit.
 

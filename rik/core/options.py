@@ -408,8 +408,9 @@ class RmpOptions(TrackerOptions):
 
 
 STARTS = ("trajectory", "q0")
-# the winding class of a closed loop on a path round the base (rik.core.winding): the one the
-# path's winding suggests, none, or the one of lowest energy among those (rik.core.winding)
+# the winding class of a closed loop on a path round the base (rik.core.winding): 'path',
+# the one the path's winding suggests; 'none'; or 'best', chosen among the candidates as
+# BandOptions' docstring says
 WINDINGS = ("best", "path", "none")
 WEIGHTS = ("corrected", "printed")
 SCHEDULES = ("levels", "all")

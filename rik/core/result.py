@@ -13,6 +13,7 @@ import numpy as np
 
 from .band import midpoint_distance
 from .robots import task_distance
+from .winding import one_turn_class, turn_words
 
 
 def trajectory_length(q) -> float:
@@ -66,13 +67,11 @@ def check_loop(robot, path, s, q, d_terms, node_errors=None):
     bad_mid = np.flatnonzero(~(d_terms <= limit))
     if bad_step.size:
         i = bad_step[0]
-        # a loop held to q(0) while the path goes round a joint puts the turn in one segment
-        hint = ("; if the path goes round the axis of a joint, give the robot a winding_axis "
-                "(rik.core.winding): that joint's loop may then end whole turns further on"
-                if getattr(robot, "winding_axis", None) is None else "")
-        raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
+        exc = LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
                         f"jumps by {steps[i]:.0f}° (bound {LOOP_BOUNDS['joint_step_deg']:g}°), "
-                        f"so the arm leaves the path inside that segment{hint}")
+                        "so the arm leaves the path inside that segment")
+        exc.jumps = True  # what a loop held to q(0) on a path round a joint gives
+        raise exc
     if bad_mid.size:
         i = bad_mid[0]
         raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} the "
@@ -462,7 +461,18 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
                                 "q(0), so the nodes near s = 1 stay near q(0) instead of the "
                                 f"loop's end q(0) + 2π·{tuple(int(v) for v in k)}: on a path "
                                 "round the base use start='trajectory'") from None
-            raise
+            turn = one_turn_class(robot, options or {}, k) if getattr(exc, "jumps", 0) else None
+            if turn is None:
+                raise
+            # a loop held to q(0) while the path goes round the winding joint turns it back
+            # in one segment: a class that turns it once lets the loop end a turn further on
+            joint, cli = turn_words(robot, turn)
+            py = (f"the option winding={turn}, -1 for the other way round; or give the robot "
+                  "a winding_axis: rik.core.winding")
+            err = LoopError(f"{exc}; if the path goes round the axis of {joint}, a loop that "
+                            f"turns {joint} once can close without that jump ({py})")
+            err.hint = (py, f"{cli}, -1 for the other way round")  # the command line's
+            raise err from None
     return Loop(
         method=method, robot=robot.name, path=getattr(path, "name", "path"), s=s, q=q, x=x,
         target=target, phase=np.zeros(len(s), int) if phase is None else np.asarray(phase),

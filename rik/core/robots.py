@@ -7,7 +7,8 @@ A *robot* in rik is any object with this small interface (see :class:`Robot`):
 ``task_dim``       m, the dimension of the task space (m < n for a redundant arm),
 ``fk(q)``          forward kinematics k(q), eq. (1): q of shape (..., n) -> x of shape (..., m),
 ``jacobian(q)``    J(q) = dk/dq: q of shape (..., n) -> J of shape (..., m, n),
-``link_points(q)`` the points of the links for drawing: (..., p, 3).
+``link_points(q)`` the points of the links for drawing: (..., p, 3); needed only by the
+                   figures and :class:`rik.beyond.obstacles.ObstacleTerm`.
 
 Optional: ``weighted_hessian(q, w)``, Σ_j w_j ∇²k_j(q) of shape (..., n, n) for weights w of
 shape (..., m): the derivative of J(q)ᵀw, the second derivatives the optimal loop's SQP needs

@@ -321,3 +321,43 @@ def joint_turns(robot, q_start, q_end) -> np.ndarray:
     """The whole turns k between two configurations of the same posture (revolute joints)."""
     turns = np.rint((np.asarray(q_end) - np.asarray(q_start)) / (2 * np.pi)).astype(int)
     return np.where(revolute_joints(robot), turns, 0)
+
+
+def one_turn_class(robot, options, winding) -> tuple | None:
+    """The winding class that turns the winding joint once (a tuple of turns per joint), to
+    name where a loop planned without whole turns fails or leaves the joint limits; None
+    where no such class applies.
+
+    It applies to a robot that states no ``winding_axis`` (a slide across its first revolute
+    joint's axis, say: rik then plans its loops without whole turns), a method that reads the
+    option ``winding`` (its recorded ``options`` hold it), a loop of the class none, a
+    position task (a pose loop that turns the joint must turn the tool back too) and a
+    winding joint that turns (an arm of slides has none).
+
+    >>> from rik import PlanarPendulum
+    >>> class NoAxis(PlanarPendulum):
+    ...     winding_axis = None
+    >>> one_turn_class(NoAxis(), {"winding": "best"}, (0, 0, 0))
+    (1, 0, 0)
+    >>> one_turn_class(PlanarPendulum(), {"winding": "best"}, (0, 0, 0)) is None
+    True
+    """
+    j = getattr(robot, "winding_joint", 0)
+    if ("winding" not in options or getattr(robot, "winding_axis", None) is not None
+            or any(winding) or getattr(robot, "task", None) == "pose"
+            or not revolute_joints(robot)[j]):
+        return None
+    turns = [0] * robot.n_joints
+    turns[j] = 1
+    return tuple(turns)
+
+
+def turn_words(robot, turns) -> tuple[str, str]:
+    """(the name of the joint a class of :func:`one_turn_class` turns, the class on the
+    command line: ``--set winding=[...]``)."""
+    import json
+
+    j = next(i for i, t in enumerate(turns) if t)
+    names = getattr(robot, "joint_names", None)
+    return (names[j] if names else f"joint {j + 1}",
+            f"--set winding={json.dumps(list(turns), separators=(',', ':'))}")

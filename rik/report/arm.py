@@ -14,22 +14,6 @@ from matplotlib.ticker import MaxNLocator
 from ..beyond.drift import repeat_path
 from .figures import METHOD_LABELS, PANEL, _equal_3d
 
-SIDE_METHODS = ("pinv", "rmp", "scheme2", "optimal")
-
-
-def side_by_side(robot, path, q0, cycles=10, posture_costs=(0.0, 1e-3, 1e-2, 1e-1),
-                 methods=SIDE_METHODS, label=None) -> list[dict]:
-    """Drift records (:func:`rik.beyond.drift.repeat_path`) of pink at each posture cost (0: no
-    posture task) and of rik's ``methods``, all from the same q0 on the same path."""
-    records = []
-    for cost in posture_costs:
-        records += repeat_path(robot, path, q0, "pink", cycles, posture_cost=cost)
-    for m in methods:
-        records += repeat_path(robot, path, q0, m, cycles)
-    for r in records:
-        r["setup"] = label or getattr(robot, "name", "")
-    return records
-
 
 def arm_setup(name, path_file=None, task="position"):
     """(robot, path, q0, label) of a side-by-side set-up: 'panda' on ``path_file`` (q0 found on
@@ -135,9 +119,9 @@ def side_by_side_numbers(table, low, high) -> dict:
     """What chapter 9 states of :func:`side_by_side_table`'s ``table``, by glue name: pink's
     gaps to q(0) without a posture task (the smallest after one cycle, the largest after the
     last) and with posture cost ``low`` (range after the last), its largest task error, its
-    length per cycle over the optimal loop's in % (range); on the Panda, its task errors at
-    ``low`` and ``high`` and its gap at ``high``; and the largest gap Scheme 2 and the
-    optimal loop leave (0 for closed loops)."""
+    length per cycle over the optimal loop's in % (range); on the Panda, its task errors and
+    gaps at ``low`` and ``high``; and the largest gap Scheme 2 and the optimal loop leave (0
+    for closed loops)."""
     t = table.set_index(["set-up", "method"])
     free = t.xs(run_label({"method": "pink", "posture_cost": 0}), level="method")
     held = t.xs(run_label({"method": "pink", "posture_cost": low}), level="method")
@@ -154,6 +138,7 @@ def side_by_side_numbers(table, low, high) -> dict:
             "pink_held_over_min": float(over.min()), "pink_held_over_max": float(over.max()),
             "pink_low_err": float(panda[low]["largest task error"]),
             "pink_high_err": float(panda[high]["largest task error"]),
+            "pink_low_gap": float(panda[low]["gap after the last [°]"]),
             "pink_high_gap": float(panda[high]["gap after the last [°]"]),
             "rik_closed_gap_max": float(table[closed]["gap after the last [°]"].max())}
 

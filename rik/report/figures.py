@@ -395,7 +395,7 @@ def midpoint_error_by_phase(loops, robot, path):
 
 
 def drift_figure(records, gain=None, linthresh=0.1):
-    """Gap to q(0) after each cycle, per method (records of rik.drift.repeat_path).
+    """Gap to q(0) after each cycle, per method (records of rik.beyond.drift.repeat_path).
 
     The gaps span 0 (a closed loop) to half a turn, so the axis is symmetric-logarithmic:
     linear up to ``linthresh`` degrees, logarithmic above, where a small gap (the

@@ -129,8 +129,17 @@ def styled_table(df, caption=None):
 
 
 def table_summary(tables) -> dict:
-    """The numbers the text quotes about a set of :func:`table_comparison` tables (floats)."""
+    """The numbers the text quotes about a set of :func:`table_comparison` tables (floats),
+    and ``table_ordering_words``: whether the paper's ordering in time (the tracker fastest,
+    Scheme 2 much faster than Scheme 1: :data:`rik.report.verdicts.MUCH_FASTER`) holds in
+    the tables' reading of these runs, as words."""
+    from .verdicts import MUCH_FASTER  # (verdicts builds on this module)
+
     frames = list(tables.values())
+    ordered = all(t.loc[f"{m}_table", "ratio_ours"] > 1 for t in frames
+                  for m in ("scheme1", "scheme2")) and all(
+        t.loc["scheme1_table", "time_ours"] >= MUCH_FASTER * t.loc["scheme2_table", "time_ours"]
+        for t in frames)
 
     def worst(col, rows, fn=abs):
         return float(max(fn(t.loc[r, col]) for t in frames for r in rows))
@@ -148,6 +157,7 @@ def table_summary(tables) -> dict:
         "s2_table_ratio_max": worst("ratio_ours", ["scheme2_table"], float),
         "s1_table_ratio_min": float(min(t.loc["scheme1_table", "ratio_ours"] for t in frames)),
         "described_ratio_max": worst("ratio_ours", ["scheme1_described", "scheme2_described"], float),
+        "table_ordering_words": "holds" if ordered else "does not hold in this run",
     }
 
 

@@ -86,8 +86,9 @@ def nearest_printed(key, length_deg) -> str:
 def in_brief(loops_by_key) -> dict:
     """The counts a chapter's "In brief" states, for the set-ups of ``loops_by_key`` (as
     :func:`reproduction_checks` takes them): ``n`` substantive checks, ``ok`` of them
-    reproduced; ``scheme_n`` scheme lengths, of which the tables' reading puts ``table_own``
-    nearest their own printed row (:func:`nearest_printed`); the preset as described comes
+    reproduced; ``scheme_n`` scheme lengths, of which the tables' reading brings ``table_ok``
+    within the tolerance of their printed row and puts ``table_own`` nearest their own row
+    (:func:`nearest_printed`), of all the path's printed rows; the preset as described comes
     within the tolerance of ``desc_ok`` of them, ``desc_own`` of its lengths nearest their own
     row."""
     checks = reproduction_checks(loops_by_key)
@@ -98,8 +99,10 @@ def in_brief(loops_by_key) -> dict:
         return sum(nearest_printed(k, loops_by_key[k][(preset, m)].length_deg) == m
                    for k, m in rows)
 
+    schemes = checks[checks["class"].str.endswith("scheme lengths")]
     return {"n": len(substantive), "ok": int((substantive["verdict"] == "reproduced").sum()),
-            "scheme_n": len(rows), "table_own": own("table"), "desc_own": own("described"),
+            "scheme_n": len(rows), "table_ok": int((schemes["verdict"] == "reproduced").sum()),
+            "table_own": own("table"), "desc_own": own("described"),
             "desc_ok": len(rows) - len(described_missed(loops_by_key))}
 
 
@@ -288,17 +291,37 @@ def path_spreads(length=None) -> dict:
     return out
 
 
-def section3_claims(loops_by_key) -> pd.DataFrame:
-    """The paper's qualitative claims of Section 3, each with our measure and a verdict.
+# the readings the claims of Section 3 are judged under: the preset that reproduces the
+# tables, and the schemes as the text describes them (the two differ most in time)
+CLAIM_READINGS = {"table": "the tables' reading", "described": "as described"}
 
-    Uses the tables' reading (the preset that reproduces the tables) and the times of the runs
-    in ``loops_by_key`` (single runs: the orderings, not the seconds, are compared).
+
+def section3_claims(loops_by_key) -> pd.DataFrame:
+    """The paper's qualitative claims of Section 3, each with our measure and a verdict, under
+    each reading of :data:`CLAIM_READINGS` (column ``reading``; claims in the same order in
+    each).
+
+    Uses the schemes' runs of both presets in ``loops_by_key`` and the tracker's of the
+    tables' reading, and their times (single runs: the orderings, not the seconds, are
+    compared).
     """
+    rows = []
+    for preset, reading in CLAIM_READINGS.items():
+        rows += [{"reading": reading, **row} for row in _claims(loops_by_key, preset)]
+    return pd.DataFrame(rows)
+
+
+def _claims(loops_by_key, preset) -> list[dict]:
+    """:func:`section3_claims`'s rows for the runs of one preset; the tracker runs once
+    (:func:`rik.report.tables.run_setup`), and its run serves both readings."""
+    def run(key, m):
+        return loops_by_key[key][("table" if m == "pinv" else preset, m)]
+
     def length(key, m):
-        return loops_by_key[key][("table", m)].length_deg
+        return run(key, m).length_deg
 
     def seconds(key, m):
-        return loops_by_key[key][("table", m)].seconds
+        return run(key, m).seconds
 
     pend = [k for k in loops_by_key if k[0] == "pendulum"]
     puma = [k for k in loops_by_key if k[0] == "puma"]
@@ -341,9 +364,8 @@ def section3_claims(loops_by_key) -> pd.DataFrame:
     def text(v):
         return f"{v:.2f}" if isinstance(v, float) else v
 
-    return pd.DataFrame([{"claim": c, "measure": m, "ours": text(o), "paper": text(p),
-                          "verdict": "holds" if ok else "does not hold"}
-                         for c, m, o, p, ok in rows])
+    return [{"claim": c, "measure": m, "ours": text(o), "paper": text(p),
+             "verdict": "holds" if ok else "does not hold"} for c, m, o, p, ok in rows]
 
 
 # the paper's figures: what each shows (in our words), the chapter that draws it again, what
@@ -401,7 +423,7 @@ def figure_checks(loops_by_key) -> pd.DataFrame:
             closed = all(loops[("table", m)].closed for m in ("scheme1", "scheme2"))
             said = FIGURE_TEXT[key[0]]
             ours += (f": the tracker's gap {gap:.2f}°; Schemes 1 and 2 "
-                     f"{'closed exactly' if closed else 'not closed'}")
+                     f"{'closed exactly (as the band makes them)' if closed else 'not closed'}")
             holds = closed and gap > TOLERANCES["final_q_deg"]
             verdict = "what the text says holds" if holds else "does not hold"
         rows.append({"paper's figure": f"Fig. {number}", "shows": shows, "drawn in": chapter,

@@ -206,7 +206,9 @@ def local_cluster(workers=None, quiet=True, start_method=None):
     one per core), listening on 127.0.0.1 only, without a dashboard.
 
     ``start_method`` ('fork', 'spawn' or 'forkserver') says how the worker processes start;
-    by default :func:`default_start_method`. Use it as a context manager, or pass it to
+    by default :func:`default_start_method`. ``quiet`` (default) keeps Dask's own log lines
+    to critical ones (shutting down after a Ctrl-C logs harmless errors); False shows its
+    warnings too. Use it as a context manager, or pass it to
     several sweeps (``scheduler=client``) and call ``client.close()`` at the end; closing the
     client stops the cluster's processes. A script that starts a local cluster must guard its
     top level with ``if __name__ == "__main__":``: spawned workers import the main module, and
@@ -301,6 +303,36 @@ def dask_setup(worker):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+# the protocols a client reaches a scheduler on another process or machine over, with the
+# packages rik installs (Dask's ucx:// needs UCX; inproc:// is a scheduler of this process,
+# whose Client is passed as it is)
+PROTOCOLS = ("tcp", "tls", "ws", "wss")
+
+
+def _check_address(address):
+    """SweepError unless ``address`` reads as [protocol://]host:port, a protocol of
+    PROTOCOLS and a port from 1 to 65535: said at once, not after a connection's timeout."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    protocol, location = parse_address(address)
+    if protocol not in PROTOCOLS:
+        other = ("; a scheduler of this process is reached through its Client (in Python, "
+                 "scheduler=client)" if protocol == "inproc" else "")
+        raise SweepError(f"cannot connect to {address}: rik reaches a Dask scheduler over "
+                         f"{', '.join(p + '://' for p in PROTOCOLS)}, not {protocol}://{other}")
+    try:
+        host, port = parse_host_port(location)
+    except ValueError as exc:  # Dask's words (an IPv6 address needs brackets, say), then ours
+        raise SweepError(f"cannot connect to {address}: {exc}; an address is host:port or "
+                         "protocol://host:port, such as tcp://127.0.0.1:8786") from None
+    if not host:
+        raise SweepError(f"cannot connect to {address}: no host before the port (the "
+                         f"scheduler's machine; 127.0.0.1 for this one)")
+    if not 1 <= port <= 65535:
+        raise SweepError(f"cannot connect to {address}: a port is a number from 1 to 65535, "
+                         f"not {port}")
+
+
 def _ask_scheduler(address, timeout):
     """SweepError unless a Dask scheduler answers at ``address`` within ``timeout`` seconds.
 
@@ -358,6 +390,7 @@ def connect(address, timeout=CONNECT_TIMEOUT):
     """
     from dask.distributed import Client
 
+    _check_address(address)
     _ask_scheduler(address, timeout)
     try:
         client = Client(address, timeout=f"{timeout}s")

@@ -65,7 +65,8 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
         one.
     workers : int, optional
         Worker processes of the LocalCluster (default: one per core; at most
-        ``WORKERS_PER_CORE`` per core, and never more than there are cells to compute).
+        ``WORKERS_PER_CORE`` per core, and never more than there are cells to compute); only
+        with ``scheduler=None``, refused with any other.
     progress : callable, optional
         ``progress(done, total)``, counting cells found in ``out`` as done.
     connect_timeout : float
@@ -102,18 +103,22 @@ def run_sweep(task, cells, outputs, out=None, scheduler=None, workers=None, prog
     import pandas as pd
 
     outputs, text = _names("outputs", outputs), _names("text", text)
-    # workers size a local cluster only: elsewhere they are only checked to be a number
-    (check_local_workers if scheduler is None else _check_workers)(workers)
     if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
         raise TypeError(f"scheduler must be None, an address, 'inline' or a dask Client; got "
                         f"{scheduler!r}")
+    # workers size a local cluster only: with any other scheduler they would go unread
+    (check_local_workers if scheduler is None else _check_workers)(workers)
+    if workers is not None and scheduler is not None:
+        where = ("'inline' runs the cells here, one after another" if scheduler == INLINE
+                 else "a cluster at an address or a Client has its own workers")
+        raise ValueError(f"workers sizes the local cluster (scheduler=None); {where}")
     cells = list(cells)
     if not cells:
         empty = pd.DataFrame(columns=list(outputs) + list(STATUS))
         empty.attrs.update(computed=0, reused=0)
         return empty
     inputs = [cell_inputs(c) for c in cells]
-    names = list(inputs[0]) if inputs else []
+    names = list(inputs[0])
     for cell, row in zip(cells, inputs):
         if list(row) != names:
             raise ValueError(f"cells of one sweep share their inputs; {cell!r} has {list(row)}")
@@ -325,6 +330,22 @@ def _batches(pending, idle, every=None):
                 quiet = time.monotonic()
 
 
+CONNECTION_LOST = "the connection to the scheduler was lost"
+
+
+def _why_lost(why, client) -> str:
+    """The reason a task of the sweep was lost: a cancelled one's in words (Dask's exception
+    reads 'FutureCancelledError()'), any other exception as its repr."""
+    from concurrent.futures import CancelledError
+
+    if not isinstance(why, CancelledError):
+        return repr(why)
+    if client.status != "running":
+        return f"cancelled: {CONNECTION_LOST}"
+    reason = getattr(why, "reason", None)
+    return f"cancelled by the cluster ({reason})" if reason else "cancelled by the cluster"
+
+
 NO_WORKERS = "has no workers now (they left, or died on a task)"
 
 
@@ -438,12 +459,11 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
                         groups.retry(group)
                     else:  # a cell that the cluster failed while it ran alone, or no scheduler
                         why = result[1] if isinstance(result, tuple) else result
-                        lost += [(k, repr(why)) for k in group]
+                        lost += [(k, _why_lost(why, client)) for k in group]
                     alone.discard(fut)
                     fut.release()
                 submit()
-            lost += [(k, "not run: the connection to the scheduler was lost")
-                     for k in groups.rest()]
+            lost += [(k, f"not run: {CONNECTION_LOST}") for k in groups.rest()]
         finally:
             for fut in futures:  # interrupted: leave nothing queued on a shared cluster
                 fut.cancel()

@@ -17,8 +17,9 @@ if TYPE_CHECKING:
 def arm_start(robot: UrdfRobot, path, guess=None, margin=None, tol=None) -> np.ndarray:
     """A configuration on x(0) (to ``tol``, by default :data:`rik.core.setups.START_TOL`) by
     Newton from ``guess`` (the robot's neutral posture by
-    default), optimising a :class:`rik.beyond.limits.JointLimitTerm` in the null space so that
-    the start keeps off the joint limits where it can. Should it land beyond them, Newton
+    default), optimising a :class:`rik.beyond.limits.JointLimitTerm` (with ``margin``, by
+    default the term's own) in the null space so that the start keeps off the joint limits
+    where it can. Should it land beyond them, Newton
     starts again (up to START_RETRIES times) from that posture pulled 10 % of each range
     inside; from the neutral posture, it then tries the middle of every range too, and then
     START_SAMPLES postures drawn within the ranges (the same ones on every run), keeping the
