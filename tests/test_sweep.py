@@ -1670,3 +1670,44 @@ def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one
     assert outcome["df"]["product"].tolist() == [float(a) for a in range(400)]
     written = rows_of(out)[1:]
     assert len(written) == 400 and len({tuple(r[:2]) for r in written}) == 400
+
+
+@pytest.mark.slow
+def test_a_scheduler_that_stops_answering_is_said_and_the_sweep_goes_on_when_it_does(
+        tmp_path, monkeypatch):
+    # a stopped scheduler (SIGSTOP) held the sweep without a word: Dask's
+    # client.scheduler_info() waits for ever
+    from rik.beyond.sweep import SweepWarning, runner
+
+    monkeypatch.setattr(runner, "ANSWER_SECONDS", 1.0)
+    monkeypatch.setattr(runner, "WATCH_SECONDS", 1.0)
+    out, grid, outcome = tmp_path / "s.csv", [Cell(a, 1.0) for a in range(400)], {}
+
+    def sweep():
+        try:
+            outcome["df"] = run_sweep(_slow_task, grid, ("product", "half"), out=out,
+                                      scheduler=cluster.address, connect_timeout=30)
+        except BaseException as exc:  # noqa: B902 (reported below)
+            outcome["error"] = exc
+
+    cluster = _Cluster(tmp_path)
+    scheduler = cluster.procs[0]
+    try:
+        cluster.worker([ROOT / "tests", ROOT])
+        with pytest.warns(SweepWarning, match="has not answered for 1 s") as seen:
+            thread = threading.Thread(target=sweep, daemon=True)
+            thread.start()
+            wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
+            scheduler.send_signal(signal.SIGSTOP)
+            try:
+                wait_for(lambda: any("has not answered" in str(w.message) for w in seen),
+                         timeout=60, what="the warning")
+            finally:
+                scheduler.send_signal(signal.SIGCONT)
+            thread.join(timeout=240)
+    finally:
+        cluster.close()
+    assert not thread.is_alive() and "error" not in outcome, outcome.get("error")
+    assert sum("has not answered" in str(w.message) for w in seen) == 1  # said once
+    assert outcome["df"]["product"].tolist() == [float(a) for a in range(400)]
+    assert len({tuple(r[:2]) for r in rows_of(out)[1:]}) == len(rows_of(out)) - 1 == 400

@@ -54,6 +54,34 @@ def test_a_cancelled_task_is_lost_for_a_reason_in_words():
     assert runner._why_lost(MemoryError("full"), up) == "MemoryError('full')"
 
 
+def test_a_scheduler_that_does_not_answer_is_said_once_and_waited_for(monkeypatch):
+    from types import SimpleNamespace
+
+    from rik.beyond.sweep import SweepWarning
+
+    asked = []
+
+    def sync(func, *args, callback_timeout=None, **kwargs):
+        asked.append(callback_timeout)
+        if len(asked) <= 2:
+            raise TimeoutError(f"timed out after {callback_timeout} s.")
+        return {"workers": {"w": {"status": "running"}}, "total_threads": 1}
+
+    client = SimpleNamespace(sync=sync, scheduler=SimpleNamespace(
+        address="tcp://10.0.0.5:8786", identity=None))
+    said = set()
+    with pytest.warns(SweepWarning) as seen:
+        assert runner._identity(client, 0, said) is None
+        runner._warn_if_stuck(client, said)  # silent again: nothing more is said
+        assert runner._identity(client, 0, said)["total_threads"] == 1  # it answers again
+    assert asked == [runner.ANSWER_SECONDS] * 3
+    assert [str(w.message) for w in seen] == [
+        "the scheduler at tcp://10.0.0.5:8786 has not answered for 5 s (stopped, or too busy "
+        "to answer): the sweep waits for it (Ctrl-C stops it; a rerun computes only the "
+        "missing cells)"]
+    assert seen[0].filename == __file__  # said at the caller's line, not inside rik
+
+
 def test_a_finished_sweep_reads_its_file_back_without_checking_it_can_be_written(
         tmp_path, monkeypatch):
     # a complete result file on a read-only share (or one chmod'ed 444) still reads back
@@ -589,13 +617,14 @@ def test_a_short_file_that_is_not_text_is_refused_and_left_as_it_was(tmp_path, d
 # (a review of sweeps on external clusters: a worker without rik, or with another rik, and a
 # cluster left with no worker that can run)
 class _Client:
-    """What the runner asks of a dask Client here: scheduler_info()."""
+    """What the runner asks of a dask Client here: the scheduler's identity, through sync()."""
 
     def __init__(self, workers=None):
         self.workers = workers or {}
-        self.scheduler = type("Rpc", (), {"address": "tcp://10.0.0.1:8786"})()
+        self.scheduler = type("Rpc", (), {"address": "tcp://10.0.0.1:8786",
+                                          "identity": None})()
 
-    def scheduler_info(self, n_workers):
+    def sync(self, func, *args, callback_timeout=None, **kwargs):
         return {"workers": self.workers}
 
 

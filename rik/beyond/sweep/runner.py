@@ -349,11 +349,49 @@ def _why_lost(why, client) -> str:
 NO_WORKERS = "has no workers now (they left, or died on a task)"
 
 
+# how long the runner waits for the scheduler to answer a question about its workers: Dask's
+# client.scheduler_info() waits for ever, and a scheduler that stopped (SIGSTOP, a machine
+# swapping) held the sweep without a word
+ANSWER_SECONDS = 5.0
+SILENT = "the scheduler does not answer"  # what the sweep has said, once
+
+
+def _caller_level() -> int:
+    """The ``stacklevel`` of the first frame outside this package: run_sweep's caller."""
+    import sys
+
+    here, frame, level = os.path.dirname(os.path.abspath(__file__)), sys._getframe(1), 1
+    while frame is not None and os.path.dirname(os.path.abspath(frame.f_code.co_filename)) == here:
+        frame, level = frame.f_back, level + 1
+    return level
+
+
+def _identity(client, n_workers, said):
+    """The scheduler's identity (``client.scheduler_info(n_workers)``), or None when it does not
+    answer within ANSWER_SECONDS: then a SweepWarning, once per sweep (``said``), and the
+    sweep waits for it as for a worker."""
+    try:
+        return client.sync(client.scheduler.identity, n_workers=n_workers,
+                           callback_timeout=ANSWER_SECONDS)
+    except TimeoutError:
+        if SILENT not in said:
+            said.add(SILENT)
+            address = getattr(client.scheduler, "address", None) or "the scheduler"
+            warnings.warn(f"the scheduler at {address} has not answered for {ANSWER_SECONDS:g} s "
+                          "(stopped, or too busy to answer): the sweep waits for it (Ctrl-C "
+                          "stops it; a rerun computes only the missing cells)", SweepWarning,
+                          stacklevel=_caller_level())
+        return None
+
+
 def _warn_if_stuck(client, said):
     """SweepWarning, once per state in ``said`` (a set), when the cluster has no worker or only
     paused ones: the sweep's cells wait for one that can run them (a worker that cannot import
-    rik dies on its first task)."""
-    workers = client.scheduler_info(n_workers=-1).get("workers", {})
+    rik dies on its first task); or when the scheduler does not answer (:func:`_identity`)."""
+    info = _identity(client, -1, said)
+    if info is None:
+        return
+    workers = info.get("workers", {})
     if not workers:
         state = NO_WORKERS
     elif all(w.get("status") == "paused" for w in workers.values()):
@@ -372,7 +410,8 @@ def _warn_if_no_workers(client, said):
     """SweepWarning if the cluster has no worker: its cells wait, unseen, for one to join
     (workers not started yet, or started on another scheduler's address); noted in ``said``,
     so that :func:`_warn_if_stuck` does not say it again."""
-    if not client.scheduler_info(n_workers=0).get("total_threads"):
+    info = _identity(client, 0, said)
+    if info is not None and not info.get("total_threads"):
         said.add(NO_WORKERS)
         address = getattr(client.scheduler, "address", None) or "the scheduler"
         warnings.warn(f"the cluster at {address} has no workers yet: the sweep waits until "
@@ -413,9 +452,10 @@ def _run_on_dask(task, cells, todo, columns, record, scheduler, workers, connect
 
         def slots():  # worker threads of the cluster (an external one may still be starting)
             if time.monotonic() - known["at"] > SLOTS_SECONDS:
-                info = client.scheduler_info(n_workers=0)
-                known.update(slots=max(1, int(info.get("total_threads", 1))),
-                             at=time.monotonic())
+                info = _identity(client, 0, said)
+                if info is not None:  # (else the last count, and the sweep waits for it)
+                    known["slots"] = max(1, int(info.get("total_threads", 1)))
+                known["at"] = time.monotonic()
             return known["slots"]
 
         futures = {}  # future -> the cells of its group
