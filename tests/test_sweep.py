@@ -1594,6 +1594,23 @@ class _Cluster:
                 client.wait_for_workers(len(self.procs) - 1, timeout=120)
         return proc
 
+    def sweep(self, out, cells=400):
+        """run_sweep of _slow_task over ``cells`` cells on this cluster, in a thread started
+        now: (the thread, its outcome, which gets 'df' or 'error')."""
+        outcome = {}
+
+        def run():
+            try:
+                outcome["df"] = run_sweep(_slow_task, [Cell(a, 1.0) for a in range(cells)],
+                                          ("product", "half"), out=out, scheduler=self.address,
+                                          connect_timeout=30)
+            except BaseException as exc:  # noqa: B902 (reported by the test)
+                outcome["error"] = exc
+
+        thread = threading.Thread(target=run, daemon=True)
+        thread.start()
+        return thread, outcome
+
     def close(self):
         for p in self.procs:
             p.kill()
@@ -1634,16 +1651,6 @@ def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one
 
     monkeypatch.setattr(runner, "WATCH_SECONDS", 0.5)
     out = tmp_path / "s.csv"
-    grid = [Cell(a, 1.0) for a in range(400)]
-    outcome = {}
-
-    def sweep():
-        try:
-            outcome["df"] = run_sweep(_slow_task, grid, ("product", "half"), out=out,
-                                      scheduler=cluster.address, connect_timeout=30)
-        except BaseException as exc:  # noqa: B902 (reported below)
-            outcome["error"] = exc
-
     cluster = _Cluster(tmp_path)
     path = [ROOT / "tests", ROOT]
     broken = tmp_path / "broken"
@@ -1652,8 +1659,7 @@ def test_a_cluster_whose_workers_all_died_is_said_and_the_sweep_goes_on_when_one
     try:
         first = cluster.worker(path if how == "killed" else [ROOT / "tests", broken])
         with pytest.warns(SweepWarning, match="has no workers now") as seen:
-            thread = threading.Thread(target=sweep, daemon=True)
-            thread.start()
+            thread, outcome = cluster.sweep(out)
             if how == "killed":
                 wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
                 first.kill()
@@ -1681,22 +1687,13 @@ def test_a_scheduler_that_stops_answering_is_said_and_the_sweep_goes_on_when_it_
 
     monkeypatch.setattr(runner, "ANSWER_SECONDS", 1.0)
     monkeypatch.setattr(runner, "WATCH_SECONDS", 1.0)
-    out, grid, outcome = tmp_path / "s.csv", [Cell(a, 1.0) for a in range(400)], {}
-
-    def sweep():
-        try:
-            outcome["df"] = run_sweep(_slow_task, grid, ("product", "half"), out=out,
-                                      scheduler=cluster.address, connect_timeout=30)
-        except BaseException as exc:  # noqa: B902 (reported below)
-            outcome["error"] = exc
-
+    out = tmp_path / "s.csv"
     cluster = _Cluster(tmp_path)
     scheduler = cluster.procs[0]
     try:
         cluster.worker([ROOT / "tests", ROOT])
         with pytest.warns(SweepWarning, match="has not answered for 1 s") as seen:
-            thread = threading.Thread(target=sweep, daemon=True)
-            thread.start()
+            thread, outcome = cluster.sweep(out)
             wait_for(lambda: out.exists() and len(rows_of(out)) > 20, what="first rows")
             scheduler.send_signal(signal.SIGSTOP)
             try:
