@@ -307,8 +307,7 @@ def test_reproduction_report_verdicts():
     assert g["n_claims_hold_table"] == g["n_claims"] == 5
     # as described the claims on lengths hold (those on times are the page's to say: the
     # described Scheme 1 is not much slower than Scheme 2)
-    assert g["claims_failed_described"] == "all" or all(
-        c not in g["claims_failed_described"] for c in (
+    assert all(c not in g["claims_held_described"] for c in (
             "the closed loops are shorter than the tracker's", "barely depend on the path"))
     # the paper's own spreads between its paths (Tables 1 and 2), which set the reading of
     # "almost the same": 253.05 / 253.78, 241.41 / 254.48 and 344.26 / 237.84
@@ -440,8 +439,9 @@ def test_the_extensions_of_section_4():
     assert g["obst_free_clear"] < 0 < g["obst_avoid_clear"] and g["obst_closed"] is True
     assert g["place_n"] >= 225 and g["place_n_ok"] > 100
     assert g["q0_scan_best_2"] < g["q0_scan_paper_2"]
-    # the paper's placement is "more than the best on the grid": not itself better
-    assert g["place_paper_over_best"] > 0 and g["place_n_shorter"] < g["place_n_ok"]
+    # the paper's placement against the best on the grid (it is not on the grid's centres)
+    assert g["place_paper_vs_best"].endswith("% more than") and 0 < g["place_n_shorter"] < g[
+        "place_n_ok"]
     assert g["q0_scan_best_1"] <= g["q0_scan_paper_1"] and g["q0_scan_gain_1"] >= 0
     # "circles that enclose the base are the expensive ones", even with the class without a
     # turn of joint 1 computed for them (winding='best')

@@ -117,7 +117,7 @@ class _NoAxis(rik.PlanarPendulum):
 def test_a_robot_without_winding_axis_on_a_path_round_the_base_is_told_what_to_give():
     st = around(_NoAxis())
     with pytest.raises(rik.LoopError, match=r"jumps by \d+°.*a loop that turns joint 1 once can "
-                       r"close without that jump \(the option winding=\(1, 0, 0\), -1 for the "
+                       r"close without leaving it \(the option winding=\(1, 0, 0\), -1 for the "
                        r"other way round; or give the robot a winding_axis: "
                        r"rik.core.winding\)$") as err:
         rik.solve(st.robot, st.path, st.q0, "scheme2", levels=6)
@@ -136,6 +136,42 @@ def test_a_robot_without_winding_axis_on_a_path_round_the_base_is_told_what_to_g
                      winding=(1, 0, 0)).closure_deg < 1e-9
 
 
+def test_the_one_turn_class_needs_a_winding_joint_that_can_turn_once_within_its_limits():
+    from types import SimpleNamespace
+
+    from rik.core.winding import one_turn_class
+
+    arm = dict(n_joints=3, winding_axis=None, winding_joint=1, revolute=(False, True, True))
+    band = {"winding": "best", "start": "trajectory"}
+    assert one_turn_class(SimpleNamespace(**arm), band, (0, 0, 0)) == (0, 1, 0)
+    limited = SimpleNamespace(**arm, lower=np.array([-1.0, -3.0, -3.0]),
+                              upper=np.array([1.0, 3.0, 3.0]))  # ±3 rad: no whole turn
+    assert one_turn_class(limited, band, (0, 0, 0)) is None
+    free = SimpleNamespace(**arm, lower=np.array([-1.0, -np.inf, -3.0]),
+                           upper=np.array([1.0, np.inf, 3.0]))  # a continuous joint turns
+    assert one_turn_class(free, band, (0, 0, 0)) == (0, 1, 0)
+    assert one_turn_class(SimpleNamespace(**arm), {**band, "start": "q0"}, (0, 0, 0)) is None
+    assert one_turn_class(SimpleNamespace(**arm), {"tol": 1e-3}, (0, 0, 0)) is None  # pinv
+
+
+def test_a_loop_off_the_path_between_nodes_gets_the_class_too(monkeypatch):
+    # not only a jump: a segment whose midpoint is off the path (eq. 12) on a path round the
+    # base is mended by the same class
+    import rik.core.result as result
+
+    def off_the_path(*args, **kwargs):
+        raise rik.LoopError("no valid loop: between s = 0.5 and 0.75 the interpolated arm is "
+                            "0.6 off the path (eq. 12)")
+
+    monkeypatch.setattr(result, "check_loop", off_the_path)
+    st = around(_NoAxis())
+    q = np.tile(st.q0, (3, 1))
+    with pytest.raises(rik.LoopError, match=r"\(eq. 12\); if the path goes round the axis of "
+                                            r"joint 1, .*winding=\(1, 0, 0\)"):
+        rik.make_loop(st.robot, st.path, [0.0, 0.5, 1.0], q, method="scheme2",
+                      options={"winding": "best", "start": "trajectory"})
+
+
 def test_the_winding_hint_is_left_out_where_it_cannot_help():
     st = around(_NoAxis())
     # the tables' reading starts every node at q(0): a class alone does not help, and the
@@ -143,6 +179,13 @@ def test_the_winding_hint_is_left_out_where_it_cannot_help():
     with pytest.raises(rik.LoopError) as err:
         rik.solve(st.robot, st.path, st.q0, "scheme2", "table", levels=6, winding=(1, 0, 0))
     assert "start='trajectory'" in str(err.value) and "the option winding" not in str(err.value)
+    from rik.cli.arguments import _error_text  # the command line's spelling of the remedy
+
+    assert _error_text(err.value).endswith("on a path round the base use --set start=trajectory")
+    # without a class the tables' reading gets no class named either: it would fail as above
+    with pytest.raises(rik.LoopError) as err:
+        rik.solve(st.robot, st.path, st.q0, "scheme2", "table", levels=6)
+    assert "winding" not in str(err.value)
     # the trackers read no winding option: no class to name
     with pytest.raises(rik.LoopError) as err:
         rik.make_loop(st.robot, st.path, [0.0, 0.5, 1.0], np.deg2rad(

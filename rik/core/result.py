@@ -67,11 +67,9 @@ def check_loop(robot, path, s, q, d_terms, node_errors=None):
     bad_mid = np.flatnonzero(~(d_terms <= limit))
     if bad_step.size:
         i = bad_step[0]
-        exc = LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
+        raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} a joint "
                         f"jumps by {steps[i]:.0f}° (bound {LOOP_BOUNDS['joint_step_deg']:g}°), "
                         "so the arm leaves the path inside that segment")
-        exc.jumps = True  # what a loop held to q(0) on a path round a joint gives
-        raise exc
     if bad_mid.size:
         i = bad_mid[0]
         raise LoopError(f"no valid loop: between s = {s[i]:.4g} and {s[i + 1]:.4g} the "
@@ -457,11 +455,14 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
         except LoopError as exc:
             if (options or {}).get("start") == "q0" and k.any():
                 # every node's run starts at q(0): those near s = 1 cannot turn on to q(0) + 2πk
-                raise LoopError(f"{exc}; with start='q0' every node's Newton run starts at "
+                err = LoopError(f"{exc}; with start='q0' every node's Newton run starts at "
                                 "q(0), so the nodes near s = 1 stay near q(0) instead of the "
                                 f"loop's end q(0) + 2π·{tuple(int(v) for v in k)}: on a path "
-                                "round the base use start='trajectory'") from None
-            turn = one_turn_class(robot, options or {}, k) if getattr(exc, "jumps", 0) else None
+                                "round the base use start='trajectory'")
+                err.hint = ("start='trajectory'", "--set start=trajectory")  # the CLI's
+                raise err from None
+            # the arm leaves the path between nodes (a jump, or a midpoint off the path)
+            turn = one_turn_class(robot, options or {}, k)
             if turn is None:
                 raise
             # a loop held to q(0) while the path goes round the winding joint turns it back
@@ -470,7 +471,7 @@ def make_loop(robot, path, s, q, *, method, phase=None, seconds=0.0, iterations=
             py = (f"the option winding={turn}, -1 for the other way round; or give the robot "
                   "a winding_axis: rik.core.winding")
             err = LoopError(f"{exc}; if the path goes round the axis of {joint}, a loop that "
-                            f"turns {joint} once can close without that jump ({py})")
+                            f"turns {joint} once can close without leaving it ({py})")
             err.hint = (py, f"{cli}, -1 for the other way round")  # the command line's
             raise err from None
     return Loop(

@@ -330,9 +330,11 @@ def one_turn_class(robot, options, winding) -> tuple | None:
 
     It applies to a robot that states no ``winding_axis`` (a slide across its first revolute
     joint's axis, say: rik then plans its loops without whole turns), a method that reads the
-    option ``winding`` (its recorded ``options`` hold it), a loop of the class none, a
+    option ``winding`` (its recorded ``options`` hold it) and does not start every node at
+    q(0) (``start='q0'``: the nodes near s = 1 cannot turn on), a loop of the class none, a
     position task (a pose loop that turns the joint must turn the tool back too) and a
-    winding joint that turns (an arm of slides has none).
+    winding joint that turns (an arm of slides has none) through a whole turn within its
+    limits (``lower``, ``upper``, where the robot has them).
 
     >>> from rik import PlanarPendulum
     >>> class NoAxis(PlanarPendulum):
@@ -343,10 +345,14 @@ def one_turn_class(robot, options, winding) -> tuple | None:
     True
     """
     j = getattr(robot, "winding_joint", 0)
-    if ("winding" not in options or getattr(robot, "winding_axis", None) is not None
+    if ("winding" not in options or options.get("start") == "q0"
+            or getattr(robot, "winding_axis", None) is not None
             or any(winding) or getattr(robot, "task", None) == "pose"
             or not revolute_joints(robot)[j]):
         return None
+    lower, upper = getattr(robot, "lower", None), getattr(robot, "upper", None)
+    if lower is not None and upper is not None and not upper[j] - lower[j] >= 2 * np.pi:
+        return None  # (an infinite range, a continuous joint's, turns)
     turns = [0] * robot.n_joints
     turns[j] = 1
     return tuple(turns)

@@ -356,12 +356,17 @@ ANSWER_SECONDS = 5.0
 SILENT = "the scheduler does not answer"  # what the sweep has said, once
 
 
+# rik's own folder: a warning of the sweep names the first line outside it, the user's call
+_RIK = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))) + os.sep
+
+
 def _caller_level() -> int:
-    """The ``stacklevel`` of the first frame outside this package: run_sweep's caller."""
+    """The ``stacklevel`` that names the first frame outside rik (the call of run_sweep, or
+    of rik.beyond.placement.sweep, say), for a warning issued by the caller of this."""
     import sys
 
-    here, frame, level = os.path.dirname(os.path.abspath(__file__)), sys._getframe(1), 1
-    while frame is not None and os.path.dirname(os.path.abspath(frame.f_code.co_filename)) == here:
+    frame, level = sys._getframe(2), 2
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_RIK):
         frame, level = frame.f_back, level + 1
     return level
 
@@ -403,7 +408,7 @@ def _warn_if_stuck(client, said):
         address = getattr(client.scheduler, "address", None) or "the scheduler"
         warnings.warn(f"the cluster at {address} {state}: the sweep waits until one can run its "
                       "cells (Ctrl-C stops it; a rerun computes only the missing cells)",
-                      SweepWarning, stacklevel=6)  # run_sweep's caller (via _batches)
+                      SweepWarning, stacklevel=_caller_level())
 
 
 def _warn_if_no_workers(client, said):
@@ -415,7 +420,7 @@ def _warn_if_no_workers(client, said):
         said.add(NO_WORKERS)
         address = getattr(client.scheduler, "address", None) or "the scheduler"
         warnings.warn(f"the cluster at {address} has no workers yet: the sweep waits until "
-                      "one joins (Ctrl-C stops it)", SweepWarning, stacklevel=4)
+                      "one joins (Ctrl-C stops it)", SweepWarning, stacklevel=_caller_level())
 
 
 # The groups go as Dask tasks, not as calls to an actor per worker: on 2 cores a call straight
